@@ -1,0 +1,123 @@
+#pragma once
+// GroundQuery: everything locomotion knows about the world. Locomotion links only
+// this interface (target tarsus::world_query); the Embree-backed World implements
+// it, and AnalyticGround implements it for unit tests without Embree.
+//
+// Contract for every implementation:
+//  - all methods are const and thread-safe on a committed world: they may be called
+//    from every worker of the crowd's parallel-for at once;
+//  - they allocate nothing;
+//  - no up axis is assumed: callers pass their own up vector, so walls and ceilings
+//    are queries like any other.
+
+#include <cstdint>
+#include <span>
+
+#include "tarsus/core/math.h"
+
+namespace tarsus::world {
+
+/// What a surface allows, as in Abdul Karim et al. 2013, Figure 1.
+enum class SurfaceTag : uint8_t {
+    kWalkable = 0,   ///< feet may land on it (terrain, safe crates)
+    kForbidden = 1,  ///< no foot may land on it; swing trajectories must clear it
+};
+
+/// No geometry: the id of a miss.
+inline constexpr uint32_t kNoGeometry = 0xFFFFFFFFu;
+
+struct Ray {
+    vec3 origin_ws{0.0f};
+    vec3 direction_ws{0.0f, -1.0f, 0.0f};  ///< unit length
+    float t_max_m = 1e30f;                 ///< farthest hit accepted. unit: meter
+};
+
+struct RayHit {
+    bool hit = false;
+    vec3 point_ws{0.0f};                    ///< hit point. unit: meter
+    vec3 normal_ws{0.0f};                   ///< unit geometric normal, facing the ray's origin
+    float distance_m = 0.0f;                ///< along the ray. unit: meter
+    SurfaceTag tag = SurfaceTag::kWalkable;
+    uint32_t geometry_id = kNoGeometry;     ///< stable id of the terrain or obstacle hit
+};
+
+/// Result of a swept-sphere (capsule) test along a segment.
+struct Clearance {
+    bool clear = true;
+    float hit_fraction = 1.0f;              ///< in [0,1]: where along the segment it is blocked
+    SurfaceTag tag = SurfaceTag::kWalkable;
+    uint32_t geometry_id = kNoGeometry;
+};
+
+/// The rays by which every implementation approximates a capsule of `radius_m` around
+/// a→b: the axis and four parallel rays offset by the radius, perpendicular to it.
+/// Writes 5 rays to out. A zero-length segment gives rays of zero length (t_max 0).
+inline void capsuleRays(const vec3& a_ws, const vec3& b_ws, float radius_m, Ray out[5]) {
+    const vec3 d = b_ws - a_ws;
+    const float len = glm::length(d);
+    const vec3 dir = safeNormalize(d, vec3(0.0f, -1.0f, 0.0f));
+    const vec3 p = anyPerpendicular(dir);
+    const vec3 q = glm::cross(dir, p);
+    const vec3 offsets[5] = {vec3(0.0f), p * radius_m, -p * radius_m, q * radius_m, -q * radius_m};
+    for (int i = 0; i < 5; ++i) {
+        out[i].origin_ws = a_ws + offsets[i];
+        out[i].direction_ws = dir;
+        out[i].t_max_m = len;
+    }
+}
+
+class GroundQuery {
+public:
+    virtual ~GroundQuery() = default;
+
+    /// Closest hit along the ray within t_max_m.
+    virtual RayHit raycast(const Ray& ray) const = 0;
+
+    /// Batch form for clustered rays (candidate footprints): out[i] = raycast(rays[i]).
+    /// Implementations may use packets. rays.size() == out.size().
+    virtual void raycastBatch(std::span<const Ray> rays, std::span<RayHit> out) const {
+        for (size_t i = 0; i < rays.size() && i < out.size(); ++i) out[i] = raycast(rays[i]);
+    }
+
+    /// Is the capsule of `radius_m` around segment a→b free of any geometry (walkable
+    /// or forbidden)? An implementation may approximate the capsule by several rays.
+    virtual Clearance segmentClearance(const vec3& a_ws, const vec3& b_ws,
+                                       float radius_m) const = 0;
+
+    /// World-from-local transform of a geometry now (identity for static ones). A foot
+    /// planted on a moving platform stores its position in the platform's local frame.
+    virtual mat4 geometryTransform(uint32_t geometry_id) const {
+        (void)geometry_id;
+        return mat4(1.0f);
+    }
+    /// True when the geometry can move (a platform or a moving obstacle).
+    virtual bool geometryMoves(uint32_t geometry_id) const {
+        (void)geometry_id;
+        return false;
+    }
+
+    /// The ground under `p_ws` along the given up vector: a ray from p + up*above_m
+    /// toward -up, up to above_m + below_m.
+    RayHit groundBelow(const vec3& p_ws, const vec3& up_ws, float above_m, float below_m) const {
+        Ray r;
+        r.origin_ws = p_ws + up_ws * above_m;
+        r.direction_ws = -up_ws;
+        r.t_max_m = above_m + below_m;
+        return raycast(r);
+    }
+
+    /// Every segment of the polyline clear? Returns the first blocked segment's result,
+    /// with hit_fraction along the whole polyline's segment count.
+    Clearance polylineClearance(std::span<const vec3> points_ws, float radius_m) const {
+        for (size_t i = 0; i + 1 < points_ws.size(); ++i) {
+            Clearance c = segmentClearance(points_ws[i], points_ws[i + 1], radius_m);
+            if (!c.clear) {
+                c.hit_fraction = (float(i) + c.hit_fraction) / float(points_ws.size() - 1);
+                return c;
+            }
+        }
+        return {};
+    }
+};
+
+}  // namespace tarsus::world
