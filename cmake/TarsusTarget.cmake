@@ -32,15 +32,21 @@ function(tarsus_app name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 endfunction()
 
-# tarsus_test(name SOURCES ... LIBS ...): a Catch2 v2 test executable registered
-# with ctest through catch_discover_tests (so it must not need a display).
+# tarsus_test(name SOURCES ... LIBS ... [TEST_SPEC spec]): a Catch2 v2 test executable
+# registered with ctest through catch_discover_tests (discovery runs the binary, so it
+# must not need a display; TEST_SPEC "~[gl]" leaves window tests to an xvfb-run test).
 function(tarsus_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TEST_SPEC" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} Catch2::Catch2WithMain)
   target_compile_definitions(${name} PRIVATE
     TARSUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CATCH_CONFIG_ENABLE_BENCHMARKING)
   tarsus_warnings(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  if(ARG_TEST_SPEC)
+    catch_discover_tests(${name} TEST_SPEC "${ARG_TEST_SPEC}" TEST_PREFIX "${name}:"
+                         PROPERTIES TIMEOUT 600)
+  else()
+    catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()

@@ -1,0 +1,55 @@
+#pragma once
+// A GLFW window with an OpenGL 3.3 core context and (optionally) Dear ImGui, following
+// the frame loop of ImGui's example_glfw_opengl3: poll, newFrame, draw, render, swap.
+
+#include <memory>
+#include <string>
+
+#include "tarsus/core/result.h"
+
+struct GLFWwindow;
+
+namespace tarsus::render {
+
+struct WindowSettings {
+    int width_px = 1280;     ///< initial framebuffer width. unit: pixel; >= 1
+    int height_px = 720;     ///< initial framebuffer height. unit: pixel; >= 1
+    std::string title = "tarsus";
+    bool vsync = true;       ///< swap interval 1
+    bool imgui = true;       ///< create a Dear ImGui context bound to the window
+    bool visible = true;     ///< false: an invisible window (still renders to its back buffer)
+    int msaa_samples = 4;    ///< multisampling of the default framebuffer; 0 = off
+};
+
+class Window {
+public:
+    /// Opens a window. Fails with a clear message when there is no display or no
+    /// OpenGL 3.3 core context (e.g. "no display: set DISPLAY or run under xvfb-run -a").
+    static Result<std::unique_ptr<Window>> create(const WindowSettings& settings);
+    ~Window();
+    Window(const Window&) = delete;
+    Window& operator=(const Window&) = delete;
+
+    bool shouldClose() const;
+    void requestClose();
+    /// Polls events and starts an ImGui frame when ImGui is on.
+    void beginFrame();
+    /// Renders ImGui's draw data (when on) into the back buffer. Call before swap.
+    void renderUi();
+    void swap();
+
+    int framebufferWidth() const;
+    int framebufferHeight() const;
+    double time() const;
+    bool hasImGui() const { return imgui_; }
+    GLFWwindow* handle() const { return window_; }
+    /// The GL_RENDERER string, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    std::string rendererName() const;
+
+private:
+    Window() = default;
+    GLFWwindow* window_ = nullptr;
+    bool imgui_ = false;
+};
+
+}  // namespace tarsus::render
