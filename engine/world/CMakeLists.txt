@@ -2,3 +2,17 @@
 # locomotion's unit tests. Depends on core only: locomotion links this, not Embree.
 tarsus_library(world_query SOURCES src/analytic_ground.cpp)
 target_link_libraries(tarsus_world_query PUBLIC tarsus::core)
+
+# tarsus::world — meshes (OpenMesh IO), procedural terrains and the Embree-backed World.
+find_package(OpenMesh REQUIRED)  # no version: Debian's OpenMesh ships no version file
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+tarsus_library(world SOURCES
+  src/mesh_io.cpp
+  src/terrain.cpp
+  src/triangle_mesh.cpp
+  src/world.cpp
+)
+target_link_libraries(tarsus_world
+  PUBLIC tarsus::world_query
+  PRIVATE OpenMeshCore embree TBB::tbb)

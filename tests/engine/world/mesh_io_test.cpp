@@ -1,0 +1,318 @@
+#include "tarsus/world/mesh_io.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "tarsus/core/rng.h"
+#include "tarsus/world/terrain.h"
+#include "test_util.h"
+
+using namespace tarsus;
+using namespace tarsus::world;
+using tarsus::world::test::bytesOf;
+using tarsus::world::test::TempDir;
+
+namespace {
+
+// A one-line error naming the file first.
+void requireFileError(const Result<LoadedMesh>& r, const std::string& path,
+                      const std::string& needle) {
+    REQUIRE_FALSE(r.ok());
+    INFO(r.error());
+    CHECK(r.error().rfind(path + ": ", 0) == 0);
+    CHECK(r.error().find('\n') == std::string::npos);
+    CHECK(r.error().find(needle) != std::string::npos);
+}
+
+std::string binaryStl(const std::vector<std::array<vec3, 3>>& tris, uint32_t claimed) {
+    std::string s(80, ' ');
+    s += bytesOf(claimed);
+    for (const auto& t : tris) {
+        s += bytesOf(vec3(0, 0, 1));
+        for (const vec3& v : t) s += bytesOf(v);
+        s += std::string(2, '\0');
+    }
+    return s;
+}
+
+std::string binaryPly(const std::vector<vec3>& v, const std::vector<std::array<int32_t, 3>>& f) {
+    std::string s =
+        "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(v.size()) +
+        "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+        std::to_string(f.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (const vec3& p : v) s += bytesOf(p);
+    for (const auto& t : f) {
+        s += char(3);
+        for (int32_t i : t) s += bytesOf(i);
+    }
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("loadMesh reads every format", "[world][mesh_io]") {
+    TempDir dir;
+    SECTION("OBJ quad is triangulated, normals face up") {
+        const auto p =
+            dir.write("quad.obj", "# quad\nv 0 0 0\nv 1 0 0\nv 1 0 -1\nv 0 0 -1\nf 1 2 3 4\n");
+        auto r = loadMesh(p);
+        REQUIRE(r.ok());
+        CHECK(r->report.file_faces == 1);
+        CHECK(r->mesh.triangleCount() == 2);
+        CHECK(r->report.triangles == 2);
+        CHECK_FALSE(r->report.repaired());
+        for (const vec3& n : r->mesh.normals) CHECK(n.y == Approx(1.0f));
+        CHECK(r->report.bounds.min_ws.z == Approx(-1.0f));
+        CHECK(r->report.bounds.max_ws.x == Approx(1.0f));
+    }
+    SECTION("OFF pentagon gives 3 triangles") {
+        const auto p =
+            dir.write("pent.off", "OFF\n5 1 0\n0 0 0\n2 0 0\n3 0 1\n1 0 2\n-1 0 1\n5 0 1 2 3 4\n");
+        auto r = loadMesh(p);
+        REQUIRE(r.ok());
+        CHECK(r->mesh.triangleCount() == 3);
+    }
+    SECTION("PLY ascii and binary") {
+        const auto a = dir.write(
+            "tri.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        auto ra = loadMesh(a);
+        REQUIRE(ra.ok());
+        CHECK(ra->mesh.triangleCount() == 1);
+        const auto b =
+            dir.write("tri_bin.ply", binaryPly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}));
+        auto rb = loadMesh(b);
+        REQUIRE(rb.ok());
+        CHECK(rb->mesh.triangleCount() == 1);
+    }
+    SECTION("STL ascii and binary") {
+        const auto a =
+            dir.write("tri.stl",
+                      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                      "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+        auto ra = loadMesh(a);
+        REQUIRE(ra.ok());
+        CHECK(ra->mesh.triangleCount() == 1);
+        const auto b =
+            dir.write("two.stl", binaryStl({{vec3(0, 0, 0), vec3(1, 0, 0), vec3(0, 1, 0)},
+                                            {vec3(1, 0, 0), vec3(1, 1, 0), vec3(0, 1, 0)}},
+                                           2));
+        auto rb = loadMesh(b);
+        REQUIRE(rb.ok());
+        CHECK(rb->mesh.triangleCount() == 2);
+    }
+    SECTION("up axis z rotates file +z to world +y, scale multiplies") {
+        const auto p = dir.write("zup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 3\nf 1 2 3\n");
+        MeshLoadSettings s;
+        s.up = UpAxis::kZ;
+        s.scale = 2.0f;
+        auto r = loadMesh(p, s);
+        REQUIRE(r.ok());
+        CHECK(r->report.bounds.max_ws.y == Approx(6.0f));   // file z = 3, scaled
+        CHECK(r->report.bounds.min_ws.z == Approx(-2.0f));  // file y = 1 -> world -z
+        CHECK(r->report.bounds.max_ws.x == Approx(2.0f));
+    }
+}
+
+TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
+    TempDir dir;
+    SECTION("empty file") {
+        const auto p = dir.write("empty.obj", "");
+        requireFileError(loadMesh(p), p, "empty");
+    }
+    SECTION("missing file") {
+        const auto p = dir.file("nothing.ply");
+        requireFileError(loadMesh(p), p, "no such file");
+    }
+    SECTION("point cloud (no faces)") {
+        const auto p = dir.write("cloud.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 3 3 3\n");
+        requireFileError(loadMesh(p), p, "no faces");
+        const auto q = dir.write("cloud.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
+        requireFileError(loadMesh(q), q, "no faces");
+    }
+    SECTION("malformed headers") {
+        const auto a = dir.write("bad.off", "OFX\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        requireFileError(loadMesh(a), a, "malformed OFF header");
+        const auto b = dir.write("bad2.off", "OFF\nthree 1 0\n0 0 0\n");
+        requireFileError(loadMesh(b), b, "malformed OFF header");
+        const auto c =
+            dir.write("noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+        requireFileError(loadMesh(c), c, "end_header");
+        const auto d = dir.write("nomagic.ply", "plx\nformat ascii 1.0\nend_header\n");
+        requireFileError(loadMesh(d), d, "malformed PLY header");
+        const auto e =
+            dir.write("badcount.ply", "ply\nformat ascii 1.0\nelement vertex -5\nend_header\n");
+        requireFileError(loadMesh(e), e, "no valid count");
+        const auto f =
+            dir.write("badformat.ply", "ply\nformat utf7 1.0\nelement vertex 1\nend_header\n");
+        requireFileError(loadMesh(f), f, "unknown format");
+        const auto g = dir.write("short.stl", std::string(40, 'x'));
+        requireFileError(loadMesh(g), g, "too short");
+    }
+    SECTION("absurd counts are refused before any allocation") {
+        const auto a =
+            dir.write("huge.off", "OFF\n1000000000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        requireFileError(loadMesh(a), a, "1000000000000 vertices");
+        const auto b =
+            dir.write("huge.ply",
+                      "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
+                      "property float x\nproperty float y\nproperty float z\n"
+                      "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
+        requireFileError(loadMesh(b), b, "1000000000000");
+        // Under the element limit but more than the file can hold.
+        const auto c =
+            dir.write("lying.ply",
+                      "ply\nformat ascii 1.0\nelement vertex 40000000\nproperty float x\n"
+                      "property float y\nproperty float z\nelement face 1\n"
+                      "property list uchar int vertex_indices\nend_header\n0 0 0\n");
+        requireFileError(loadMesh(c), c, "but the file has");
+        const auto d = dir.write("lying.stl",
+                                 binaryStl({{vec3(0), vec3(1, 0, 0), vec3(0, 1, 0)}}, 4000000000u));
+        requireFileError(loadMesh(d), d, "4000000000 triangles");
+    }
+    SECTION("NaN coordinates: vertices and their triangles dropped, counted") {
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        const auto p = dir.write(
+            "nan.ply", binaryPly({{0, 0, 0}, {1, 0, 0}, {0, 0, -1}, {nan, 0, 0}, {1, 0, -1}},
+                                 {{0, 1, 2}, {1, 3, 2}, {1, 4, 2}}));
+        auto r = loadMesh(p);
+        REQUIRE(r.ok());
+        CHECK(r->report.nonfinite_vertices == 1);
+        CHECK(r->report.nonfinite_triangles == 1);
+        CHECK(r->mesh.triangleCount() == 2);
+        for (const vec3& v : r->mesh.positions) CHECK(isFinite(v));
+        CHECK(r->report.repairsText().find("NaN") != std::string::npos);
+        // Every vertex NaN: nothing left, an error rather than an empty mesh.
+        const auto q = dir.write("allnan.stl", binaryStl({{vec3(nan), vec3(nan), vec3(nan)}}, 1));
+        auto rq = loadMesh(q);
+        REQUIRE_FALSE(rq.ok());
+        CHECK(rq.error().rfind(q + ": ", 0) == 0);
+        // NaN as text in an OBJ: an error or a counted repair, never a NaN vertex.
+        const auto o =
+            dir.write("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 0 -1\nv 0 0 -1\nf 1 2 4\nf 1 2 3\n");
+        auto ro = loadMesh(o);
+        if (ro.ok())
+            for (const vec3& v : ro->mesh.positions) CHECK(isFinite(v));
+        else
+            CHECK(ro.error().rfind(o + ": ", 0) == 0);
+    }
+    SECTION("degenerate triangles dropped and counted") {
+        const auto p = dir.write(
+            "degen.obj", "v 0 0 0\nv 1 0 0\nv 0 0 -1\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 4 2\n");
+        auto r = loadMesh(p);
+        REQUIRE(r.ok());
+        CHECK(r->report.degenerate_triangles >= 1);
+        CHECK(r->mesh.triangleCount() == 1);
+        CHECK(r->report.repaired());
+        const auto q = dir.write("alldegen.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+        requireFileError(loadMesh(q), q, "no valid triangles");
+    }
+    SECTION("non-manifold edge noted, faces kept") {
+        // Three triangles sharing the edge (0,0,0)-(1,0,0).
+        const auto p = dir.write(
+            "fan.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n");
+        auto r = loadMesh(p);
+        REQUIRE(r.ok());
+        CHECK(r->report.nonmanifold_edges == 1);
+        CHECK(r->mesh.triangleCount() + r->report.faces_rejected == 3);
+        CHECK(r->report.repairsText().find("non-manifold") != std::string::npos);
+    }
+    SECTION("UTF-16 text, with and without byte-order mark") {
+        const std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        std::string le = "\xFF\xFE", be = "\xFE\xFF", bare;
+        for (char c : text) {
+            le += c;
+            le += '\0';
+            be += '\0';
+            be += c;
+            bare += c;
+            bare += '\0';
+        }
+        for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"le.obj", le},
+                                          {"be.off", be},
+                                          {"bare.obj", bare},
+                                          {"le.ply", le},
+                                          {"le.stl", le}}) {
+            const auto p = dir.write(name, bytes);
+            requireFileError(loadMesh(p), p, "UTF-16");
+        }
+    }
+    SECTION("unknown extension") {
+        const auto p = dir.write("mesh.xyz", "v 0 0 0\n");
+        requireFileError(loadMesh(p), p, "unknown extension '.xyz'");
+        const auto q = dir.write("noext", "v 0 0 0\n");
+        requireFileError(loadMesh(q), q, "unknown extension");
+    }
+    SECTION("binary garbage in a text format") {
+        const auto p = dir.write("garbage.obj", std::string("v 0 0 0\n\x01\x02\x00\x7f", 12));
+        requireFileError(loadMesh(p), p, "binary byte");
+    }
+    SECTION("bad scale") {
+        const auto p = dir.write("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        MeshLoadSettings s;
+        s.scale = 0.0f;
+        requireFileError(loadMesh(p, s), p, "scale");
+        s.scale = std::numeric_limits<float>::quiet_NaN();
+        requireFileError(loadMesh(p, s), p, "scale");
+    }
+}
+
+TEST_CASE("loadMesh survives random bytes", "[world][mesh_io][property]") {
+    TempDir dir;
+    const char* exts[] = {".obj", ".off", ".ply", ".stl"};
+    const char* heads[] = {
+        "", "OFF\n",
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n",
+        "solid x\nfacet normal 0 0 1\n", "v 1 2 3\nf 1 2 3\n"};
+    for (uint64_t seed = 1; seed <= 60; ++seed) {
+        Rng rng(seed);
+        std::string bytes = heads[rng.below(5)];
+        const uint32_t n = rng.below(400);
+        for (uint32_t i = 0; i < n; ++i) bytes += char(rng.below(256));
+        const std::string p = dir.write("fuzz" + std::to_string(seed) + exts[seed % 4], bytes);
+        auto r = loadMesh(p);  // must neither crash nor hang
+        if (r.ok()) {
+            CHECK(r->mesh.triangleCount() > 0);
+            for (const vec3& v : r->mesh.positions) CHECK(isFinite(v));
+        } else {
+            CHECK(r.error().rfind(p + ": ", 0) == 0);
+            CHECK(r.error().find('\n') == std::string::npos);
+        }
+    }
+}
+
+TEST_CASE("saveMesh round trip through OBJ and PLY", "[world][mesh_io]") {
+    TempDir dir;
+    TerrainSettings s = defaultTerrainSettings(TerrainKind::kStairs);
+    s.size_m = 8.0f;
+    s.cells = 16;
+    auto t = Terrain::generate(s);
+    REQUIRE(t.ok());
+    for (const char* ext : {".obj", ".ply"}) {
+        SECTION(std::string("format ") + ext) {
+            const std::string p = dir.file(std::string("stairs") + ext);
+            REQUIRE(saveMesh(t->mesh(), p).ok());
+            auto r = loadMesh(p);
+            REQUIRE(r.ok());
+            REQUIRE(r->mesh.triangleCount() == t->mesh().triangleCount());
+            REQUIRE(r->mesh.vertexCount() == t->mesh().vertexCount());
+            CHECK(r->report.bounds.min_ws == t->mesh().bounds().min_ws);
+            CHECK(r->report.bounds.max_ws == t->mesh().bounds().max_ws);
+            CHECK_FALSE(r->report.repaired());
+        }
+    }
+    SECTION("refuses an unknown extension and an empty mesh, keeps an old file") {
+        const std::string p = dir.write("keep.obj", "old");
+        CHECK_FALSE(saveMesh(TriangleMesh{}, p).ok());
+        CHECK_FALSE(saveMesh(t->mesh(), dir.file("x.stl")).ok());
+        std::ifstream f(p);
+        std::string contents((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        CHECK(contents == "old");
+    }
+}

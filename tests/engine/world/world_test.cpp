@@ -1,0 +1,499 @@
+#include "tarsus/world/world.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <thread>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "tarsus/core/hash.h"
+#include "tarsus/core/rng.h"
+#include "tarsus/world/mesh_io.h"
+#include "tarsus/world/terrain.h"
+#include "test_util.h"
+
+using namespace tarsus;
+using namespace tarsus::world;
+
+namespace {
+
+constexpr TerrainKind kAllKinds[] = {
+    TerrainKind::kFlat,     TerrainKind::kHills, TerrainKind::kRamp,      TerrainKind::kStairs,
+    TerrainKind::kBoulders, TerrainKind::kGaps,  TerrainKind::kPlayground};
+
+Terrain makeTerrain(TerrainKind kind, uint64_t seed, float size = 24.0f, int cells = 48) {
+    TerrainSettings s = defaultTerrainSettings(kind);
+    s.seed = seed;
+    s.size_m = size;
+    s.cells = cells;
+    auto t = Terrain::generate(s);
+    REQUIRE(t.ok());
+    return std::move(t).value();
+}
+
+Ray downRay(float x, float z, float from_y = 20.0f) {
+    Ray r;
+    r.origin_ws = vec3(x, from_y, z);
+    r.direction_ws = vec3(0, -1, 0);
+    r.t_max_m = 100.0f;
+    return r;
+}
+
+// Down-rays at random points (away from vertical walls, where the exact side is a
+// matter of rounding) hit at the terrain's height within 1e-4.
+void checkDownRays(const World& w, const Terrain& t, uint64_t seed, int count) {
+    Rng rng(seed);
+    const float h = 0.5f * t.settings().size_m - 1e-3f;
+    int checked = 0;
+    for (int i = 0; i < count; ++i) {
+        const float x = rng.uniform(-h, h), z = rng.uniform(-h, h);
+        bool near_wall = false;
+        const auto& k = t.profile();
+        for (size_t j = 0; j + 1 < k.size(); ++j)
+            near_wall |= k[j].x == k[j + 1].x && std::abs(x - k[j].x) < 1e-3f;
+        if (near_wall) continue;
+        const RayHit hit = w.raycast(downRay(x, z));
+        REQUIRE(hit.hit);
+        CHECK(hit.geometry_id == World::kTerrainId);
+        CHECK(hit.point_ws.y == Approx(t.heightAt(x, z)).margin(1e-4));
+        CHECK(hit.distance_m == Approx(20.0f - t.heightAt(x, z)).margin(1e-4));
+        CHECK(hit.normal_ws.y > 0.0f);  // faces the ray's origin, above
+        CHECK(glm::length(hit.normal_ws) == Approx(1.0f));
+        ++checked;
+    }
+    CHECK(checked > count / 2);
+}
+
+}  // namespace
+
+TEST_CASE("World::raycast down-rays agree with Terrain::heightAt", "[world][raycast][property]") {
+    for (TerrainKind kind : kAllKinds) {
+        SECTION(std::string("generated ") + std::string(terrainKindName(kind))) {
+            for (uint64_t seed = 1; seed <= 4; ++seed) {
+                const Terrain t = makeTerrain(kind, seed);
+                World w;
+                REQUIRE(w.setTerrain(t.mesh()).ok());
+                w.commit();
+                checkDownRays(w, t, seed * 31, 300);
+            }
+        }
+    }
+    SECTION("exported to OBJ and PLY, then loaded") {
+        test::TempDir dir;
+        for (TerrainKind kind : kAllKinds) {
+            const Terrain t = makeTerrain(kind, 9);
+            for (const char* ext : {".obj", ".ply"}) {
+                const std::string path = dir.file(std::string(terrainKindName(kind)) + ext);
+                REQUIRE(saveMesh(t.mesh(), path).ok());
+                auto loaded = loadMesh(path);
+                REQUIRE(loaded.ok());
+                World w;
+                REQUIRE(w.setTerrain(loaded->mesh).ok());
+                w.commit();
+                checkDownRays(w, t, 77, 200);
+            }
+        }
+    }
+    SECTION("a z-up export loaded with --up z matches too") {
+        test::TempDir dir;
+        const Terrain t = makeTerrain(TerrainKind::kHills, 3);
+        TriangleMesh zup = t.mesh();
+        // World (x, y, z) -> file (x, -z, y): the inverse of the loader's z-up rotation.
+        for (vec3& p : zup.positions) p = vec3(p.x, -p.z, p.y);
+        const std::string path = dir.file("zup.ply");
+        REQUIRE(saveMesh(zup, path).ok());
+        MeshLoadSettings s;
+        s.up = UpAxis::kZ;
+        auto loaded = loadMesh(path, s);
+        REQUIRE(loaded.ok());
+        World w;
+        REQUIRE(w.setTerrain(loaded->mesh).ok());
+        w.commit();
+        checkDownRays(w, t, 5, 200);
+    }
+}
+
+TEST_CASE("World::raycast hits obstacles with their tag, id and normal", "[world][obstacles]") {
+    const Terrain flat = makeTerrain(TerrainKind::kFlat, 1);
+    World w;
+    REQUIRE(w.setTerrain(flat.mesh()).ok());
+    ObstacleDesc box;
+    box.half_extents_m = vec3(1.0f, 0.5f, 1.0f);
+    box.pose_ws = glm::translate(mat4(1.0f), vec3(0, 0.5f, 0));
+    box.tag = SurfaceTag::kWalkable;
+    const auto box_id = w.addObstacle(box);
+    ObstacleDesc sphere;
+    sphere.shape = ObstacleShape::kSphere;
+    sphere.radius_m = 0.75f;
+    sphere.pose_ws = glm::translate(mat4(1.0f), vec3(5, 1, 0));
+    sphere.tag = SurfaceTag::kForbidden;
+    const auto sphere_id = w.addObstacle(sphere);
+    ObstacleDesc capsule;
+    capsule.shape = ObstacleShape::kCapsule;
+    capsule.radius_m = 0.3f;
+    capsule.half_height_m = 1.0f;
+    capsule.pose_ws = glm::translate(mat4(1.0f), vec3(-5, 2, 0));
+    capsule.tag = SurfaceTag::kForbidden;
+    const auto capsule_id = w.addObstacle(capsule);
+    ObstacleDesc tilted = box;  // rotated 45 degrees about z
+    tilted.pose_ws = glm::rotate(glm::translate(mat4(1.0f), vec3(0, 1, 6)), kPi / 4, vec3(0, 0, 1));
+    const auto tilted_id = w.addObstacle(tilted);
+    REQUIRE(box_id.ok());
+    REQUIRE(sphere_id.ok());
+    REQUIRE(capsule_id.ok());
+    REQUIRE(tilted_id.ok());
+    w.commit();
+
+    SECTION("box top") {
+        const RayHit h = w.raycast(downRay(0.3f, -0.2f));
+        REQUIRE(h.hit);
+        CHECK(h.geometry_id == *box_id);
+        CHECK(h.tag == SurfaceTag::kWalkable);
+        CHECK(h.point_ws.y == Approx(1.0f).margin(1e-5));
+        CHECK(h.normal_ws.y == Approx(1.0f).margin(1e-5));
+    }
+    SECTION("sphere: exact distance, forbidden, radial normal") {
+        const RayHit h = w.raycast(downRay(5.0f, 0.0f));
+        REQUIRE(h.hit);
+        CHECK(h.geometry_id == *sphere_id);
+        CHECK(h.tag == SurfaceTag::kForbidden);
+        CHECK(h.point_ws.y == Approx(1.75f).margin(1e-4));
+        Ray side;
+        side.origin_ws = vec3(0.0f, 1.0f, 0.3f);
+        side.origin_ws.x = 10.0f;
+        side.direction_ws = vec3(-1, 0, 0);
+        const RayHit hs = w.raycast(side);
+        REQUIRE(hs.hit);
+        CHECK(hs.geometry_id == *sphere_id);
+        const vec3 radial = glm::normalize(hs.point_ws - vec3(5, 1, 0));
+        CHECK(glm::dot(hs.normal_ws, radial) == Approx(1.0f).margin(1e-3));
+    }
+    SECTION("capsule: top cap and side") {
+        const RayHit h = w.raycast(downRay(-5.0f, 0.0f));
+        REQUIRE(h.hit);
+        CHECK(h.geometry_id == *capsule_id);
+        CHECK(h.point_ws.y == Approx(3.3f).margin(1e-3));
+        Ray side;
+        side.origin_ws = vec3(-5.0f, 1.5f, 5.0f);
+        side.direction_ws = vec3(0, 0, -1);
+        const RayHit hs = w.raycast(side);
+        REQUIRE(hs.hit);
+        CHECK(hs.geometry_id == *capsule_id);
+        CHECK(hs.point_ws.z == Approx(0.3f).margin(1e-3));
+        CHECK(hs.normal_ws.z == Approx(1.0f).margin(1e-3));
+        // Bottom cap, from below the ground plane's level is hidden by the terrain: from the side.
+        Ray low;
+        low.origin_ws = vec3(-5.0f, 0.75f, 5.0f);
+        low.direction_ws = vec3(0, 0, -1);
+        const RayHit hl = w.raycast(low);
+        REQUIRE(hl.hit);
+        CHECK(hl.geometry_id == *capsule_id);
+        CHECK(hl.point_ws.z == Approx(std::sqrt(0.09f - 0.0625f)).margin(1e-3));
+    }
+    SECTION("rotated box: world-space normal") {
+        const RayHit h = w.raycast(downRay(0.2f, 6.0f));
+        REQUIRE(h.hit);
+        CHECK(h.geometry_id == *tilted_id);
+        CHECK(std::abs(h.normal_ws.x) == Approx(std::sqrt(0.5f)).margin(1e-4));
+        CHECK(h.normal_ws.y == Approx(std::sqrt(0.5f)).margin(1e-4));
+    }
+    SECTION("miss, t_max and invalid rays") {
+        Ray up = downRay(20.0f, 20.0f);  // outside the terrain's footprint
+        CHECK_FALSE(w.raycast(up).hit);
+        Ray shortr = downRay(0.0f, 0.0f);
+        shortr.t_max_m = 5.0f;
+        CHECK_FALSE(w.raycast(shortr).hit);
+        Ray nan = downRay(std::nanf(""), 0.0f);
+        CHECK_FALSE(w.raycast(nan).hit);
+        Ray zero = downRay(0.0f, 0.0f);
+        zero.direction_ws = vec3(0.0f);
+        CHECK_FALSE(w.raycast(zero).hit);
+    }
+    SECTION("groundBelow along an arbitrary up vector: a wall") {
+        const RayHit h = w.groundBelow(vec3(3.0f, 0.5f, 0.0f), vec3(1, 0, 0), 0.0f, 10.0f);
+        REQUIRE(h.hit);  // looking along -x from x = 3: the box's +x face at x = 1
+        CHECK(h.geometry_id == *box_id);
+        CHECK(h.point_ws.x == Approx(1.0f).margin(1e-5));
+        CHECK(h.normal_ws.x == Approx(1.0f).margin(1e-5));
+    }
+    SECTION("per-triangle terrain tags") {
+        TriangleMesh m = flat.mesh();
+        m.setTag(SurfaceTag::kForbidden);
+        World w2;
+        REQUIRE(w2.setTerrain(m).ok());
+        w2.commit();
+        const RayHit h = w2.raycast(downRay(3.0f, 3.0f));
+        REQUIRE(h.hit);
+        CHECK(h.tag == SurfaceTag::kForbidden);
+        CHECK_FALSE(w2.geometryMoves(World::kTerrainId));
+    }
+}
+
+TEST_CASE("World obstacles move within the frame they are committed", "[world][dynamic]") {
+    const Terrain flat = makeTerrain(TerrainKind::kFlat, 1);
+    World w;
+    REQUIRE(w.setTerrain(flat.mesh()).ok());
+    ObstacleDesc plat;
+    plat.half_extents_m = vec3(1.0f, 0.25f, 1.0f);
+    plat.pose_ws = glm::translate(mat4(1.0f), vec3(0, 1, 0));
+    plat.motion.kind = MotionKind::kBackAndForth;
+    plat.motion.amplitude_ws = vec3(3, 0, 0);
+    plat.motion.period_s = 4.0f;
+    const auto id = w.addObstacle(plat);
+    REQUIRE(id.ok());
+    ObstacleDesc still = plat;
+    still.motion = Motion{};
+    still.pose_ws = glm::translate(mat4(1.0f), vec3(0, 1, 8));
+    const auto still_id = w.addObstacle(still);
+    REQUIRE(still_id.ok());
+    w.update(0.0f);
+    w.commit();
+
+    SECTION("back-and-forth: the platform leaves and the ground appears") {
+        REQUIRE(w.raycast(downRay(0, 0)).geometry_id == *id);
+        w.update(1.0f);  // quarter period: at +3 m
+        w.commit();
+        const RayHit there = w.raycast(downRay(3, 0));
+        CHECK(there.geometry_id == *id);
+        CHECK(there.point_ws.y == Approx(1.25f).margin(1e-5));
+        const RayHit gone = w.raycast(downRay(0, 0));
+        CHECK(gone.geometry_id == World::kTerrainId);
+        CHECK(gone.point_ws.y == Approx(0.0f).margin(1e-5));
+        CHECK(w.geometryTransform(*id)[3].x == Approx(3.0f).margin(1e-5));
+    }
+    SECTION("a foot planted on the platform is carried") {
+        const RayHit plant = w.raycast(downRay(0.4f, -0.3f));
+        REQUIRE(plant.geometry_id == *id);
+        REQUIRE(w.geometryMoves(*id));
+        CHECK_FALSE(w.geometryMoves(*still_id));
+        CHECK_FALSE(w.geometryMoves(World::kTerrainId));
+        const vec3 foot_ls =
+            vec3(glm::inverse(w.geometryTransform(*id)) * vec4(plant.point_ws, 1.0f));
+        Rng rng(3);
+        for (int i = 0; i < 20; ++i) {
+            w.update(rng.uniform(0.0f, 10.0f));
+            w.commit();
+            const vec3 foot_ws = vec3(w.geometryTransform(*id) * vec4(foot_ls, 1.0f));
+            const RayHit h = w.raycast(downRay(foot_ws.x, foot_ws.z));
+            CHECK(h.geometry_id == *id);
+            CHECK(h.point_ws.y == Approx(foot_ws.y).margin(1e-5));
+        }
+    }
+    SECTION("setTransform by hand, then rotation and path motions") {
+        REQUIRE(w.setTransform(*still_id, glm::translate(mat4(1.0f), vec3(0, 2, -6))).ok());
+        w.commit();
+        CHECK(w.geometryMoves(*still_id));
+        CHECK(w.raycast(downRay(0, -6)).point_ws.y == Approx(2.25f).margin(1e-5));
+        CHECK(w.raycast(downRay(0, 8)).geometry_id == World::kTerrainId);
+
+        ObstacleDesc bar;  // a long bar spinning about y
+        bar.half_extents_m = vec3(3.0f, 0.1f, 0.2f);
+        bar.pose_ws = glm::translate(mat4(1.0f), vec3(-8, 1, -8));
+        bar.motion.kind = MotionKind::kRotation;
+        bar.motion.axis_ws = vec3(0, 1, 0);
+        bar.motion.angular_speed_rad_s = kPi / 2;  // a quarter turn per second
+        const auto bar_id = w.addObstacle(bar);
+        ObstacleDesc cart;
+        cart.half_extents_m = vec3(0.5f);
+        cart.motion.kind = MotionKind::kPath;
+        cart.motion.path_ws = {vec3(8, 1, -8), vec3(8, 1, 0), vec3(0, 1, 0)};
+        cart.motion.speed_m_s = 2.0f;
+        cart.motion.loop = false;
+        const auto cart_id = w.addObstacle(cart);
+        REQUIRE(bar_id.ok());
+        REQUIRE(cart_id.ok());
+        w.update(0.0f);
+        w.commit();
+        CHECK(w.raycast(downRay(-10.5f, -8)).geometry_id == *bar_id);
+        CHECK(w.raycast(downRay(-8, -10.5f)).geometry_id == World::kTerrainId);
+        CHECK(w.raycast(downRay(8, -8)).geometry_id == *cart_id);
+        w.update(1.0f);
+        w.commit();
+        CHECK(w.raycast(downRay(-10.5f, -8)).geometry_id == World::kTerrainId);
+        CHECK(w.raycast(downRay(-8, -10.5f)).geometry_id == *bar_id);
+        CHECK(w.raycast(downRay(8, -6)).geometry_id == *cart_id);  // 2 m along the path
+        w.update(6.0f);  // 12 m: 8 m down the first leg, 4 m along the second
+        w.commit();
+        CHECK(w.raycast(downRay(4, 0)).geometry_id == *cart_id);
+        w.update(13.0f);  // 26 m: the end is at 16 m, so 10 m back, i.e. 6 m from the start
+        w.commit();
+        CHECK(w.raycast(downRay(8, -2)).geometry_id == *cart_id);
+        CHECK(w.raycast(downRay(4, 0)).geometry_id == World::kTerrainId);
+    }
+    SECTION("bad obstacles and ids are refused with a message") {
+        ObstacleDesc d;
+        d.shape = ObstacleShape::kSphere;
+        d.radius_m = 0.0f;
+        auto r = w.addObstacle(d);
+        REQUIRE_FALSE(r.ok());
+        CHECK(r.error().find("radius_m") != std::string::npos);
+        d.shape = ObstacleShape::kMesh;
+        d.mesh.positions = {vec3(0), vec3(1, 0, 0)};
+        d.mesh.triangles = {{0, 1, 5}};
+        auto m = w.addObstacle(d);
+        REQUIRE_FALSE(m.ok());
+        CHECK(m.error().find("uses vertex 5 of 2") != std::string::npos);
+        ObstacleDesc p;
+        p.motion.kind = MotionKind::kPath;
+        auto pr = w.addObstacle(p);
+        REQUIRE_FALSE(pr.ok());
+        CHECK(pr.error().find("path") != std::string::npos);
+        CHECK_FALSE(w.setTransform(999, mat4(1.0f)).ok());
+        CHECK_FALSE(w.setTransform(World::kTerrainId, mat4(1.0f)).ok());
+        CHECK_FALSE(w.setTransform(*id, mat4(0.0f)).ok());
+        TriangleMesh empty;
+        CHECK_FALSE(w.setTerrain(empty).ok());
+    }
+}
+
+TEST_CASE("World::raycastBatch equals raycast", "[world][batch][property]") {
+    const Terrain t = makeTerrain(TerrainKind::kPlayground, 4, 32.0f, 64);
+    World w;
+    REQUIRE(w.setTerrain(t.mesh()).ok());
+    ObstacleDesc box;
+    box.pose_ws = glm::translate(mat4(1.0f), vec3(1, 3, 1));
+    REQUIRE(w.addObstacle(box).ok());
+    w.commit();
+    for (uint64_t seed = 1; seed <= 50; ++seed) {
+        Rng rng(seed);
+        const size_t n = 1 + rng.below(40);  // exercises the 16, 8 and 4 packets and tails
+        std::vector<Ray> rays(n);
+        const vec3 center(rng.uniform(-14, 14), 6.0f, rng.uniform(-14, 14));
+        for (Ray& r : rays) {
+            r.origin_ws = center + vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+            r.direction_ws =
+                glm::normalize(vec3(rng.uniform(-0.3f, 0.3f), -1.0f, rng.uniform(-0.3f, 0.3f)));
+            r.t_max_m = rng.uniform(2.0f, 20.0f);
+        }
+        if (n > 3) rays[2].origin_ws.x = std::nanf("");  // an invalid lane misses alone
+        std::vector<RayHit> batch(n);
+        w.raycastBatch(rays, batch);
+        for (size_t i = 0; i < n; ++i) {
+            const RayHit one = w.raycast(rays[i]);
+            REQUIRE(batch[i].hit == one.hit);
+            if (!one.hit) continue;
+            CHECK(batch[i].geometry_id == one.geometry_id);
+            CHECK(batch[i].tag == one.tag);
+            CHECK(batch[i].distance_m == Approx(one.distance_m).margin(1e-5));
+            CHECK(glm::dot(batch[i].normal_ws, one.normal_ws) == Approx(1.0f).margin(1e-5));
+        }
+    }
+}
+
+TEST_CASE("World::segmentClearance", "[world][clearance]") {
+    const Terrain flat = makeTerrain(TerrainKind::kFlat, 1);
+    World w;
+    REQUIRE(w.setTerrain(flat.mesh()).ok());
+    ObstacleDesc crate;
+    crate.half_extents_m = vec3(0.5f);
+    crate.pose_ws = glm::translate(mat4(1.0f), vec3(0, 0.5f, 0));
+    crate.tag = SurfaceTag::kForbidden;
+    const auto id = w.addObstacle(crate);
+    REQUIRE(id.ok());
+    w.commit();
+    SECTION("clear above the crate") {
+        const Clearance c = w.segmentClearance(vec3(-2, 1.5f, 0), vec3(2, 1.5f, 0), 0.1f);
+        CHECK(c.clear);
+        CHECK(c.geometry_id == kNoGeometry);
+    }
+    SECTION("blocked through the crate, at the right fraction") {
+        const Clearance c = w.segmentClearance(vec3(-2, 0.5f, 0), vec3(2, 0.5f, 0), 0.05f);
+        REQUIRE_FALSE(c.clear);
+        CHECK(c.geometry_id == *id);
+        CHECK(c.tag == SurfaceTag::kForbidden);
+        CHECK(c.hit_fraction == Approx(1.5f / 4.0f).margin(1e-4));
+    }
+    SECTION("the radius matters: a near miss is blocked by a fat capsule") {
+        CHECK(w.segmentClearance(vec3(-2, 1.2f, 0), vec3(2, 1.2f, 0), 0.1f).clear);
+        CHECK_FALSE(w.segmentClearance(vec3(-2, 1.2f, 0), vec3(2, 1.2f, 0), 0.3f).clear);
+    }
+    SECTION("the ground blocks a segment dipping into it; polylines") {
+        const Clearance c = w.segmentClearance(vec3(3, 1, 0), vec3(5, -1, 0), 0.0f);
+        REQUIRE_FALSE(c.clear);
+        CHECK(c.geometry_id == World::kTerrainId);
+        CHECK(c.hit_fraction == Approx(0.5f).margin(1e-4));
+        const vec3 arc[] = {vec3(-2, 0.2f, 0), vec3(-1, 1.5f, 0), vec3(1, 1.5f, 0),
+                            vec3(2, 0.2f, 0)};
+        CHECK(w.polylineClearance(arc, 0.1f).clear);
+        const vec3 low[] = {vec3(-2, 0.2f, 0), vec3(-1, 0.4f, 0), vec3(1, 0.4f, 0),
+                            vec3(2, 0.2f, 0)};
+        const Clearance lc = w.polylineClearance(low, 0.1f);
+        CHECK_FALSE(lc.clear);
+        CHECK(lc.geometry_id == *id);
+    }
+    SECTION("zero-length segment is clear, not NaN") {
+        const Clearance c = w.segmentClearance(vec3(3, 1, 0), vec3(3, 1, 0), 0.1f);
+        CHECK(c.clear);
+        CHECK(std::isfinite(c.hit_fraction));
+    }
+}
+
+TEST_CASE("World queries are thread-safe: 2 threads give the answers of 1",
+          "[world][threads][determinism]") {
+#if defined(__SANITIZE_ADDRESS__)
+    // ASan+UBSan CI runs 3-10x slower: 100k queries per thread keep this under ~20 s.
+    constexpr uint32_t kPerThread = 100'000;
+#else
+    constexpr uint32_t kPerThread = 1'000'000;  // the 2 threads x 1M queries
+#endif
+    const Terrain t = makeTerrain(TerrainKind::kPlayground, 2, 64.0f, 128);
+    World w;
+    REQUIRE(w.setTerrain(t.mesh()).ok());
+    for (int i = 0; i < 20; ++i) {
+        ObstacleDesc d;
+        d.shape = ObstacleShape(i % 3);
+        d.pose_ws =
+            glm::translate(mat4(1.0f), vec3(float(i * 3 - 30), 2.0f, float((i * 7) % 20 - 10)));
+        d.tag = i % 2 ? SurfaceTag::kForbidden : SurfaceTag::kWalkable;
+        REQUIRE(w.addObstacle(d).ok());
+    }
+    w.commit();
+    // Query i depends only on i: a mix of down-rays and clearance tests.
+    auto run = [&w](uint32_t begin, uint32_t end) {
+        Hasher h;
+        for (uint32_t i = begin; i < end; ++i) {
+            Rng rng(i);
+            const vec3 p(rng.uniform(-32, 32), rng.uniform(1, 4), rng.uniform(-32, 32));
+            if (i % 8 == 7) {
+                const Clearance c = w.segmentClearance(
+                    p, p + vec3(rng.uniform(-1, 1), -1.0f, rng.uniform(-1, 1)), 0.05f);
+                h.value(c.clear);
+                h.value(c.hit_fraction);
+                h.value(c.geometry_id);
+            } else {
+                const RayHit r = w.groundBelow(p, vec3(0, 1, 0), 1.0f, 10.0f);
+                h.value(r.hit);
+                h.value(r.point_ws);
+                h.value(r.normal_ws);
+                h.value(r.geometry_id);
+                h.value(r.tag);
+            }
+        }
+        return h.digest();
+    };
+    const uint64_t ref0 = run(0, kPerThread), ref1 = run(kPerThread, 2 * kPerThread);
+    SECTION("std::thread") {
+        uint64_t got0 = 0, got1 = 0;
+        std::thread a([&] { got0 = run(0, kPerThread); });
+        std::thread b([&] { got1 = run(kPerThread, 2 * kPerThread); });
+        a.join();
+        b.join();
+        CHECK(got0 == ref0);
+        CHECK(got1 == ref1);
+    }
+    SECTION("tbb task_arena of 2") {
+        constexpr uint32_t kChunks = 2;
+        uint64_t got[kChunks] = {};
+        tbb::task_arena arena(2);
+        arena.execute([&] {
+            tbb::parallel_for(uint32_t(0), kChunks, [&](uint32_t c) {
+                got[c] = run(c * kPerThread, (c + 1) * kPerThread);
+            });
+        });
+        CHECK(got[0] == ref0);
+        CHECK(got[1] == ref1);
+    }
+}
