@@ -36,8 +36,10 @@ enum class SolveStatus : uint8_t {
 /// Returned by every solver.
 struct SolveResult {
     SolveStatus status = SolveStatus::kInvalidInput;  ///< see SolveStatus
-    int iterations = 0;  ///< solver iterations used (0 when the warm start was already within tolerance)
-    float error_m = 0.0f;  ///< final distance end effector ↔ target (max over effectors). unit: meter
+    int iterations =
+        0;  ///< solver iterations used (0 when the warm start was already within tolerance)
+    float error_m =
+        0.0f;  ///< final distance end effector ↔ target (max over effectors). unit: meter
 };
 
 /// Short, stable name of a status ("reached", "unreachable", "iteration_limit", "invalid_input").
@@ -74,17 +76,19 @@ struct JointConstraint {
     /// Ignored for hinges (a hinge has no twist freedom). Range [-pi, twist_max_rad].
     /// unit: radian. default -pi (no limit)
     float twist_min_rad = -kPi;
-    float twist_max_rad = kPi;  ///< upper twist limit, in [twist_min_rad, pi]. unit: radian. default pi
+    float twist_max_rad =
+        kPi;  ///< upper twist limit, in [twist_min_rad, pi]. unit: radian. default pi
 
-    /// A hinge about `axis_ps` (unit), angle 0 along `zero_ps` (unit, ⟂ axis), angle range [lo, hi].
+    /// A hinge about `axis_ps` (unit), angle 0 along `zero_ps` (unit, ⟂ axis), angle range [lo,
+    /// hi].
     static JointConstraint hinge(const vec3& axis_ps, const vec3& zero_ps, float lo_rad,
                                  float hi_rad);
     /// A circular cone of half-angle `half_rad` about `axis_ps` (unit).
     static JointConstraint cone(const vec3& axis_ps, float half_rad);
     /// An elliptical cone about `axis_ps` (unit): half-angle `half_a_rad` toward `ref_ps`
     /// (unit, ⟂ axis) and `half_b_rad` toward axis_ps × ref_ps.
-    static JointConstraint ellipticalCone(const vec3& axis_ps, const vec3& ref_ps,
-                                          float half_a_rad, float half_b_rad);
+    static JointConstraint ellipticalCone(const vec3& axis_ps, const vec3& ref_ps, float half_a_rad,
+                                          float half_b_rad);
     /// Returns a copy with twist limits [lo, hi].
     JointConstraint withTwist(float lo_rad, float hi_rad) const;
 };

@@ -13,8 +13,9 @@ struct FabrikSettings {
     /// Distance end effector ↔ target at which the solve stops, > 0. unit: meter. default 1e-4
     float tolerance_m = 1e-4f;
     /// Stop early when an iteration improves the error by less than this fraction of
-    /// the tolerance (the chain is stuck against its limits), >= 0. default 0.01
-    float min_progress_fraction = 0.01f;
+    /// the tolerance (the chain is stuck against its limits), >= 0; 0 disables it.
+    /// default 1e-3
+    float min_progress_fraction = 1e-3f;
 };
 
 /// Solves `chain` so that its end effector reaches `target_ws` (world, meter).

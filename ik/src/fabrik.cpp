@@ -1,0 +1,115 @@
+// FABRIK on a single chain.
+//
+// Design note. FABRIK (Aristidou & Lasenby, "FABRIK: a fast, iterative solver for the
+// inverse kinematics problem", Graphical Models 73(5), 2011) works on positions only:
+// a backward pass pins the end effector to the target and walks to the root, placing
+// each joint on the line to its old position at the bone's length; a forward pass pins
+// the root back and walks out again. Lengths are preserved exactly by construction.
+//
+// - Unreachable targets: when |target - root| >= chain length the unconstrained answer
+//   is closed form, a straight chain toward the target (one "iteration").
+// - Constraints (Aristidou, Chrysanthou & Lasenby, "Extending FABRIK with model
+//   constraints", CAVW 27(1), 2016): in the forward pass each new bone direction is
+//   expressed in its parent's freshly updated frame and projected into the joint's
+//   limits (hinge plane and range; circular cone; elliptical cone by radial projection
+//   of the swing vector). The backward pass applies hinge limits (and cones about the
+//   straight continuation) in reverse, each bone relative to its child, as in the 2016
+//   paper; the forward pass has the last word, so the returned pose always satisfies
+//   the limits.
+// - Rotation recovery: a bone's new local rotation is the shortest rotation from its
+//   old direction to its new one, both in parent space (axis A×B, angle acos A·B),
+//   applied to the old local rotation. Twist is thereby kept and frames never flip;
+//   hinges rotate about their own axis, so they stay exact hinges. Twist limits clamp
+//   the swing-twist decomposition.
+// - Look-ahead twist: a hinge can only bend in its plane, which its parent's twist
+//   orients. When bone i+1 is a hinge and bone i is not, the forward pass turns bone i
+//   about its own axis (within its twist limits) so that the child's hinge plane holds
+//   the child's wanted direction. Without it, twist-keeping recovery would never use
+//   the twist freedom and many hinge targets would stay out of reach.
+// - Bend hint: interior joints are rotated about the line through their neighbours
+//   toward the pole (unconstrained: on the result; constrained: before each forward
+//   pass). This keeps lengths and the end effector.
+// - Early exit: zero iterations when the warm start is within tolerance; stop when an
+//   iteration no longer improves the error (stuck against limits).
+//
+// No allocation: everything happens in the caller's arrays.
+
+#include "tarsus/ik/fabrik.h"
+
+#include "chain_internal.h"
+
+namespace tarsus::ik {
+
+SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
+                        const vec3& target_ws) {
+    if (!isFinite(target_ws) || settings.max_iterations < 1 || !(settings.tolerance_m > 0.0f) ||
+        !isFinite(settings.tolerance_m) || !(settings.min_progress_fraction >= 0.0f) ||
+        !isValid(chain))
+        return {SolveStatus::kInvalidInput, 0, 0.0f};
+
+    const size_t n = chain.lengths_m.size();
+    vec3* j = chain.joints_ws.data();
+    const float* len = chain.lengths_m.data();
+    const float tol = settings.tolerance_m;
+    const bool constrained = !chain.constraints.empty();
+
+    float error = glm::distance(j[n], target_ws);
+    if (error <= tol) return {SolveStatus::kReached, 0, error};
+
+    const vec3 root = j[0];
+    const float total = chainLength(chain.lengths_m);
+    const float dist = glm::distance(root, target_ws);
+    const vec3 reach_dir = detail::reachDirection(chain, target_ws);
+
+    // (Within tolerance of full extension, the straight chain is the answer too: FABRIK
+    // converges slowly there.)
+    if (!constrained && dist >= total - tol) {
+        for (size_t i = 0; i < n; ++i) j[i + 1] = j[i] + reach_dir * len[i];
+        if (!chain.frames_ws.empty()) detail::forwardPass(chain, reach_dir, false);
+        error = glm::distance(j[n], target_ws);
+        return {detail::finalStatus(error, tol, dist, total), 1, error};
+    }
+
+    const vec3 back_dir = -reach_dir;
+    const float min_progress = settings.min_progress_fraction * tol;
+    int it = 0;
+    while (it < settings.max_iterations) {
+        ++it;
+        // Backward: end effector on the target, toward the root (joint 0 is not moved).
+        if (constrained) {
+            detail::backwardPassConstrained(chain, target_ws, back_dir);
+        } else {
+            j[n] = target_ws;
+            for (size_t i = n - 1; i >= 1; --i) {
+                const vec3 d = safeNormalize(j[i] - j[i + 1], back_dir);
+                j[i] = j[i + 1] + d * len[i];
+            }
+        }
+        // Forward: from the root out, with constraints and frames (the bend hint first,
+        // so that the forward pass has the last word on the limits).
+        if (constrained) {
+            if (chain.use_pole) detail::applyPole(chain);
+            detail::forwardPass(chain, reach_dir);
+        } else {
+            vec3 fb = reach_dir;
+            for (size_t i = 0; i < n; ++i) {
+                const vec3 d = safeNormalize(j[i + 1] - j[i], fb);
+                j[i + 1] = j[i] + d * len[i];
+                fb = d;
+            }
+        }
+        const float e = glm::distance(j[n], target_ws);
+        const float gain = error - e;
+        error = e;
+        // Stalled (against limits, or converged as far as floats allow): stop. An error
+        // that grows (constraints) does not stop the solve.
+        if (error <= tol || (gain >= 0.0f && gain < min_progress)) break;
+    }
+    // Unconstrained: the bend hint is applied to the result (it keeps the end effector),
+    // and frames are recovered once, from the final positions.
+    if (!constrained && chain.use_pole) detail::applyPole(chain);
+    if (!constrained && !chain.frames_ws.empty()) detail::forwardPass(chain, reach_dir, false);
+    return {detail::finalStatus(error, tol, dist, total), it, error};
+}
+
+}  // namespace tarsus::ik
