@@ -213,13 +213,15 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
     return checkCounts(path, nv, nf, min_bytes, size, s);
 }
 
-Status prevalidateStl(const std::string& path, const std::string& head, uint64_t size) {
+bool stlLooksAscii(const std::string& head) {
     size_t i = 0;
     while (i < head.size() && std::isspace(static_cast<unsigned char>(head[i]))) ++i;
-    const bool ascii =
-        head.compare(i, 5, "solid") == 0 &&
-        (head.find("facet") != std::string::npos || head.find("endsolid") != std::string::npos);
-    if (ascii) {
+    return head.compare(i, 5, "solid") == 0 &&
+           (head.find("facet") != std::string::npos || head.find("endsolid") != std::string::npos);
+}
+
+Status prevalidateStl(const std::string& path, const std::string& head, uint64_t size) {
+    if (stlLooksAscii(head)) {
         const size_t bad = firstBinaryByte(head, head.size());
         if (bad != std::string::npos)
             return fileError(path,
@@ -239,6 +241,43 @@ Status prevalidateStl(const std::string& path, const std::string& head, uint64_t
     return {};
 }
 
+// Is this whitespace-separated token a NaN or infinity spelling ("nan", "-inf",
+// "Infinity", "nan(ind)")? OpenMesh's text readers cannot parse those: they silently
+// skip the vertex (shifting every later index) or stop reading.
+bool nonFiniteToken(std::string_view t) {
+    if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.remove_prefix(1);
+    std::string low(t.substr(0, 9));
+    for (char& c : low) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return low == "nan" || low.rfind("nan(", 0) == 0 || low == "inf" || low == "infinity";
+}
+
+// Scans the coordinate lines of a text mesh for NaN/inf tokens. Streams the file once
+// (no whole-file buffer). `data_from_line`: first line that holds numbers (OFF, PLY).
+Status scanTextCoordinates(const std::string& path, const std::string& ext, size_t data_from_line) {
+    std::ifstream f(path, std::ios::binary);
+    std::string line;
+    size_t n = 0;
+    while (std::getline(f, line)) {
+        ++n;
+        if (n < data_from_line) continue;
+        std::istringstream ls(line);
+        std::string tok;
+        if (!(ls >> tok) || tok[0] == '#') continue;
+        if (ext == ".obj" && tok != "v" && tok != "vn") continue;
+        if (ext == ".stl" && tok != "vertex") continue;
+        // OBJ and STL lines start with a keyword; OFF and PLY data lines with a number.
+        bool is_data = ext == ".off" || ext == ".ply";
+        do {
+            if (is_data && nonFiniteToken(tok))
+                return fileError(
+                    path, "line " + countText(n) + ": non-finite coordinate '" + tok.substr(0, 16) +
+                              "' (text readers cannot skip it safely; fix or remove the vertex)");
+            is_data = true;
+        } while (ls >> tok);
+    }
+    return {};
+}
+
 }  // namespace
 
 std::string MeshLoadReport::repairsText() const {
@@ -250,7 +289,6 @@ std::string MeshLoadReport::repairsText() const {
     line(nonfinite_triangles, "triangles using them dropped");
     line(degenerate_triangles, "degenerate triangles dropped");
     line(nonmanifold_edges, "non-manifold edges (shared by more than two triangles) kept");
-    line(faces_rejected, "faces the reader could not add dropped");
     return s;
 }
 
@@ -276,14 +314,28 @@ Status prevalidateMeshFile(const std::string& path, const MeshLoadSettings& s) {
     head.resize(size_t(f.gcount()));
     if (looksUtf16(head))
         return fileError(path, "UTF-16 text is not supported (save it as ASCII or UTF-8)");
-    if (ext == ".off") return prevalidateOff(path, head, size, s);
-    if (ext == ".ply") return prevalidatePly(path, head, size, s);
-    if (ext == ".stl") return prevalidateStl(path, head, size);
+    if (ext == ".off") {
+        if (Status st = prevalidateOff(path, head, size, s); !st) return st;
+        if (head.find("BINARY") < head.find('\n')) return {};
+        return scanTextCoordinates(path, ext, 2);
+    }
+    if (ext == ".ply") {
+        if (Status st = prevalidatePly(path, head, size, s); !st) return st;
+        if (head.find("format ascii") == std::string::npos) return {};
+        const auto end = long(head.find("end_header"));
+        return scanTextCoordinates(path, ext,
+                                   size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2);
+    }
+    if (ext == ".stl") {
+        if (Status st = prevalidateStl(path, head, size); !st) return st;
+        if (!stlLooksAscii(head)) return {};  // binary: NaN floats are repaired after reading
+        return scanTextCoordinates(path, ext, 1);
+    }
     const size_t bad = firstBinaryByte(head, head.size());
     if (bad != std::string::npos)
         return fileError(path,
                          "not a text OBJ file (binary byte at offset " + countText(bad) + ")");
-    return {};
+    return scanTextCoordinates(path, ext, 1);
 }
 
 Result<LoadedMesh> loadMesh(const std::string& path, const MeshLoadSettings& s) {
@@ -302,8 +354,8 @@ Result<LoadedMesh> loadMesh(const std::string& path, const MeshLoadSettings& s) 
     rep.file_faces = om.n_faces();
     if (rep.file_vertices == 0) return fileError(path, "no vertices");
     if (rep.file_faces == 0)
-        return fileError(
-            path, "no faces (a point cloud of " + countText(rep.file_vertices) + " vertices?)");
+        return fileError(path, "no faces (a point cloud of " + countText(rep.file_vertices) +
+                                   " vertices, or faces with invalid vertex indices?)");
     om.triangulate();
 
     // Positions in world axes; non-finite ones marked.

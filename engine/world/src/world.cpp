@@ -1,19 +1,24 @@
 // World: terrain and obstacles in one Embree scene.
 //
-// Design note. Every geometry lives in its own small Embree scene (a "prototype") and
-// is placed in the top-level scene by an instance whose Embree geometry id is the tarsus
-// geometry id (rtcAttachGeometryByID). The terrain is a static, robust (watertight)
-// triangle BVH built once; a moving obstacle only changes its instance transform, so a
-// frame's rtcCommitScene rebuilds nothing but the top-level BVH over ~100 instances
-// (low build quality, dynamic scene): microseconds instead of the 65-120 ms a full
-// rebuild of a 520k-triangle terrain costs (DEPENDENCIES.md). Spheres are Embree
-// sphere points; capsules a round linear curve plus a sphere point at each end (the
-// union is a capsule whatever the curve's end-cap convention).
+// Design note. The top-level scene holds five things, with fixed Embree ids:
+//   0  an instance of the terrain's own scene (robust, high quality, built once);
+//   1  an instance of the static-obstacle scene: one Embree geometry per static
+//      obstacle, baked in world space (rebuilt only when a static obstacle is added);
+//   2  the moving boxes and meshes, merged in one triangle geometry;
+//   3  the moving spheres and capsule end caps, merged in one sphere-point geometry;
+//   4  the moving capsule bodies, merged in one round-linear-curve geometry.
+// The merged mover geometries use RTC_BUILD_QUALITY_REFIT: a frame rewrites their
+// vertices in place and rtcCommitScene only refits them (the scene is DYNAMIC, so Embree
+// keeps one BVH per geometry and leaves the terrain and statics alone). With 100 movers
+// a commit costs tens of microseconds; one instance per mover would cost ~1 us per
+// instance for the top-level rebuild alone (measured; see bench/results/world-bench.md).
+// A refit BVH loosens as movers travel far from their first pose; adding or removing an
+// obstacle rebuilds the mover geometries from scratch.
 //
-// Embree reports geometric normals in the instance's local space: fillHit() maps them
-// with the instance's normal matrix, kept beside its transform in plain arrays read by
-// every query. Queries allocate nothing and only read; one Embree device serves the
-// whole process (a function-local static, never released).
+// Everything is in world space (both instances are identity), so Embree's geometric
+// normals need no transform. Hits map back to tarsus geometry ids through small owner
+// tables (primitive -> obstacle). Queries only read and allocate nothing; one Embree
+// device serves the whole process (a function-local static, never released).
 
 #include "tarsus/world/world.h"
 
@@ -91,20 +96,6 @@ RTCGeometry newSpheres(RTCDevice dev, std::initializer_list<vec4> spheres) {
     return g;
 }
 
-// A scene holding one or more geometries, committed.
-RTCScene newPrototype(RTCDevice dev, std::initializer_list<RTCGeometry> geoms, bool robust) {
-    RTCScene s = rtcNewScene(dev);
-    if (robust) rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
-    for (RTCGeometry g : geoms) {
-        rtcCommitGeometry(g);
-        rtcAttachGeometry(s, g);
-        rtcReleaseGeometry(g);
-    }
-    rtcCommitScene(s);
-    return s;
-}
-
 // Transform of a scripted motion at time t (allocation-free).
 mat4 motionPose(const mat4& pose0, const Motion& m, float t) {
     switch (m.kind) {
@@ -150,38 +141,169 @@ mat4 motionPose(const mat4& pose0, const Motion& m, float t) {
     return pose0;
 }
 
+// Fixed ids in the top-level scene.
+constexpr uint32_t kTerrainInst = 0, kStaticsInst = 1, kMoverTris = 2, kMoverSpheres = 3,
+                   kMoverCurves = 4;
+
+RTCScene newScene(RTCDevice dev, RTCSceneFlags flags, RTCBuildQuality quality) {
+    RTCScene s = rtcNewScene(dev);
+    rtcSetSceneFlags(s, flags);
+    rtcSetSceneBuildQuality(s, quality);
+    return s;
+}
+
+RTCGeometry newInstance(RTCDevice dev, RTCScene of) {
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, of);
+    const mat4 id(1.0f);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &id[0][0]);
+    rtcCommitGeometry(g);
+    return g;
+}
+
+float radiusScale(const mat4& m) { return glm::length(vec3(m[0])); }
+
 }  // namespace
 
 struct World::Impl {
-    struct Slot {
-        RTCScene proto = nullptr;    // the geometry's own scene
-        RTCGeometry inst = nullptr;  // its instance in the top scene
-        mat4 pose0{1.0f};            // pose at t = 0
+    struct Obstacle {
+        ObstacleShape shape = ObstacleShape::kBox;
+        bool dynamic = false;
         Motion motion;
-        bool dirty = true;  // transform changed since the last commit
+        mat4 pose0{1.0f};
+        TriangleMesh local;  // box or mesh, local coordinates
+        float radius_m = 0.0f, half_height_m = 0.0f;
+        uint32_t first_vertex = 0, first_sphere = 0, first_curve_vertex = 0;  // in mover buffers
+        bool dirty = true;
     };
-    RTCScene top = nullptr;
-    std::vector<Slot> slots;  // by geometry id; [0] is the terrain (proto null if none)
-    bool scene_dirty = true;
+    RTCScene top = nullptr, terrain = nullptr, statics = nullptr;
+    RTCGeometry terrain_inst = nullptr, statics_inst = nullptr;
+    RTCGeometry movers[3] = {nullptr, nullptr, nullptr};  // tris, spheres, curves
+    vec3* tri_vertices = nullptr;
+    vec4* sphere_vertices = nullptr;
+    vec4* curve_vertices = nullptr;
+    std::vector<Obstacle> obstacles;                             // geometry id - 1
+    std::vector<uint32_t> static_owner;                          // statics geomID -> geometry id
+    std::vector<uint32_t> tri_owner, sphere_owner, curve_owner;  // mover primID -> geometry id
+    bool statics_dirty = false, layout_dirty = false, scene_dirty = true;
 
     ~Impl() {
-        for (Slot& s : slots) {
-            if (s.inst) rtcReleaseGeometry(s.inst);
-            if (s.proto) rtcReleaseScene(s.proto);
-        }
-        if (top) rtcReleaseScene(top);
+        for (RTCGeometry g : {terrain_inst, statics_inst, movers[0], movers[1], movers[2]})
+            if (g) rtcReleaseGeometry(g);
+        for (RTCScene s : {top, terrain, statics})
+            if (s) rtcReleaseScene(s);
     }
+    void rebuildMovers(RTCDevice dev);
+    void writeMover(const Obstacle& o, const mat4& xfm);
 };
+
+void World::Impl::rebuildMovers(RTCDevice dev) {
+    for (uint32_t k = 0; k < 3; ++k)
+        if (movers[k]) {
+            rtcDetachGeometry(top, kMoverTris + k);
+            rtcReleaseGeometry(movers[k]);
+            movers[k] = nullptr;
+        }
+    tri_owner.clear();
+    sphere_owner.clear();
+    curve_owner.clear();
+    size_t nv = 0, ns = 0, nc = 0;
+    for (size_t i = 0; i < obstacles.size(); ++i) {
+        Obstacle& o = obstacles[i];
+        if (!o.dynamic) continue;
+        const auto id = uint32_t(i + 1);
+        o.dirty = true;
+        o.first_vertex = uint32_t(nv);
+        o.first_sphere = uint32_t(ns);
+        o.first_curve_vertex = uint32_t(nc);
+        if (o.shape == ObstacleShape::kBox || o.shape == ObstacleShape::kMesh) {
+            nv += o.local.positions.size();
+            tri_owner.insert(tri_owner.end(), o.local.triangles.size(), id);
+        } else if (o.shape == ObstacleShape::kSphere) {
+            ns += 1;
+            sphere_owner.push_back(id);
+        } else {
+            ns += 2;
+            sphere_owner.insert(sphere_owner.end(), 2, id);
+            if (o.half_height_m > 0.0f) {
+                nc += 2;
+                curve_owner.push_back(id);
+            }
+        }
+    }
+    auto attach = [&](uint32_t k, RTCGeometry g) {
+        rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_REFIT);
+        movers[k] = g;
+        rtcAttachGeometryByID(top, g, kMoverTris + k);
+    };
+    if (!tri_owner.empty()) {
+        RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+        tri_vertices = static_cast<vec3*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, sizeof(vec3), nv));
+        auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), tri_owner.size()));
+        size_t t = 0;
+        for (const Obstacle& o : obstacles)
+            if (o.dynamic && !o.local.triangles.empty())
+                for (const auto& tri : o.local.triangles)
+                    for (uint32_t v : tri) idx[t++] = o.first_vertex + v;
+        attach(0, g);
+    }
+    if (!sphere_owner.empty()) {
+        RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+        sphere_vertices = static_cast<vec4*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, sizeof(vec4), ns));
+        attach(1, g);
+    }
+    if (!curve_owner.empty()) {
+        RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE);
+        curve_vertices = static_cast<vec4*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, sizeof(vec4), nc));
+        auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, sizeof(uint32_t), curve_owner.size()));
+        size_t c = 0;
+        for (const Obstacle& o : obstacles)
+            if (o.dynamic && o.shape == ObstacleShape::kCapsule && o.half_height_m > 0.0f)
+                idx[c++] = o.first_curve_vertex;
+        attach(2, g);
+    }
+    layout_dirty = false;
+}
+
+// Writes one mover's world-space primitives into the merged buffers.
+void World::Impl::writeMover(const Obstacle& o, const mat4& m) {
+    switch (o.shape) {
+        case ObstacleShape::kBox:
+        case ObstacleShape::kMesh:
+            for (size_t i = 0; i < o.local.positions.size(); ++i)
+                tri_vertices[o.first_vertex + i] = vec3(m * vec4(o.local.positions[i], 1.0f));
+            break;
+        case ObstacleShape::kSphere:
+            sphere_vertices[o.first_sphere] = vec4(vec3(m[3]), o.radius_m * radiusScale(m));
+            break;
+        case ObstacleShape::kCapsule: {
+            const float r = o.radius_m * radiusScale(m);
+            const vec4 a(vec3(m * vec4(0.0f, -o.half_height_m, 0.0f, 1.0f)), r);
+            const vec4 b(vec3(m * vec4(0.0f, o.half_height_m, 0.0f, 1.0f)), r);
+            sphere_vertices[o.first_sphere] = a;
+            sphere_vertices[o.first_sphere + 1] = b;
+            if (o.half_height_m > 0.0f) {
+                curve_vertices[o.first_curve_vertex] = a;
+                curve_vertices[o.first_curve_vertex + 1] = b;
+            }
+            break;
+        }
+    }
+}
 
 World::World() : impl_(std::make_unique<Impl>()) {
     if (RTCDevice dev = device()) {
-        impl_->top = rtcNewScene(dev);
-        rtcSetSceneFlags(impl_->top, RTC_SCENE_FLAG_DYNAMIC);
-        rtcSetSceneBuildQuality(impl_->top, RTC_BUILD_QUALITY_LOW);
+        // ROBUST: watertight mover triangles (rays through box edges do not slip through).
+        impl_->top = newScene(dev, RTCSceneFlags(RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST),
+                              RTC_BUILD_QUALITY_LOW);
+        impl_->statics = newScene(dev, RTC_SCENE_FLAG_ROBUST, RTC_BUILD_QUALITY_HIGH);
     }
-    impl_->slots.emplace_back();  // terrain slot, empty until setTerrain
-    xfm_.emplace_back(1.0f);
-    normal_.emplace_back(1.0f);
+    xfm_.emplace_back(1.0f);  // terrain slot
     tag_.push_back(SurfaceTag::kWalkable);
     moves_.push_back(0);
     commit();
@@ -191,28 +313,25 @@ World::~World() = default;
 
 Status World::setTerrain(const TriangleMesh& mesh) {
     RTCDevice dev = device();
-    if (!dev) return Error{"world: Embree could not create a device"};
+    if (!dev || !impl_->top) return Error{"world: Embree could not create a device"};
     if (Status st = validateMesh(mesh, "terrain mesh"); !st) return st;
-    Impl::Slot& s = impl_->slots[kTerrainId];
-    if (s.inst) {
-        rtcDetachGeometry(impl_->top, kTerrainId);
-        rtcReleaseGeometry(s.inst);
-        rtcReleaseScene(s.proto);
+    if (impl_->terrain_inst) {
+        rtcDetachGeometry(impl_->top, kTerrainInst);
+        rtcReleaseGeometry(impl_->terrain_inst);
+        rtcReleaseScene(impl_->terrain);
     }
-    s.proto = newPrototype(dev, {newTriangleGeometry(dev, mesh)}, true);
-    s.inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
-    rtcSetGeometryInstancedScene(s.inst, s.proto);
-    const mat4 id(1.0f);
-    rtcSetGeometryTransform(s.inst, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &id[0][0]);
-    rtcCommitGeometry(s.inst);
-    rtcAttachGeometryByID(impl_->top, s.inst, kTerrainId);
-    s.dirty = false;
+    impl_->terrain = newScene(dev, RTC_SCENE_FLAG_ROBUST, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry g = newTriangleGeometry(dev, mesh);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(impl_->terrain, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(impl_->terrain);
+    impl_->terrain_inst = newInstance(dev, impl_->terrain);
+    rtcAttachGeometryByID(impl_->top, impl_->terrain_inst, kTerrainInst);
     terrain_tags_ = mesh.tags;
     impl_->scene_dirty = true;
     return {};
 }
-
-bool World::hasTerrain() const { return impl_->slots[kTerrainId].inst != nullptr; }
 
 Result<uint32_t> World::addObstacle(const ObstacleDesc& d) {
     RTCDevice dev = device();
@@ -234,124 +353,185 @@ Result<uint32_t> World::addObstacle(const ObstacleDesc& d) {
         for (const vec3& p : m.path_ws)
             if (!isFinite(p)) return bad("path_ws has a non-finite point");
     }
-    RTCGeometry g = nullptr;
+    Impl::Obstacle o;
+    o.shape = d.shape;
+    o.dynamic = m.kind != MotionKind::kStatic;
+    o.motion = m;
+    if (m.kind == MotionKind::kRotation) o.motion.axis_ws = glm::normalize(m.axis_ws);
+    o.pose0 = d.pose_ws;
+    o.radius_m = d.radius_m;
+    o.half_height_m = d.half_height_m;
     switch (d.shape) {
         case ObstacleShape::kBox:
             if (!(glm::min(d.half_extents_m.x, glm::min(d.half_extents_m.y, d.half_extents_m.z)) >
                   0.0f) ||
                 !isFinite(d.half_extents_m))
                 return bad("half_extents_m must be > 0");
-            g = newTriangleGeometry(dev, makeBoxMesh(d.half_extents_m));
+            o.local = makeBoxMesh(d.half_extents_m);
             break;
         case ObstacleShape::kSphere:
             if (!(d.radius_m > 0.0f) || !std::isfinite(d.radius_m))
                 return bad("radius_m must be > 0");
-            g = newSpheres(dev, {vec4(0.0f, 0.0f, 0.0f, d.radius_m)});
             break;
-        case ObstacleShape::kCapsule: {
+        case ObstacleShape::kCapsule:
             if (!(d.radius_m > 0.0f) || !std::isfinite(d.radius_m))
                 return bad("radius_m must be > 0");
             if (!(d.half_height_m >= 0.0f) || !std::isfinite(d.half_height_m))
                 return bad("half_height_m must be >= 0");
             break;
-        }
         case ObstacleShape::kMesh:
             if (Status st = validateMesh(d.mesh, "obstacle mesh"); !st) return Error{st.error()};
-            g = newTriangleGeometry(dev, d.mesh);
+            o.local.positions = d.mesh.positions;
+            o.local.triangles = d.mesh.triangles;
             break;
     }
-    Impl::Slot s;
-    if (d.shape == ObstacleShape::kCapsule) {
-        const float r = d.radius_m, hh = d.half_height_m;
-        RTCGeometry curve = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE);
-        auto* v = static_cast<vec4*>(rtcSetNewGeometryBuffer(curve, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                             RTC_FORMAT_FLOAT4, sizeof(vec4), 2));
-        auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-            curve, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, sizeof(uint32_t), 1));
-        if (v) {
-            v[0] = vec4(0.0f, -hh, 0.0f, r);
-            v[1] = vec4(0.0f, hh, 0.0f, r);
-        }
-        if (idx) idx[0] = 0;
-        RTCGeometry ends = newSpheres(dev, {vec4(0.0f, -hh, 0.0f, r), vec4(0.0f, hh, 0.0f, r)});
-        s.proto =
-            hh > 0.0f ? newPrototype(dev, {curve, ends}, false) : newPrototype(dev, {ends}, false);
-        if (hh <= 0.0f) rtcReleaseGeometry(curve);
+    const auto id = uint32_t(xfm_.size());
+    if (o.dynamic) {
+        impl_->layout_dirty = true;
     } else {
-        s.proto = newPrototype(dev, {g}, d.shape == ObstacleShape::kMesh);
+        // Baked in world space into the static scene: one Embree geometry per obstacle.
+        RTCGeometry g = nullptr;
+        const mat4& p = d.pose_ws;
+        if (o.shape == ObstacleShape::kBox || o.shape == ObstacleShape::kMesh) {
+            TriangleMesh w = o.local;
+            w.transform(p);
+            g = newTriangleGeometry(dev, w);
+        } else {
+            const float r = o.radius_m * radiusScale(p);
+            const vec3 a = vec3(p * vec4(0.0f, -o.half_height_m, 0.0f, 1.0f));
+            const vec3 b = vec3(p * vec4(0.0f, o.half_height_m, 0.0f, 1.0f));
+            if (o.shape == ObstacleShape::kSphere) {
+                g = newSpheres(dev, {vec4(vec3(p[3]), r)});
+            } else {
+                g = newSpheres(dev, {vec4(a, r), vec4(b, r)});
+                if (o.half_height_m > 0.0f) {  // the body as a second geometry of the same owner
+                    RTCGeometry c = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE);
+                    auto* v = static_cast<vec4*>(rtcSetNewGeometryBuffer(
+                        c, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, sizeof(vec4), 2));
+                    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+                        c, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, sizeof(uint32_t), 1));
+                    v[0] = vec4(a, r);
+                    v[1] = vec4(b, r);
+                    idx[0] = 0;
+                    rtcCommitGeometry(c);
+                    impl_->static_owner.resize(rtcAttachGeometry(impl_->statics, c) + 1, 0);
+                    impl_->static_owner.back() = id;
+                    rtcReleaseGeometry(c);
+                }
+            }
+        }
+        rtcCommitGeometry(g);
+        const uint32_t gid = rtcAttachGeometry(impl_->statics, g);
+        rtcReleaseGeometry(g);
+        if (impl_->static_owner.size() <= gid) impl_->static_owner.resize(gid + 1, 0);
+        impl_->static_owner[gid] = id;
+        impl_->statics_dirty = true;
     }
-    s.pose0 = d.pose_ws;
-    s.motion = d.motion;
-    if (s.motion.kind == MotionKind::kRotation) s.motion.axis_ws = glm::normalize(s.motion.axis_ws);
-    s.inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
-    rtcSetGeometryInstancedScene(s.inst, s.proto);
-    const auto id = uint32_t(impl_->slots.size());
-    rtcAttachGeometryByID(impl_->top, s.inst, id);
-    impl_->slots.push_back(std::move(s));
+    impl_->obstacles.push_back(std::move(o));
     xfm_.push_back(d.pose_ws);
-    normal_.push_back(glm::transpose(glm::inverse(mat3(d.pose_ws))));
     tag_.push_back(d.tag);
     moves_.push_back(d.motion.kind != MotionKind::kStatic);
-    impl_->scene_dirty = true;
     return id;
 }
 
 Status World::setTransform(uint32_t id, const mat4& pose_ws) {
     if (id == kTerrainId || id >= xfm_.size())
         return Error{"world: setTransform: no obstacle with geometry id " + std::to_string(id)};
+    Impl::Obstacle& o = impl_->obstacles[id - 1];
+    if (!o.dynamic)
+        return Error{"world: setTransform: obstacle " + std::to_string(id) +
+                     " is static (baked); create it with MotionKind::kUser to move it by hand"};
     if (!finiteMat(pose_ws) || std::abs(glm::determinant(mat3(pose_ws))) < 1e-12f)
         return Error{"world: setTransform: pose of obstacle " + std::to_string(id) +
                      " is not finite or singular"};
     xfm_[id] = pose_ws;
-    normal_[id] = glm::transpose(glm::inverse(mat3(pose_ws)));
-    moves_[id] = 1;
-    impl_->slots[id].dirty = true;
+    o.dirty = true;
     return {};
 }
 
 void World::update(float t_s) {
     for (uint32_t id = 1; id < xfm_.size(); ++id) {
-        Impl::Slot& s = impl_->slots[id];
-        if (s.motion.kind == MotionKind::kStatic || s.motion.kind == MotionKind::kUser) continue;
-        xfm_[id] = motionPose(s.pose0, s.motion, t_s);
-        normal_[id] = glm::transpose(glm::inverse(mat3(xfm_[id])));
-        s.dirty = true;
+        Impl::Obstacle& o = impl_->obstacles[id - 1];
+        if (o.motion.kind == MotionKind::kStatic || o.motion.kind == MotionKind::kUser) continue;
+        xfm_[id] = motionPose(o.pose0, o.motion, t_s);
+        o.dirty = true;
     }
 }
 
 void World::commit() {
-    if (!impl_->top) return;
-    bool any = impl_->scene_dirty;
-    for (uint32_t id = 1; id < xfm_.size(); ++id) {
-        Impl::Slot& s = impl_->slots[id];
-        if (!s.dirty) continue;
-        rtcSetGeometryTransform(s.inst, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &xfm_[id][0][0]);
-        rtcCommitGeometry(s.inst);
-        s.dirty = false;
-        any = true;
+    Impl& im = *impl_;
+    RTCDevice dev = device();
+    if (!im.top || !dev) return;
+    bool changed = im.scene_dirty;
+    if (im.statics_dirty) {
+        rtcCommitScene(im.statics);
+        if (!im.statics_inst) {
+            im.statics_inst = newInstance(dev, im.statics);
+            rtcAttachGeometryByID(im.top, im.statics_inst, kStaticsInst);
+        } else {
+            rtcCommitGeometry(im.statics_inst);
+        }
+        im.statics_dirty = false;
+        changed = true;
     }
-    if (any) rtcCommitScene(impl_->top);
-    impl_->scene_dirty = false;
+    const bool fresh = im.layout_dirty;
+    if (im.layout_dirty) im.rebuildMovers(dev);
+    bool moved[3] = {fresh, fresh, fresh};
+    for (uint32_t id = 1; id < xfm_.size(); ++id) {
+        Impl::Obstacle& o = im.obstacles[id - 1];
+        if (!o.dynamic || !o.dirty) continue;
+        im.writeMover(o, xfm_[id]);
+        o.dirty = false;
+        const bool tris = o.shape == ObstacleShape::kBox || o.shape == ObstacleShape::kMesh;
+        moved[0] |= tris;
+        moved[1] |= !tris;
+        moved[2] |= o.shape == ObstacleShape::kCapsule;
+    }
+    for (uint32_t k = 0; k < 3; ++k)
+        if (moved[k] && im.movers[k]) {
+            rtcUpdateGeometryBuffer(im.movers[k], RTC_BUFFER_TYPE_VERTEX, 0);
+            rtcCommitGeometry(im.movers[k]);
+            changed = true;
+        }
+    if (changed) rtcCommitScene(im.top);
+    im.scene_dirty = false;
 }
 
 SurfaceTag World::geometryTag(uint32_t id) const {
     return id < tag_.size() ? tag_[id] : SurfaceTag::kWalkable;
 }
 
-void World::fillHit(const Ray& ray, float tfar, uint32_t inst, uint32_t prim, vec3 ng,
-                    RayHit& out) const {
+bool World::hasTerrain() const { return impl_->terrain_inst != nullptr; }
+
+void World::fillHit(const Ray& ray, float tfar, uint32_t inst, uint32_t geom, uint32_t prim,
+                    vec3 ng, RayHit& out) const {
     out = RayHit{};
-    if (inst == RTC_INVALID_GEOMETRY_ID || inst >= xfm_.size()) return;
+    const Impl& im = *impl_;
+    uint32_t id = kNoGeometry;
+    auto owner = [](const std::vector<uint32_t>& table, uint32_t i) {
+        return i < table.size() ? table[i] : kNoGeometry;
+    };
+    if (inst == kTerrainInst)
+        id = kTerrainId;
+    else if (inst == kStaticsInst)
+        id = owner(im.static_owner, geom);
+    else if (geom == kMoverTris)
+        id = owner(im.tri_owner, prim);
+    else if (geom == kMoverSpheres)
+        id = owner(im.sphere_owner, prim);
+    else if (geom == kMoverCurves)
+        id = owner(im.curve_owner, prim);
+    if (id >= xfm_.size()) return;
     out.hit = true;
     out.distance_m = tfar;
     out.point_ws = ray.origin_ws + ray.direction_ws * tfar;
-    vec3 n = safeNormalize(normal_[inst] * ng, -ray.direction_ws);
+    vec3 n = safeNormalize(ng, -ray.direction_ws);
     if (glm::dot(n, ray.direction_ws) > 0.0f) n = -n;
     out.normal_ws = n;
-    out.geometry_id = inst;
-    out.tag = inst == kTerrainId
+    out.geometry_id = id;
+    out.tag = id == kTerrainId
                   ? (prim < terrain_tags_.size() ? terrain_tags_[prim] : SurfaceTag::kWalkable)
-                  : tag_[inst];
+                  : tag_[id];
 }
 
 RayHit World::raycast(const Ray& ray) const {
@@ -376,7 +556,7 @@ RayHit World::raycast(const Ray& ray) const {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->top, &ctx, &rh);
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
-        fillHit(ray, rh.ray.tfar, rh.hit.instID[0], rh.hit.primID,
+        fillHit(ray, rh.ray.tfar, rh.hit.instID[0], rh.hit.geomID, rh.hit.primID,
                 vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), out);
     return out;
 }
@@ -420,7 +600,7 @@ void World::intersectPacket(const Ray* rays, RayHit* out, int count) const {
     for (int i = 0; i < count; ++i) {
         out[i] = RayHit{};
         if (valid[i] && p.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID)
-            fillHit(rays[i], p.ray.tfar[i], p.hit.instID[0][i], p.hit.primID[i],
+            fillHit(rays[i], p.ray.tfar[i], p.hit.instID[0][i], p.hit.geomID[i], p.hit.primID[i],
                     vec3(p.hit.Ng_x[i], p.hit.Ng_y[i], p.hit.Ng_z[i]), out[i]);
     }
 }

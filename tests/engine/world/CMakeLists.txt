@@ -19,7 +19,7 @@ if(TARGET tarsus-terrain)
   set_tests_properties(tarsus-terrain:info-obj tarsus-terrain:info-ply-z-up
     PROPERTIES FIXTURES_REQUIRED terrain_cli_files PASS_REGULAR_EXPRESSION "triangles: [1-9]")
   add_test(NAME tarsus-terrain:info-sample
-    COMMAND tarsus-terrain info "${PROJECT_SOURCE_DIR}/assets/terrains/step.obj")
+    COMMAND tarsus-terrain info "${CMAKE_CURRENT_SOURCE_DIR}/../../../assets/terrains/step.obj")
   set_tests_properties(tarsus-terrain:info-sample PROPERTIES PASS_REGULAR_EXPRESSION "triangles: [1-9]")
   # Bad inputs: exit status 2 and exactly one line on stderr.
   file(WRITE "${out}/empty.obj" "")

@@ -191,14 +191,21 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         auto rq = loadMesh(q);
         REQUIRE_FALSE(rq.ok());
         CHECK(rq.error().rfind(q + ": ", 0) == 0);
-        // NaN as text in an OBJ: an error or a counted repair, never a NaN vertex.
+        // NaN as text: OpenMesh's text readers would silently drop the vertex and shift
+        // every later index, so text NaN/inf is refused with its line number.
         const auto o =
             dir.write("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 0 -1\nv 0 0 -1\nf 1 2 4\nf 1 2 3\n");
-        auto ro = loadMesh(o);
-        if (ro.ok())
-            for (const vec3& v : ro->mesh.positions) CHECK(isFinite(v));
-        else
-            CHECK(ro.error().rfind(o + ": ", 0) == 0);
+        requireFileError(loadMesh(o), o, "line 3: non-finite coordinate 'nan'");
+        const auto f = dir.write("inf.off", "OFF\n3 1 0\n0 0 0\n-inf 1 0\n0 1 0\n3 0 1 2\n");
+        requireFileError(loadMesh(f), f, "line 4: non-finite coordinate '-inf'");
+        const auto a = dir.write("nan.stl",
+                                 "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                 "vertex 1 0 NaN\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+        requireFileError(loadMesh(a), a, "line 5: non-finite coordinate 'NaN'");
+        // A comment mentioning "info" or "nan" is not a coordinate.
+        const auto c =
+            dir.write("comment.obj", "# nan info inf\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        CHECK(loadMesh(c).ok());
     }
     SECTION("degenerate triangles dropped and counted") {
         const auto p = dir.write(
@@ -218,7 +225,7 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         auto r = loadMesh(p);
         REQUIRE(r.ok());
         CHECK(r->report.nonmanifold_edges == 1);
-        CHECK(r->mesh.triangleCount() + r->report.faces_rejected == 3);
+        CHECK(r->mesh.triangleCount() == 3);  // OpenMesh duplicates vertices to add them
         CHECK(r->report.repairsText().find("non-manifold") != std::string::npos);
     }
     SECTION("UTF-16 text, with and without byte-order mark") {

@@ -117,6 +117,9 @@ TEST_CASE("World::raycast down-rays agree with Terrain::heightAt", "[world][rayc
 }
 
 TEST_CASE("World::raycast hits obstacles with their tag, id and normal", "[world][obstacles]") {
+    // Static obstacles are baked in the static BVH, kUser ones live in the refit movers:
+    // both paths must give the same answers.
+    const MotionKind kind = GENERATE(MotionKind::kStatic, MotionKind::kUser);
     const Terrain flat = makeTerrain(TerrainKind::kFlat, 1);
     World w;
     REQUIRE(w.setTerrain(flat.mesh()).ok());
@@ -124,12 +127,14 @@ TEST_CASE("World::raycast hits obstacles with their tag, id and normal", "[world
     box.half_extents_m = vec3(1.0f, 0.5f, 1.0f);
     box.pose_ws = glm::translate(mat4(1.0f), vec3(0, 0.5f, 0));
     box.tag = SurfaceTag::kWalkable;
+    box.motion.kind = kind;
     const auto box_id = w.addObstacle(box);
     ObstacleDesc sphere;
     sphere.shape = ObstacleShape::kSphere;
     sphere.radius_m = 0.75f;
     sphere.pose_ws = glm::translate(mat4(1.0f), vec3(5, 1, 0));
     sphere.tag = SurfaceTag::kForbidden;
+    sphere.motion.kind = kind;
     const auto sphere_id = w.addObstacle(sphere);
     ObstacleDesc capsule;
     capsule.shape = ObstacleShape::kCapsule;
@@ -137,9 +142,11 @@ TEST_CASE("World::raycast hits obstacles with their tag, id and normal", "[world
     capsule.half_height_m = 1.0f;
     capsule.pose_ws = glm::translate(mat4(1.0f), vec3(-5, 2, 0));
     capsule.tag = SurfaceTag::kForbidden;
+    capsule.motion.kind = kind;
     const auto capsule_id = w.addObstacle(capsule);
     ObstacleDesc tilted = box;  // rotated 45 degrees about z
     tilted.pose_ws = glm::rotate(glm::translate(mat4(1.0f), vec3(0, 1, 6)), kPi / 4, vec3(0, 0, 1));
+    tilted.motion.kind = kind;
     const auto tilted_id = w.addObstacle(tilted);
     REQUIRE(box_id.ok());
     REQUIRE(sphere_id.ok());
@@ -283,11 +290,23 @@ TEST_CASE("World obstacles move within the frame they are committed", "[world][d
         }
     }
     SECTION("setTransform by hand, then rotation and path motions") {
-        REQUIRE(w.setTransform(*still_id, glm::translate(mat4(1.0f), vec3(0, 2, -6))).ok());
+        const Status refused =
+            w.setTransform(*still_id, glm::translate(mat4(1.0f), vec3(0, 2, -6)));
+        REQUIRE_FALSE(refused.ok());
+        CHECK(refused.error().find("kUser") != std::string::npos);
+        ObstacleDesc hand = still;
+        hand.motion.kind = MotionKind::kUser;
+        hand.pose_ws = glm::translate(mat4(1.0f), vec3(0, 1, -10));
+        const auto hand_id = w.addObstacle(hand);
+        REQUIRE(hand_id.ok());
+        CHECK(w.geometryMoves(*hand_id));
         w.commit();
-        CHECK(w.geometryMoves(*still_id));
+        CHECK(w.raycast(downRay(0, -10)).geometry_id == *hand_id);
+        REQUIRE(w.setTransform(*hand_id, glm::translate(mat4(1.0f), vec3(0, 2, -6))).ok());
+        w.commit();
         CHECK(w.raycast(downRay(0, -6)).point_ws.y == Approx(2.25f).margin(1e-5));
-        CHECK(w.raycast(downRay(0, 8)).geometry_id == World::kTerrainId);
+        CHECK(w.raycast(downRay(0, -10)).geometry_id == World::kTerrainId);
+        CHECK(w.raycast(downRay(0, 8)).geometry_id == *still_id);
 
         ObstacleDesc bar;  // a long bar spinning about y
         bar.half_extents_m = vec3(3.0f, 0.1f, 0.2f);

@@ -37,11 +37,10 @@ struct MeshLoadReport {
     size_t nonfinite_triangles = 0;   ///< triangles dropped because they used one
     size_t degenerate_triangles = 0;  ///< zero-area or repeated-index triangles dropped
     size_t nonmanifold_edges = 0;     ///< edges shared by more than two triangles (kept)
-    size_t faces_rejected = 0;        ///< faces the reader could not add (non-manifold)
     Bounds bounds;                    ///< of the kept mesh, in world axes. unit: meter
     /// True when anything was dropped or noted.
     bool repaired() const {
-        return nonfinite_vertices || degenerate_triangles || nonmanifold_edges || faces_rejected ||
+        return nonfinite_vertices || degenerate_triangles || nonmanifold_edges ||
                nonfinite_triangles;
     }
     /// One line per repair, e.g. "dropped 3 degenerate triangles"; empty if none.

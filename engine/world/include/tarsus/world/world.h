@@ -26,7 +26,7 @@ enum class ObstacleShape : uint8_t {
 };
 
 enum class MotionKind : uint8_t {
-    kStatic = 0,        ///< never moves (unless setTransform is called)
+    kStatic = 0,        ///< never moves: baked into the static BVH
     kBackAndForth = 1,  ///< translation amplitude_ws * sin(2 pi t / period_s)
     kRotation = 2,      ///< spins about axis_ws through its origin at angular_speed_rad_s
     kPath = 3,          ///< its origin follows path_ws at speed_m_s
@@ -72,7 +72,8 @@ public:
     Status setTerrain(const TriangleMesh& mesh);
     /// Adds an obstacle; returns its geometry id. Errors: "obstacle: radius_m must be > 0".
     Result<uint32_t> addObstacle(const ObstacleDesc& desc);
-    /// Moves an obstacle by hand (local -> world). It counts as moving from then on.
+    /// Moves a dynamic obstacle by hand (local -> world). Static obstacles (motion kind
+    /// kStatic) are baked into a static BVH and refuse: create them with kUser instead.
     Status setTransform(uint32_t geometry_id, const mat4& pose_ws);
     /// Evaluates every scripted motion at time t_s. unit: second. Allocates nothing.
     void update(float t_s);
@@ -96,14 +97,13 @@ private:
     struct Impl;
     template <int N, class Packet>
     void intersectPacket(const Ray* rays, RayHit* out, int count) const;
-    void fillHit(const Ray& ray, float tfar, uint32_t inst, uint32_t prim, vec3 ng,
+    void fillHit(const Ray& ray, float tfar, uint32_t inst, uint32_t geom, uint32_t prim, vec3 ng,
                  RayHit& out) const;
 
     std::unique_ptr<Impl> impl_;
     std::vector<SurfaceTag> terrain_tags_;  // per terrain triangle; empty: all walkable
-    // Hot, read by every query: per geometry id.
-    std::vector<mat4> xfm_;     // local -> world now
-    std::vector<mat3> normal_;  // normal matrix of xfm_
+    // Hot, read by every query, per geometry id.
+    std::vector<mat4> xfm_;  // local -> world now
     std::vector<SurfaceTag> tag_;
     std::vector<uint8_t> moves_;
 };
