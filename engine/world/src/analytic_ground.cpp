@@ -31,8 +31,7 @@ AnalyticGround::AnalyticGround(std::vector<vec2> knots, const vec3& up, const ve
 }
 
 AnalyticGround AnalyticGround::plane(const vec3& up, float height_m) {
-    return AnalyticGround({vec2(0.0f, height_m)}, up,
-                          anyPerpendicular(safeNormalize(up, vec3(0, 1, 0))));
+    return AnalyticGround({vec2(0.0f, height_m)}, up, anyPerpendicular(safeNormalize(up, vec3(0, 1, 0))));
 }
 
 AnalyticGround AnalyticGround::step(float at_m, float rise_m, const vec3& up, const vec3& along) {
