@@ -279,6 +279,49 @@ inline vec3 reachDirection(const ChainView& ch, const vec3& target) {
     return safeNormalize(target - ch.joints_ws[0], ch.root_frame_ws * kBoneAxis_ls);
 }
 
+/// Re-places joints whose bone length is off (coincident joints, stale input) along
+/// their current direction, so every solver starts from a pose with exact lengths;
+/// a constrained chain is also projected into its limits. O(N) check, no sqrt.
+inline void ensureLengths(const ChainView& ch, const vec3& reach_dir) {
+    const size_t n = ch.lengths_m.size();
+    const vec3* j = ch.joints_ws.data();
+    bool ok = true;
+    for (size_t i = 0; i < n && ok; ++i) {
+        const vec3 b = j[i + 1] - j[i];
+        const float l2 = ch.lengths_m[i] * ch.lengths_m[i];
+        ok = std::abs(glm::dot(b, b) - l2) <= 1e-6f * std::max(l2, 1e-4f);
+    }
+    if (ok) return;
+    if (!ch.constraints.empty()) {
+        forwardPass(ch, reach_dir);
+    } else {
+        ChainView positions = ch;
+        positions.frames_ws = {};
+        forwardPass(positions, reach_dir);
+    }
+}
+
+/// ensureLengths for a tree (parents first): children whose bone length is off are
+/// re-placed along their current direction (coincident ones straight up, +Y).
+inline void ensureTreeLengths(vec3* p, const int32_t* parent, const float* len, size_t m) {
+    for (size_t k = 1; k < m; ++k) {
+        const size_t pk = size_t(parent[k]);
+        const vec3 b = p[k] - p[pk];
+        const float l2 = len[k] * len[k];
+        if (std::abs(glm::dot(b, b) - l2) <= 1e-6f * std::max(l2, 1e-4f)) continue;
+        p[k] = p[pk] + safeNormalize(b, vec3(0, 1, 0)) * len[k];
+    }
+}
+
+/// The closed-form answer for an unconstrained chain and a target beyond reach: a
+/// straight chain toward it (frames recovered, if any).
+inline void stretchToward(const ChainView& ch, const vec3& reach_dir) {
+    const size_t n = ch.lengths_m.size();
+    vec3* j = ch.joints_ws.data();
+    for (size_t i = 0; i < n; ++i) j[i + 1] = j[i] + reach_dir * ch.lengths_m[i];
+    if (!ch.frames_ws.empty()) forwardPass(ch, reach_dir, false);
+}
+
 inline SolveStatus finalStatus(float error, float tolerance, float dist, float total) {
     if (error <= tolerance) return SolveStatus::kReached;
     if (dist > total - tolerance) return SolveStatus::kUnreachable;

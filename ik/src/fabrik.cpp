@@ -53,19 +53,19 @@ SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
     const float tol = settings.tolerance_m;
     const bool constrained = !chain.constraints.empty();
 
+    const vec3 reach_dir = detail::reachDirection(chain, target_ws);
+    detail::ensureLengths(chain, reach_dir);
     float error = glm::distance(j[n], target_ws);
     if (error <= tol) return {SolveStatus::kReached, 0, error};
 
     const vec3 root = j[0];
     const float total = chainLength(chain.lengths_m);
     const float dist = glm::distance(root, target_ws);
-    const vec3 reach_dir = detail::reachDirection(chain, target_ws);
 
     // (Within tolerance of full extension, the straight chain is the answer too: FABRIK
     // converges slowly there.)
     if (!constrained && dist >= total - tol) {
-        for (size_t i = 0; i < n; ++i) j[i + 1] = j[i] + reach_dir * len[i];
-        if (!chain.frames_ws.empty()) detail::forwardPass(chain, reach_dir, false);
+        detail::stretchToward(chain, reach_dir);
         error = glm::distance(j[n], target_ws);
         return {detail::finalStatus(error, tol, dist, total), 1, error};
     }
