@@ -1,0 +1,38 @@
+#pragma once
+// Legs as ik chains: the rest pose of a leg, its JointDesc limits converted into
+// ik::JointConstraint (in each bone's parent space), and the per-frame solve.
+
+#include <span>
+
+#include "tarsus/ik/chain.h"
+#include "tarsus/ik/fabrik.h"
+#include "tarsus/locomotion/morphology.h"
+
+namespace tarsus::loco {
+
+/// The leg frame in body space: x = outward (hip → rest foot, horizontal), y = body up,
+/// z = x × y (the pitch axis). As a rotation leg → body.
+quat legFrame(const LegDesc& leg);
+
+/// Rest pose of a leg in body space: joints_bs (N+1, hip first) reaching rest_foot_bs in
+/// the leg's vertical plane, knees toward the bend hint; frames_bs (N, ik conventions,
+/// root frame = legFrame). Needs a valid leg (validateCreature()).
+void legRestPose(const LegDesc& leg, std::span<vec3> joints_bs, std::span<quat> frames_bs);
+
+/// The leg's joint limits as ik constraints, relative to its rest pose (frames_bs from
+/// legRestPose()). Free joints give ConstraintType::kNone.
+void legConstraints(const LegDesc& leg, std::span<const quat> rest_frames_bs,
+                    std::span<ik::JointConstraint> out);
+
+enum class LegSolve : uint8_t { kConstrained, kUnconstrained, kTwoBone };
+
+/// One leg solve: FABRIK (constrained or not) or analytic two-bone. The chain's
+/// joints_ws[0] must already be at the hip. Two-bone falls back to FABRIK for legs that
+/// are not two-bone. Constrained: when the constrained solve does not reach the target,
+/// the leg is solved again without limits from the same warm start (and kept that way
+/// only if it gets closer), so that a planted foot never slides because the solver
+/// stalled against its limits.
+ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& settings,
+                         const ik::ChainView& chain, const vec3& target_ws);
+
+}  // namespace tarsus::loco

@@ -1,0 +1,75 @@
+#pragma once
+// Quality metrics (DESIGN.md "Quality metrics", issue 5's report fields) and per-stage
+// timers. Accumulation is thread-safe and order-independent: integer counters and
+// fixed-point sums, so metrics do not depend on the number of threads either.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+namespace tarsus::loco {
+
+/// The `metrics` object of tarsus-sim's report.
+struct Metrics {
+    double stance_slide_mm_max = 0;   ///< largest distance of a planted foot from its touch-down
+                                      ///< point (relative to its platform). unit: mm
+    double stance_slide_mm_mean = 0;  ///< mean of that distance over stance leg-frames. unit: mm
+    double penetration_mm_max = 0;    ///< deepest foot or joint below the surface. unit: mm
+    double ik_error_mm_p99 =
+        0;  ///< 99th percentile of foot-to-target distance after the solve. unit: mm
+    double ik_error_mm_max = 0;        ///< largest foot-to-target distance. unit: mm
+    uint64_t overextension_count = 0;  ///< leg-frames whose target was beyond the leg's reach
+    uint64_t footstep_failures = 0;    ///< lift-offs with no valid footprint (foot kept planted)
+    uint64_t steps_taken = 0;          ///< completed swings (touch-downs)
+    double distance_m = 0;             ///< distance travelled by all creatures' bodies. unit: meter
+    uint64_t nan_count = 0;            ///< non-finite values found in poses (repaired)
+};
+
+/// Per-stage wall time, summed over worker threads (CPU time), and rays cast.
+struct StageTimes {
+    int64_t controller_ns = 0;  ///< unit: nanosecond
+    int64_t gait_ns = 0;        ///< unit: nanosecond
+    int64_t planner_ns = 0;     ///< unit: nanosecond
+    int64_t pelvis_ns = 0;      ///< unit: nanosecond
+    int64_t ik_ns = 0;          ///< unit: nanosecond
+    uint64_t rays = 0;          ///< rays cast (single, batched and clearance rays)
+    int64_t step_ns = 0;        ///< wall time of whole steps. unit: nanosecond
+    uint64_t steps = 0;         ///< number of crowd steps covered
+};
+
+/// Plain, single-threaded metrics of one block of creatures within one step; merged
+/// into a MetricsAccumulator at the end of the block.
+struct MetricsBlock {
+    static constexpr int kBins = 256;  ///< log2 bins of the IK error, 8 per octave of nm
+    uint64_t slide_max_nm = 0, slide_sum_nm = 0, slide_count = 0;
+    uint64_t pen_max_nm = 0, ik_max_nm = 0;
+    uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
+    uint32_t ik_bins[kBins] = {};
+    bool any_ik = false;
+
+    void stanceSlide(double mm);
+    void penetration(double mm);
+    void ikError(double mm);
+    static int binOf(uint64_t nm);
+    /// Upper edge of a bin. unit: nanometre
+    static double binUpperNm(int bin);
+};
+
+/// Thread-safe accumulator behind Crowd::metrics(): integer counters and fixed-point
+/// sums, so the result does not depend on how creatures were split among threads.
+class MetricsAccumulator {
+public:
+    void merge(const MetricsBlock& block);
+    Metrics snapshot() const;
+    void reset();
+
+private:
+    static void atomicMax(std::atomic<uint64_t>& a, uint64_t v);
+    std::atomic<uint64_t> slide_max_nm_{0}, slide_sum_nm_{0}, slide_count_{0};
+    std::atomic<uint64_t> pen_max_nm_{0};
+    std::atomic<uint64_t> ik_max_nm_{0};
+    std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
+    std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
+};
+
+}  // namespace tarsus::loco

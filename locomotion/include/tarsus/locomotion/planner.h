@@ -1,0 +1,110 @@
+#pragma once
+// FootstepPlanner: at lift-off, chooses where a foot lands and how it gets there
+// (Abdul Karim et al. 2013, sections 5-6). A job over plain data: FootstepRequest in,
+// FootstepPlan out; every ray goes through world::GroundQuery, and nothing allocates.
+
+#include <cstdint>
+#include <span>
+
+#include "tarsus/core/debug_draw.h"
+#include "tarsus/core/math.h"
+#include "tarsus/core/rng.h"
+#include "tarsus/world/ground_query.h"
+
+namespace tarsus::loco {
+
+/// Effort of one plan (set by the level of detail).
+struct PlannerEffort {
+    int rings = 3;                 ///< candidate rings around the nominal footprint, >= 0
+    int sectors = 8;               ///< candidates per ring, >= 1
+    int heights = 3;               ///< swing arc heights tried (1, 1.75, 2.5 × step height), 1..3
+    bool detours = true;           ///< also try arcs bent sideways
+    bool trajectory_tests = true;  ///< test swing arcs for clearance at all
+    int footprints_tested = 4;     ///< best footprints whose trajectories are tested, >= 1
+};
+PlannerEffort plannerEffortFull();
+PlannerEffort plannerEffortReduced();
+PlannerEffort plannerEffortCoarse();  ///< nominal footprint and one ray
+
+/// A swing trajectory: a cubic Bézier from start to target, the inner control points
+/// lifted along up by lift1/lift2 and shifted by detour (so that the arc can follow a
+/// target carried by a moving platform).
+struct SwingCurve {
+    vec3 start_ws{0.0f};   ///< lift-off point. unit: meter
+    vec3 target_ws{0.0f};  ///< touch-down point. unit: meter
+    vec3 up_ws{0.0f, 1.0f, 0.0f};
+    float lift1_m = 0.0f;  ///< control point height above start. unit: meter
+    float lift2_m = 0.0f;  ///< control point height above target. unit: meter
+    vec3 detour_ws{0.0f};  ///< sideways shift of both inner control points. unit: meter
+    /// Point at curve parameter u in [0, 1].
+    vec3 at(float u) const;
+};
+
+/// Builds the arc for an apex `height_m` above the higher of the two end points.
+SwingCurve makeSwingCurve(const vec3& start_ws, const vec3& target_ws, const vec3& up_ws,
+                          float height_m, const vec3& detour_ws);
+
+/// Another leg's foot, for the foot-circle test.
+struct OtherFoot {
+    vec3 position_ws{0.0f};  ///< planted foot, or the target of a swinging one. unit: m
+    float radius_m = 0.0f;   ///< its foot circle. unit: meter
+};
+
+struct FootstepRequest {
+    vec3 up_ws{0.0f, 1.0f, 0.0f};          ///< the creature's up (unit)
+    vec3 start_ws{0.0f};                   ///< where the foot is now (lift-off point). unit: m
+    vec3 nominal_ws{0.0f};                 ///< nominal footprint (predicted rest stance). unit: m
+    vec3 hip_touchdown_ws{0.0f};           ///< predicted hip at touch-down. unit: meter
+    vec3 hip_stance_end_ws{0.0f};          ///< predicted hip at the end of the next stance. unit: m
+    vec3 body_center_ws{0.0f};             ///< predicted body centre at touch-down. unit: meter
+    vec3 body_right_ws{1.0f, 0.0f, 0.0f};  ///< predicted body +x at touch-down (unit)
+    float side = 0.0f;     ///< -1 left, +1 right, 0 center: which half the foot stays in
+    float reach_m = 0.3f;  ///< leg length. unit: meter
+    float max_reach_fraction = 0.92f;       ///< candidates farther than this × reach are rejected
+    float min_reach_fraction = 0.12f;       ///< and closer than this × reach
+    float span_m = 0.2f;                    ///< leg span: scale of rings and costs. unit: meter
+    float max_slope_rad = 0.6f;             ///< steepest landing. unit: radian
+    float foot_radius_m = 0.02f;            ///< this foot's circle. unit: meter
+    float clearance_radius_m = 0.01f;       ///< capsule radius for swing tests. unit: meter
+    float step_height_m = 0.05f;            ///< nominal arc apex. unit: meter
+    std::span<const OtherFoot> other_feet;  ///< every other leg's foot
+    PlannerEffort effort;
+    float sector_phase = 0.0f;  ///< rotation of the candidate pattern, in [0, 1) of a sector
+};
+
+enum class PlanOutcome : uint8_t {
+    kNominal,  ///< a footprint of the first search
+    kWidened,  ///< found only by the wider / shorter fallback search
+    kFailed,   ///< nothing valid: keep the foot planted and slow the body
+};
+
+/// Why candidates were rejected (counts), for debugging and tests.
+struct RejectCounts {
+    uint16_t gap = 0, forbidden = 0, steep = 0, reach = 0, foot_circle = 0, side = 0,
+             trajectory = 0;
+};
+
+struct FootstepPlan {
+    PlanOutcome outcome = PlanOutcome::kFailed;
+    vec3 footprint_ws{0.0f};                    ///< chosen touch-down point. unit: meter
+    vec3 normal_ws{0.0f, 1.0f, 0.0f};           ///< surface normal there
+    uint32_t geometry_id = world::kNoGeometry;  ///< geometry the foot lands on
+    SwingCurve curve;                           ///< chosen swing trajectory
+    float score = 0.0f;                         ///< lower is better
+    uint32_t rays = 0;                          ///< rays cast by this plan
+    RejectCounts rejected;
+};
+
+/// Plans one footstep. With `draw`, emits candidates (green valid, red rejected), the
+/// chosen footprint and its trajectory.
+FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepRequest& request,
+                          DebugDraw* draw = nullptr);
+
+/// Is the remaining part of a swing still valid? Casts one ray at the target (it must
+/// still land on walkable ground of the same geometry, within 2 cm) and, when
+/// `test_path`, tests the rest of the arc from parameter u for clearance.
+bool swingStillValid(const world::GroundQuery& ground, const SwingCurve& curve, float u,
+                     uint32_t target_geometry, float clearance_radius_m, float max_slope_rad,
+                     bool test_path, uint32_t* rays);
+
+}  // namespace tarsus::loco

@@ -1,0 +1,877 @@
+// One creature through the frame: controller → gait → planner → pelvis → IK.
+//
+// Design note. This file is the per-creature state machine of Abdul Karim et al. 2013:
+// the gait (gait.cpp) says when a leg should lift; lift-off is granted only when the
+// remaining planted feet keep the body statically supported (or when no order would be
+// safer), and at least a tripod stays down for 6 legs or more. A granted lift-off calls
+// the footstep planner (planner.cpp) with the hip predicted at touch-down by the
+// controller (controller.cpp); a failed plan keeps the foot planted, slows the body and
+// retries shortly after. During the swing the foot follows the chosen Bézier arc with
+// smoothstep (ease-in / ease-out) timing; the target and the rest of the arc are
+// re-checked against the world (one ray, and a clearance test every few frames) and the
+// step is re-planned from the foot's current position when a moving obstacle has
+// invalidated it. At touch-down the foot snaps exactly onto the chosen point, and from
+// then on the IK target is that planted point, carried by its geometry's transform when
+// it stands on a moving platform: nothing makes a planted foot slide. Legs are solved by
+// FABRIK (ik/) from the last frame's pose, shifted with the hip, every frame as the level
+// of detail allows; coarse creatures solve every other frame and interpolate between.
+
+#include "tarsus/locomotion/creature.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace tarsus::loco {
+namespace {
+
+constexpr float kIkTolerance = 1e-5f;  // 0.01 mm. unit: meter
+
+vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
+
+vec3 bodyPoint(const BodyTransform& t, const vec3& p_bs) {
+    return t.position_ws + t.orientation_ws * p_bs;
+}
+
+// 2D coordinates in the plane perpendicular to up.
+struct PlaneBasis {
+    vec3 e1, e2;
+    explicit PlaneBasis(const vec3& up) : e1(anyPerpendicular(up)), e2(glm::cross(up, e1)) {}
+    vec2 operator()(const vec3& p) const { return vec2(glm::dot(p, e1), glm::dot(p, e2)); }
+};
+
+float settleTempo(const GaitParams& g) { return std::clamp(2.0f, g.tempo_min_hz, g.tempo_max_hz); }
+
+LegSolve legSolveKind(IkSolverKind k) {
+    switch (k) {
+        case IkSolverKind::kConstrainedFabrik: return LegSolve::kConstrained;
+        case IkSolverKind::kUnconstrainedFabrik: return LegSolve::kUnconstrained;
+        case IkSolverKind::kTwoBone: return LegSolve::kTwoBone;
+    }
+    return LegSolve::kConstrained;
+}
+
+// Rest foot of leg i in world space for a body transform, spacing applied.
+vec3 restFoot(const LegModel& l, const BodyTransform& t, float spacing) {
+    const vec3 d = l.rest_foot_bs - l.hip_bs;
+    return bodyPoint(t, l.hip_bs + vec3(d.x * spacing, d.y, d.z * spacing));
+}
+
+}  // namespace
+
+size_t CreatureModel::bytes() const {
+    size_t b = sizeof(CreatureModel) + legs.capacity() * sizeof(LegModel) +
+               lengths_m.capacity() * sizeof(float) +
+               constraints.capacity() * sizeof(ik::JointConstraint) +
+               rest_joints_bs.capacity() * sizeof(vec3) + rest_frames_bs.capacity() * sizeof(quat);
+    for (const LegDesc& l : desc.legs)
+        b += sizeof(LegDesc) + l.segments.capacity() * sizeof(SegmentDesc);
+    b += desc.body.parts.capacity() * sizeof(BodyPartDesc);
+    return b;
+}
+
+Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDesc& desc) {
+    if (Status s = validateCreature(desc); !s) return Error{s.error()};
+    auto m = std::make_shared<CreatureModel>();
+    m->desc = desc;
+    m->segment_count = desc.body.segment_count;
+    uint32_t bones = 0, joints = 0;
+    for (const LegDesc& l : desc.legs) {
+        LegModel lm;
+        lm.body_segment = l.body_segment;
+        lm.side = l.side == Side::kLeft ? -1.0f : l.side == Side::kRight ? 1.0f : 0.0f;
+        lm.hip_bs = l.hip_bs;
+        lm.rest_foot_bs = l.rest_foot_bs;
+        lm.bend_hint_bs = safeNormalize(l.bend_hint_bs, vec3(0, 1, 0));
+        lm.leg_frame_bs = legFrame(l);
+        lm.reach_m = legReach(l);
+        lm.foot_radius_m = l.foot_radius_m;
+        lm.clearance_radius_m = l.segments.back().radius_m;
+        lm.bone_begin = bones;
+        lm.bone_count = uint32_t(l.segments.size());
+        lm.joint_begin = joints;
+        bones += lm.bone_count;
+        joints += lm.bone_count + 1;
+        m->legs.push_back(lm);
+    }
+    m->bone_count = bones;
+    m->joint_count = joints;
+    m->lengths_m.resize(bones);
+    m->constraints.resize(bones);
+    m->rest_joints_bs.resize(joints);
+    m->rest_frames_bs.resize(bones);
+    double turn = 0.0, radius = 0.0;
+    for (size_t i = 0; i < desc.legs.size(); ++i) {
+        const LegDesc& l = desc.legs[i];
+        const LegModel& lm = m->legs[i];
+        for (uint32_t k = 0; k < lm.bone_count; ++k)
+            m->lengths_m[lm.bone_begin + k] = l.segments[k].length_m;
+        std::span<vec3> rj(m->rest_joints_bs.data() + lm.joint_begin, lm.bone_count + 1);
+        std::span<quat> rf(m->rest_frames_bs.data() + lm.bone_begin, lm.bone_count);
+        legRestPose(l, rj, rf);
+        legConstraints(
+            l, rf,
+            std::span<ik::JointConstraint>(m->constraints.data() + lm.bone_begin, lm.bone_count));
+        const vec3 f = l.rest_foot_bs;
+        const float seg_z = float(l.body_segment) * desc.body.segment_spacing_m;
+        turn += std::sqrt(double(f.x) * f.x + double(f.z) * f.z);
+        radius =
+            std::max(radius, std::sqrt(double(f.x) * f.x + double(f.z - seg_z) * (f.z - seg_z)));
+        (void)seg_z;
+    }
+    m->leg_span_m = legSpan(desc);
+    m->turn_radius_m = std::max(0.01f, float(turn / double(desc.legs.size())));
+    m->radius_m = std::max(0.01f, float(radius));
+    float half = 0.0f;
+    for (const BodyPartDesc& p : desc.body.parts)
+        if (p.body_segment == 0) half = std::max(half, std::abs(p.center_bs.z) + p.radii_m.z);
+    m->half_length_m = std::max(half, 0.25f * m->leg_span_m);
+    if (m->segment_count > 1) {
+        m->trail_spacing_m = 0.5f * desc.body.segment_spacing_m;
+        m->trail_capacity = 2 * (m->segment_count - 1) + 4;
+    }
+    const MotionLimits& lim = desc.limits;
+    m->controller.max_speed_mps = lim.max_speed_mps;
+    m->controller.max_accel_mps2 = lim.max_accel_mps2;
+    m->controller.max_turn_rate_radps = lim.max_turn_rate_radps;
+    const vec3 pd = lim.preferred_direction_bs;
+    m->controller.preferred_angle_rad = std::atan2(pd.x, pd.z);
+    m->controller.arrive_radius_m = std::max(0.02f, 0.25f * m->leg_span_m);
+    m->pelvis.standing_height_m = desc.body.standing_height_m;
+    m->pelvis.bob_m = 0.04f * desc.body.standing_height_m;
+    m->pelvis.max_tilt_rad = std::min(0.7f, lim.max_slope_rad + 0.1f);
+    return std::shared_ptr<const CreatureModel>(std::move(m));
+}
+
+void LegArrays::allocate(const CreatureModel& m) {
+    const size_t n = m.legs.size(), nj = m.joint_count, nb = m.bone_count;
+    const size_t ns = m.segment_count, nt = m.trail_capacity;
+    size_t offset = 0;
+    std::byte* base = nullptr;
+    auto carve = [&](auto*& ptr, size_t count) {
+        using T = std::remove_pointer_t<std::remove_reference_t<decltype(ptr)>>;
+        offset = (offset + alignof(T) - 1) / alignof(T) * alignof(T);
+        ptr = base ? reinterpret_cast<T*>(base + offset) : nullptr;
+        offset += sizeof(T) * count;
+    };
+    auto layout = [&] {
+        offset = 0;
+        carve(joints_ws, nj);
+        carve(frames_ws, nb);
+        carve(body, ns);
+        carve(curve, n);
+        carve(planted_ws, n);
+        carve(planted_ls, n);
+        carve(target_ls, n);
+        carve(ik_target_ws, n);
+        carve(prev_hip_ws, n);
+        carve(prev_target_ws, n);
+        carve(trail_ws, nt);
+        carve(trail_up_ws, nt);
+        carve(offset_from, n);
+        carve(offset_to, n);
+        carve(stance_cycles, n);
+        carve(swing_progress, n);
+        carve(swing_cycles, n);
+        carve(retry_cycles, n);
+        carve(planted_geom, n);
+        carve(target_geom, n);
+        carve(flags, n);
+    };
+    layout();
+    bytes = offset;
+    storage = std::make_unique<std::byte[]>(bytes + 16);
+    base = storage.get();
+    layout();
+    for (size_t i = 0; i < ns; ++i) new (&body[i]) BodyTransform();
+    for (size_t i = 0; i < n; ++i) new (&curve[i]) SwingCurve();
+    for (size_t i = 0; i < nb; ++i) frames_ws[i] = quat(1, 0, 0, 0);
+}
+
+ik::ChainView Creature::chain(size_t leg) const {
+    const LegModel& l = model->legs[leg];
+    ik::ChainView v;
+    v.joints_ws = std::span<vec3>(legs.joints_ws + l.joint_begin, l.bone_count + 1);
+    v.lengths_m = std::span<const float>(model->lengths_m.data() + l.bone_begin, l.bone_count);
+    v.constraints = std::span<const ik::JointConstraint>(model->constraints.data() + l.bone_begin,
+                                                         l.bone_count);
+    v.frames_ws = std::span<quat>(legs.frames_ws + l.bone_begin, l.bone_count);
+    const BodyTransform& t = legs.body[l.body_segment];
+    v.root_frame_ws = glm::normalize(t.orientation_ws * l.leg_frame_bs);
+    v.pole_ws = bodyPoint(t, l.hip_bs + l.bend_hint_bs * l.reach_m);
+    v.use_pole = true;
+    return v;
+}
+
+namespace {
+
+// Body segments k >= 1 from the trail of the front segment.
+void updateSegments(Creature& c) {
+    const CreatureModel& m = *c.model;
+    if (m.segment_count <= 1) return;
+    LegArrays& L = c.legs;
+    const vec3 head = L.body[0].position_ws;
+    // Record a sample when the head moved far enough from the newest one.
+    const uint32_t cap = m.trail_capacity;
+    auto sample = [&](uint32_t back) -> uint32_t { return (c.trail_head + cap - back) % cap; };
+    if (c.trail_count == 0 || glm::length(head - L.trail_ws[c.trail_head]) >= m.trail_spacing_m) {
+        c.trail_head = (c.trail_head + 1) % cap;
+        L.trail_ws[c.trail_head] = head;
+        L.trail_up_ws[c.trail_head] = L.body[0].orientation_ws * vec3(0, 1, 0);
+        c.trail_count = std::min(cap, c.trail_count + 1);
+    }
+    const float spacing = m.desc.body.segment_spacing_m;
+    vec3 prev_pos = head;
+    for (uint32_t k = 1; k < m.segment_count; ++k) {
+        const float want = float(k) * spacing;
+        // Walk back along head → samples.
+        float acc = 0.0f;
+        vec3 a = head, up_a = L.body[0].orientation_ws * vec3(0, 1, 0);
+        vec3 pos = a, up = up_a;
+        bool found = false;
+        for (uint32_t s = 0; s < c.trail_count; ++s) {
+            const vec3 b = L.trail_ws[sample(s)];
+            const vec3 up_b = L.trail_up_ws[sample(s)];
+            const float seg = glm::length(b - a);
+            if (acc + seg >= want && seg > 1e-9f) {
+                const float t = (want - acc) / seg;
+                pos = a + (b - a) * t;
+                up = safeNormalize(up_a + (up_b - up_a) * t, up_a);
+                found = true;
+                break;
+            }
+            acc += seg;
+            a = b;
+            up_a = up_b;
+        }
+        if (!found) {
+            // Trail shorter than needed: extend straight behind the last point.
+            const vec3 back = -(L.body[0].orientation_ws * vec3(0, 0, 1));
+            pos = a + back * (want - acc);
+            up = up_a;
+        }
+        const vec3 fwd =
+            safeNormalize(prev_pos - pos, L.body[k - 1].orientation_ws * vec3(0, 0, 1));
+        L.body[k].position_ws = pos;
+        L.body[k].orientation_ws = glm::normalize(glm::quat_cast(frameFromUpForward(up, fwd)));
+        prev_pos = pos;
+    }
+}
+
+// Body (front segment) transform from the controller and pelvis.
+void updateBody(Creature& c, const quat& orientation) {
+    c.legs.body[0].position_ws = c.ctrl.root_ws + c.ctrl.up_ws * c.pelvis.height_m;
+    c.legs.body[0].orientation_ws = orientation;
+    updateSegments(c);
+}
+
+void resetLegsToRest(Creature& c, const world::GroundQuery& g) {
+    const CreatureModel& m = *c.model;
+    LegArrays& L = c.legs;
+    const float spacing = c.gait_to.feet_spacing;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        const LegModel& l = m.legs[i];
+        const BodyTransform& t = L.body[l.body_segment];
+        vec3 foot = restFoot(l, t, spacing);
+        const world::RayHit h = g.groundBelow(foot, c.ctrl.up_ws, l.reach_m, l.reach_m);
+        if (h.hit && isFinite(h.point_ws)) foot = h.point_ws;
+        L.flags[i] = 0;
+        L.stance_cycles[i] = 1.0f;
+        L.swing_progress[i] = 0.0f;
+        L.swing_cycles[i] = 0.3f;
+        L.retry_cycles[i] = 0.0f;
+        L.planted_ws[i] = foot;
+        L.planted_geom[i] = h.hit ? h.geometry_id : world::kNoGeometry;
+        L.target_geom[i] = L.planted_geom[i];
+        if (h.hit && g.geometryMoves(h.geometry_id)) {
+            L.flags[i] |= kLegPlantedMoving;
+            L.planted_ls[i] =
+                transformPoint(glm::inverse(g.geometryTransform(h.geometry_id)), foot);
+        }
+        L.curve[i] = makeSwingCurve(foot, foot, c.ctrl.up_ws, 0.0f, vec3(0.0f));
+        L.ik_target_ws[i] = foot;
+        for (uint32_t k = 0; k <= l.bone_count; ++k)
+            L.joints_ws[l.joint_begin + k] = bodyPoint(t, m.rest_joints_bs[l.joint_begin + k]);
+        for (uint32_t k = 0; k < l.bone_count; ++k)
+            L.frames_ws[l.bone_begin + k] =
+                glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
+        L.prev_hip_ws[i] = vec3(1e30f);
+        L.prev_target_ws[i] = vec3(1e30f);
+    }
+}
+
+}  // namespace
+
+void initCreature(Creature& c, const GaitDesc& gait, const SpawnDesc& at,
+                  const world::GroundQuery& g) {
+    const CreatureModel& m = *c.model;
+    c.legs.allocate(m);
+    ControllerState& s = c.ctrl;
+    s.up_ws = safeNormalize(at.up_ws, vec3(0, 1, 0));
+    s.ref_forward_ws = referenceForward(s.up_ws);
+    s.root_ws = isFinite(at.position_ws) ? at.position_ws : vec3(0.0f);
+    s.heading_rad = std::isfinite(at.heading_rad) ? wrapAngle(at.heading_rad) : 0.0f;
+    s.desired_heading_rad = s.heading_rad;
+    s.mode = DriveMode::kStand;
+    c.gait_from = c.gait_to = gaitParams(gait, m.leg_span_m);
+    c.gait_blend = 1.0f;
+    std::vector<float> offsets(m.legs.size());
+    gaitPhaseOffsets(gait.pattern, m.desc.legs, gait.phase_offsets, offsets);
+    for (size_t i = 0; i < m.legs.size(); ++i)
+        c.legs.offset_from[i] = c.legs.offset_to[i] = offsets[i];
+    c.phase = c.rng.uniform();
+    c.duty = c.gait_to.duty_slow;
+    c.tempo_hz = c.gait_to.tempo_min_hz;
+    // Pelvis on the ground under the spawn point.
+    const float probe = std::max(1.0f, 4.0f * m.desc.body.standing_height_m);
+    const world::RayHit h = g.groundBelow(s.root_ws, s.up_ws, probe, probe);
+    const float ground_h = h.hit ? glm::dot(h.point_ws - s.root_ws, s.up_ws) : 0.0f;
+    c.pelvis.height_m = ground_h + m.desc.body.standing_height_m;
+    c.pelvis.height_rate_mps = 0.0f;
+    c.pelvis.normal_ws = s.up_ws;
+    const quat q = glm::normalize(
+        glm::quat_cast(frameFromUpForward(s.up_ws, headingDirection(s, s.heading_rad))));
+    c.legs.body[0].position_ws = s.root_ws + s.up_ws * c.pelvis.height_m;
+    c.legs.body[0].orientation_ws = q;
+    if (m.segment_count > 1) {
+        // A straight trail behind the head, on the ground.
+        const vec3 back = -(q * vec3(0, 0, 1));
+        c.trail_count = 0;
+        c.trail_head = m.trail_capacity - 1;
+        for (uint32_t k = m.trail_capacity; k-- > 0;) {
+            vec3 p = c.legs.body[0].position_ws + back * (float(k) * m.trail_spacing_m);
+            const world::RayHit th = g.groundBelow(p, s.up_ws, probe, probe);
+            if (th.hit) p = th.point_ws + s.up_ws * m.desc.body.standing_height_m;
+            c.trail_head = (c.trail_head + 1) % m.trail_capacity;
+            c.legs.trail_ws[c.trail_head] = p;
+            c.legs.trail_up_ws[c.trail_head] = s.up_ws;
+            ++c.trail_count;
+        }
+    }
+    updateBody(c, q);
+    resetLegsToRest(c, g);
+    // Fit the legs onto their planted feet.
+    ik::FabrikSettings fs;
+    fs.max_iterations = 50;
+    fs.tolerance_m = kIkTolerance;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        const ik::ChainView ch = c.chain(i);
+        (void)ik::solveFabrik(fs, ch, c.legs.planted_ws[i]);
+    }
+}
+
+void setCreatureLod(Creature& c, LodLevel level, const world::GroundQuery& g) {
+    if (level == c.lod) return;
+    const bool wake = c.lod == LodLevel::kOffscreen;
+    c.lod = level;
+    if (wake) {
+        updateBody(c, c.legs.body[0].orientation_ws);
+        resetLegsToRest(c, g);
+    }
+}
+
+void changeGait(Creature& c, const GaitDesc& gait) {
+    const CreatureModel& m = *c.model;
+    const float t = smoothstep01(c.gait_blend);
+    const GaitParams current = blendGaitParams(c.gait_from, c.gait_to, t);
+    std::vector<float> offsets(m.legs.size());
+    gaitPhaseOffsets(gait.pattern, m.desc.legs, gait.phase_offsets, offsets);
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        c.legs.offset_from[i] = blendPhase(c.legs.offset_from[i], c.legs.offset_to[i], t);
+        c.legs.offset_to[i] = offsets[i];
+    }
+    c.gait_from = current;
+    c.gait_to = gaitParams(gait, m.leg_span_m);
+    c.gait_blend = 0.0f;
+}
+
+void stageController(Creature& c, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    ControllerLimits lim = m.controller;
+    const GaitParams g = blendGaitParams(c.gait_from, c.gait_to, smoothstep01(c.gait_blend));
+    // The legs cannot carry the body faster than one stride per cycle at top tempo.
+    lim.max_speed_mps = std::min(lim.max_speed_mps, 0.95f * g.stride_m * g.tempo_max_hz);
+    const vec3 before = c.ctrl.root_ws;
+    updateController(lim, c.path_ws, c.steering_ws, ctx.dt_s, c.ctrl);
+    if (ctx.metrics)
+        ctx.metrics->distance_um +=
+            uint64_t(std::llround(double(glm::length(c.ctrl.root_ws - before)) * 1e6));
+}
+
+void stageGait(Creature& c, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    LegArrays& L = c.legs;
+    const size_t n = m.legs.size();
+    const float dt = ctx.dt_s;
+    if (c.gait_blend < 1.0f)
+        c.gait_blend =
+            std::min(1.0f, c.gait_blend + dt * std::max(c.tempo_hz, c.gait_to.tempo_min_hz));
+    const float blend = smoothstep01(c.gait_blend);
+    const GaitParams g = blendGaitParams(c.gait_from, c.gait_to, blend);
+    const float speed = glm::length(c.ctrl.velocity_ws);
+    const float eff_speed = std::max(speed, std::abs(c.ctrl.yaw_rate_radps) * m.turn_radius_m);
+    const float top = std::min(m.controller.max_speed_mps, g.stride_m * g.tempo_max_hz);
+    c.walking = eff_speed >= std::max(1e-4f, g.stand_speed_mps) ||
+                (glm::length(c.ctrl.desired_velocity_ws) > g.stand_speed_mps &&
+                 c.ctrl.mode == DriveMode::kVelocity);
+    c.tempo_hz = c.walking ? gaitTempo(g, eff_speed) : settleTempo(g);
+    c.duty = gaitDutyFactor(g, eff_speed, top);
+    if (c.walking) c.phase = wrap01(c.phase + c.tempo_hz * dt);
+    const float cycles = c.tempo_hz * dt;
+    if (c.lod == LodLevel::kOffscreen) return;
+
+    // Support polygon bookkeeping.
+    const vec3 up = c.ctrl.up_ws;
+    const PlaneBasis basis(up);
+    vec2 com(0.0f);
+    for (uint32_t k = 0; k < m.segment_count; ++k) com += basis(L.body[k].position_ws);
+    com /= float(m.segment_count);
+    int stance = 0, swinging = 0;
+    for (size_t i = 0; i < n; ++i) (L.flags[i] & kLegSwing) ? ++swinging : ++stance;
+
+    vec2 feet_buf[64];
+    auto supportedWithout = [&](size_t skip, bool* supported_now) {
+        // Uses up to 64 planted feet (the hull test's own limit).
+        size_t k = 0;
+        vec2 all[64];
+        size_t ka = 0;
+        for (size_t j = 0; j < n; ++j) {
+            if (L.flags[j] & (kLegSwing | kLegLiftRequest)) continue;
+            const vec2 p = basis(L.planted_ws[j]);
+            if (ka < 64) all[ka++] = p;
+            if (j != skip && k < 64) feet_buf[k++] = p;
+        }
+        *supported_now = staticallySupported(std::span<const vec2>(all, ka), com, 0.0f);
+        return staticallySupported(std::span<const vec2>(feet_buf, k), com, 0.0f);
+    };
+
+    const int max_settle = std::max(1, int(n) / 3);
+    for (size_t i = 0; i < n; ++i) {
+        uint8_t& f = L.flags[i];
+        f &= uint8_t(~(kLegLiftRequest | kLegHeld));
+        if (f & kLegSwing) {
+            const float rate = std::max(c.tempo_hz, g.tempo_min_hz) * dt;
+            L.swing_progress[i] += rate / std::max(1e-3f, L.swing_cycles[i]);
+            if (L.swing_progress[i] >= 1.0f) {
+                // Touch-down: exactly on the chosen point.
+                L.swing_progress[i] = 0.0f;
+                L.planted_ws[i] = L.curve[i].target_ws;
+                L.planted_geom[i] = L.target_geom[i];
+                f &= uint8_t(~kLegSwing);
+                if (f & kLegTargetMoving) {
+                    f |= kLegPlantedMoving;
+                    L.planted_ls[i] = L.target_ls[i];
+                } else {
+                    f &= uint8_t(~kLegPlantedMoving);
+                }
+                f &= uint8_t(~kLegTargetMoving);
+                L.stance_cycles[i] = 0.0f;
+                ++c.steps;
+                if (ctx.metrics) ++ctx.metrics->steps;
+                --swinging;
+                ++stance;
+            }
+            continue;
+        }
+        L.stance_cycles[i] += std::max(cycles, g.tempo_min_hz * dt);
+        if (L.retry_cycles[i] > 0.0f) {
+            L.retry_cycles[i] -= std::max(cycles, g.tempo_min_hz * dt);
+            continue;
+        }
+        const LegModel& l = m.legs[i];
+        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
+        const float extension = glm::length(L.planted_ws[i] - hip) / l.reach_m;
+        bool want = false;
+        float swing_cycles = 1.0f - c.duty;
+        if (c.walking) {
+            const float offset = blendPhase(L.offset_from[i], L.offset_to[i], blend);
+            const float phi = wrap01(c.phase + offset);
+            const bool due = phi >= c.duty && L.stance_cycles[i] >= 0.6f * c.duty;
+            const bool urgent = extension > 0.9f && L.stance_cycles[i] >= 0.25f * c.duty;
+            want = due || urgent;
+            if (due)
+                swing_cycles = std::clamp(1.0f - phi, 0.6f * (1.0f - c.duty), 1.0f - c.duty);
+            else
+                swing_cycles = 0.8f * (1.0f - c.duty);
+        } else {
+            const vec3 rest = restFoot(l, L.body[l.body_segment], g.feet_spacing);
+            const float err = glm::length(projectOnPlane(L.planted_ws[i] - rest, up));
+            want = (err > 0.12f * m.leg_span_m || extension > 0.9f) && L.stance_cycles[i] >= 0.3f &&
+                   swinging < max_settle;
+            swing_cycles = 1.0f - g.duty_slow;
+        }
+        if (!want) continue;
+        // Static support: a tripod at least with 6 legs or more; otherwise the COM must
+        // stay inside the remaining support polygon unless it is not inside it now either.
+        bool allowed = true;
+        if (n >= 6 && stance - 1 < 3) allowed = false;
+        if (allowed && n >= 3) {
+            bool now = false;
+            const bool after = supportedWithout(i, &now);
+            if (now && !after) allowed = false;
+        }
+        if (!allowed) {
+            f |= kLegHeld;
+            c.ctrl.speed_scale = std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
+            continue;
+        }
+        f |= kLegLiftRequest;
+        L.swing_cycles[i] = std::max(0.05f, swing_cycles);
+        --stance;
+        ++swinging;
+    }
+}
+
+void stagePlanner(Creature& c, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    LegArrays& L = c.legs;
+    const size_t n = m.legs.size();
+    const world::GroundQuery& g = *ctx.ground;
+    const vec3 up = c.ctrl.up_ws;
+    uint64_t rays = 0;
+    if (c.lod == LodLevel::kOffscreen) return;
+
+    // Carry planted feet and moving targets with their geometry.
+    for (size_t i = 0; i < n; ++i) {
+        if ((L.flags[i] & kLegPlantedMoving) && !(L.flags[i] & kLegSwing))
+            L.planted_ws[i] =
+                transformPoint(g.geometryTransform(L.planted_geom[i]), L.planted_ls[i]);
+        if ((L.flags[i] & kLegTargetMoving) && (L.flags[i] & kLegSwing))
+            L.curve[i].target_ws =
+                transformPoint(g.geometryTransform(L.target_geom[i]), L.target_ls[i]);
+    }
+
+    const GaitParams gp = blendGaitParams(c.gait_from, c.gait_to, smoothstep01(c.gait_blend));
+    PlannerEffort effort = c.lod == LodLevel::kFull      ? plannerEffortFull()
+                           : c.lod == LodLevel::kReduced ? plannerEffortReduced()
+                                                         : plannerEffortCoarse();
+    if (!ctx.settings->trajectory_tests) effort.trajectory_tests = false;
+
+    thread_local std::vector<OtherFoot> others;
+    auto plan = [&](size_t i, const vec3& start, float swing_cycles) -> FootstepPlan {
+        const LegModel& l = m.legs[i];
+        const float tempo = std::max(c.tempo_hz, gp.tempo_min_hz);
+        const float t_sw = swing_cycles / tempo;
+        const float t_st = c.walking ? c.duty / tempo : 0.0f;
+        const BodyTransform& now = L.body[l.body_segment];
+        auto predict = [&](float ahead) {
+            const PredictedPose p = predictPose(c.ctrl, ahead);
+            BodyTransform t;
+            t.position_ws = now.position_ws + (p.root_ws - c.ctrl.root_ws);
+            t.orientation_ws = glm::normalize(
+                glm::angleAxis(p.heading_rad - c.ctrl.heading_rad, up) * now.orientation_ws);
+            // Segments behind the head turn about the head, not about themselves.
+            if (l.body_segment > 0) {
+                const vec3 head = L.body[0].position_ws;
+                t.position_ws = head + (p.root_ws - c.ctrl.root_ws) +
+                                glm::angleAxis(p.heading_rad - c.ctrl.heading_rad, up) *
+                                    (now.position_ws - head);
+            }
+            return t;
+        };
+        const BodyTransform td = predict(t_sw);
+        const BodyTransform mid = predict(t_sw + 0.5f * t_st);
+        const BodyTransform end = predict(t_sw + t_st);
+        others.resize(n);
+        size_t k = 0;
+        for (size_t j = 0; j < n; ++j) {
+            if (j == i) continue;
+            others[k].position_ws =
+                (L.flags[j] & kLegSwing) ? L.curve[j].target_ws : L.planted_ws[j];
+            others[k].radius_m = m.legs[j].foot_radius_m;
+            ++k;
+        }
+        FootstepRequest r;
+        r.up_ws = up;
+        r.start_ws = start;
+        r.nominal_ws = restFoot(l, mid, gp.feet_spacing);
+        r.hip_touchdown_ws = bodyPoint(td, l.hip_bs);
+        r.hip_stance_end_ws = bodyPoint(end, l.hip_bs);
+        r.body_center_ws = td.position_ws;
+        r.body_right_ws = td.orientation_ws * vec3(1, 0, 0);
+        r.side = l.side;
+        r.reach_m = l.reach_m;
+        r.span_m = m.leg_span_m;
+        r.max_slope_rad = m.desc.limits.max_slope_rad;
+        r.foot_radius_m = l.foot_radius_m;
+        r.clearance_radius_m = l.clearance_radius_m;
+        r.step_height_m = gp.step_height_m;
+        r.other_feet = std::span<const OtherFoot>(others.data(), k);
+        r.effort = effort;
+        r.sector_phase = c.rng.uniform();
+        FootstepPlan p = planFootstep(g, r, ctx.draw);
+        if (p.outcome == PlanOutcome::kFailed && c.lod == LodLevel::kCoarse) {
+            // Coarse creatures fall back to the reduced search before giving up.
+            r.effort = plannerEffortReduced();
+            r.effort.trajectory_tests = false;
+            const uint32_t first = p.rays;
+            p = planFootstep(g, r, ctx.draw);
+            p.rays += first;
+        }
+        rays += p.rays;
+        return p;
+    };
+    auto accept = [&](size_t i, const FootstepPlan& p, float swing_cycles) {
+        L.curve[i] = p.curve;
+        L.target_geom[i] = p.geometry_id;
+        L.flags[i] |= kLegSwing;
+        L.flags[i] &= uint8_t(~kLegTargetMoving);
+        if (p.geometry_id != world::kNoGeometry && g.geometryMoves(p.geometry_id)) {
+            L.flags[i] |= kLegTargetMoving;
+            L.target_ls[i] =
+                transformPoint(glm::inverse(g.geometryTransform(p.geometry_id)), p.footprint_ws);
+        }
+        L.swing_progress[i] = 0.0f;
+        L.swing_cycles[i] = swing_cycles;
+    };
+
+    for (size_t i = 0; i < n; ++i) {
+        uint8_t& f = L.flags[i];
+        if (f & kLegLiftRequest) {
+            f &= uint8_t(~kLegLiftRequest);
+            const FootstepPlan p = plan(i, L.planted_ws[i], L.swing_cycles[i]);
+            if (p.outcome == PlanOutcome::kFailed) {
+                ++c.failures;
+                if (ctx.metrics) ++ctx.metrics->failures;
+                L.retry_cycles[i] = 0.15f;
+                c.ctrl.speed_scale = std::min(c.ctrl.speed_scale, 0.3f);
+            } else {
+                accept(i, p, L.swing_cycles[i]);
+            }
+        } else if ((f & kLegSwing) && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {
+            const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
+                                   ((c.frame + uint32_t(i)) & 3u) == 0;
+            uint32_t r = 0;
+            const float u = smoothstep01(L.swing_progress[i]);
+            const bool ok =
+                swingStillValid(g, L.curve[i], u, L.target_geom[i], m.legs[i].clearance_radius_m,
+                                m.desc.limits.max_slope_rad, test_path, &r);
+            rays += r;
+            if (!ok) {
+                const float remaining = std::max(0.3f * L.swing_cycles[i],
+                                                 (1.0f - L.swing_progress[i]) * L.swing_cycles[i]);
+                const FootstepPlan p = plan(i, L.curve[i].at(u), remaining);
+                if (p.outcome != PlanOutcome::kFailed) {
+                    accept(i, p, remaining);
+                } else {
+                    ++c.failures;
+                    if (ctx.metrics) ++ctx.metrics->failures;
+                }
+            }
+        }
+        L.ik_target_ws[i] =
+            (f & kLegSwing) ? L.curve[i].at(smoothstep01(L.swing_progress[i])) : L.planted_ws[i];
+    }
+    if (ctx.rays) *ctx.rays += rays;
+}
+
+void stagePelvis(Creature& c, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    LegArrays& L = c.legs;
+    const world::GroundQuery& g = *ctx.ground;
+    const vec3 up = c.ctrl.up_ws;
+    const vec3 fwd = headingDirection(c.ctrl, c.ctrl.heading_rad);
+    float heights[3];
+    size_t nh = 0;
+    vec3 normal(0.0f);
+    const bool offscreen = c.lod == LodLevel::kOffscreen;
+    const float probe = std::max(0.5f, 3.0f * m.desc.body.standing_height_m);
+    uint64_t rays = 0;
+    if (!offscreen || (c.frame & 7u) == 0) {
+        const float offs[3] = {0.0f, m.half_length_m, -m.half_length_m};
+        const int count = offscreen || c.lod == LodLevel::kCoarse ? 1 : 3;
+        const vec3 base = c.ctrl.root_ws + up * c.pelvis.height_m;
+        for (int k = 0; k < count; ++k) {
+            const world::RayHit h =
+                g.groundBelow(base + fwd * offs[k], up, probe * 0.5f, probe + c.pelvis.height_m);
+            ++rays;
+            if (h.hit && h.tag == world::SurfaceTag::kWalkable) {
+                heights[nh++] = glm::dot(h.point_ws - c.ctrl.root_ws, up);
+                normal += h.normal_ws;
+            }
+        }
+    }
+    vec3 feet[64];
+    size_t nf = 0;
+    size_t swing = 0;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        if (L.flags[i] & kLegSwing) {
+            ++swing;
+            continue;
+        }
+        if (m.legs[i].body_segment < 2 && nf < 64 && !offscreen) feet[nf++] = L.planted_ws[i];
+    }
+    PelvisInput in;
+    in.root_ws = c.ctrl.root_ws;
+    in.up_ws = up;
+    in.forward_ws = fwd;
+    in.ground_heights_m = std::span<const float>(heights, nh);
+    in.have_ground = nh > 0;
+    in.ground_normal_ws = nh > 0 ? safeNormalize(normal, up) : up;
+    in.stance_feet_ws = std::span<const vec3>(feet, nf);
+    in.speed_mps = glm::length(c.ctrl.velocity_ws);
+    in.yaw_rate_radps = c.ctrl.yaw_rate_radps;
+    in.swing_fraction = float(swing) / float(std::max<size_t>(1, m.legs.size()));
+    PelvisSettings ps = m.pelvis;
+    if (offscreen && nh == 0) {
+        // Keep the height when no ray was cast this frame.
+        in.ground_heights_m = {};
+        in.have_ground = false;
+    }
+    const quat q = updatePelvis(ps, in, ctx.dt_s, c.pelvis);
+    updateBody(c, q);
+    if (ctx.rays) *ctx.rays += rays;
+    if (ctx.draw) drawCreature(c, *ctx.draw);
+}
+
+void stageIk(Creature& c, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    LegArrays& L = c.legs;
+    const world::GroundQuery& g = *ctx.ground;
+    const vec3 up = c.ctrl.up_ws;
+    ++c.frame;
+    if (c.lod == LodLevel::kOffscreen) return;
+    const CrowdSettings& s = *ctx.settings;
+    ik::FabrikSettings fs;
+    fs.max_iterations = std::max(1, s.ik_iterations);
+    fs.tolerance_m = kIkTolerance;
+    LegSolve kind = legSolveKind(s.ik_solver);
+    const bool coarse = c.lod == LodLevel::kCoarse;
+    if (coarse) {
+        fs.max_iterations = std::max(2, fs.max_iterations / 2);
+        if (kind == LegSolve::kConstrained) kind = LegSolve::kTwoBone;
+    }
+    const bool interpolate_frame = coarse && ((c.frame + c.id) & 1u);
+    uint64_t rays = 0;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        const LegModel& l = m.legs[i];
+        const ik::ChainView ch = c.chain(i);
+        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
+        const vec3 target = L.ik_target_ws[i];
+        const vec3 dhip = hip - ch.joints_ws[0];
+        const size_t nb = l.bone_count;
+        for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] += dhip;
+        const bool moved =
+            glm::length(dhip) > 1e-7f || glm::length(target - L.prev_target_ws[i]) > 1e-7f;
+        if (interpolate_frame && L.prev_target_ws[i].x < 1e29f) {
+            const vec3 dt = target - L.prev_target_ws[i];
+            for (size_t k = 1; k <= nb; ++k) ch.joints_ws[k] += dt * (float(k) / float(nb));
+        } else if (moved || !(L.flags[i] & kLegIkConverged)) {
+            ik::SolveResult r = solveLeg(kind, fs, ch, target);
+            if (r.status != ik::SolveStatus::kReached && r.error_m > 10.0f * kIkTolerance &&
+                glm::length(target - hip) < 0.98f * l.reach_m) {
+                // Stalled from the warm start (a folded configuration): restart from the
+                // rest pose, moved with the body, and keep whichever is closer.
+                vec3 keep_j[7];
+                quat keep_f[6];
+                for (size_t k = 0; k <= nb; ++k) keep_j[k] = ch.joints_ws[k];
+                for (size_t k = 0; k < nb; ++k) keep_f[k] = ch.frames_ws[k];
+                const BodyTransform& t = L.body[l.body_segment];
+                for (size_t k = 0; k <= nb; ++k)
+                    ch.joints_ws[k] = bodyPoint(t, m.rest_joints_bs[l.joint_begin + k]);
+                for (size_t k = 0; k < nb; ++k)
+                    ch.frames_ws[k] =
+                        glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
+                ik::FabrikSettings cold = fs;
+                cold.max_iterations = std::max(30, fs.max_iterations);
+                const ik::SolveResult r2 = solveLeg(kind, cold, ch, target);
+                if (r2.error_m <= r.error_m) {
+                    r = r2;
+                } else {
+                    for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = keep_j[k];
+                    for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];
+                }
+            }
+            if (r.status == ik::SolveStatus::kReached)
+                L.flags[i] |= kLegIkConverged;
+            else
+                L.flags[i] &= uint8_t(~kLegIkConverged);
+        }
+        // Repair non-finite joints (never expected): back to the rest pose.
+        bool bad = false;
+        for (size_t k = 0; k <= nb; ++k) bad |= !isFinite(ch.joints_ws[k]);
+        for (size_t k = 0; k < nb; ++k) bad |= !isFinite(ch.frames_ws[k]);
+        if (bad) {
+            const BodyTransform& t = L.body[l.body_segment];
+            for (size_t k = 0; k <= nb; ++k)
+                ch.joints_ws[k] = bodyPoint(t, m.rest_joints_bs[l.joint_begin + k]);
+            for (size_t k = 0; k < nb; ++k)
+                ch.frames_ws[k] =
+                    glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
+            if (ctx.metrics) ++ctx.metrics->nan;
+        }
+        L.prev_hip_ws[i] = hip;
+        L.prev_target_ws[i] = target;
+        if (ctx.metrics && s.quality_metrics) {
+            MetricsBlock& mb = *ctx.metrics;
+            const float err = glm::length(ch.joints_ws[nb] - target);
+            mb.ikError(double(err) * 1e3);
+            if (glm::length(target - hip) > l.reach_m) ++mb.overextension;
+            if (!(L.flags[i] & kLegSwing))
+                mb.stanceSlide(double(glm::length(ch.joints_ws[nb] - L.planted_ws[i])) * 1e3);
+            if (!coarse) {
+                const float above = std::max(0.05f, 0.5f * l.reach_m);
+                for (size_t k = 1; k <= nb; ++k) {
+                    const world::RayHit h = g.groundBelow(ch.joints_ws[k], up, above, 0.0f);
+                    ++rays;
+                    if (h.hit && h.distance_m < above)
+                        mb.penetration(double(above - h.distance_m) * 1e3);
+                }
+            }
+        }
+    }
+    if (ctx.rays) *ctx.rays += rays;
+}
+
+void drawCreature(const Creature& c, DebugDraw& draw) {
+    const CreatureModel& m = *c.model;
+    const LegArrays& L = c.legs;
+    static const Color kLod[4] = {rgba(60, 220, 60), rgba(240, 220, 40), rgba(240, 140, 40),
+                                  rgba(120, 120, 120)};
+    const Color lod = kLod[int(c.lod) & 3];
+    draw.sphere(L.body[0].position_ws, 0.5f * m.half_length_m, lod);
+    // Support polygon: planted feet in leg order around the body.
+    vec3 prev(0.0f), first(0.0f);
+    bool have = false;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        if (L.flags[i] & kLegSwing) {
+            vec3 p0 = L.curve[i].at(0.0f);
+            for (int k = 1; k <= 10; ++k) {
+                const vec3 p1 = L.curve[i].at(float(k) / 10.0f);
+                draw.line(p0, p1, rgba(80, 160, 255));
+                p0 = p1;
+            }
+            draw.sphere(L.curve[i].target_ws, m.legs[i].foot_radius_m, rgba(255, 255, 255));
+            continue;
+        }
+        if (have)
+            draw.line(prev, L.planted_ws[i], rgba(255, 200, 0));
+        else
+            first = L.planted_ws[i];
+        prev = L.planted_ws[i];
+        have = true;
+    }
+    if (have) draw.line(prev, first, rgba(255, 200, 0));
+    // Fitted plane: the body's tilted up.
+    draw.line(L.body[0].position_ws, L.body[0].position_ws + c.pelvis.normal_ws * m.leg_span_m,
+              rgba(200, 80, 255));
+    draw.text(L.body[0].position_ws + c.ctrl.up_ws * m.leg_span_m, lodName(c.lod), lod);
+}
+
+void hashCreature(const Creature& c, Hasher& h) {
+    const CreatureModel& m = *c.model;
+    const LegArrays& L = c.legs;
+    h.value(c.id);
+    for (uint32_t k = 0; k < m.segment_count; ++k) {
+        h.value(L.body[k].position_ws);
+        h.value(L.body[k].orientation_ws);
+    }
+    for (uint32_t j = 0; j < m.joint_count; ++j) h.value(L.joints_ws[j]);
+    for (uint32_t b = 0; b < m.bone_count; ++b) h.value(L.frames_ws[b]);
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        h.value(uint8_t(L.flags[i] & kLegSwing));
+        h.value(L.planted_ws[i]);
+    }
+}
+
+}  // namespace tarsus::loco

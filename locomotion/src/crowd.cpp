@@ -1,0 +1,415 @@
+// Crowd: the frame for many creatures.
+//
+// Design note. Abdul Karim et al. 2013 animated dozens of creatures with level of detail;
+// tarsus aims at tens of thousands on two cores. Creatures are independent within a
+// frame except for separation steering, which reads a snapshot of every position taken
+// before the parallel part (a sorted uniform grid), so a creature's update depends only
+// on its own state, the read-only world and that snapshot: poses are bitwise identical
+// whatever the number of threads or the block size. The parallel part is a
+// tbb::parallel_for over blocks of creatures; inside a block the stages run one after
+// the other over all its creatures (controller, gait, planner, pelvis, IK), which keeps
+// the per-stage timers cheap (five clock reads per block) and the data of one stage hot.
+// Metrics are accumulated per block in plain integers and merged with atomics, so they
+// too are independent of the split. Nothing allocates per frame after warm-up: leg data
+// lives in one block per creature, the grid vectors keep their capacity, and the
+// planner's scratch is thread_local.
+
+#include "tarsus/locomotion/crowd.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+#include <vector>
+
+#include "tarsus/core/hash.h"
+#include "tarsus/core/timer.h"
+#include "tarsus/locomotion/creature.h"
+
+namespace tarsus::loco {
+namespace {
+
+void hashString(Hasher& h, const std::string& s) {
+    h.value(s.size());
+    h.bytes(s.data(), s.size());
+}
+
+uint64_t hashCreatureDesc(const CreatureDesc& d) {
+    Hasher h;
+    hashString(h, d.name);
+    h.value(d.body.segment_count);
+    h.value(d.body.segment_spacing_m);
+    h.value(d.body.standing_height_m);
+    h.value(d.body.color_rgba);
+    for (const BodyPartDesc& p : d.body.parts) h.value(p);
+    for (const LegDesc& l : d.legs) {
+        hashString(h, l.name);
+        h.value(l.side);
+        h.value(l.body_segment);
+        h.value(l.hip_bs);
+        h.value(l.rest_foot_bs);
+        h.value(l.bend_hint_bs);
+        h.value(l.foot_radius_m);
+        for (const SegmentDesc& s : l.segments) h.value(s);
+    }
+    h.value(d.limits);
+    hashString(h, d.default_gait);
+    return h.digest();
+}
+
+uint64_t cellKey(int x, int y, int z) {
+    auto u = [](int v) { return uint64_t(uint32_t(v + (1 << 20)) & 0x1FFFFFu); };
+    return (u(x) << 42) | (u(y) << 21) | u(z);
+}
+
+}  // namespace
+
+quat LegPoseView::localRotation(size_t bone) const {
+    if (bone >= frames_ws.size()) return quat(1, 0, 0, 0);
+    const quat parent = bone == 0 ? root_frame_ws : frames_ws[bone - 1];
+    return glm::normalize(glm::conjugate(parent) * frames_ws[bone]);
+}
+
+LegPoseView PoseView::leg(size_t i) const {
+    LegPoseView v;
+    const auto* c = static_cast<const Creature*>(creature_);
+    if (!c || i >= c->legCount()) return v;
+    const LegModel& l = c->model->legs[i];
+    const LegArrays& L = c->legs;
+    v.joints_ws = std::span<const vec3>(L.joints_ws + l.joint_begin, l.bone_count + 1);
+    v.frames_ws = std::span<const quat>(L.frames_ws + l.bone_begin, l.bone_count);
+    v.root_frame_ws = c->chain(i).root_frame_ws;
+    v.target_ws = L.ik_target_ws[i];
+    v.in_stance = !(L.flags[i] & kLegSwing);
+    const float blend = smoothstep01(c->gait_blend);
+    v.phase = wrap01(c->phase + blendPhase(L.offset_from[i], L.offset_to[i], blend));
+    v.swing_progress = v.in_stance ? 0.0f : std::clamp(L.swing_progress[i], 0.0f, 1.0f);
+    return v;
+}
+
+struct Crowd::Impl {
+    const world::GroundQuery& ground;
+    CrowdSettings settings;
+    std::vector<Creature> creatures;
+    std::vector<CreatureId> ids;
+    std::vector<uint32_t> index_of;  // by id; kNone when removed
+    std::unordered_map<uint64_t, std::shared_ptr<const CreatureModel>> models;
+    vec3 camera_ws{0.0f};
+    DebugDraw* draw = nullptr;
+    MetricsAccumulator metrics;
+    StageTimes last, total;
+    // Separation snapshot.
+    std::vector<std::pair<uint64_t, uint32_t>> grid;
+    std::vector<vec3> positions;
+    float cell_m = 1.0f;
+
+    static constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+    Impl(const world::GroundQuery& g, const CrowdSettings& s) : ground(g), settings(s) {
+        settings.ik_iterations = std::max(1, settings.ik_iterations);
+        settings.block_size = std::max(1, settings.block_size);
+        if (!std::isfinite(settings.separation_gain) || settings.separation_gain < 0.0f)
+            settings.separation_gain = 0.0f;
+    }
+
+    Creature* find(CreatureId id) {
+        if (id >= index_of.size() || index_of[id] == kNone) return nullptr;
+        return &creatures[index_of[id]];
+    }
+    const Creature* find(CreatureId id) const {
+        if (id >= index_of.size() || index_of[id] == kNone) return nullptr;
+        return &creatures[index_of[id]];
+    }
+
+    void buildGrid() {
+        const size_t n = creatures.size();
+        positions.resize(n);
+        grid.resize(n);
+        float rmax = 0.01f;
+        for (const Creature& c : creatures) rmax = std::max(rmax, c.model->radius_m);
+        cell_m = 2.0f * rmax;
+        for (size_t i = 0; i < n; ++i) {
+            positions[i] = creatures[i].ctrl.root_ws;
+            const vec3 q = glm::floor(positions[i] / cell_m);
+            grid[i] = {cellKey(int(q.x), int(q.y), int(q.z)), uint32_t(i)};
+        }
+        std::sort(grid.begin(), grid.end());
+    }
+
+    vec3 separation(size_t i) const {
+        const Creature& c = creatures[i];
+        const vec3 p = positions[i];
+        const vec3 q = glm::floor(p / cell_m);
+        vec3 push(0.0f);
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const uint64_t key = cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) + dz);
+                    auto it = std::lower_bound(grid.begin(), grid.end(),
+                                               std::pair<uint64_t, uint32_t>{key, 0});
+                    for (; it != grid.end() && it->first == key; ++it) {
+                        const uint32_t j = it->second;
+                        if (j == i) continue;
+                        const float r = c.model->radius_m + creatures[j].model->radius_m;
+                        vec3 d = projectOnPlane(p - positions[j], c.ctrl.up_ws);
+                        float len = glm::length(d);
+                        if (len >= r) continue;
+                        if (len < 1e-6f) {
+                            // Coincident: split by id, deterministically.
+                            const float a = float((c.id * 2654435761u) % 6283u) * 1e-3f;
+                            d = headingDirection(c.ctrl, c.id < creatures[j].id ? a : a + kPi);
+                            len = 1e-6f;
+                        }
+                        push += (d / len) * (1.0f - len / r);
+                    }
+                }
+        return push * (settings.separation_gain * c.model->controller.max_speed_mps);
+    }
+
+    void runBlock(size_t begin, size_t end, DebugDraw* dd) {
+        MetricsBlock mb;
+        uint64_t rays = 0;
+        StageContext ctx;
+        ctx.ground = &ground;
+        ctx.settings = &settings;
+        ctx.dt_s = dt;
+        ctx.metrics = &mb;
+        ctx.rays = &rays;
+        ctx.draw = dd;
+        int64_t t[5] = {};
+        Stopwatch w;
+        for (size_t i = begin; i < end; ++i) {
+            Creature& c = creatures[i];
+            const float dist = glm::length(c.legs.body[0].position_ws - camera_ws);
+            setCreatureLod(c, selectLod(settings.lod, c.lod, dist), ground);
+            c.steering_ws = settings.separation_gain > 0.0f && creatures.size() > 1 ? separation(i)
+                                                                                    : vec3(0.0f);
+            stageController(c, ctx);
+        }
+        t[0] = w.elapsedNs();
+        w.reset();
+        for (size_t i = begin; i < end; ++i) stageGait(creatures[i], ctx);
+        t[1] = w.elapsedNs();
+        w.reset();
+        for (size_t i = begin; i < end; ++i) stagePlanner(creatures[i], ctx);
+        t[2] = w.elapsedNs();
+        w.reset();
+        for (size_t i = begin; i < end; ++i) stagePelvis(creatures[i], ctx);
+        t[3] = w.elapsedNs();
+        w.reset();
+        for (size_t i = begin; i < end; ++i) stageIk(creatures[i], ctx);
+        t[4] = w.elapsedNs();
+        metrics.merge(mb);
+        for (int k = 0; k < 5; ++k) stage_ns[k].fetch_add(t[k], std::memory_order_relaxed);
+        stage_rays.fetch_add(rays, std::memory_order_relaxed);
+    }
+
+    float dt = 0.0f;
+    std::atomic<int64_t> stage_ns[5] = {};
+    std::atomic<uint64_t> stage_rays{0};
+};
+
+Crowd::Crowd(const world::GroundQuery& ground, const CrowdSettings& settings)
+    : impl_(std::make_unique<Impl>(ground, settings)) {}
+
+Crowd::~Crowd() = default;
+
+Result<CreatureId> Crowd::spawn(const CreatureDesc& creature, const GaitDesc& gait,
+                                const SpawnDesc& at) {
+    if (Status s = validateCreature(creature); !s) return Error{"creature: " + s.error()};
+    if (Status s = validateGait(gait, creature.legs.size()); !s) return Error{"gait: " + s.error()};
+    if (!isFinite(at.position_ws)) return Error{"spawn.position_ws: must be finite"};
+    if (!std::isfinite(at.heading_rad)) return Error{"spawn.heading_rad: must be finite"};
+    if (!isFinite(at.up_ws) || !(glm::length(at.up_ws) > 1e-6f))
+        return Error{"spawn.up_ws: must be a finite, non-zero vector"};
+    Impl& im = *impl_;
+    const uint64_t key = hashCreatureDesc(creature);
+    auto it = im.models.find(key);
+    if (it == im.models.end()) {
+        auto model = buildCreatureModel(creature);
+        if (!model) return Error{"creature: " + model.error()};
+        it = im.models.emplace(key, std::move(model.value())).first;
+    }
+    const CreatureId id = CreatureId(im.index_of.size());
+    Creature c;
+    c.model = it->second;
+    c.id = id;
+    c.rng =
+        Rng(im.settings.seed * 0x9E3779B97F4A7C15ull + uint64_t(id) * 0xD1B54A32D192ED03ull + 1);
+    initCreature(c, gait, at, im.ground);
+    im.index_of.push_back(uint32_t(im.creatures.size()));
+    im.creatures.push_back(std::move(c));
+    im.ids.push_back(id);
+    return id;
+}
+
+void Crowd::remove(CreatureId id) {
+    Impl& im = *impl_;
+    if (!im.find(id)) return;
+    const uint32_t idx = im.index_of[id];
+    const uint32_t last = uint32_t(im.creatures.size() - 1);
+    if (idx != last) {
+        im.creatures[idx] = std::move(im.creatures[last]);
+        im.ids[idx] = im.ids[last];
+        im.index_of[im.ids[idx]] = idx;
+    }
+    im.creatures.pop_back();
+    im.ids.pop_back();
+    im.index_of[id] = Impl::kNone;
+}
+
+bool Crowd::contains(CreatureId id) const { return impl_->find(id) != nullptr; }
+
+void Crowd::setGoal(CreatureId id, const vec3& goal_ws) {
+    Creature* c = impl_->find(id);
+    if (!c || !isFinite(goal_ws)) return;
+    c->ctrl.goal_ws = goal_ws;
+    c->ctrl.mode = DriveMode::kGoal;
+}
+
+void Crowd::setPath(CreatureId id, std::span<const vec3> waypoints_ws) {
+    Creature* c = impl_->find(id);
+    if (!c) return;
+    c->path_ws.clear();
+    for (const vec3& p : waypoints_ws)
+        if (isFinite(p)) c->path_ws.push_back(p);
+    c->ctrl.path_index = 0;
+    c->ctrl.mode = c->path_ws.empty() ? DriveMode::kStand : DriveMode::kPath;
+}
+
+void Crowd::setDesiredVelocity(CreatureId id, const vec3& velocity_ws, float heading_rad) {
+    Creature* c = impl_->find(id);
+    if (!c) return;
+    c->ctrl.desired_velocity_ws = isFinite(velocity_ws) ? velocity_ws : vec3(0.0f);
+    if (std::isfinite(heading_rad)) c->ctrl.desired_heading_rad = wrapAngle(heading_rad);
+    c->ctrl.mode = DriveMode::kVelocity;
+}
+
+void Crowd::stop(CreatureId id) {
+    Creature* c = impl_->find(id);
+    if (!c) return;
+    c->ctrl.mode = DriveMode::kStand;
+    c->ctrl.desired_velocity_ws = vec3(0.0f);
+}
+
+Status Crowd::setGait(CreatureId id, const GaitDesc& gait) {
+    Creature* c = impl_->find(id);
+    if (!c) return Error{"setGait: unknown creature id " + std::to_string(id)};
+    if (Status s = validateGait(gait, c->legCount()); !s) return Error{"gait: " + s.error()};
+    changeGait(*c, gait);
+    return {};
+}
+
+void Crowd::setCamera(const vec3& camera_ws) {
+    if (isFinite(camera_ws)) impl_->camera_ws = camera_ws;
+}
+
+void Crowd::setDebugDraw(DebugDraw* draw) { impl_->draw = draw; }
+
+void Crowd::drawDebug(DebugDraw& draw) const {
+    for (const Creature& c : impl_->creatures) drawCreature(c, draw);
+}
+
+void Crowd::step(float dt_s) {
+    Impl& im = *impl_;
+    Stopwatch wall;
+    im.dt = std::isfinite(dt_s) ? std::clamp(dt_s, 1e-5f, 0.1f) : 1.0f / 60.0f;
+    for (auto& s : im.stage_ns) s.store(0);
+    im.stage_rays.store(0);
+    if (im.settings.separation_gain > 0.0f && im.creatures.size() > 1) im.buildGrid();
+    const size_t n = im.creatures.size();
+    const size_t block = size_t(im.settings.block_size);
+    if (im.draw) {
+        for (size_t b = 0; b < n; b += block) im.runBlock(b, std::min(n, b + block), im.draw);
+    } else {
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, n, block),
+            [&](const tbb::blocked_range<size_t>& r) { im.runBlock(r.begin(), r.end(), nullptr); },
+            tbb::simple_partitioner());
+    }
+    StageTimes& l = im.last;
+    l.controller_ns = im.stage_ns[0].load();
+    l.gait_ns = im.stage_ns[1].load();
+    l.planner_ns = im.stage_ns[2].load();
+    l.pelvis_ns = im.stage_ns[3].load();
+    l.ik_ns = im.stage_ns[4].load();
+    l.rays = im.stage_rays.load();
+    l.step_ns = wall.elapsedNs();
+    l.steps = 1;
+    StageTimes& t = im.total;
+    t.controller_ns += l.controller_ns;
+    t.gait_ns += l.gait_ns;
+    t.planner_ns += l.planner_ns;
+    t.pelvis_ns += l.pelvis_ns;
+    t.ik_ns += l.ik_ns;
+    t.rays += l.rays;
+    t.step_ns += l.step_ns;
+    t.steps += 1;
+}
+
+size_t Crowd::size() const { return impl_->creatures.size(); }
+
+std::span<const CreatureId> Crowd::ids() const { return impl_->ids; }
+
+PoseView Crowd::pose(CreatureId id) const {
+    PoseView v;
+    const Creature* c = impl_->find(id);
+    if (!c) return v;
+    v.body = std::span<const BodyTransform>(c->legs.body, c->model->segment_count);
+    v.leg_count = c->legCount();
+    v.lod = c->lod;
+    v.duty_factor = c->duty;
+    v.tempo_hz = c->tempo_hz;
+    v.velocity_ws = c->ctrl.velocity_ws;
+    v.creature_ = c;
+    return v;
+}
+
+vec3 Crowd::position(CreatureId id) const {
+    const Creature* c = impl_->find(id);
+    return c ? c->legs.body[0].position_ws : vec3(0.0f);
+}
+
+float Crowd::heading(CreatureId id) const {
+    const Creature* c = impl_->find(id);
+    return c ? c->ctrl.heading_rad : 0.0f;
+}
+
+uint64_t Crowd::stepsTaken(CreatureId id) const {
+    const Creature* c = impl_->find(id);
+    return c ? c->steps : 0;
+}
+
+Metrics Crowd::metrics() const { return impl_->metrics.snapshot(); }
+void Crowd::resetMetrics() { impl_->metrics.reset(); }
+StageTimes Crowd::lastStageTimes() const { return impl_->last; }
+StageTimes Crowd::totalStageTimes() const { return impl_->total; }
+
+uint64_t Crowd::poseHash() const {
+    const Impl& im = *impl_;
+    std::vector<size_t> order(im.creatures.size());
+    std::iota(order.begin(), order.end(), size_t(0));
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return im.creatures[a].id < im.creatures[b].id; });
+    Hasher h;
+    for (size_t i : order) hashCreature(im.creatures[i], h);
+    return h.digest();
+}
+
+size_t Crowd::stateBytes() const {
+    const Impl& im = *impl_;
+    size_t b = sizeof(Impl) + im.creatures.capacity() * sizeof(Creature) +
+               im.ids.capacity() * sizeof(CreatureId) + im.index_of.capacity() * sizeof(uint32_t) +
+               im.grid.capacity() * sizeof(im.grid[0]) + im.positions.capacity() * sizeof(vec3);
+    for (const Creature& c : im.creatures) b += c.legs.bytes + c.path_ws.capacity() * sizeof(vec3);
+    for (const auto& [key, m] : im.models) b += m->bytes();
+    return b;
+}
+
+const CrowdSettings& Crowd::settings() const { return impl_->settings; }
+
+}  // namespace tarsus::loco

@@ -1,0 +1,145 @@
+#include "tarsus/locomotion/leg_ik.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace tarsus::loco {
+
+quat legFrame(const LegDesc& leg) {
+    const vec3 d = leg.rest_foot_bs - leg.hip_bs;
+    const float side = leg.side == Side::kLeft ? -1.0f : 1.0f;
+    vec3 out = safeNormalize(vec3(d.x, 0.0f, d.z), vec3(side, 0.0f, 0.0f));
+    const vec3 y(0.0f, 1.0f, 0.0f);
+    const vec3 z = glm::cross(out, y);
+    return glm::normalize(glm::quat_cast(mat3(out, y, z)));
+}
+
+void legRestPose(const LegDesc& leg, std::span<vec3> joints, std::span<quat> frames) {
+    const size_t n = leg.segments.size();
+    if (joints.size() != n + 1 || frames.size() != n) return;
+    const quat lf = legFrame(leg);
+    const vec3 out = lf * vec3(1, 0, 0), up(0, 1, 0);
+    // The pole in the leg's vertical plane (x outward, y up): knees up and out.
+    vec3 hint = leg.bend_hint_bs;
+    hint = out * glm::dot(hint, out) + up * glm::dot(hint, up);
+    hint = safeNormalize(hint, up);
+    if (glm::dot(hint, up) < 0.2f) hint = safeNormalize(hint + up * 0.5f, up);
+    const float reach = legReach(leg);
+    std::vector<float> lengths(n);
+    for (size_t i = 0; i < n; ++i) lengths[i] = leg.segments[i].length_m;
+    const vec3 a = leg.hip_bs, b = leg.rest_foot_bs;
+    ik::FabrikSettings s;
+    s.max_iterations = 200;
+    s.tolerance_m = 1e-6f * std::max(1.0f, reach);
+    s.min_progress_fraction = 0.0f;
+    // With 3 segments or more the first one (the coxa) points outward and a little up,
+    // so that swinging it about the body's up turns the whole leg plane (yaw); the rest
+    // of the leg arches toward the hint to reach the rest foot.
+    size_t first = 0;
+    joints[0] = a;
+    if (n >= 3) {
+        const vec3 coxa = safeNormalize(out * 0.94f + up * 0.34f, out);
+        joints[1] = a + coxa * lengths[0];
+        float rest_reach = 0.0f;
+        for (size_t i = 1; i < n; ++i) rest_reach += lengths[i];
+        if (glm::length(b - joints[1]) < 0.95f * rest_reach) first = 1;
+    }
+    // Initial guess: an arch bulging toward the hint.
+    const vec3 a1 = joints[first];
+    for (size_t i = first; i <= n; ++i) {
+        const float t = float(i - first) / float(n - first);
+        joints[i] = a1 + (b - a1) * t + hint * (0.5f * reach * std::sin(kPi * t));
+    }
+    ik::ChainView chain;
+    chain.joints_ws = joints.subspan(first);
+    chain.lengths_m = std::span<const float>(lengths).subspan(first);
+    chain.root_frame_ws = lf;
+    chain.pole_ws = a1 + (b - a1) * 0.5f + hint * reach;
+    chain.use_pole = true;
+    (void)ik::solveFabrik(s, chain, b);
+    ik::initFrames(joints, lf, lf * vec3(0, 1, 0), frames);
+}
+
+void legConstraints(const LegDesc& leg, std::span<const quat> rest_frames,
+                    std::span<ik::JointConstraint> out) {
+    const size_t n = leg.segments.size();
+    if (rest_frames.size() != n || out.size() != n) return;
+    const quat lf = legFrame(leg);
+    for (size_t i = 0; i < n; ++i) {
+        const JointDesc& j = leg.segments[i].joint;
+        const quat parent = i == 0 ? lf : rest_frames[i - 1];
+        const quat to_ps = glm::conjugate(parent);
+        const vec3 dir_ps =
+            safeNormalize(to_ps * (rest_frames[i] * ik::kBoneAxis_ls), ik::kBoneAxis_ls);
+        ik::JointConstraint c;
+        if (j.kind == JointKind::kHinge) {
+            const vec3 axis_ps = safeNormalize(to_ps * (lf * j.axis_lf), vec3(0, 0, 1));
+            vec3 zero = projectOnPlane(dir_ps, axis_ps);
+            if (glm::length(zero) < 0.2f) {
+                // The bone lies along its own hinge axis at rest: limit it by a cone.
+                c = ik::JointConstraint::cone(dir_ps,
+                                              std::max(std::abs(j.min_rad), std::abs(j.max_rad)));
+            } else {
+                c = ik::JointConstraint::hinge(axis_ps, glm::normalize(zero), j.min_rad, j.max_rad);
+            }
+        } else if (j.kind == JointKind::kCone) {
+            // x across the leg (horizontal swing: toward the leg frame's z), y along the pitch.
+            const vec3 across_ps = to_ps * (lf * vec3(0, 0, 1));
+            vec3 ref = projectOnPlane(across_ps, dir_ps);
+            ref = safeNormalize(ref, anyPerpendicular(dir_ps));
+            // Twist limits are relative to the rest twist (swing-twist decomposition of the
+            // rest local rotation about the bone axis, as ik measures it).
+            const quat local = glm::normalize(to_ps * rest_frames[i]);
+            const quat swing = rotationBetween(ik::kBoneAxis_ls, dir_ps);
+            const quat twist = glm::conjugate(swing) * local;
+            const float rest_twist = wrapAngle(
+                2.0f *
+                std::atan2(glm::dot(vec3(twist.x, twist.y, twist.z), ik::kBoneAxis_ls), twist.w));
+            const float lo = std::max(-kPi, rest_twist + j.twist_min_rad);
+            const float hi = std::min(kPi, rest_twist + j.twist_max_rad);
+            c = ik::JointConstraint::ellipticalCone(dir_ps, ref, j.cone_x_rad, j.cone_y_rad)
+                    .withTwist(std::min(lo, hi), std::max(lo, hi));
+        }
+        out[i] = c;
+    }
+}
+
+ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& s, const ik::ChainView& chain,
+                         const vec3& target) {
+    if (kind == LegSolve::kTwoBone && chain.boneCount() == 2)
+        return ik::solveTwoBone(chain, target);
+    ik::ChainView free = chain;
+    free.constraints = {};
+    if (kind != LegSolve::kConstrained || chain.constraints.empty())
+        return ik::solveFabrik(s, free, target);
+    // Constrained first, from the warm start. When the limits keep the foot off a target
+    // the unconstrained solve reaches (constrained FABRIK can stall against hinge limits
+    // far from the target), fall back to the unconstrained solve from the same warm start:
+    // a planted foot must not slide.
+    constexpr size_t kMax = 8;
+    const size_t n = chain.boneCount();
+    vec3 joints[kMax + 1];
+    quat frames[kMax];
+    const bool can_retry = n <= kMax && chain.frames_ws.size() == n;
+    if (can_retry) {
+        for (size_t i = 0; i <= n; ++i) joints[i] = chain.joints_ws[i];
+        for (size_t i = 0; i < n; ++i) frames[i] = chain.frames_ws[i];
+    }
+    const ik::SolveResult r = ik::solveFabrik(s, chain, target);
+    if (r.status == ik::SolveStatus::kReached || !can_retry) return r;
+    for (size_t i = 0; i <= n; ++i) chain.joints_ws[i] = joints[i];
+    for (size_t i = 0; i < n; ++i) chain.frames_ws[i] = frames[i];
+    ik::FabrikSettings more = s;
+    more.max_iterations = std::max(30, s.max_iterations);
+    ik::SolveResult u = ik::solveFabrik(more, free, target);
+    if (u.error_m > r.error_m) {
+        // The limits were not the reason: keep the constrained answer.
+        (void)ik::solveFabrik(s, chain, target);
+        return r;
+    }
+    u.status = u.status == ik::SolveStatus::kReached ? ik::SolveStatus::kReached : u.status;
+    return u;
+}
+
+}  // namespace tarsus::loco

@@ -1,0 +1,307 @@
+// FootstepPlanner.
+//
+// Design note. This is the footstep search of Abdul Karim et al. 2013 (sections 5 and
+// 6). At lift-off the nominal footprint is where the rest stance will be under the hip
+// halfway through the next stance (a Raibert-style placement, so the foot passes under
+// its rest position mid-stance). Candidates are sampled on rings × sectors around it in
+// the plane perpendicular to the creature's up and raycast onto the terrain in one
+// batch (packets in the Embree implementation). A candidate is rejected when it is over
+// a gap (no hit, or far below), on a forbidden surface, too steep, out of the leg's
+// reach at touch-down or at the end of the stance, inside another foot's circle, or on
+// the wrong side of the body (crossed legs). The surviving footprints are ranked by a
+// cost — distance to nominal, slope, reach margin, step height — and the best few get
+// swing trajectories tested for clearance: Bézier arcs of increasing height and, at full
+// detail, arcs bent to either side (lateral detours), tested as capsules along a
+// polyline. The first clear arc of a footprint is its cheapest; the best (footprint, arc)
+// couple wins. If nothing survives, a wider ring and shorter steps (toward the current
+// foot) are tried; if that fails too, the plan fails and the caller keeps the foot
+// planted, slows the body and counts a footstep failure.
+
+#include "tarsus/locomotion/planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tarsus::loco {
+namespace {
+
+constexpr int kMaxCandidates = 1 + 4 * 12 + 16;  // rings x sectors cap, plus fallback
+constexpr int kCurveSamples = 8;
+
+const Color kValid = rgba(60, 220, 60);
+const Color kRejected = rgba(220, 60, 60);
+const Color kChosen = rgba(255, 255, 255);
+const Color kTrajectory = rgba(80, 160, 255);
+
+struct Candidate {
+    vec3 p_ws;
+    vec3 n_ws;
+    uint32_t geom;
+    float cost;
+};
+
+}  // namespace
+
+PlannerEffort plannerEffortFull() { return PlannerEffort{}; }
+PlannerEffort plannerEffortReduced() {
+    PlannerEffort e;
+    e.rings = 2;
+    e.sectors = 6;
+    e.heights = 2;
+    e.detours = false;
+    e.footprints_tested = 2;
+    return e;
+}
+PlannerEffort plannerEffortCoarse() {
+    PlannerEffort e;
+    e.rings = 0;
+    e.sectors = 1;
+    e.heights = 1;
+    e.detours = false;
+    e.trajectory_tests = false;
+    e.footprints_tested = 1;
+    return e;
+}
+
+vec3 SwingCurve::at(float u) const {
+    u = std::clamp(u, 0.0f, 1.0f);
+    const vec3 c1 = start_ws + up_ws * lift1_m + detour_ws;
+    const vec3 c2 = target_ws + up_ws * lift2_m + detour_ws;
+    const float v = 1.0f - u;
+    return start_ws * (v * v * v) + c1 * (3.0f * v * v * u) + c2 * (3.0f * v * u * u) +
+           target_ws * (u * u * u);
+}
+
+SwingCurve makeSwingCurve(const vec3& start, const vec3& target, const vec3& up, float height,
+                          const vec3& detour) {
+    SwingCurve c;
+    c.start_ws = start;
+    c.target_ws = target;
+    c.up_ws = up;
+    const float dh = glm::dot(target - start, up);  // > 0 stepping up
+    // A cubic with both inner control points lifted by L peaks at 0.75 L above the chord.
+    const float h = std::max(0.0f, height) / 0.75f;
+    c.lift1_m = h + std::max(0.0f, dh);
+    c.lift2_m = h + std::max(0.0f, -dh);
+    c.detour_ws = detour / 0.75f;
+    return c;
+}
+
+namespace {
+
+// The arc as a polyline lifted off its end points, for the capsule test.
+bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, float radius,
+                uint32_t* rays) {
+    vec3 pts[kCurveSamples + 1];
+    int n = 0;
+    const float lift = 2.0f * radius + 0.005f;
+    for (int i = 0; i <= kCurveSamples; ++i) {
+        const float u = u0 + (1.0f - u0) * float(i) / float(kCurveSamples);
+        vec3 p = c.at(u);
+        if (i == 0 && u0 <= 0.0f) p += c.up_ws * lift;
+        if (i == kCurveSamples) p += c.up_ws * lift;
+        pts[n++] = p;
+    }
+    const world::Clearance cl = g.polylineClearance(std::span<const vec3>(pts, size_t(n)), radius);
+    if (rays) *rays += uint32_t(5 * (n - 1));
+    return cl.clear;
+}
+
+}  // namespace
+
+FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepRequest& r,
+                          DebugDraw* draw) {
+    FootstepPlan plan;
+    const vec3 up = safeNormalize(r.up_ws, vec3(0, 1, 0));
+    const float span = std::max(1e-3f, r.span_m);
+    const float reach = std::max(1e-3f, r.reach_m);
+    const vec3 e1 = safeNormalize(projectOnPlane(r.body_right_ws, up), anyPerpendicular(up));
+    const vec3 e2 = glm::cross(up, e1);
+    const float nominal_h = glm::dot(r.nominal_ws, up);
+    const float cast_above = reach;
+    const float cast_below = 2.0f * reach;
+
+    world::Ray rays[kMaxCandidates];
+    world::RayHit hits[kMaxCandidates];
+    vec3 points[kMaxCandidates];
+    Candidate valid[kMaxCandidates];
+
+    auto runSearch = [&](int pass) -> int {
+        // Sample points in the plane.
+        int n = 0;
+        const PlannerEffort& e = r.effort;
+        const float ring_step = (pass == 0 ? 0.14f : 0.28f) * span;
+        const int rings = std::clamp(pass == 0 ? e.rings : std::max(2, e.rings), 0, 4);
+        const int sectors = std::clamp(e.sectors, 1, 12);
+        points[n++] = r.nominal_ws;
+        for (int k = 1; k <= rings; ++k)
+            for (int s = 0; s < sectors && n < kMaxCandidates; ++s) {
+                const float a =
+                    kTwoPi * (float(s) + r.sector_phase + 0.5f * float(k & 1)) / float(sectors);
+                points[n++] =
+                    r.nominal_ws + (e1 * std::cos(a) + e2 * std::sin(a)) * (ring_step * float(k));
+            }
+        if (pass == 1) {
+            // Shorter steps: toward the current foot.
+            const vec3 back = projectOnPlane(r.start_ws - r.nominal_ws, up);
+            for (float f : {0.35f, 0.6f, 0.85f})
+                if (n < kMaxCandidates) points[n++] = r.nominal_ws + back * f;
+        }
+        for (int i = 0; i < n; ++i) {
+            const float above = nominal_h - glm::dot(points[i], up);  // bring to nominal level
+            rays[i].origin_ws = points[i] + up * (above + cast_above);
+            rays[i].direction_ws = -up;
+            rays[i].t_max_m = cast_above + cast_below;
+        }
+        ground.raycastBatch(std::span<const world::Ray>(rays, size_t(n)),
+                            std::span<world::RayHit>(hits, size_t(n)));
+        plan.rays += uint32_t(n);
+        int nv = 0;
+        for (int i = 0; i < n; ++i) {
+            const world::RayHit& h = hits[i];
+            auto reject = [&](uint16_t& counter) {
+                ++counter;
+                if (draw) draw->point(h.hit ? h.point_ws : points[i], 5.0f, kRejected);
+            };
+            if (!h.hit || !isFinite(h.point_ws) ||
+                nominal_h - glm::dot(h.point_ws, up) > 0.75f * reach) {
+                reject(plan.rejected.gap);
+                continue;
+            }
+            if (h.tag == world::SurfaceTag::kForbidden) {
+                reject(plan.rejected.forbidden);
+                continue;
+            }
+            const float slope = angleBetween(safeNormalize(h.normal_ws, up), up);
+            if (slope > r.max_slope_rad) {
+                reject(plan.rejected.steep);
+                continue;
+            }
+            const float d_td = glm::length(h.point_ws - r.hip_touchdown_ws);
+            const float d_end = glm::length(h.point_ws - r.hip_stance_end_ws);
+            if (d_td > r.max_reach_fraction * reach || d_end > 0.97f * reach ||
+                d_td < r.min_reach_fraction * reach) {
+                reject(plan.rejected.reach);
+                continue;
+            }
+            bool collide = false;
+            for (const OtherFoot& o : r.other_feet) {
+                const vec3 d = projectOnPlane(h.point_ws - o.position_ws, up);
+                if (glm::length(d) < r.foot_radius_m + o.radius_m) {
+                    collide = true;
+                    break;
+                }
+            }
+            if (collide) {
+                reject(plan.rejected.foot_circle);
+                continue;
+            }
+            if (r.side != 0.0f && glm::dot(h.point_ws - r.body_center_ws, e1) * r.side < 0.0f) {
+                reject(plan.rejected.side);
+                continue;
+            }
+            if (draw) draw->point(h.point_ws, 5.0f, kValid);
+            Candidate c;
+            c.p_ws = h.point_ws;
+            c.n_ws = safeNormalize(h.normal_ws, up);
+            c.geom = h.geometry_id;
+            const float dn = glm::length(projectOnPlane(h.point_ws - r.nominal_ws, up)) / span;
+            const float rest_frac = glm::length(r.nominal_ws - r.hip_touchdown_ws) / reach;
+            const float reach_term = std::abs(d_td / reach - rest_frac);
+            const float dh = std::abs(glm::dot(h.point_ws - r.start_ws, up)) / span;
+            c.cost = 1.0f * dn + 0.3f * slope / std::max(1e-3f, r.max_slope_rad) +
+                     0.6f * reach_term + 0.4f * dh + (pass == 1 ? 0.5f : 0.0f);
+            valid[nv++] = c;
+        }
+        std::sort(valid, valid + nv,
+                  [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+        return nv;
+    };
+
+    auto chooseTrajectory = [&](int nv) -> bool {
+        const PlannerEffort& e = r.effort;
+        const int heights = std::clamp(e.heights, 1, 3);
+        static constexpr float kHeights[3] = {1.0f, 1.75f, 2.5f};
+        float best = 1e30f;
+        bool found = false;
+        const int tested = std::min(nv, std::max(1, e.footprints_tested));
+        for (int i = 0; i < tested; ++i) {
+            const Candidate& c = valid[i];
+            if (c.cost >= best) break;  // costs only grow from here
+            if (!e.trajectory_tests) {
+                plan.curve = makeSwingCurve(r.start_ws, c.p_ws, up, r.step_height_m, vec3(0.0f));
+                plan.footprint_ws = c.p_ws;
+                plan.normal_ws = c.n_ws;
+                plan.geometry_id = c.geom;
+                plan.score = c.cost;
+                return true;
+            }
+            const vec3 stride = projectOnPlane(c.p_ws - r.start_ws, up);
+            const vec3 lateral = safeNormalize(glm::cross(up, stride), e1);
+            const int detours = e.detours ? 3 : 1;
+            bool done = false;
+            for (int hi = 0; hi < heights && !done; ++hi)
+                for (int di = 0; di < detours && !done; ++di) {
+                    const float side = di == 0 ? 0.0f : di == 1 ? 1.0f : -1.0f;
+                    const float h = r.step_height_m * kHeights[hi];
+                    const vec3 detour = lateral * (side * 0.35f * span);
+                    const float traj_cost = 0.25f * float(hi) + 0.35f * std::abs(side);
+                    if (c.cost + traj_cost >= best) continue;
+                    const SwingCurve curve = makeSwingCurve(r.start_ws, c.p_ws, up, h, detour);
+                    if (!curveClear(ground, curve, 0.0f, r.clearance_radius_m, &plan.rays)) {
+                        ++plan.rejected.trajectory;
+                        continue;
+                    }
+                    best = c.cost + traj_cost;
+                    plan.curve = curve;
+                    plan.footprint_ws = c.p_ws;
+                    plan.normal_ws = c.n_ws;
+                    plan.geometry_id = c.geom;
+                    plan.score = best;
+                    found = true;
+                    done = true;
+                }
+        }
+        return found;
+    };
+
+    int nv = runSearch(0);
+    bool ok = nv > 0 && chooseTrajectory(nv);
+    plan.outcome = PlanOutcome::kNominal;
+    if (!ok) {
+        nv = runSearch(1);
+        ok = nv > 0 && chooseTrajectory(nv);
+        plan.outcome = PlanOutcome::kWidened;
+    }
+    if (!ok) {
+        plan.outcome = PlanOutcome::kFailed;
+        return plan;
+    }
+    if (draw) {
+        draw->sphere(plan.footprint_ws, r.foot_radius_m, kChosen);
+        vec3 prev = plan.curve.at(0.0f);
+        for (int i = 1; i <= 12; ++i) {
+            const vec3 p = plan.curve.at(float(i) / 12.0f);
+            draw->line(prev, p, kTrajectory);
+            prev = p;
+        }
+    }
+    return plan;
+}
+
+bool swingStillValid(const world::GroundQuery& ground, const SwingCurve& curve, float u,
+                     uint32_t target_geometry, float clearance_radius_m, float max_slope_rad,
+                     bool test_path, uint32_t* rays) {
+    const vec3 up = curve.up_ws;
+    const float above = std::max(curve.lift2_m, 4.0f * clearance_radius_m) + 0.02f;
+    const world::RayHit h = ground.groundBelow(curve.target_ws, up, above, 0.1f);
+    if (rays) *rays += 1;
+    if (!h.hit || h.tag == world::SurfaceTag::kForbidden || h.geometry_id != target_geometry)
+        return false;
+    if (glm::length(h.point_ws - curve.target_ws) > 0.02f) return false;
+    if (angleBetween(safeNormalize(h.normal_ws, up), up) > max_slope_rad) return false;
+    if (test_path && u < 0.85f) return curveClear(ground, curve, u, clearance_radius_m, rays);
+    return true;
+}
+
+}  // namespace tarsus::loco

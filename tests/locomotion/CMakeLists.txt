@@ -1,0 +1,11 @@
+tarsus_test(tarsus-locomotion-tests
+  SOURCES
+    morphology_test.cpp
+    gait_test.cpp
+    controller_test.cpp
+    planner_test.cpp
+    pelvis_test.cpp
+    lod_test.cpp
+    metrics_test.cpp
+    crowd_test.cpp
+  LIBS tarsus::locomotion tarsus::world_query)

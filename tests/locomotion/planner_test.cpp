@@ -1,0 +1,173 @@
+#include "tarsus/locomotion/planner.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "tarsus/core/rng.h"
+#include "tarsus/world/analytic_ground.h"
+
+using namespace tarsus;
+using namespace tarsus::loco;
+
+namespace {
+// A leg whose hip is at (0, 0.1, 0), stepping forward along +z on the right (+x) side.
+FootstepRequest request(const vec3& nominal) {
+    FootstepRequest r;
+    r.up_ws = vec3(0, 1, 0);
+    r.start_ws = nominal - vec3(0, 0, 0.1f);
+    r.nominal_ws = nominal;
+    r.hip_touchdown_ws = vec3(0.0f, 0.1f, nominal.z - 0.02f);
+    r.hip_stance_end_ws = vec3(0.0f, 0.1f, nominal.z + 0.05f);
+    r.body_center_ws = vec3(-0.05f, 0.1f, nominal.z);
+    r.body_right_ws = vec3(1, 0, 0);
+    r.side = 1.0f;
+    r.reach_m = 0.3f;
+    r.span_m = 0.15f;
+    r.foot_radius_m = 0.015f;
+    r.clearance_radius_m = 0.005f;
+    r.step_height_m = 0.04f;
+    return r;
+}
+bool inBox(const vec3& p, const world::AnalyticBox& b, float margin) {
+    const vec3 lo = b.min_ws + b.offset_ws - vec3(margin),
+               hi = b.max_ws + b.offset_ws + vec3(margin);
+    return p.x >= lo.x && p.x <= hi.x && p.z >= lo.z && p.z <= hi.z;
+}
+}  // namespace
+
+TEST_CASE("planFootstep on flat ground", "[locomotion][planner]") {
+    const world::AnalyticGround g = world::AnalyticGround::plane();
+    Rng rng(2);
+    for (int seed = 0; seed < 12; ++seed) {
+        FootstepRequest r = request(vec3(0.12f, 0.0f, rng.uniform(-1, 1)));
+        r.sector_phase = rng.uniform();
+        const FootstepPlan p = planFootstep(g, r);
+        REQUIRE(p.outcome == PlanOutcome::kNominal);
+        CHECK(glm::length(p.footprint_ws - r.nominal_ws) < 1e-4f);
+        CHECK(p.footprint_ws.y == Approx(0.0f).margin(1e-5));
+        CHECK(p.rays > 0);
+        // The arc starts and ends exactly on its end points and rises in between.
+        CHECK(glm::length(p.curve.at(0.0f) - r.start_ws) < 1e-6f);
+        CHECK(glm::length(p.curve.at(1.0f) - p.footprint_ws) < 1e-6f);
+        CHECK(p.curve.at(0.5f).y == Approx(r.step_height_m).epsilon(0.01));
+    }
+}
+
+TEST_CASE("planFootstep rejections", "[locomotion][planner]") {
+    SECTION("never on a forbidden box") {
+        Rng rng(4);
+        for (int seed = 0; seed < 12; ++seed) {
+            world::AnalyticGround g = world::AnalyticGround::plane();
+            const vec3 nominal(0.12f, 0.0f, 0.0f);
+            const vec3 c =
+                nominal + vec3(rng.uniform(-0.02f, 0.02f), 0.0f, rng.uniform(-0.02f, 0.02f));
+            g.addBox(c - vec3(0.04f, 0.0f, 0.04f), c + vec3(0.04f, 0.03f, 0.04f),
+                     world::SurfaceTag::kForbidden);
+            FootstepRequest r = request(nominal);
+            r.sector_phase = rng.uniform();
+            const FootstepPlan p = planFootstep(g, r);
+            REQUIRE(p.outcome != PlanOutcome::kFailed);
+            CHECK_FALSE(inBox(p.footprint_ws, g.boxes()[0], 0.0f));
+            CHECK(p.rejected.forbidden > 0);
+            // The arc clears the box.
+            for (int i = 1; i < 20; ++i) {
+                const vec3 q = p.curve.at(float(i) / 20.0f);
+                const bool inside = inBox(q, g.boxes()[0], -1e-3f) && q.y < 0.03f;
+                CHECK_FALSE(inside);
+            }
+        }
+    }
+    SECTION("too steep") {
+        const world::AnalyticGround g =
+            world::AnalyticGround::ramp(-1.0f, 1.0f, 10.0f, vec3(0, 1, 0), vec3(0, 0, 1));
+        FootstepRequest r = request(vec3(0.12f, 0.0f, 0.0f));
+        r.nominal_ws.y = g.heightAt(r.nominal_ws);
+        r.max_slope_rad = 0.5f;
+        const FootstepPlan p = planFootstep(g, r);
+        CHECK(p.outcome == PlanOutcome::kFailed);
+        CHECK(p.rejected.steep > 0);
+    }
+    SECTION("over a gap") {
+        // A deep trench where the nominal foot would land (padded with far knots: the
+        // profile's flat extensions are only float-exact well away from their end).
+        const world::AnalyticGround g({vec2(-100.0f, 0.0f), vec2(-0.2f, 0.0f), vec2(-0.2f, -5.0f),
+                                       vec2(0.2f, -5.0f), vec2(0.2f, 0.0f), vec2(100.0f, 0.0f)},
+                                      vec3(0, 1, 0), vec3(0, 0, 1));
+        FootstepRequest r = request(vec3(0.12f, 0.0f, 0.0f));
+        const FootstepPlan p = planFootstep(g, r);
+        CHECK(p.rejected.gap > 0);
+        if (p.outcome != PlanOutcome::kFailed) CHECK(std::abs(p.footprint_ws.z) >= 0.2f);
+    }
+    SECTION("inside another foot's circle") {
+        const world::AnalyticGround g = world::AnalyticGround::plane();
+        FootstepRequest r = request(vec3(0.12f, 0.0f, 0.0f));
+        const OtherFoot other{r.nominal_ws + vec3(0.005f, 0.0f, 0.0f), 0.02f};
+        r.other_feet = std::span<const OtherFoot>(&other, 1);
+        const FootstepPlan p = planFootstep(g, r);
+        REQUIRE(p.outcome != PlanOutcome::kFailed);
+        CHECK(p.rejected.foot_circle > 0);
+        CHECK(glm::length(p.footprint_ws - other.position_ws) >= r.foot_radius_m + other.radius_m);
+    }
+    SECTION("out of reach") {
+        const world::AnalyticGround g = world::AnalyticGround::plane(vec3(0, 1, 0), -2.0f);
+        const FootstepPlan p = planFootstep(g, request(vec3(0.12f, 0.0f, 0.0f)));
+        CHECK(p.outcome == PlanOutcome::kFailed);
+        CHECK(p.rejected.reach + p.rejected.gap > 0);
+    }
+}
+
+TEST_CASE("planFootstep trajectories", "[locomotion][planner]") {
+    SECTION("a wall between lift-off and nominal needs a higher arc") {
+        world::AnalyticGround g = world::AnalyticGround::plane();
+        const vec3 nominal(0.12f, 0.0f, 0.0f);
+        // A thin walkable ridge across the path, taller than the nominal arc.
+        g.addBox(vec3(0.0f, 0.0f, -0.055f), vec3(0.3f, 0.06f, -0.045f),
+                 world::SurfaceTag::kWalkable);
+        FootstepRequest r = request(nominal);
+        const FootstepPlan p = planFootstep(g, r);
+        REQUIRE(p.outcome != PlanOutcome::kFailed);
+        CHECK(p.rejected.trajectory > 0);
+        std::vector<vec3> pts;
+        for (int i = 0; i <= 40; ++i)
+            pts.push_back(p.curve.at(float(i) / 40.0f) + vec3(0, 0.008f, 0));
+        CHECK(g.polylineClearance(std::span<const vec3>(pts).subspan(1, pts.size() - 2),
+                                  r.clearance_radius_m)
+                  .clear);
+    }
+    SECTION("no trajectory tests: nominal arc") {
+        world::AnalyticGround g = world::AnalyticGround::plane();
+        g.addBox(vec3(0.0f, 0.0f, -0.055f), vec3(0.3f, 0.06f, -0.045f),
+                 world::SurfaceTag::kWalkable);
+        FootstepRequest r = request(vec3(0.12f, 0.0f, 0.0f));
+        r.effort = plannerEffortCoarse();
+        const FootstepPlan p = planFootstep(g, r);
+        REQUIRE(p.outcome != PlanOutcome::kFailed);
+        CHECK(p.rejected.trajectory == 0);
+        CHECK(p.rays == 1);
+    }
+    SECTION("makeSwingCurve clears the higher end") {
+        const SwingCurve c =
+            makeSwingCurve(vec3(0), vec3(0, 0.1f, 0.2f), vec3(0, 1, 0), 0.03f, vec3(0));
+        float top = -1.0f;
+        for (int i = 0; i <= 50; ++i) top = std::max(top, c.at(float(i) / 50.0f).y);
+        CHECK(top > 0.1f);
+    }
+}
+
+TEST_CASE("swingStillValid", "[locomotion][planner]") {
+    world::AnalyticGround g = world::AnalyticGround::plane();
+    const uint32_t box =
+        g.addBox(vec3(5, 0, 5), vec3(5.2f, 0.05f, 5.2f), world::SurfaceTag::kForbidden);
+    const SwingCurve c =
+        makeSwingCurve(vec3(0, 0, 0), vec3(0, 0, 0.2f), vec3(0, 1, 0), 0.04f, vec3(0));
+    uint32_t rays = 0;
+    CHECK(
+        swingStillValid(g, c, 0.2f, world::AnalyticGround::kTerrainId, 0.005f, 0.6f, true, &rays));
+    CHECK(rays > 1);
+    // The forbidden box moves onto the target.
+    g.setBoxOffset(box, vec3(-5.1f, 0.0f, -4.9f));
+    CHECK_FALSE(
+        swingStillValid(g, c, 0.2f, world::AnalyticGround::kTerrainId, 0.005f, 0.6f, false, &rays));
+}
