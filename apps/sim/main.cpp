@@ -1,0 +1,299 @@
+// tarsus-sim: runs a scene headless, prints a summary and optionally writes a JSON
+// report and a CSV trace of every foot in every frame.
+//
+//   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
+//              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
+//              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
+//
+// Without arguments it runs assets/scenes/playground.json. --creature replaces the
+// scene's spawns by groups of --count (default 3) creatures standing side by side where
+// the scene's first group stood, walking to its goal; --terrain replaces the terrain
+// (and drops the scene's obstacles, which were placed for the old one) and puts the
+// groups at the mesh's centre. Bad files or arguments exit with status 2 and one line
+// on stderr.
+
+#include <oneapi/tbb/global_control.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "tarsus/core/log.h"
+#include "tarsus/core/timer.h"
+#include "tarsus/io/assets.h"
+#include "tarsus/io/creature_file.h"
+#include "tarsus/io/report.h"
+#include "tarsus/io/scene.h"
+#include "tarsus/locomotion/crowd.h"
+
+namespace {
+
+using namespace tarsus;
+namespace fs = std::filesystem;
+
+constexpr int kBadInput = 2;
+
+int fail(const std::string& message) {
+    std::string line = message;
+    for (char& c : line)
+        if (c == '\n' || c == '\r') c = ' ';
+    std::fprintf(stderr, "tarsus-sim: error: %s\n", line.c_str());
+    return kBadInput;
+}
+
+struct Options {
+    std::string scene;
+    std::string terrain;
+    std::string up = "y";
+    float scale = 1.0f;
+    std::vector<std::string> creatures;
+    int count = 0;  // 0: not given
+    std::string gait;
+    double seconds = 10.0;
+    double dt = 1.0 / 60.0;
+    int threads = 0;  // 0: all cores
+    std::optional<uint64_t> seed;
+    std::string json;
+    std::string record;
+    std::string assets;
+};
+
+// A command-line file reference is relative to the working folder, not to the scene.
+std::string fromWorkingDir(const std::string& ref) {
+    if (!io::isFileReference(ref)) return ref;
+    return fs::absolute(ref).lexically_normal().string();
+}
+
+// Replaces the scene's spawns with side-by-side groups of the given creatures, standing
+// at `anchor` and walking to `goal` (or along `path`).
+Status layoutGroups(io::SceneDesc& scene, const std::vector<std::string>& creatures, int count,
+                    const std::string& assets_dir, const vec3& anchor,
+                    const std::optional<vec3>& goal, const std::vector<vec3>& path) {
+    std::vector<float> widths;
+    float total = 0.0f;
+    for (const std::string& ref : creatures) {
+        auto c = io::loadCreatureRef(ref, ".", assets_dir);
+        if (!c.ok()) return Error{"--creature " + ref + ": " + c.error()};
+        const float d = io::footprintDiameter(*c);
+        const int cols = int(std::ceil(std::sqrt(double(count))));
+        widths.push_back(1.5f * d * float(cols) + d);
+        total += widths.back();
+    }
+    scene.spawns.clear();
+    float x = -0.5f * total;
+    for (size_t i = 0; i < creatures.size(); ++i) {
+        io::SceneSpawn sp;
+        sp.creature = creatures[i];
+        sp.count = count;
+        const vec3 offset(x + 0.5f * widths[i], 0.0f, 0.0f);
+        sp.position_ws = anchor + offset;
+        if (goal) sp.goal_ws = *goal + offset;
+        for (const vec3& p : path) sp.path_ws.push_back(p + offset);
+        x += widths[i];
+        scene.spawns.push_back(std::move(sp));
+    }
+    return {};
+}
+
+std::string fixed(double v, int digits) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+    return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options opt;
+    CLI::App app{
+        "tarsus-sim: runs a scene of many-legged creatures headless and reports "
+        "locomotion quality metrics"};
+    app.add_option("--scene", opt.scene, "scene file (default: assets/scenes/playground.json)");
+    app.add_option("--terrain", opt.terrain,
+                   "terrain mesh (.obj .off .ply .stl) replacing the scene's");
+    app.add_option("--up", opt.up, "up axis of the --terrain mesh")
+        ->check(CLI::IsMember({"y", "z"}));
+    app.add_option("--scale", opt.scale, "scale of the --terrain mesh")->check(CLI::PositiveNumber);
+    app.add_option("--creature", opt.creatures,
+                   "creature name (assets/creatures/NAME.json) or file; repeatable");
+    app.add_option("--count", opt.count,
+                   "creatures per --creature (default 3); without "
+                   "--creature, the size of every scene group")
+        ->check(CLI::Range(1, 1000000));
+    app.add_option("--gait", opt.gait,
+                   "gait name (assets/gaits/NAME.json) or file for every creature");
+    app.add_option("--seconds", opt.seconds, "simulated time (default 10)")
+        ->check(CLI::Range(0.0, 1e6));
+    app.add_option("--dt", opt.dt, "time step in seconds (default 1/60)")
+        ->check(CLI::Range(1e-5, 0.1));
+    app.add_option("--threads", opt.threads, "worker threads (default: all cores)")
+        ->check(CLI::Range(1, 4096));
+    app.add_option("--seed", opt.seed, "crowd seed (default: the scene's)");
+    app.add_option("--json", opt.json, "write the report to this JSON file");
+    app.add_option("--record", opt.record,
+                   "write every foot's position in every frame to this CSV");
+    app.add_option("--assets", opt.assets,
+                   "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        return fail(e.what());
+    }
+    if (opt.terrain.empty() && (app.count("--up") || app.count("--scale")))
+        return fail("--up and --scale apply to a --terrain mesh; give --terrain too");
+
+    // The assets folder is needed for the default scene and for names.
+    auto assets = io::findAssetsDir(opt.assets);
+    const std::string assets_dir = assets.ok() ? *assets : std::string();
+    if (!assets.ok() && (opt.scene.empty() || !opt.assets.empty())) return fail(assets.error());
+
+    if (!opt.gait.empty()) {
+        auto g = io::loadGaitRef(fromWorkingDir(opt.gait), ".", assets_dir);
+        if (!g.ok()) return fail("--gait " + opt.gait + ": " + g.error());
+    }
+
+    const std::string scene_path =
+        opt.scene.empty() ? (fs::path(assets_dir) / "scenes" / "playground.json").string()
+                          : opt.scene;
+    auto scene = io::loadScene(scene_path);
+    if (!scene.ok()) return fail(scene.error());
+
+    // Command-line groups: where the scene's first group stood, walking to its goal.
+    std::vector<std::string> creatures;
+    for (const std::string& c : opt.creatures) creatures.push_back(fromWorkingDir(c));
+    const bool relayout = !creatures.empty() || !opt.terrain.empty();
+    if (creatures.empty() && relayout) {
+        std::set<std::string> seen;
+        for (const io::SceneSpawn& sp : scene->spawns) {
+            const std::string ref = io::isFileReference(sp.creature)
+                                        ? io::resolvePath(scene->base_dir, sp.creature)
+                                        : sp.creature;
+            if (seen.insert(ref).second) creatures.push_back(ref);
+        }
+        if (creatures.empty()) creatures.push_back("spider");
+    }
+    vec3 anchor(0.0f);
+    std::optional<vec3> goal = vec3(0.0f, 0.0f, 10.0f);
+    std::vector<vec3> path;
+    if (!scene->spawns.empty()) {
+        anchor = scene->spawns.front().position_ws;
+        goal = scene->spawns.front().goal_ws;
+        path = scene->spawns.front().path_ws;
+    }
+    if (!opt.terrain.empty()) {
+        scene->terrain = io::SceneTerrain{};
+        scene->terrain.mesh_path = fs::absolute(opt.terrain).lexically_normal().string();
+        scene->terrain.up = opt.up == "z" ? world::UpAxis::kZ : world::UpAxis::kY;
+        scene->terrain.scale = opt.scale;
+        scene->obstacles.clear();
+    } else if (!opt.creatures.empty()) {
+        if (Status st = layoutGroups(*scene, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
+                                     anchor, goal, path);
+            !st)
+            return fail(st.error());
+    } else if (opt.count > 0) {
+        for (io::SceneSpawn& sp : scene->spawns) sp.count = opt.count;
+    }
+
+    // At most --threads workers for the crowd (and Embree's builds) from here on.
+    std::unique_ptr<tbb::global_control> threads;
+    if (opt.threads > 0)
+        threads = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, size_t(opt.threads));
+    const int thread_count =
+        int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+
+    Stopwatch setup;
+    auto built = io::buildWorld(*scene);
+    if (!built.ok()) return fail(built.error());
+    world::World& world = *built->world;
+    if (!opt.terrain.empty()) {
+        // Groups at the mesh's centre, walking across a third of it.
+        const world::Bounds& b = built->terrain_bounds;
+        const vec3 centre = 0.5f * (b.min_ws + b.max_ws);
+        const vec3 extent = b.max_ws - b.min_ws;
+        const vec3 walk = extent.x >= extent.z ? vec3(extent.x / 3.0f, 0.0f, 0.0f)
+                                               : vec3(0.0f, 0.0f, extent.z / 3.0f);
+        const vec3 start = vec3(centre.x, b.max_ws.y, centre.z) - 0.5f * walk;
+        if (Status st = layoutGroups(*scene, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
+                                     start, start + walk, {});
+            !st)
+            return fail(st.error());
+    }
+
+    loco::CrowdSettings settings;
+    settings.seed = opt.seed ? *opt.seed : scene->seed;
+    loco::Crowd crowd(world, settings);
+    crowd.setCamera(scene->camera.position_ws);
+    auto ids = io::spawnScene(*scene, crowd, world, assets_dir, fromWorkingDir(opt.gait));
+    if (!ids.ok()) return fail(ids.error());
+    const double setup_s = setup.elapsedS();
+
+    const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
+    io::FootTrace trace;
+    const bool recording = !opt.record.empty();
+    if (recording) trace.addFrame(0, 0.0, crowd);
+    Stopwatch wall;
+    for (uint64_t f = 0; f < frames; ++f) {
+        const double t = double(f + 1) * opt.dt;
+        world.update(float(t));
+        world.commit();
+        crowd.step(float(opt.dt));
+        if (recording) trace.addFrame(f + 1, t, crowd);
+    }
+    const double wall_s = wall.elapsedS();
+
+    io::SimReport report;
+    report.scene = scene->name;
+    report.creatures = crowd.size();
+    report.frames = frames;
+    report.seconds_simulated = double(frames) * opt.dt;
+    report.wall_seconds = wall_s;
+    report.pose_hash = crowd.poseHash();
+    report.dt_s = opt.dt;
+    report.threads = thread_count;
+    report.seed = settings.seed;
+    report.metrics = crowd.metrics();
+    report.stage_times = crowd.totalStageTimes();
+
+    const loco::Metrics& m = report.metrics;
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(report.pose_hash));
+    std::printf(
+        "tarsus-sim: scene %s: %zu creatures, %llu frames (%s s at dt %s s) in %s s wall "
+        "(%sx real time), %d threads, setup %s s\n",
+        report.scene.c_str(), report.creatures, static_cast<unsigned long long>(frames),
+        fixed(report.seconds_simulated, 2).c_str(), fixed(opt.dt, 4).c_str(),
+        fixed(wall_s, 3).c_str(),
+        fixed(wall_s > 0 ? report.seconds_simulated / wall_s : 0.0, 1).c_str(), thread_count,
+        fixed(setup_s, 2).c_str());
+    std::printf("  pose_hash %s\n", hash);
+    std::printf("  stance slide max %s mm, mean %s mm; penetration max %s mm\n",
+                fixed(m.stance_slide_mm_max, 3).c_str(), fixed(m.stance_slide_mm_mean, 4).c_str(),
+                fixed(m.penetration_mm_max, 2).c_str());
+    std::printf("  IK error p99 %s mm, max %s mm; overextensions %llu\n",
+                fixed(m.ik_error_mm_p99, 3).c_str(), fixed(m.ik_error_mm_max, 3).c_str(),
+                static_cast<unsigned long long>(m.overextension_count));
+    std::printf("  steps %llu, footstep failures %llu, distance %s m, NaN %llu\n",
+                static_cast<unsigned long long>(m.steps_taken),
+                static_cast<unsigned long long>(m.footstep_failures),
+                fixed(m.distance_m, 2).c_str(), static_cast<unsigned long long>(m.nan_count));
+
+    if (!opt.json.empty()) {
+        if (Status st = io::writeReport(report, opt.json); !st) return fail(st.error());
+        std::printf("  report: %s\n", opt.json.c_str());
+    }
+    if (recording) {
+        if (Status st = trace.save(opt.record); !st) return fail(st.error());
+        std::printf("  trace: %s (%llu rows)\n", opt.record.c_str(),
+                    static_cast<unsigned long long>(trace.rows()));
+    }
+    return 0;
+}

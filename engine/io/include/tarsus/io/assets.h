@@ -1,0 +1,38 @@
+#pragma once
+// Finding shipped assets without machine-specific paths. The assets folder is, in
+// order: an explicit folder (a program's --assets), the TARSUS_ASSETS environment
+// variable, then folders relative to the running executable: ../../../assets (the
+// source tree seen from build/<preset>/bin), ../share/tarsus/assets (an install), ../assets,
+// and finally ./assets. A folder qualifies when it holds creatures/.
+
+#include <string>
+
+#include "tarsus/core/result.h"
+#include "tarsus/io/json_file.h"
+#include "tarsus/locomotion/gait_desc.h"
+#include "tarsus/locomotion/morphology.h"
+
+namespace tarsus::io {
+
+/// The assets folder, or an error listing where it looked.
+Result<std::string> findAssetsDir(const std::string& explicit_dir = {});
+
+/// Is `ref` a file reference (ends in .json or holds a '/') rather than a name?
+bool isFileReference(const std::string& ref);
+
+/// assets_dir/creatures/NAME.json for a name; a file reference resolved against base_dir.
+std::string creaturePath(const std::string& ref, const std::string& base_dir,
+                         const std::string& assets_dir);
+/// assets_dir/gaits/NAME.json for a name; a file reference resolved against base_dir.
+std::string gaitPath(const std::string& ref, const std::string& base_dir,
+                     const std::string& assets_dir);
+
+/// Loads a creature by name or file. An unknown name says so and where it looked.
+Result<loco::CreatureDesc> loadCreatureRef(const std::string& ref, const std::string& base_dir,
+                                           const std::string& assets_dir,
+                                           Warnings* warnings = nullptr);
+/// Loads a gait by name or file.
+Result<loco::GaitDesc> loadGaitRef(const std::string& ref, const std::string& base_dir,
+                                   const std::string& assets_dir, Warnings* warnings = nullptr);
+
+}  // namespace tarsus::io

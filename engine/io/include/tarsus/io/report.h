@@ -1,0 +1,54 @@
+#pragma once
+// tarsus-sim's outputs: the JSON report (issue 5: creatures, frames, seconds_simulated,
+// wall_seconds, pose_hash and the quality metrics) and the foot trace, a CSV with every
+// foot's position in every frame. Both are written atomically.
+
+#include <cstdint>
+#include <string>
+
+#include "tarsus/core/result.h"
+#include "tarsus/locomotion/crowd.h"
+#include "tarsus/locomotion/metrics.h"
+
+namespace tarsus::io {
+
+struct SimReport {
+    std::string scene;               ///< scene name (or "command line")
+    size_t creatures = 0;            ///< creatures simulated
+    uint64_t frames = 0;             ///< crowd steps taken
+    double seconds_simulated = 0.0;  ///< frames × dt. unit: second
+    double wall_seconds = 0.0;       ///< wall time of the stepping loop. unit: second
+    uint64_t pose_hash = 0;  ///< Crowd::poseHash() after the last frame; written as 16 hex digits
+    double dt_s = 0.0;       ///< time step. unit: second
+    int threads = 0;         ///< worker threads allowed
+    uint64_t seed = 0;       ///< crowd seed
+    loco::Metrics metrics;   ///< quality metrics over the whole run
+    loco::StageTimes stage_times;  ///< summed over the run (CPU time per stage, rays)
+};
+
+/// The report as pretty JSON (final newline). Keys: scene, creatures, frames,
+/// seconds_simulated, wall_seconds, pose_hash, dt_s, threads, seed, metrics{...},
+/// stages{controller_ms, gait_ms, planner_ms, pelvis_ms, ik_ms, step_ms, rays}.
+std::string reportToJson(const SimReport& report);
+/// Writes reportToJson atomically.
+Status writeReport(const SimReport& report, const std::string& path);
+
+/// Collects every foot's world position in every frame, then saves it as CSV:
+///   frame,time_s,creature,leg,x,y,z,stance
+/// with one row per foot per frame (creature is the CreatureId, leg the leg index).
+class FootTrace {
+public:
+    /// Appends one frame of the crowd's current poses.
+    void addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd);
+    /// Rows recorded so far (excluding the header).
+    uint64_t rows() const { return rows_; }
+    const std::string& text() const { return text_; }
+    /// Writes the CSV atomically.
+    Status save(const std::string& path) const;
+
+private:
+    std::string text_ = "frame,time_s,creature,leg,x,y,z,stance\n";
+    uint64_t rows_ = 0;
+};
+
+}  // namespace tarsus::io

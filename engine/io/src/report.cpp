@@ -1,0 +1,75 @@
+#include "tarsus/io/report.h"
+
+#include <cstdio>
+
+#include "json_reader.h"
+#include "tarsus/core/atomic_file.h"
+#include "tarsus/core/hash.h"
+
+namespace tarsus::io {
+
+std::string reportToJson(const SimReport& r) {
+    using detail::Json;
+    Json o = Json::object();
+    o["scene"] = r.scene;
+    o["creatures"] = r.creatures;
+    o["frames"] = r.frames;
+    o["seconds_simulated"] = r.seconds_simulated;
+    o["wall_seconds"] = r.wall_seconds;
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(r.pose_hash));
+    o["pose_hash"] = hex;
+    o["dt_s"] = r.dt_s;
+    o["threads"] = r.threads;
+    o["seed"] = r.seed;
+    const loco::Metrics& m = r.metrics;
+    Json mj = Json::object();
+    mj["stance_slide_mm_max"] = m.stance_slide_mm_max;
+    mj["stance_slide_mm_mean"] = m.stance_slide_mm_mean;
+    mj["penetration_mm_max"] = m.penetration_mm_max;
+    mj["ik_error_mm_p99"] = m.ik_error_mm_p99;
+    mj["ik_error_mm_max"] = m.ik_error_mm_max;
+    mj["overextension_count"] = m.overextension_count;
+    mj["footstep_failures"] = m.footstep_failures;
+    mj["steps_taken"] = m.steps_taken;
+    mj["distance_m"] = m.distance_m;
+    mj["nan_count"] = m.nan_count;
+    o["metrics"] = std::move(mj);
+    const loco::StageTimes& t = r.stage_times;
+    Json sj = Json::object();
+    sj["controller_ms"] = double(t.controller_ns) * 1e-6;
+    sj["gait_ms"] = double(t.gait_ns) * 1e-6;
+    sj["planner_ms"] = double(t.planner_ns) * 1e-6;
+    sj["pelvis_ms"] = double(t.pelvis_ns) * 1e-6;
+    sj["ik_ms"] = double(t.ik_ns) * 1e-6;
+    sj["step_ms"] = double(t.step_ns) * 1e-6;
+    sj["rays"] = t.rays;
+    o["stages"] = std::move(sj);
+    return detail::prettyJson(o);
+}
+
+Status writeReport(const SimReport& report, const std::string& path) {
+    return writeFileAtomic(path, reportToJson(report));
+}
+
+void FootTrace::addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd) {
+    char buf[160];
+    for (const loco::CreatureId id : crowd.ids()) {
+        const loco::PoseView pose = crowd.pose(id);
+        for (size_t i = 0; i < pose.leg_count; ++i) {
+            const loco::LegPoseView leg = pose.leg(i);
+            if (leg.joints_ws.empty()) continue;
+            const vec3& f = leg.joints_ws.back();
+            const int n =
+                std::snprintf(buf, sizeof buf, "%llu,%.6f,%u,%zu,%.7g,%.7g,%.7g,%d\n",
+                              static_cast<unsigned long long>(frame), time_s, id, i, double(f.x),
+                              double(f.y), double(f.z), leg.in_stance ? 1 : 0);
+            text_.append(buf, size_t(n));
+            ++rows_;
+        }
+    }
+}
+
+Status FootTrace::save(const std::string& path) const { return writeFileAtomic(path, text_); }
+
+}  // namespace tarsus::io

@@ -1,0 +1,112 @@
+#include "tarsus/io/report.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <sstream>
+
+#include "tarsus/core/atomic_file.h"
+#include "tarsus/core/rng.h"
+#include "tarsus/io/creature_file.h"
+#include "tarsus/io/gait_file.h"
+#include "tarsus/world/analytic_ground.h"
+#include "test_util.h"
+
+using namespace tarsus;
+using namespace tarsus::io;
+namespace fs = std::filesystem;
+
+TEST_CASE("reportToJson", "[io][report]") {
+    SECTION("every field of random reports reads back, the pose hash as 16 hex digits") {
+        for (uint64_t seed = 1; seed <= 100; ++seed) {
+            Rng rng(seed);
+            SimReport r;
+            r.scene = "scene " + std::to_string(seed);
+            r.creatures = rng.below(100000);
+            r.frames = rng.nextU64() >> 20;
+            r.seconds_simulated = rng.uniform(0, 1000);
+            r.wall_seconds = rng.uniform(0, 1000);
+            r.pose_hash = rng.nextU64();
+            r.metrics.stance_slide_mm_max = rng.uniform(0, 10);
+            r.metrics.ik_error_mm_p99 = rng.uniform(0, 10);
+            r.metrics.footstep_failures = rng.nextU64() >> 30;
+            r.metrics.nan_count = rng.below(10);
+            r.metrics.distance_m = rng.uniform(0, 1e4);
+            const auto j = nlohmann::json::parse(reportToJson(r));
+            REQUIRE(j["scene"] == r.scene);
+            REQUIRE(j["creatures"].get<size_t>() == r.creatures);
+            REQUIRE(j["frames"].get<uint64_t>() == r.frames);
+            REQUIRE(j["seconds_simulated"].get<double>() == r.seconds_simulated);
+            REQUIRE(j["wall_seconds"].get<double>() == r.wall_seconds);
+            const std::string hex = j["pose_hash"];
+            REQUIRE(hex.size() == 16);
+            REQUIRE(std::stoull(hex, nullptr, 16) == r.pose_hash);
+            const auto& m = j["metrics"];
+            for (const char* key :
+                 {"stance_slide_mm_max", "stance_slide_mm_mean", "penetration_mm_max",
+                  "ik_error_mm_p99", "ik_error_mm_max", "overextension_count", "footstep_failures",
+                  "steps_taken", "distance_m", "nan_count"})
+                REQUIRE(m.contains(key));
+            REQUIRE(m["stance_slide_mm_max"].get<double>() == r.metrics.stance_slide_mm_max);
+            REQUIRE(m["ik_error_mm_p99"].get<double>() == r.metrics.ik_error_mm_p99);
+            REQUIRE(m["footstep_failures"].get<uint64_t>() == r.metrics.footstep_failures);
+            REQUIRE(m["nan_count"].get<uint64_t>() == r.metrics.nan_count);
+            REQUIRE(m["distance_m"].get<double>() == r.metrics.distance_m);
+        }
+    }
+    SECTION("writeReport saves atomically and reports failures") {
+        const fs::path dir = io::test::scratchDir("report");
+        SimReport r;
+        r.pose_hash = 0xABCull;
+        REQUIRE(writeReport(r, (dir / "r.json").string()).ok());
+        REQUIRE(nlohmann::json::parse(*readFile((dir / "r.json").string()))["pose_hash"] ==
+                "0000000000000abc");
+        REQUIRE_FALSE(writeReport(r, (dir / "missing" / "r.json").string()).ok());
+        fs::remove_all(dir);
+    }
+}
+
+TEST_CASE("FootTrace", "[io][report][trace]") {
+    SECTION("one row per foot per frame, each the foot's world position") {
+        const world::AnalyticGround ground = world::AnalyticGround::plane();
+        loco::Crowd crowd(ground, loco::CrowdSettings{});
+        auto spider = loadCreature(io::test::sourcePath("assets/creatures/spider.json"));
+        auto ant = loadCreature(io::test::sourcePath("assets/creatures/ant.json"));
+        auto gait = loadGait(io::test::sourcePath("assets/gaits/tripod.json"));
+        REQUIRE((spider.ok() && ant.ok() && gait.ok()));
+        REQUIRE(crowd.spawn(*spider, *gait, {vec3(0), 0.0f, vec3(0, 1, 0)}).ok());
+        REQUIRE(crowd.spawn(*ant, *gait, {vec3(2, 0, 0), 0.0f, vec3(0, 1, 0)}).ok());
+        FootTrace trace;
+        const int frames = 5;
+        for (int f = 0; f < frames; ++f) {
+            crowd.step(1.0f / 60.0f);
+            trace.addFrame(uint64_t(f), f / 60.0, crowd);
+        }
+        REQUIRE(trace.rows() == uint64_t(frames * (8 + 6)));
+        std::istringstream in(trace.text());
+        std::string line;
+        std::getline(in, line);
+        REQUIRE(line == "frame,time_s,creature,leg,x,y,z,stance");
+        // The last frame's rows match the crowd's poses.
+        std::vector<std::string> rows;
+        while (std::getline(in, line)) rows.push_back(line);
+        REQUIRE(rows.size() == trace.rows());
+        const loco::CreatureId first = crowd.ids()[0];
+        const vec3 foot = crowd.pose(first).leg(0).joints_ws.back();
+        const std::string& row = rows[rows.size() - 14];
+        double x = 0, y = 0, z = 0;
+        unsigned long long frame = 0;
+        unsigned id = 0, leg = 0;
+        double t = 0;
+        int stance = 0;
+        REQUIRE(std::sscanf(row.c_str(), "%llu,%lf,%u,%u,%lf,%lf,%lf,%d", &frame, &t, &id, &leg, &x,
+                            &y, &z, &stance) == 8);
+        REQUIRE(frame == uint64_t(frames - 1));
+        REQUIRE(id == first);
+        REQUIRE(leg == 0);
+        REQUIRE(x == Approx(foot.x).margin(1e-5));
+        REQUIRE(y == Approx(foot.y).margin(1e-5));
+        REQUIRE(z == Approx(foot.z).margin(1e-5));
+    }
+}
