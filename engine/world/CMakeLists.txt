@@ -16,3 +16,7 @@ tarsus_library(world SOURCES
 target_link_libraries(tarsus_world
   PUBLIC tarsus::world_query
   PRIVATE OpenMeshCore embree TBB::tbb)
+# GCC 12 with -fsanitize=address reports a false -Wmaybe-uninitialized inside OpenMesh's
+# PropertyT<VectorT>::push_back (instantiated by the readers); only this file includes them.
+set_source_files_properties(src/mesh_io.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")

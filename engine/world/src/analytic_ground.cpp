@@ -9,15 +9,19 @@ namespace {
 constexpr float kFar = 1e7f;  // length of the profile's flat extensions. unit: meter
 
 // 2D ray (o + t d) against segment p→q; returns t or a negative value on a miss.
+// In double: with the kFar extensions in float, u near the knot end rounded above 1 and
+// rays landing within about a meter of the first or last knot missed the ground. The
+// 0.1 um slack along the segment keeps the joint between two segments watertight.
 float raySegment2d(vec2 o, vec2 d, vec2 p, vec2 q) {
-    const vec2 e = q - p;
-    const float den = d.x * e.y - d.y * e.x;
-    if (std::abs(den) < 1e-12f) return -1.0f;
-    const vec2 w = p - o;
-    const float t = (w.x * e.y - w.y * e.x) / den;
-    const float u = (w.x * d.y - w.y * d.x) / den;
-    if (t < 0.0f || u < 0.0f || u > 1.0f) return -1.0f;
-    return t;
+    const glm::dvec2 e = glm::dvec2(q) - glm::dvec2(p);
+    const double den = double(d.x) * e.y - double(d.y) * e.x;
+    if (std::abs(den) < 1e-12) return -1.0f;
+    const glm::dvec2 w = glm::dvec2(p) - glm::dvec2(o);
+    const double t = (w.x * e.y - w.y * e.x) / den;
+    const double u = (w.x * d.y - w.y * d.x) / den;
+    const double slack = 1e-7 / std::max(1e-30, glm::length(e));  // 0.1 um along the segment
+    if (t < 0.0 || u < -slack || u > 1.0 + slack) return -1.0f;
+    return float(t);
 }
 }  // namespace
 

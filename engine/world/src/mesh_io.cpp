@@ -260,6 +260,9 @@ Status scanTextCoordinates(const std::string& path, const std::string& ext, size
     while (std::getline(f, line)) {
         ++n;
         if (n < data_from_line) continue;
+        // Fast path: a NaN or inf spelling needs an 'n' or an 'N' ("nan", "inf"); most
+        // coordinate lines have none, so the tokenizer runs on few lines.
+        if (line.find_first_of("nN") == std::string::npos) continue;
         std::istringstream ls(line);
         std::string tok;
         if (!(ls >> tok) || tok[0] == '#') continue;

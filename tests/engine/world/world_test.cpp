@@ -11,6 +11,7 @@
 
 #include "tarsus/core/hash.h"
 #include "tarsus/core/rng.h"
+#include "tarsus/world/analytic_ground.h"
 #include "tarsus/world/mesh_io.h"
 #include "tarsus/world/terrain.h"
 #include "test_util.h"
@@ -514,5 +515,61 @@ TEST_CASE("World queries are thread-safe: 2 threads give the answers of 1",
         });
         CHECK(got[0] == ref0);
         CHECK(got[1] == ref1);
+    }
+}
+
+TEST_CASE("World and AnalyticGround agree on rays in any direction", "[world][raycast][property]") {
+    // The same ramp and stairs, as an Embree mesh and as the exact analytic profile.
+    TerrainSettings rs = defaultTerrainSettings(TerrainKind::kRamp);
+    rs.size_m = 24.0f;
+    rs.cells = 48;
+    rs.ramp_height_m = 1.5f;
+    TerrainSettings ss = defaultTerrainSettings(TerrainKind::kStairs);
+    ss.size_m = 24.0f;
+    ss.cells = 48;
+    ss.stair_run_m = 0.5f;
+    ss.stair_rise_m = 0.2f;
+    auto ramp = Terrain::generate(rs);
+    auto stairs = Terrain::generate(ss);
+    REQUIRE(ramp.ok());
+    REQUIRE(stairs.ok());
+    const float run = rs.ramp_height_m / std::tan(glm::radians(rs.ramp_slope_deg));
+    const AnalyticGround ramp_a =
+        AnalyticGround::ramp(-0.5f * run, glm::radians(rs.ramp_slope_deg), rs.ramp_height_m);
+    const AnalyticGround stairs_a =
+        AnalyticGround::stairs(-0.5f * float(ss.stair_count) * ss.stair_run_m, ss.stair_run_m,
+                               ss.stair_rise_m, ss.stair_count);
+    const std::pair<const Terrain*, const AnalyticGround*> cases[] = {{&*ramp, &ramp_a},
+                                                                      {&*stairs, &stairs_a}};
+    for (const auto& [terrain, analytic] : cases) {
+        World w;
+        REQUIRE(w.setTerrain(terrain->mesh()).ok());
+        w.commit();
+        int hits = 0;
+        for (uint64_t seed = 1; seed <= 2000; ++seed) {
+            Rng rng(seed);
+            Ray r;
+            // Inside the footprint and short enough to stay in it (|x|,|z| <= 4 + 6 < 12).
+            const float x = rng.uniform(-4, 4), z = rng.uniform(-4, 4);
+            r.origin_ws = vec3(x, analytic->heightAt(vec3(x, 0, z)) + rng.uniform(0.05f, 2.0f), z);
+            vec3 d = rng.unitVector();
+            d.y = -std::abs(d.y) - 0.1f;
+            r.direction_ws = glm::normalize(d);
+            r.t_max_m = 6.0f;
+            const RayHit e = w.raycast(r), a = analytic->raycast(r);
+            INFO("seed " << seed << " origin " << r.origin_ws.x << " " << r.origin_ws.y << " "
+                         << r.origin_ws.z << " dir " << r.direction_ws.x << " " << r.direction_ws.y
+                         << " " << r.direction_ws.z << " embree t " << e.distance_m << " y "
+                         << e.point_ws.y << " analytic t " << a.distance_m);
+            REQUIRE(e.hit == a.hit);
+            if (!a.hit) continue;
+            ++hits;
+            CHECK(e.distance_m == Approx(a.distance_m).margin(1e-4));
+            // A ray through a crease (a knot) may see either face: compare normals elsewhere.
+            bool crease = false;
+            for (const vec2& k : terrain->profile()) crease |= std::abs(a.point_ws.x - k.x) < 1e-3f;
+            if (!crease) CHECK(glm::dot(e.normal_ws, a.normal_ws) == Approx(1.0f).margin(1e-4));
+        }
+        CHECK(hits > 1000);
     }
 }
