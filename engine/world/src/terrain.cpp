@@ -95,7 +95,8 @@ Result<Terrain> Terrain::generate(const TerrainSettings& s) {
     t.settings_ = s;
     t.half_ = 0.5f * s.size_m;
     Rng rng(s.seed ^ 0x7465727261696eull);  // "terrain"
-    t.noise_offset_ = vec2(rng.uniform(-1000.0f, 1000.0f), rng.uniform(-1000.0f, 1000.0f));
+    t.noise_offset_ =
+        vec2(rng.uniform(-100.0f, 100.0f), rng.uniform(-100.0f, 100.0f));  // small: float precision
     const float L = s.size_m, h = t.half_;
     auto ramp = [&](float x0, float height, float slope_deg) {
         const float run = height / std::tan(glm::radians(slope_deg));

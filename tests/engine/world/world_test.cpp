@@ -477,7 +477,21 @@ TEST_CASE("World queries are thread-safe: 2 threads give the answers of 1",
         for (uint32_t i = begin; i < end; ++i) {
             Rng rng(i);
             const vec3 p(rng.uniform(-32, 32), rng.uniform(1, 4), rng.uniform(-32, 32));
-            if (i % 8 == 7) {
+            if (i % 64 == 6) {  // a packet of 8 clustered rays
+                Ray rays[8];
+                RayHit hits[8];
+                for (Ray& r : rays) {
+                    r.origin_ws =
+                        p + vec3(rng.uniform(-0.5f, 0.5f), 0.0f, rng.uniform(-0.5f, 0.5f));
+                    r.t_max_m = 10.0f;
+                }
+                w.raycastBatch(rays, hits);
+                for (const RayHit& r : hits) {
+                    h.value(r.hit);
+                    h.value(r.point_ws);
+                    h.value(r.geometry_id);
+                }
+            } else if (i % 8 == 7) {
                 const Clearance c = w.segmentClearance(
                     p, p + vec3(rng.uniform(-1, 1), -1.0f, rng.uniform(-1, 1)), 0.05f);
                 h.value(c.clear);
@@ -494,7 +508,9 @@ TEST_CASE("World queries are thread-safe: 2 threads give the answers of 1",
         }
         return h.digest();
     };
-    const uint64_t ref0 = run(0, kPerThread), ref1 = run(kPerThread, 2 * kPerThread);
+    // The single-thread reference, computed once for both sections (Catch re-runs the
+    // test case body per section; the world is rebuilt identically).
+    static const uint64_t ref0 = run(0, kPerThread), ref1 = run(kPerThread, 2 * kPerThread);
     SECTION("std::thread") {
         uint64_t got0 = 0, got1 = 0;
         std::thread a([&] { got0 = run(0, kPerThread); });
