@@ -17,6 +17,40 @@ inline quat shortestArc(const vec3& from, const vec3& to) {
     return glm::normalize(quat(1.0f + d, c.x, c.y, c.z));
 }
 
+/// Wraps an angle in (-3pi, 3pi) to (-pi, pi] without fmod.
+inline float wrapPi(float a) {
+    if (a > kPi) a -= kTwoPi;
+    if (a <= -kPi) a += kTwoPi;
+    return a;
+}
+
+/// atan2 by the polynomial of Abramowitz & Stegun 4.4.49 (|error| <= 1e-5 rad), for
+/// limit tests in the per-bone loops where libm's atan2f dominates the cost.
+/// (0, 0) gives 0. unit: radian, in [-pi, pi]
+inline float fastAtan2(float y, float x) {
+    const float ax = std::abs(x), ay = std::abs(y);
+    const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+    if (!(hi > 0.0f)) return 0.0f;
+    const float t = lo / hi, t2 = t * t;
+    float a = t * (0.9998660f +
+                   t2 * (-0.3302995f + t2 * (0.1801410f + t2 * (-0.0851330f + t2 * 0.0208351f))));
+    if (ay > ax) a = 0.5f * kPi - a;
+    if (x < 0.0f) a = kPi - a;
+    return y < 0.0f ? -a : a;
+}
+
+/// Signed angle from a to b about `axis` (fast form of core's signedAngle). unit: radian
+inline float fastSignedAngle(const vec3& a, const vec3& b, const vec3& axis) {
+    return fastAtan2(glm::dot(glm::cross(a, b), axis), glm::dot(a, b));
+}
+
+/// v / |v|, or `fallback` when |v| is tiny (inline twin of core's safeNormalize).
+inline vec3 normalizeOr(const vec3& v, const vec3& fallback) {
+    const float l2 = glm::dot(v, v);
+    if (!(l2 > 1e-18f) || !std::isfinite(l2)) return fallback;
+    return v * (1.0f / std::sqrt(l2));
+}
+
 inline bool hasTwistLimit(const JointConstraint& c) {
     return c.type != ConstraintType::kHinge &&
            (c.twist_min_rad > -kPi + 1e-6f || c.twist_max_rad < kPi - 1e-6f);
@@ -25,7 +59,7 @@ inline bool hasTwistLimit(const JointConstraint& c) {
 /// Twist of a local rotation about its bone axis (+Y), relative to the shortest swing.
 inline float twistAngle(const quat& q) {
     const float s = q.w < 0.0f ? -1.0f : 1.0f;
-    return wrapAngle(2.0f * std::atan2(s * q.y, s * q.w));
+    return wrapPi(2.0f * std::atan2(s * q.y, s * q.w));
 }
 
 inline vec3 rotateAbout(const vec3& v, const vec3& axis, float c, float s) {
@@ -47,11 +81,11 @@ inline vec3 constrainDir(const JointConstraint& c, const vec3& dir, const vec3& 
                 }
             }
             const vec3 b = glm::cross(c.axis_ps, c.ref_ps);
-            const float a = std::atan2(glm::dot(p, b), glm::dot(p, c.ref_ps));
+            const float a = fastAtan2(glm::dot(p, b), glm::dot(p, c.ref_ps));
             if (a >= c.min_rad && a <= c.max_rad) return p / std::sqrt(len2);
             // Outside: the nearer limit, measured around the circle.
-            const float to_min = std::abs(wrapAngle(a - c.min_rad));
-            const float to_max = std::abs(wrapAngle(a - c.max_rad));
+            const float to_min = std::abs(wrapPi(a - c.min_rad));
+            const float to_max = std::abs(wrapPi(a - c.max_rad));
             const float lim = to_min <= to_max ? c.min_rad : c.max_rad;
             return c.ref_ps * std::cos(lim) + b * std::sin(lim);
         }
@@ -102,8 +136,11 @@ inline quat clampTwist(const JointConstraint& c, const quat& q) {
 inline quat recoverLocal(const JointConstraint* c, const quat& old_local, const vec3& new_dir) {
     const vec3 old_dir = old_local * kBoneAxis_ls;
     if (c && c->type == ConstraintType::kHinge) {
-        const float a = signedAngle(old_dir, new_dir, c->axis_ps);
-        return glm::normalize(glm::angleAxis(a, c->axis_ps) * old_local);
+        // Both directions are normal to the axis: the shortest arc turns about it.
+        const quat r = glm::dot(old_dir, new_dir) <= -1.0f + 1e-6f
+                           ? quat(0.0f, c->axis_ps.x, c->axis_ps.y, c->axis_ps.z)
+                           : shortestArc(old_dir, new_dir);
+        return glm::normalize(r * old_local);
     }
     quat q = glm::normalize(shortestArc(old_dir, new_dir) * old_local);
     // Near-opposite directions lose precision in the half-angle form: refine once.
@@ -117,38 +154,42 @@ inline quat recoverLocal(const JointConstraint* c, const quat& old_local, const 
 /// local frame) and how far it is outside the hinge range. unit: radian
 inline float hingeViolation(const JointConstraint& h, const vec3& dir_ls) {
     const vec3 b = glm::cross(h.axis_ps, h.ref_ps);
-    const float a = std::atan2(glm::dot(dir_ls, b), glm::dot(dir_ls, h.ref_ps));
+    const float a = fastAtan2(glm::dot(dir_ls, b), glm::dot(dir_ls, h.ref_ps));
     if (a >= h.min_rad && a <= h.max_rad) return 0.0f;
-    return std::min(std::abs(wrapAngle(a - h.min_rad)), std::abs(wrapAngle(a - h.max_rad)));
+    return std::min(std::abs(wrapPi(a - h.min_rad)), std::abs(wrapPi(a - h.max_rad)));
 }
 
 /// Twists `local` (a non-hinge bone, parent space) about its own axis so that the
-/// child hinge `h` can point along `want_ps` (parent space), preferring the solution
-/// inside the hinge range, then the smaller twist; the bone's twist limits apply.
+/// child hinge `h` can point along `want_ps` (parent space): the child's axis must
+/// become normal to both this bone and the wanted direction. Of the two such twists,
+/// the one whose hinge angle is in range wins, then the smaller. Exact when the hinge
+/// axis is normal to this bone (the usual case); the bone's twist limits apply.
 inline quat twistTowardHinge(const JointConstraint& self, const JointConstraint& h,
                              const quat& local, const vec3& want_ps) {
     const vec3 d = local * kBoneAxis_ls;
     const vec3 w = glm::normalize(want_ps);
     const vec3 a = local * h.axis_ps;
+    if (std::abs(glm::dot(a, w)) < 1e-5f) return local;  // already in the hinge plane
     const vec3 a_p = a - d * glm::dot(a, d);
-    const vec3 w_p = w - d * glm::dot(w, d);
-    const float ap = glm::length(a_p), wp = glm::length(w_p);
-    if (ap < 1e-4f || wp < 1e-4f) return local;
-    const float k = -glm::dot(a, d) * glm::dot(w, d) / (ap * wp);
-    if (std::abs(k) > 1.0f) return local;
-    const float beta = signedAngle(a_p / ap, w_p / wp, d);
-    const float spread = std::acos(k);
-    float best_tau = 0.0f, best_cost = 1e30f;
-    for (float tau : {wrapAngle(beta - spread), wrapAngle(beta + spread)}) {
-        const quat q = glm::angleAxis(tau, d) * local;
-        const float cost = hingeViolation(h, glm::conjugate(q) * w) * 10.0f + std::abs(tau);
+    const vec3 n = glm::cross(d, w);
+    const float ap2 = glm::dot(a_p, a_p), n2 = glm::dot(n, n);
+    if (ap2 < 1e-8f || n2 < 1e-10f) return local;
+    const vec3 a_u = a_p / std::sqrt(ap2), n_u = n / std::sqrt(n2);
+    quat best = local;
+    float best_cost = 1e30f;
+    for (float sign : {1.0f, -1.0f}) {
+        const vec3 goal = n_u * sign;
+        const quat r = glm::dot(a_u, goal) <= -1.0f + 1e-6f ? quat(0.0f, d.x, d.y, d.z)
+                                                            : shortestArc(a_u, goal);
+        const quat q = glm::normalize(r * local);
+        const float cost =
+            hingeViolation(h, glm::conjugate(q) * w) * 10.0f + (1.0f - std::abs(r.w));
         if (cost < best_cost) {
             best_cost = cost;
-            best_tau = tau;
+            best = q;
         }
     }
-    const quat q = glm::normalize(glm::angleAxis(best_tau, d) * local);
-    return hasTwistLimit(self) ? clampTwist(self, q) : q;
+    return hasTwistLimit(self) ? clampTwist(self, best) : best;
 }
 
 /// Root-to-tip pass keeping lengths: each joint is placed along the direction to its
@@ -161,7 +202,7 @@ inline void forwardPass(const ChainView& ch, vec3 fallback_dir, bool place_joint
     const float* len = ch.lengths_m.data();
     if (ch.frames_ws.empty()) {
         for (size_t i = 0; i < n; ++i) {
-            const vec3 d = safeNormalize(j[i + 1] - j[i], fallback_dir);
+            const vec3 d = normalizeOr(j[i + 1] - j[i], fallback_dir);
             j[i + 1] = j[i] + d * len[i];
             fallback_dir = d;
         }
@@ -176,7 +217,7 @@ inline void forwardPass(const ChainView& ch, vec3 fallback_dir, bool place_joint
         const quat old_local = glm::conjugate(parent_old) * old_frame;
         const vec3 old_dir_ps = old_local * kBoneAxis_ls;
         const quat inv_parent = glm::conjugate(parent_new);
-        const vec3 d_ws = safeNormalize(j[i + 1] - j[i], parent_new * old_dir_ps);
+        const vec3 d_ws = normalizeOr(j[i + 1] - j[i], parent_new * old_dir_ps);
         vec3 d_ps = inv_parent * d_ws;
         const JointConstraint* c = cs ? cs + i : nullptr;
         if (c) d_ps = constrainDir(*c, d_ps, old_dir_ps);
@@ -213,29 +254,30 @@ inline void backwardPassConstrained(const ChainView& ch, const vec3& target, con
     quat next_new{1, 0, 0, 0};  // new world frame of bone i+1
     for (size_t i = n; i-- > 1;) {
         // d points from joint i+1 back to joint i (the reverse of bone i).
-        vec3 d = safeNormalize(j[i] - j[i + 1], i + 1 < n ? -(next_new * kBoneAxis_ls) : back_dir);
+        vec3 d = normalizeOr(j[i] - j[i + 1], i + 1 < n ? -(next_new * kBoneAxis_ls) : back_dir);
         quat self_new;
         if (i + 1 < n && cs[i + 1].type == ConstraintType::kHinge) {
             const JointConstraint& h = cs[i + 1];
             const vec3 a_ws = next_new * h.axis_ps;
             const vec3 dn = next_new * kBoneAxis_ls;
-            const float phi = signedAngle(kBoneAxis_ls, h.ref_ps, h.axis_ps);
-            vec3 p = -d - a_ws * glm::dot(-d, a_ws);
-            if (glm::dot(p, p) < 1e-12f) p = dn;
-            const float alpha = signedAngle(glm::normalize(p), dn, a_ws);
-            float theta = wrapAngle(alpha - phi);
+            // Bone i's direction b = -d must lie normal to the axis, with the child at
+            // hinge angle theta in range: angle(b -> dn) about the axis = theta + phi,
+            // phi = angle(+Y -> ref) of the hinge (0 for the usual ref = +Y).
+            vec3 b = -d - a_ws * glm::dot(-d, a_ws);
+            if (glm::dot(b, b) < 1e-12f) b = dn;
+            b = glm::normalize(b);
+            const bool straight_ref = glm::distance(h.ref_ps, kBoneAxis_ls) < 1e-6f;
+            const float phi = straight_ref ? 0.0f : signedAngle(kBoneAxis_ls, h.ref_ps, h.axis_ps);
+            const float theta = wrapPi(fastSignedAngle(b, dn, a_ws) - phi);
             if (theta < h.min_rad || theta > h.max_rad) {
-                const float to_min = std::abs(wrapAngle(theta - h.min_rad));
-                const float to_max = std::abs(wrapAngle(theta - h.max_rad));
-                theta = to_min <= to_max ? h.min_rad : h.max_rad;
+                const float to_min = std::abs(wrapPi(theta - h.min_rad));
+                const float to_max = std::abs(wrapPi(theta - h.max_rad));
+                const float lim = (to_min <= to_max ? h.min_rad : h.max_rad) + phi;
+                b = rotateAbout(dn, a_ws, std::cos(-lim), std::sin(-lim));
             }
-            const float c = std::cos(-(theta + phi)), s = std::sin(-(theta + phi));
-            d = -rotateAbout(dn, a_ws, c, s);
-            // The parent frame that makes bone i+1 a pure hinge rotation of angle theta.
-            const quat old_local = glm::conjugate(f[i]) * f[i + 1];
-            const float old_theta = signedAngle(h.ref_ps, old_local * kBoneAxis_ls, h.axis_ps);
-            const quat new_local = glm::angleAxis(theta - old_theta, h.axis_ps) * old_local;
-            self_new = glm::normalize(next_new * glm::conjugate(new_local));
+            d = -b;
+            const vec3 old_dir = f[i] * kBoneAxis_ls;
+            self_new = glm::normalize(shortestArc(old_dir, b) * f[i]);
         } else {
             if (i + 1 < n && cs[i + 1].type == ConstraintType::kCone &&
                 glm::distance(cs[i + 1].axis_ps, kBoneAxis_ls) < 1e-3f) {
@@ -274,9 +316,21 @@ inline void applyPole(const ChainView& ch) {
     }
 }
 
+/// Moves the interior joints onto the plane through root, target and pole (lengths
+/// are restored by the FABRIK passes that follow, which keep a planar chain planar).
+/// For chains of parallel hinges, whose bend plane must hold the whole chain.
+inline void planarize(const ChainView& ch, const vec3& target) {
+    vec3* j = ch.joints_ws.data();
+    const vec3 nrm = glm::cross(target - j[0], ch.pole_ws - j[0]);
+    const float l2 = glm::dot(nrm, nrm);
+    if (!(l2 > 1e-14f)) return;
+    const vec3 u = nrm / std::sqrt(l2);
+    for (size_t i = 1; i < ch.lengths_m.size(); ++i) j[i] -= u * glm::dot(j[i] - j[0], u);
+}
+
 /// Fallback direction root → target (or the root frame's +Y when they coincide).
 inline vec3 reachDirection(const ChainView& ch, const vec3& target) {
-    return safeNormalize(target - ch.joints_ws[0], ch.root_frame_ws * kBoneAxis_ls);
+    return normalizeOr(target - ch.joints_ws[0], ch.root_frame_ws * kBoneAxis_ls);
 }
 
 /// Re-places joints whose bone length is off (coincident joints, stale input) along
@@ -309,7 +363,7 @@ inline void ensureTreeLengths(vec3* p, const int32_t* parent, const float* len, 
         const vec3 b = p[k] - p[pk];
         const float l2 = len[k] * len[k];
         if (std::abs(glm::dot(b, b) - l2) <= 1e-6f * std::max(l2, 1e-4f)) continue;
-        p[k] = p[pk] + safeNormalize(b, vec3(0, 1, 0)) * len[k];
+        p[k] = p[pk] + normalizeOr(b, vec3(0, 1, 0)) * len[k];
     }
 }
 

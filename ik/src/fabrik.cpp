@@ -29,12 +29,19 @@
 // - Bend hint: interior joints are rotated about the line through their neighbours
 //   toward the pole (unconstrained: on the result; constrained: before each forward
 //   pass). This keeps lengths and the end effector.
+// - Two stages for constrained chains: first plain FABRIK (with a bend hint, from the
+//   warm start flattened onto the root-target-pole plane, where hinge legs bend) plus
+//   one constrained forward pass (enough whenever the limits are not active, the common case while
+//   walking); only if that misses the target, the warm start is restored and the constrained
+//   iterations run. iterations counts both stages.
 // - Early exit: zero iterations when the warm start is within tolerance; stop when an
 //   iteration no longer improves the error (stuck against limits).
 //
 // No allocation: everything happens in the caller's arrays.
 
 #include "tarsus/ik/fabrik.h"
+
+#include <algorithm>
 
 #include "chain_internal.h"
 
@@ -72,43 +79,78 @@ SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
 
     const vec3 back_dir = -reach_dir;
     const float min_progress = settings.min_progress_fraction * tol;
-    int it = 0;
-    while (it < settings.max_iterations) {
-        ++it;
-        // Backward: end effector on the target, toward the root (joint 0 is not moved).
-        if (constrained) {
-            detail::backwardPassConstrained(chain, target_ws, back_dir);
-        } else {
-            j[n] = target_ws;
-            for (size_t i = n - 1; i >= 1; --i) {
-                const vec3 d = safeNormalize(j[i] - j[i + 1], back_dir);
-                j[i] = j[i + 1] + d * len[i];
+    // One FABRIK iteration loop; `limits` selects the constrained passes.
+    const auto iterate = [&](bool limits, int budget) {
+        int it = 0;
+        while (it < budget) {
+            ++it;
+            // Backward: end effector on the target, toward the root (joint 0 stays).
+            if (limits) {
+                detail::backwardPassConstrained(chain, target_ws, back_dir);
+            } else {
+                j[n] = target_ws;
+                for (size_t i = n - 1; i >= 1; --i) {
+                    const vec3 d = detail::normalizeOr(j[i] - j[i + 1], back_dir);
+                    j[i] = j[i + 1] + d * len[i];
+                }
             }
-        }
-        // Forward: from the root out, with constraints and frames (the bend hint first,
-        // so that the forward pass has the last word on the limits).
-        if (constrained) {
-            if (chain.use_pole) detail::applyPole(chain);
-            detail::forwardPass(chain, reach_dir);
-        } else {
-            vec3 fb = reach_dir;
-            for (size_t i = 0; i < n; ++i) {
-                const vec3 d = safeNormalize(j[i + 1] - j[i], fb);
-                j[i + 1] = j[i] + d * len[i];
-                fb = d;
+            // Forward: from the root out, with constraints and frames (the bend hint
+            // first, so that the forward pass has the last word on the limits).
+            if (limits) {
+                if (chain.use_pole) detail::applyPole(chain);
+                detail::forwardPass(chain, reach_dir);
+            } else {
+                vec3 fb = reach_dir;
+                for (size_t i = 0; i < n; ++i) {
+                    const vec3 d = detail::normalizeOr(j[i + 1] - j[i], fb);
+                    j[i + 1] = j[i] + d * len[i];
+                    fb = d;
+                }
             }
+            const float e = glm::distance(j[n], target_ws);
+            const float gain = error - e;
+            error = e;
+            // Stalled (against limits, or converged as far as floats allow): stop. An
+            // error that grows (constraints) does not stop the solve.
+            if (error <= tol || (gain >= 0.0f && gain < min_progress)) break;
         }
-        const float e = glm::distance(j[n], target_ws);
-        const float gain = error - e;
-        error = e;
-        // Stalled (against limits, or converged as far as floats allow): stop. An error
-        // that grows (constraints) does not stop the solve.
-        if (error <= tol || (gain >= 0.0f && gain < min_progress)) break;
+        return it;
+    };
+
+    if (!constrained) {
+        const int it = iterate(false, settings.max_iterations);
+        // The bend hint is applied to the result (it keeps the end effector), and
+        // frames are recovered once, from the final positions.
+        if (chain.use_pole) detail::applyPole(chain);
+        if (!chain.frames_ws.empty()) detail::forwardPass(chain, reach_dir, false);
+        return {detail::finalStatus(error, tol, dist, total), it, error};
     }
-    // Unconstrained: the bend hint is applied to the result (it keeps the end effector),
-    // and frames are recovered once, from the final positions.
-    if (!constrained && chain.use_pole) detail::applyPole(chain);
-    if (!constrained && !chain.frames_ws.empty()) detail::forwardPass(chain, reach_dir, false);
+
+    // Constrained. Stage 1 (optimistic): unconstrained iterations, bend hint, then one
+    // constrained forward pass. While walking, limits are mostly inactive and this is
+    // the answer at a fraction of the cost. Otherwise the warm start is restored (for
+    // chains up to kStageBones) and stage 2 iterates with the limits in both passes.
+    constexpr size_t kStageBones = 16;
+    vec3 saved_j[kStageBones + 1];
+    quat saved_f[kStageBones];
+    const bool can_restore = n <= kStageBones;
+    if (can_restore) {
+        std::copy(j, j + n + 1, saved_j);
+        std::copy(chain.frames_ws.begin(), chain.frames_ws.end(), saved_f);
+    }
+    const float start_error = error;
+    if (chain.use_pole) detail::planarize(chain, target_ws);
+    int it = iterate(false, settings.max_iterations);
+    if (chain.use_pole) detail::applyPole(chain);
+    detail::forwardPass(chain, reach_dir);
+    error = glm::distance(j[n], target_ws);
+    if (error <= tol) return {SolveStatus::kReached, it, error};
+    if (can_restore) {
+        std::copy(saved_j, saved_j + n + 1, j);
+        std::copy(saved_f, saved_f + n, chain.frames_ws.begin());
+        error = start_error;
+    }
+    it += iterate(true, std::max(1, settings.max_iterations - it));
     return {detail::finalStatus(error, tol, dist, total), it, error};
 }
 

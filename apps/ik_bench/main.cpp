@@ -1,0 +1,434 @@
+// tarsus-ik-bench: every IK solver on the same targets, in one run.
+//
+// Cases (see docs/ik.md): chains of 3, 4, 10 and 20 joints (one ball joint per bone,
+// 1 m long in total) with random reachable targets (forward kinematics of random
+// poses, each solve cold from the same bent start pose), unreachable targets (1.5×
+// the reach) and a moving target (1 cm steps, warm-started); Buss & Kim's Y and double
+// Y trees with effector targets moving along sinusoids (warm-started); a spider leg (3
+// bones, hinge knees, bend hint) following a walking foot path (warm-started), with and
+// without its limits. Prints a table and, with --json, writes the results.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tarsus/core/rng.h"
+#include "tarsus/ik/ccd.h"
+#include "tarsus/ik/fabrik.h"
+#include "tarsus/ik/gradient.h"
+#include "tarsus/ik/jacobian.h"
+#include "tarsus/ik/scenes.h"
+#include "tarsus/ik/tree.h"
+
+using namespace tarsus;
+using namespace tarsus::ik;
+
+namespace {
+
+constexpr float kTolerance_m = 1e-4f;
+constexpr size_t kBatch = 16;  // solves per timed batch
+
+struct Row {
+    std::string name, solver;
+    double success_rate = 0, iterations_mean = 0, iterations_p99 = 0, ns_median = 0, error_mean = 0;
+    int solves = 0;
+};
+
+struct Sampler {
+    std::vector<int> iterations;
+    std::vector<float> errors;
+    std::vector<double> batch_ns;
+    int successes = 0;
+
+    Row finish(const std::string& name, const std::string& solver) {
+        Row r;
+        r.name = name;
+        r.solver = solver;
+        r.solves = int(iterations.size());
+        if (iterations.empty()) return r;
+        r.success_rate = double(successes) / double(iterations.size());
+        double it_sum = 0, e_sum = 0;
+        for (int i : iterations) it_sum += i;
+        for (float e : errors) e_sum += e;
+        r.iterations_mean = it_sum / double(iterations.size());
+        r.error_mean = e_sum / double(errors.size());
+        std::vector<int> sorted = iterations;
+        std::sort(sorted.begin(), sorted.end());
+        r.iterations_p99 =
+            sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
+        std::sort(batch_ns.begin(), batch_ns.end());
+        r.ns_median = batch_ns.empty() ? 0.0 : batch_ns[batch_ns.size() / 2];
+        return r;
+    }
+};
+
+using Clock = std::chrono::steady_clock;
+double nsSince(Clock::time_point t0) {
+    return double(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+}
+
+// ---- chains -------------------------------------------------------------------------
+
+using ChainSolve = std::function<SolveResult(const ChainView&, const vec3&)>;
+
+struct ChainSolver {
+    std::string name;
+    ChainSolve solve;
+};
+
+std::vector<ChainSolver> chainSolvers(JacobianWorkspace& ws, bool quick) {
+    std::vector<ChainSolver> out;
+    FabrikSettings fabrik;
+    fabrik.max_iterations = 100;
+    fabrik.tolerance_m = kTolerance_m;
+    out.push_back(
+        {"fabrik", [=](const ChainView& c, const vec3& t) { return solveFabrik(fabrik, c, t); }});
+    CcdSettings ccd;
+    ccd.max_iterations = 100;
+    ccd.tolerance_m = kTolerance_m;
+    out.push_back({"ccd", [=](const ChainView& c, const vec3& t) { return solveCcd(ccd, c, t); }});
+    const std::pair<JacobianMethod, int> jacobians[] = {{JacobianMethod::kTranspose, 500},
+                                                        {JacobianMethod::kPseudoInverse, 100},
+                                                        {JacobianMethod::kDampedLeastSquares, 100},
+                                                        {JacobianMethod::kSelectivelyDamped, 100}};
+    for (const auto& [method, iters] : jacobians) {
+        JacobianSettings s;
+        s.method = method;
+        s.max_iterations = iters;
+        s.tolerance_m = kTolerance_m;
+        out.push_back({toString(method), [s, &ws](const ChainView& c, const vec3& t) {
+                           return solveJacobian(s, c, t, ws);
+                       }});
+    }
+    GradientSettings gd;
+    gd.max_iterations = quick ? 300 : 1000;
+    gd.tolerance_m = kTolerance_m;
+    out.push_back({"gradient_descent", [=](const ChainView& c, const vec3& t) {
+                       return solveGradientDescent(gd, c, t);
+                   }});
+    return out;
+}
+
+/// A bent start pose: every bone turned 0.3 rad from its parent about a random axis.
+ChainModel bentChain(size_t bones, Rng& rng) {
+    ChainModel c = buildStraightChain(bones, 1.0f / float(bones));
+    std::vector<quat> local(bones);
+    for (quat& q : local)
+        q = glm::angleAxis(0.3f, glm::normalize(projectOnPlane(rng.unitVector(), kBoneAxis_ls) +
+                                                vec3(1e-3f, 0, 0)));
+    forwardKinematics(local, c.lengths_m, c.root_frame_ws, c.joints_ws, c.frames_ws);
+    return c;
+}
+
+vec3 randomReachable(const ChainModel& c, Rng& rng) {
+    std::vector<quat> local(c.lengths_m.size()), frames(c.lengths_m.size());
+    for (quat& q : local) q = glm::angleAxis(rng.uniform(0.0f, 2.0f), rng.unitVector());
+    std::vector<vec3> joints(c.joints_ws.size());
+    joints[0] = c.joints_ws[0];
+    forwardKinematics(local, c.lengths_m, c.root_frame_ws, joints, frames);
+    return joints.back();
+}
+
+/// Cold solves: every target from the same start pose.
+Row runCold(const std::string& name, const ChainSolver& s, const ChainModel& start,
+            const std::vector<vec3>& targets, bool expect_unreachable) {
+    Sampler sm;
+    ChainModel work = start;
+    ChainView v = work.view();
+    const float total = chainLength(start.lengths_m);
+    std::vector<SolveResult> results(kBatch);
+    for (size_t b0 = 0; b0 < targets.size(); b0 += kBatch) {
+        const size_t b1 = std::min(targets.size(), b0 + kBatch);
+        const auto t0 = Clock::now();
+        for (size_t k = b0; k < b1; ++k) {
+            std::copy(start.joints_ws.begin(), start.joints_ws.end(), work.joints_ws.begin());
+            std::copy(start.frames_ws.begin(), start.frames_ws.end(), work.frames_ws.begin());
+            results[k - b0] = s.solve(v, targets[k]);
+        }
+        sm.batch_ns.push_back(nsSince(t0) / double(b1 - b0));
+        for (size_t k = b0; k < b1; ++k) {
+            const SolveResult& r = results[k - b0];
+            sm.iterations.push_back(r.iterations);
+            sm.errors.push_back(r.error_m);
+            const float expected = glm::distance(targets[k], start.joints_ws[0]) - total;
+            const bool ok = expect_unreachable ? r.status == SolveStatus::kUnreachable &&
+                                                     std::abs(r.error_m - expected) <= kTolerance_m
+                                               : r.status == SolveStatus::kReached;
+            sm.successes += ok;
+        }
+    }
+    return sm.finish(name, s.name);
+}
+
+/// Warm-started solves along a target path (one solve per frame, in order).
+Row runWarm(const std::string& name, const std::string& solver, ChainModel start,
+            const std::vector<vec3>& path, const ChainSolve& solve) {
+    Sampler sm;
+    ChainView v = start.view();
+    // Settle on the first target (not timed).
+    for (int k = 0; k < 5; ++k) solve(v, path[0]);
+    std::vector<SolveResult> results(kBatch);
+    for (size_t b0 = 1; b0 < path.size(); b0 += kBatch) {
+        const size_t b1 = std::min(path.size(), b0 + kBatch);
+        const auto t0 = Clock::now();
+        for (size_t k = b0; k < b1; ++k) results[k - b0] = solve(v, path[k]);
+        sm.batch_ns.push_back(nsSince(t0) / double(b1 - b0));
+        for (size_t k = b0; k < b1; ++k) {
+            sm.iterations.push_back(results[k - b0].iterations);
+            sm.errors.push_back(results[k - b0].error_m);
+            sm.successes += results[k - b0].status == SolveStatus::kReached;
+        }
+    }
+    return sm.finish(name, solver);
+}
+
+/// A smooth random walk of 1 cm steps inside the shell [0.2, 0.8] × reach.
+std::vector<vec3> movingPath(const vec3& root, float reach, size_t frames, Rng& rng) {
+    std::vector<vec3> path;
+    vec3 p = root + glm::normalize(vec3(0.3f, 1.0f, 0.2f)) * 0.5f * reach;
+    vec3 dir = rng.unitVector();
+    for (size_t f = 0; f < frames; ++f) {
+        path.push_back(p);
+        dir = glm::normalize(dir + rng.unitVector() * 0.3f);
+        vec3 next = p + dir * 0.01f;
+        const float r = glm::distance(next, root);
+        if (r > 0.8f * reach || r < 0.2f * reach) {
+            dir = glm::normalize((root + glm::normalize(p - root) * 0.5f * reach) - p);
+            next = p + dir * 0.01f;
+        }
+        p = next;
+    }
+    return path;
+}
+
+// ---- spider leg ---------------------------------------------------------------------
+
+/// A walking foot path: stance drags the foot back along the ground, swing lifts it
+/// forward again; ~1 cm per frame in stance.
+std::vector<vec3> walkPath(const vec3& foot, size_t frames) {
+    std::vector<vec3> path;
+    const int stance = 16, swing = 8;
+    const float half = 0.08f;
+    for (size_t f = 0; f < frames; ++f) {
+        const int phase = int(f % size_t(stance + swing));
+        vec3 p = foot;
+        if (phase < stance) {
+            p.z += half - 2.0f * half * float(phase) / float(stance);
+        } else {
+            const float s = float(phase - stance) / float(swing);
+            p.z += -half + 2.0f * half * s;
+            p.y += 0.05f * std::sin(kPi * s);
+        }
+        path.push_back(p);
+    }
+    return path;
+}
+
+// ---- trees --------------------------------------------------------------------------
+
+Row runTree(const std::string& name, const std::string& solver, TreeModel model, size_t frames,
+            const std::function<SolveResult(const TreeView&, std::span<const vec3>)>& solve) {
+    const TreeModel rest = model;
+    const size_t e = model.effectors.size();
+    // Targets on sinusoids around the rest effectors (0.15 m amplitude, ~1 cm per frame).
+    std::vector<std::vector<vec3>> targets(frames, std::vector<vec3>(e));
+    for (size_t f = 0; f < frames; ++f)
+        for (size_t l = 0; l < e; ++l) {
+            const float t = float(f) * 0.05f;
+            const float ph = float(l) * 1.3f;
+            targets[f][l] =
+                rest.joints_ws[size_t(rest.effectors[l])] +
+                vec3(std::sin(t + ph), std::sin(0.7f * t + 2.0f * ph), std::sin(0.5f * t + ph)) *
+                    0.15f;
+        }
+    Sampler sm;
+    TreeView v = model.view();
+    for (int k = 0; k < 5; ++k) solve(v, targets[0]);
+    std::vector<SolveResult> results(kBatch);
+    for (size_t b0 = 1; b0 < frames; b0 += kBatch) {
+        const size_t b1 = std::min(frames, b0 + kBatch);
+        const auto t0 = Clock::now();
+        for (size_t k = b0; k < b1; ++k) results[k - b0] = solve(v, targets[k]);
+        sm.batch_ns.push_back(nsSince(t0) / double(b1 - b0));
+        for (size_t k = b0; k < b1; ++k) {
+            sm.iterations.push_back(results[k - b0].iterations);
+            sm.errors.push_back(results[k - b0].error_m);
+            sm.successes += results[k - b0].status == SolveStatus::kReached;
+        }
+    }
+    return sm.finish(name, solver);
+}
+
+void printRow(const Row& r) {
+    std::printf("%-24s %-20s %8.1f%% %9.1f %8.0f %12.0f %12.2e\n", r.name.c_str(), r.solver.c_str(),
+                100.0 * r.success_rate, r.iterations_mean, r.iterations_p99, r.ns_median,
+                r.error_mean);
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"tarsus-ik-bench: compares every IK solver on the same targets"};
+    bool quick = false;
+    std::string json_path;
+    uint64_t seed = 1;
+    app.add_flag("--quick", quick, "a small subset that runs in a few seconds");
+    app.add_option("--json", json_path, "write the results as JSON to this file");
+    app.add_option("--seed", seed, "random seed for targets and start poses");
+    CLI11_PARSE(app, argc, argv);
+
+    const size_t reachable_n = quick ? 32 : 1000;
+    const size_t unreachable_n = quick ? 16 : 200;
+    const size_t moving_n = quick ? 64 : 2000;
+    const size_t leg_n = quick ? 240 : 24000;
+    const size_t tree_n = quick ? 64 : 2000;
+    const std::vector<size_t> chain_sizes =
+        quick ? std::vector<size_t>{3, 10} : std::vector<size_t>{3, 4, 10, 20};
+
+    std::printf("%-24s %-20s %9s %9s %8s %12s %12s\n", "case", "solver", "success", "it mean",
+                "it p99", "ns/solve", "error mean");
+    std::vector<Row> rows;
+    JacobianWorkspace ws;
+    const std::vector<ChainSolver> solvers = chainSolvers(ws, quick);
+
+    for (size_t n : chain_sizes) {
+        Rng rng(seed * 1000 + n);
+        const ChainModel start = bentChain(n, rng);
+        const float total = chainLength(start.lengths_m);
+        std::vector<vec3> reachable, unreachable;
+        for (size_t k = 0; k < reachable_n; ++k) reachable.push_back(randomReachable(start, rng));
+        for (size_t k = 0; k < unreachable_n; ++k)
+            unreachable.push_back(start.joints_ws[0] + rng.unitVector() * total * 1.5f);
+        const std::vector<vec3> path = movingPath(start.joints_ws[0], total, moving_n, rng);
+        const std::string prefix = "chain" + std::to_string(n);
+        ws.reserve(n + 1, 1);
+        for (const ChainSolver& s : solvers) {
+            rows.push_back(runCold(prefix + "_reachable", s, start, reachable, false));
+            printRow(rows.back());
+        }
+        for (const ChainSolver& s : solvers) {
+            rows.push_back(runCold(prefix + "_unreachable", s, start, unreachable, true));
+            printRow(rows.back());
+        }
+        for (const ChainSolver& s : solvers) {
+            rows.push_back(runWarm(prefix + "_moving", s.name, start, path, s.solve));
+            printRow(rows.back());
+        }
+    }
+
+    // Spider leg, warm-started along a walking path.
+    for (bool constrained : {true, false}) {
+        ChainModel leg = buildSpiderLeg(constrained);
+        if (!constrained) leg.frames_ws.clear();  // positions only: the bare solve
+        const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
+        const std::string name = constrained ? "spider_leg_walk" : "spider_leg_walk_free";
+        FabrikSettings fs;
+        fs.tolerance_m = kTolerance_m;
+        rows.push_back(runWarm(name, "fabrik", leg, path, [&](const ChainView& c, const vec3& t) {
+            return solveFabrik(fs, c, t);
+        }));
+        printRow(rows.back());
+        CcdSettings cs;
+        cs.tolerance_m = kTolerance_m;
+        rows.push_back(runWarm(name, "ccd", leg, path, [&](const ChainView& c, const vec3& t) {
+            return solveCcd(cs, c, t);
+        }));
+        printRow(rows.back());
+        for (JacobianMethod m :
+             {JacobianMethod::kDampedLeastSquares, JacobianMethod::kSelectivelyDamped}) {
+            JacobianSettings js;
+            js.method = m;
+            js.tolerance_m = kTolerance_m;
+            ws.reserve(4, 1);
+            rows.push_back(runWarm(
+                name, toString(m), leg, path,
+                [&](const ChainView& c, const vec3& t) { return solveJacobian(js, c, t, ws); }));
+            printRow(rows.back());
+        }
+    }
+    // The analytic two-bone leg (level of detail), warm-started on the same kind of path.
+    {
+        ChainModel leg = buildStraightChain(2, 0.2f);
+        leg.joints_ws[1] = vec3(0.1f, 0.12f, 0.0f);
+        leg.joints_ws[2] = vec3(0.25f, -0.1f, 0.0f);
+        leg.lengths_m = {glm::distance(leg.joints_ws[0], leg.joints_ws[1]),
+                         glm::distance(leg.joints_ws[1], leg.joints_ws[2])};
+        initFrames(leg.joints_ws, leg.root_frame_ws, vec3(0, 1, 0), leg.frames_ws);
+        leg.pole_ws = vec3(0.1f, 0.5f, 0.0f);
+        leg.use_pole = true;
+        const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
+        rows.push_back(runWarm("two_bone_leg_walk", "two_bone", leg, path, solveTwoBone));
+        printRow(rows.back());
+        FabrikSettings fs;
+        rows.push_back(
+            runWarm("two_bone_leg_walk", "fabrik", leg, path,
+                    [&](const ChainView& c, const vec3& t) { return solveFabrik(fs, c, t); }));
+        printRow(rows.back());
+    }
+
+    // Buss & Kim's trees.
+    for (int shape = 0; shape < 2; ++shape) {
+        const TreeModel model = shape == 0 ? buildYTree() : buildDoubleYTree();
+        const std::string name = shape == 0 ? "tree_y_sinusoids" : "tree_double_y_sinusoids";
+        TreeWorkspace tws;
+        tws.reserve(model.joints_ws.size());
+        FabrikTreeSettings fs;
+        fs.max_iterations = 100;
+        fs.tolerance_m = kTolerance_m;
+        rows.push_back(
+            runTree(name, "fabrik", model, tree_n, [&](const TreeView& t, std::span<const vec3> g) {
+                return solveFabrikTree(fs, t, g, tws);
+            }));
+        printRow(rows.back());
+        ws.reserve(model.joints_ws.size(), model.effectors.size());
+        for (JacobianMethod m :
+             {JacobianMethod::kTranspose, JacobianMethod::kPseudoInverse,
+              JacobianMethod::kDampedLeastSquares, JacobianMethod::kSelectivelyDamped}) {
+            JacobianSettings js;
+            js.method = m;
+            js.max_iterations = m == JacobianMethod::kTranspose ? 500 : 100;
+            js.tolerance_m = kTolerance_m;
+            rows.push_back(runTree(name, toString(m), model, tree_n,
+                                   [&](const TreeView& t, std::span<const vec3> g) {
+                                       return solveJacobian(js, t, g, ws);
+                                   }));
+            printRow(rows.back());
+        }
+    }
+
+    if (!json_path.empty()) {
+        nlohmann::json j;
+        j["tool"] = "tarsus-ik-bench";
+        j["quick"] = quick;
+        j["seed"] = seed;
+        j["tolerance_m"] = kTolerance_m;
+        j["cases"] = nlohmann::json::array();
+        for (const Row& r : rows)
+            j["cases"].push_back({{"name", r.name},
+                                  {"solver", r.solver},
+                                  {"success_rate", r.success_rate},
+                                  {"iterations_mean", r.iterations_mean},
+                                  {"iterations_p99", r.iterations_p99},
+                                  {"ns_per_solve_median", r.ns_median},
+                                  {"error_mean", r.error_mean},
+                                  {"solves", r.solves}});
+        std::ofstream out(json_path);
+        if (!out) {
+            std::fprintf(stderr, "tarsus-ik-bench: cannot write %s\n", json_path.c_str());
+            return 1;
+        }
+        out << j.dump(2) << "\n";
+        if (!out) {
+            std::fprintf(stderr, "tarsus-ik-bench: error while writing %s\n", json_path.c_str());
+            return 1;
+        }
+    }
+    return 0;
+}
