@@ -205,6 +205,43 @@ ik::ChainView Creature::chain(size_t leg) const {
 
 namespace {
 
+// The pose on the front segment's path `behind_m` behind the head (negative: ahead of
+// it, extrapolated along the current velocity).
+BodyTransform trailPose(const Creature& c, float behind_m) {
+    const CreatureModel& m = *c.model;
+    const LegArrays& L = c.legs;
+    const vec3 head = L.body[0].position_ws;
+    const vec3 head_up = L.body[0].orientation_ws * vec3(0, 1, 0);
+    const vec3 head_fwd = L.body[0].orientation_ws * vec3(0, 0, 1);
+    BodyTransform t = L.body[0];
+    if (behind_m <= 0.0f) {
+        const vec3 dir = safeNormalize(c.ctrl.velocity_ws, head_fwd);
+        t.position_ws = head - dir * behind_m;
+        return t;
+    }
+    const uint32_t cap = std::max(1u, m.trail_capacity);
+    float acc = 0.0f;
+    vec3 a = head, up_a = head_up;
+    for (uint32_t s = 0; s < c.trail_count; ++s) {
+        const uint32_t idx = (c.trail_head + cap - s) % cap;
+        const vec3 b = L.trail_ws[idx];
+        const float seg = glm::length(b - a);
+        if (acc + seg >= behind_m && seg > 1e-9f) {
+            const float u = (behind_m - acc) / seg;
+            const vec3 up = safeNormalize(up_a + (L.trail_up_ws[idx] - up_a) * u, head_up);
+            t.position_ws = a + (b - a) * u;
+            t.orientation_ws = glm::normalize(
+                glm::quat_cast(frameFromUpForward(up, safeNormalize(a - b, head_fwd))));
+            return t;
+        }
+        acc += seg;
+        a = b;
+        up_a = L.trail_up_ws[idx];
+    }
+    t.position_ws = a - head_fwd * (behind_m - acc);
+    return t;
+}
+
 // Body segments k >= 1 from the trail of the front segment.
 void updateSegments(Creature& c) {
     const CreatureModel& m = *c.model;
@@ -445,6 +482,18 @@ void stageGait(Creature& c, const StageContext& ctx) {
         return staticallySupported(std::span<const vec2>(feet_buf, k), com, 0.0f);
     };
 
+    // Legs near the end of their reach slow the body down before they overextend.
+    float max_ext = 0.0f;
+    for (size_t i = 0; i < n; ++i) {
+        if (L.flags[i] & kLegSwing) continue;
+        const LegModel& l = m.legs[i];
+        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
+        max_ext = std::max(max_ext, glm::length(L.planted_ws[i] - hip) / l.reach_m);
+    }
+    if (max_ext > 0.85f)
+        c.ctrl.speed_scale =
+            std::min(c.ctrl.speed_scale, std::clamp((0.97f - max_ext) / 0.12f, 0.1f, 1.0f));
+
     const int max_settle = std::max(1, int(n) / 3);
     for (size_t i = 0; i < n; ++i) {
         uint8_t& f = L.flags[i];
@@ -512,7 +561,8 @@ void stageGait(Creature& c, const StageContext& ctx) {
         }
         if (!allowed) {
             f |= kLegHeld;
-            c.ctrl.speed_scale = std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
+            c.ctrl.speed_scale =
+                extension > 0.93f ? 0.1f : std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
             continue;
         }
         f |= kLegLiftRequest;
@@ -531,14 +581,30 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
     uint64_t rays = 0;
     if (c.lod == LodLevel::kOffscreen) return;
 
-    // Carry planted feet and moving targets with their geometry.
+    // Carry planted feet and moving targets with their geometry; when most planted feet
+    // ride a moving platform, the body rides along.
+    vec3 carried(0.0f);
+    int on_moving = 0, planted = 0;
     for (size_t i = 0; i < n; ++i) {
-        if ((L.flags[i] & kLegPlantedMoving) && !(L.flags[i] & kLegSwing))
-            L.planted_ws[i] =
+        if (!(L.flags[i] & kLegSwing)) ++planted;
+        if ((L.flags[i] & kLegPlantedMoving) && !(L.flags[i] & kLegSwing)) {
+            const vec3 now =
                 transformPoint(g.geometryTransform(L.planted_geom[i]), L.planted_ls[i]);
+            carried += now - L.planted_ws[i];
+            ++on_moving;
+            L.planted_ws[i] = now;
+        }
         if ((L.flags[i] & kLegTargetMoving) && (L.flags[i] & kLegSwing))
             L.curve[i].target_ws =
                 transformPoint(g.geometryTransform(L.target_geom[i]), L.target_ls[i]);
+    }
+    if (on_moving > 0 && 2 * on_moving >= planted) {
+        const vec3 d = projectOnPlane(carried / float(on_moving), up);
+        if (isFinite(d)) {
+            c.ctrl.root_ws += d;
+            for (uint32_t k = 0; k < m.segment_count; ++k) L.body[k].position_ws += d;
+            for (uint32_t k = 0; k < c.trail_count; ++k) L.trail_ws[k] += d;
+        }
     }
 
     const GaitParams gp = blendGaitParams(c.gait_from, c.gait_to, smoothstep01(c.gait_blend));
@@ -548,7 +614,7 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
     if (!ctx.settings->trajectory_tests) effort.trajectory_tests = false;
 
     thread_local std::vector<OtherFoot> others;
-    auto plan = [&](size_t i, const vec3& start, float swing_cycles) -> FootstepPlan {
+    auto plan = [&](size_t i, const vec3& start, float swing_cycles, bool relaxed) -> FootstepPlan {
         const LegModel& l = m.legs[i];
         const float tempo = std::max(c.tempo_hz, gp.tempo_min_hz);
         const float t_sw = swing_cycles / tempo;
@@ -560,12 +626,11 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             t.position_ws = now.position_ws + (p.root_ws - c.ctrl.root_ws);
             t.orientation_ws = glm::normalize(
                 glm::angleAxis(p.heading_rad - c.ctrl.heading_rad, up) * now.orientation_ws);
-            // Segments behind the head turn about the head, not about themselves.
+            // Segments behind the head follow its path: after the head has moved d, segment
+            // k is where the path was k * spacing - d behind the head.
             if (l.body_segment > 0) {
-                const vec3 head = L.body[0].position_ws;
-                t.position_ws = head + (p.root_ws - c.ctrl.root_ws) +
-                                glm::angleAxis(p.heading_rad - c.ctrl.heading_rad, up) *
-                                    (now.position_ws - head);
+                const float d = glm::length(p.root_ws - c.ctrl.root_ws);
+                t = trailPose(c, float(l.body_segment) * m.desc.body.segment_spacing_m - d);
             }
             return t;
         };
@@ -598,6 +663,11 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         r.step_height_m = gp.step_height_m;
         r.other_feet = std::span<const OtherFoot>(others.data(), k);
         r.effort = effort;
+        if (relaxed) {
+            r.effort.trajectory_tests = false;
+            r.other_feet = {};
+            r.max_reach_fraction = 0.96f;
+        }
         r.sector_phase = c.rng.uniform();
         FootstepPlan p = planFootstep(g, r, ctx.draw);
         if (p.outcome == PlanOutcome::kFailed && c.lod == LodLevel::kCoarse) {
@@ -629,12 +699,25 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         uint8_t& f = L.flags[i];
         if (f & kLegLiftRequest) {
             f &= uint8_t(~kLegLiftRequest);
-            const FootstepPlan p = plan(i, L.planted_ws[i], L.swing_cycles[i]);
+            FootstepPlan p = plan(i, L.planted_ws[i], L.swing_cycles[i], false);
+            const LegModel& l = m.legs[i];
+            const float extension =
+                glm::length(L.planted_ws[i] - bodyPoint(L.body[l.body_segment], l.hip_bs)) /
+                l.reach_m;
+            if (p.outcome == PlanOutcome::kFailed && extension > 0.93f) {
+                // About to overextend: a relaxed plan (no arc tests, no foot circles) is
+                // better than a dragged foot; it still counts as a failure.
+                p = plan(i, L.planted_ws[i], L.swing_cycles[i], true);
+                if (p.outcome != PlanOutcome::kFailed) {
+                    ++c.failures;
+                    if (ctx.metrics) ++ctx.metrics->failures;
+                }
+            }
             if (p.outcome == PlanOutcome::kFailed) {
                 ++c.failures;
                 if (ctx.metrics) ++ctx.metrics->failures;
                 L.retry_cycles[i] = 0.15f;
-                c.ctrl.speed_scale = std::min(c.ctrl.speed_scale, 0.3f);
+                c.ctrl.speed_scale = 0.1f;
             } else {
                 accept(i, p, L.swing_cycles[i]);
             }
@@ -650,7 +733,7 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             if (!ok) {
                 const float remaining = std::max(0.3f * L.swing_cycles[i],
                                                  (1.0f - L.swing_progress[i]) * L.swing_cycles[i]);
-                const FootstepPlan p = plan(i, L.curve[i].at(u), remaining);
+                const FootstepPlan p = plan(i, L.curve[i].at(u), remaining, false);
                 if (p.outcome != PlanOutcome::kFailed) {
                     accept(i, p, remaining);
                 } else {

@@ -102,9 +102,15 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
         if (i == kCurveSamples) p += c.up_ws * lift;
         pts[n++] = p;
     }
-    const world::Clearance cl = g.polylineClearance(std::span<const vec3>(pts, size_t(n)), radius);
-    if (rays) *rays += uint32_t(5 * (n - 1));
-    return cl.clear;
+    // The first and last segments run next to the ground the foot leaves and lands on
+    // (often against a riser): they are tested with a thin capsule.
+    for (int i = 0; i + 1 < n; ++i) {
+        const bool end = (i == 0 && u0 <= 0.0f) || i + 2 == n;
+        const float r = end ? 0.25f * radius : radius;
+        if (rays) *rays += 5;
+        if (!g.segmentClearance(pts[i], pts[i + 1], r).clear) return false;
+    }
+    return true;
 }
 
 }  // namespace
