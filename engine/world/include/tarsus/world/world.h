@@ -47,14 +47,21 @@ struct Motion {
 
 struct ObstacleDesc {
     ObstacleShape shape = ObstacleShape::kBox;  ///< default: box
-    vec3 half_extents_m{0.5f};                  ///< box half sizes. unit: meter. > 0. default: 0.5
-    float radius_m = 0.5f;  ///< sphere and capsule radius. unit: meter. > 0. default: 0.5
-    float half_height_m =
-        0.5f;           ///< capsule: half length of its axis. unit: meter. >= 0. default: 0.5
-    TriangleMesh mesh;  ///< kMesh only: the shape in local coordinates
-    SurfaceTag tag = SurfaceTag::kWalkable;  ///< default: walkable
-    mat4 pose_ws{1.0f};  ///< local -> world at t = 0 (rigid, or scaled). default: identity
-    Motion motion;       ///< default: static
+    /// Box half sizes. unit: meter. each > 0. default: 0.5
+    vec3 half_extents_m{0.5f};
+    /// Sphere and capsule radius. unit: meter. > 0. default: 0.5
+    float radius_m = 0.5f;
+    /// Capsule: half length of its axis (local y). unit: meter. >= 0 (0: a sphere). default: 0.5
+    float half_height_m = 0.5f;
+    /// kMesh only: the shape in local coordinates (its per-triangle tags are ignored).
+    TriangleMesh mesh;
+    /// What feet may do on the whole obstacle. default: walkable
+    SurfaceTag tag = SurfaceTag::kWalkable;
+    /// Local -> world at t = 0. Boxes and meshes take any invertible affine pose; spheres
+    /// and capsules are scaled by the length of its first column. default: identity
+    mat4 pose_ws{1.0f};
+    /// How it moves; kStatic obstacles are baked and never move. default: static
+    Motion motion;
 };
 
 class World final : public GroundQuery {
