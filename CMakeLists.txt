@@ -19,6 +19,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(TarsusTarget)
 
 find_package(glm REQUIRED)
+find_package(CLI11 REQUIRED)
 
 # Libraries, in dependency order. Each folder has its own CMakeLists.txt.
 set(TARSUS_LIBRARY_DIRS engine/core ik engine/world locomotion engine/io engine/render)

@@ -9,7 +9,9 @@ void GlDebugDraw::line(const vec3& a, const vec3& b, Color c) {
     lines_.push_back({b, c});
 }
 
-void GlDebugDraw::point(const vec3& p, float size_px, Color c) { points_.push_back({p, c, size_px}); }
+void GlDebugDraw::point(const vec3& p, float size_px, Color c) {
+    points_.push_back({p, c, size_px});
+}
 
 void GlDebugDraw::sphere(const vec3& center, float r, Color c) {
     constexpr int kSegments = 16;

@@ -9,16 +9,16 @@ namespace tarsus::render {
 namespace {
 
 // Shared lighting: a sun, a sky/ground hemisphere ambient and distance fog.
-#define TARSUS_LIGHTING                                                              \
-    "uniform vec3 u_eye; uniform vec3 u_sky;\n"                                      \
-    "vec3 shade(vec3 albedo, vec3 n, vec3 p) {\n"                                    \
-    "  vec3 sun = normalize(vec3(0.45, 0.8, 0.35));\n"                               \
-    "  float diff = max(dot(n, sun), 0.0);\n"                                        \
-    "  float hemi = 0.5 + 0.5 * n.y;\n"                                              \
-    "  vec3 c = albedo * (0.25 + 0.2 * hemi + 0.75 * diff);\n"                       \
-    "  float d = length(p - u_eye);\n"                                               \
-    "  float fog = 1.0 - exp(-d * 0.004);\n"                                         \
-    "  return mix(c, u_sky, clamp(fog, 0.0, 0.8));\n"                                \
+#define TARSUS_LIGHTING                                        \
+    "uniform vec3 u_eye; uniform vec3 u_sky;\n"                \
+    "vec3 shade(vec3 albedo, vec3 n, vec3 p) {\n"              \
+    "  vec3 sun = normalize(vec3(0.45, 0.8, 0.35));\n"         \
+    "  float diff = max(dot(n, sun), 0.0);\n"                  \
+    "  float hemi = 0.5 + 0.5 * n.y;\n"                        \
+    "  vec3 c = albedo * (0.25 + 0.2 * hemi + 0.75 * diff);\n" \
+    "  float d = length(p - u_eye);\n"                         \
+    "  float fog = 1.0 - exp(-d * 0.004);\n"                   \
+    "  return mix(c, u_sky, clamp(fog, 0.0, 0.8));\n"          \
     "}\n"
 
 const char* kTerrainVs = R"(#version 330 core
@@ -169,8 +169,10 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
         // Rings from the bottom pole to the top pole: 2*half_rings + 2 rings (the
         // equator is duplicated, once for each end, which forms the cylinder).
         std::vector<std::pair<float, float>> rings;  // (polar angle, end)
-        for (int i = 0; i <= half_rings; ++i) rings.push_back({kPi - float(i) * kPi / 2 / half_rings, 0.0f});
-        for (int i = 0; i <= half_rings; ++i) rings.push_back({kPi / 2 - float(i) * kPi / 2 / half_rings, 1.0f});
+        for (int i = 0; i <= half_rings; ++i)
+            rings.push_back({kPi - float(i) * kPi / 2 / half_rings, 0.0f});
+        for (int i = 0; i <= half_rings; ++i)
+            rings.push_back({kPi / 2 - float(i) * kPi / 2 / half_rings, 1.0f});
         for (auto [theta, end] : rings)
             for (int s = 0; s <= sectors; ++s) {
                 const float phi = float(s) * kTwoPi / sectors;
@@ -184,7 +186,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
                 const uint32_t a = uint32_t(rr * row + s), b = a + 1, cc = a + row, d = cc + 1;
                 idx.insert(idx.end(), {a, cc, b, b, cc, d});
             }
-        uploadMesh(r->capsule_.vao, r->capsule_.vbo, r->capsule_.ibo, v.data(), v.size() * sizeof(CV), idx);
+        uploadMesh(r->capsule_.vao, r->capsule_.vbo, r->capsule_.ibo, v.data(),
+                   v.size() * sizeof(CV), idx);
         r->capsule_.index_count = GLsizei(idx.size());
         glEnableVertexAttribArray(0);
         glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(CV), nullptr);
@@ -212,7 +215,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
             const float theta = float(i) * kPi / rings;
             for (int s = 0; s <= sectors; ++s) {
                 const float phi = float(s) * kTwoPi / sectors;
-                const vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+                const vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
+                             std::sin(theta) * std::sin(phi));
                 v.push_back({n, n});
             }
         }
@@ -222,7 +226,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
                 const uint32_t c2 = a + uint32_t(sectors + 1), d = c2 + 1;
                 idx.insert(idx.end(), {a, b, c2, b, d, c2});
             }
-        uploadMesh(r->sphere_.vao, r->sphere_.vbo, r->sphere_.ibo, v.data(), v.size() * sizeof(PN), idx);
+        uploadMesh(r->sphere_.vao, r->sphere_.vbo, r->sphere_.ibo, v.data(), v.size() * sizeof(PN),
+                   idx);
         r->sphere_.index_count = GLsizei(idx.size());
         setupPn(r->sphere_.vao);
         setupMeshInstances(r->sphere_.vao, r->sphere_.instance_vbo);
@@ -254,7 +259,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(LineVertex), nullptr);
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(LineVertex), reinterpret_cast<void*>(12));
+    glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(LineVertex),
+                          reinterpret_cast<void*>(12));
     glVertexAttrib1f(2, 1.0f);
     glGenVertexArrays(1, &r->point_vao_);
     glGenBuffers(1, &r->point_vbo_);
@@ -263,9 +269,11 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(PointVertex), nullptr);
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(PointVertex), reinterpret_cast<void*>(12));
+    glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(PointVertex),
+                          reinterpret_cast<void*>(12));
     glEnableVertexAttribArray(2);
-    glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, sizeof(PointVertex), reinterpret_cast<void*>(16));
+    glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, sizeof(PointVertex),
+                          reinterpret_cast<void*>(16));
     glBindVertexArray(0);
     return r;
 }

@@ -7,13 +7,13 @@
 namespace tarsus::render {
 
 struct OrbitCamera {
-    vec3 target_ws{0.0f};          ///< point looked at. unit: meter
-    float yaw_rad = 0.6f;          ///< about +y; 0 looks toward -z
-    float pitch_rad = 0.6f;        ///< elevation, clamped to (-1.5, 1.5)
-    float distance_m = 12.0f;      ///< from target to eye; clamped to [0.05, 5000]
-    float fov_y_rad = 0.9f;        ///< vertical field of view
-    float near_m = 0.02f;          ///< near plane. unit: meter
-    float far_m = 3000.0f;         ///< far plane. unit: meter
+    vec3 target_ws{0.0f};      ///< point looked at. unit: meter
+    float yaw_rad = 0.6f;      ///< about +y; 0 looks toward -z
+    float pitch_rad = 0.6f;    ///< elevation, clamped to (-1.5, 1.5)
+    float distance_m = 12.0f;  ///< from target to eye; clamped to [0.05, 5000]
+    float fov_y_rad = 0.9f;    ///< vertical field of view
+    float near_m = 0.02f;      ///< near plane. unit: meter
+    float far_m = 3000.0f;     ///< far plane. unit: meter
 
     vec3 eye() const;
     mat4 view() const;

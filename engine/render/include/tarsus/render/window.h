@@ -12,13 +12,13 @@ struct GLFWwindow;
 namespace tarsus::render {
 
 struct WindowSettings {
-    int width_px = 1280;     ///< initial framebuffer width. unit: pixel; >= 1
-    int height_px = 720;     ///< initial framebuffer height. unit: pixel; >= 1
+    int width_px = 1280;  ///< initial framebuffer width. unit: pixel; >= 1
+    int height_px = 720;  ///< initial framebuffer height. unit: pixel; >= 1
     std::string title = "tarsus";
-    bool vsync = true;       ///< swap interval 1
-    bool imgui = true;       ///< create a Dear ImGui context bound to the window
-    bool visible = true;     ///< false: an invisible window (still renders to its back buffer)
-    int msaa_samples = 4;    ///< multisampling of the default framebuffer; 0 = off
+    bool vsync = true;     ///< swap interval 1
+    bool imgui = true;     ///< create a Dear ImGui context bound to the window
+    bool visible = true;   ///< false: an invisible window (still renders to its back buffer)
+    int msaa_samples = 4;  ///< multisampling of the default framebuffer; 0 = off
 };
 
 class Window {

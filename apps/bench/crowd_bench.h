@@ -1,0 +1,52 @@
+#pragma once
+// The crowd scalability benchmark: how many creatures, how fast, and what each
+// feature costs. One configuration = a crowd of N creatures walking toward goals on
+// the playground terrain (with crates and moving obstacles), stepped at 60 Hz after a
+// warm-up; each step is timed, and the crowd's stage timers, ray counter and quality
+// metrics are read.
+
+#include <string>
+#include <vector>
+
+#include "tarsus/locomotion/crowd.h"
+
+namespace tarsus::bench {
+
+struct BenchConfig {
+    int creatures = 100;             ///< crowd size, >= 1
+    int threads = 1;                 ///< TBB worker limit (global_control), >= 1
+    bool lod = false;                ///< level of detail on, camera as in the demo
+    std::string species = "spider";  ///< a creature name, or "mixed" (all shipped ones)
+    bool trajectories = true;        ///< swing trajectory clearance tests in the planner
+    loco::IkSolverKind ik = loco::IkSolverKind::kConstrainedFabrik;
+    float seconds = 2.0f;         ///< simulated time measured (after warm-up). unit: s
+    float warmup_seconds = 0.5f;  ///< simulated, not measured. unit: s
+    uint64_t seed = 1;
+};
+
+struct StageUs {
+    double controller = 0, gait = 0, planner = 0, pelvis = 0, ik = 0;  ///< per step. unit: µs
+};
+
+struct BenchResult {
+    BenchConfig config;
+    double step_ms_median = 0, step_ms_p95 = 0;  ///< wall time per step. unit: ms
+    double us_per_creature = 0;                  ///< median step / creatures. unit: µs
+    StageUs stages_us;                           ///< CPU time per step, summed over threads
+    double rays_per_step = 0;
+    loco::Metrics metrics;
+    double peak_rss_mb = 0;               ///< process peak resident set so far. unit: MiB
+    double state_bytes_per_creature = 0;  ///< Crowd::stateBytes() / creatures. unit: byte
+    int steps = 0;
+    int lod_counts[4] = {0, 0, 0, 0};  ///< creatures per LOD level at the end
+};
+
+/// The shipped creature names a "mixed" crowd cycles through.
+std::vector<std::string> shippedCreatures(const std::string& assets_dir);
+
+/// Runs one configuration. Errors name the missing or bad asset.
+Result<BenchResult> runBench(const BenchConfig& config, const std::string& assets_dir);
+
+const char* ikName(loco::IkSolverKind k);
+
+}  // namespace tarsus::bench

@@ -1,0 +1,367 @@
+// tarsus-bench: "How many spiders can I animate at 60 Hz on this machine, and what does
+// each feature cost?" Sweeps crowd size, threads, LOD and features; prints a table and
+// writes JSON, CSV and gnuplot plots.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "crowd_bench.h"
+#include "tarsus/core/atomic_file.h"
+#include "tarsus/io/assets.h"
+
+using namespace tarsus;
+using namespace tarsus::bench;
+
+namespace {
+
+std::string machineDescription() {
+    std::ifstream f("/proc/cpuinfo");
+    std::string line, model = "unknown";
+    while (std::getline(f, line))
+        if (line.rfind("model name", 0) == 0) {
+            model = line.substr(line.find(':') + 2);
+            break;
+        }
+    return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+nlohmann::json toJson(const BenchResult& r) {
+    const loco::Metrics& m = r.metrics;
+    return {
+        {"creatures", r.config.creatures},
+        {"threads", r.config.threads},
+        {"lod", r.config.lod ? "on" : "off"},
+        {"species", r.config.species},
+        {"trajectories", r.config.trajectories},
+        {"ik", ikName(r.config.ik)},
+        {"steps", r.steps},
+        {"step_ms_median", r.step_ms_median},
+        {"step_ms_p95", r.step_ms_p95},
+        {"us_per_creature", r.us_per_creature},
+        {"stages_us",
+         {{"controller", r.stages_us.controller},
+          {"gait", r.stages_us.gait},
+          {"planner", r.stages_us.planner},
+          {"pelvis", r.stages_us.pelvis},
+          {"ik", r.stages_us.ik}}},
+        {"rays_per_step", r.rays_per_step},
+        {"lod_counts",
+         {{"full", r.lod_counts[0]},
+          {"reduced", r.lod_counts[1]},
+          {"coarse", r.lod_counts[2]},
+          {"offscreen", r.lod_counts[3]}}},
+        {"metrics",
+         {{"stance_slide_mm_max", m.stance_slide_mm_max},
+          {"stance_slide_mm_mean", m.stance_slide_mm_mean},
+          {"penetration_mm_max", m.penetration_mm_max},
+          {"ik_error_mm_p99", m.ik_error_mm_p99},
+          {"ik_error_mm_max", m.ik_error_mm_max},
+          {"overextension_count", m.overextension_count},
+          {"footstep_failures", m.footstep_failures},
+          {"steps_taken", m.steps_taken},
+          {"distance_m", m.distance_m},
+          {"nan_count", m.nan_count}}},
+        {"state_bytes_per_creature", r.state_bytes_per_creature},
+        {"peak_rss_mb", r.peak_rss_mb},
+    };
+}
+
+std::string csvHeader() {
+    return "creatures,threads,lod,species,trajectories,ik,step_ms_median,step_ms_p95,us_per_"
+           "creature,"
+           "controller_us,gait_us,planner_us,pelvis_us,ik_us,rays_per_step,stance_slide_mm_max,"
+           "penetration_mm_max,ik_error_mm_p99,footstep_failures,steps_taken,nan_count,"
+           "state_bytes_per_creature,peak_rss_mb\n";
+}
+
+std::string csvRow(const BenchResult& r) {
+    char buf[1024];
+    std::snprintf(
+        buf, sizeof buf,
+        "%d,%d,%s,%s,%d,%s,%.4f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%.2f,%.1f,%.4f,%.3f,%.4f,%llu,%llu,%"
+        "llu,%.0f,%.1f\n",
+        r.config.creatures, r.config.threads, r.config.lod ? "on" : "off", r.config.species.c_str(),
+        r.config.trajectories ? 1 : 0, ikName(r.config.ik), r.step_ms_median, r.step_ms_p95,
+        r.us_per_creature, r.stages_us.controller, r.stages_us.gait, r.stages_us.planner,
+        r.stages_us.pelvis, r.stages_us.ik, r.rays_per_step, r.metrics.stance_slide_mm_max,
+        r.metrics.penetration_mm_max, r.metrics.ik_error_mm_p99,
+        (unsigned long long)r.metrics.footstep_failures, (unsigned long long)r.metrics.steps_taken,
+        (unsigned long long)r.metrics.nan_count, r.state_bytes_per_creature, r.peak_rss_mb);
+    return buf;
+}
+
+void printRow(const BenchResult& r) {
+    std::printf("%9d %3d %-4s %-10s %-5s %-21s %10.3f %10.3f %9.2f %8.0f %8.3f %8.3f %6llu\n",
+                r.config.creatures, r.config.threads, r.config.lod ? "on" : "off",
+                r.config.species.c_str(), r.config.trajectories ? "on" : "off", ikName(r.config.ik),
+                r.step_ms_median, r.step_ms_p95, r.us_per_creature, r.rays_per_step,
+                r.metrics.stance_slide_mm_max, r.metrics.ik_error_mm_p99,
+                (unsigned long long)r.metrics.nan_count);
+}
+
+// gnuplot PNGs: step time against creatures per thread count (and LOD), the cost per
+// creature, and the stage breakdown.
+Status writePlots(const std::string& dir, const std::vector<BenchResult>& runs) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    std::ostringstream data;
+    std::set<std::pair<int, bool>> series;
+    for (const auto& r : runs)
+        if (r.config.trajectories && r.config.ik == loco::IkSolverKind::kConstrainedFabrik)
+            series.insert({r.config.threads, r.config.lod});
+    std::string plot_step, plot_cost;
+    int block = 0;
+    for (auto [threads, lod] : series) {
+        std::vector<const BenchResult*> rs;
+        for (const auto& r : runs)
+            if (r.config.threads == threads && r.config.lod == lod && r.config.trajectories &&
+                r.config.ik == loco::IkSolverKind::kConstrainedFabrik)
+                rs.push_back(&r);
+        std::sort(rs.begin(), rs.end(),
+                  [](auto* a, auto* b) { return a->config.creatures < b->config.creatures; });
+        data << "# threads=" << threads << " lod=" << (lod ? "on" : "off") << "\n";
+        for (auto* r : rs)
+            data << r->config.creatures << " " << r->step_ms_median << " " << r->us_per_creature
+                 << "\n";
+        data << "\n\n";
+        const std::string title = std::to_string(threads) +
+                                  (threads == 1 ? " thread" : " threads") + ", LOD " +
+                                  (lod ? "on" : "off");
+        plot_step += (plot_step.empty() ? "" : ", ") + std::string("'bench.dat' index ") +
+                     std::to_string(block) + " using 1:2 with linespoints title '" + title + "'";
+        plot_cost += (plot_cost.empty() ? "" : ", ") + std::string("'bench.dat' index ") +
+                     std::to_string(block) + " using 1:3 with linespoints title '" + title + "'";
+        ++block;
+    }
+    if (block == 0) return Error{dir + ": nothing to plot"};
+    // Stage breakdown of the default-feature runs with 2 threads (or the largest count).
+    std::ostringstream stages;
+    for (const auto& r : runs)
+        if (r.config.trajectories && r.config.ik == loco::IkSolverKind::kConstrainedFabrik &&
+            !r.config.lod)
+            stages << r.config.creatures << "x" << r.config.threads << "t "
+                   << r.stages_us.controller << " " << r.stages_us.gait << " "
+                   << r.stages_us.planner << " " << r.stages_us.pelvis << " " << r.stages_us.ik
+                   << "\n";
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,560\nset grid\nset key left top\nset logscale x\n"
+       << "set xlabel 'creatures'\n"
+       << "set output 'step_time.png'\nset logscale y\nset ylabel 'median step (ms)'\n"
+       << "set title 'tarsus crowd step time (60 Hz = 16.6 ms)'\n"
+       << "plot " << plot_step << ", 16.6 with lines dashtype 2 title '60 Hz'\n"
+       << "set output 'cost_per_creature.png'\nunset logscale y\nset ylabel 'µs per creature'\n"
+       << "set title 'cost per creature'\nplot " << plot_cost << "\n"
+       << "set output 'stages.png'\nunset logscale x\nset style data histograms\n"
+       << "set style histogram rowstacked\nset style fill solid 0.8\nset boxwidth 0.7\n"
+       << "set xtics rotate by -45\nset ylabel 'CPU µs per step (all threads)'\nset logscale y\n"
+       << "set title 'stage breakdown (LOD off)'\n"
+       << "plot 'stages.dat' using 2:xtic(1) title 'controller', '' using 3 title 'gait', "
+       << "'' using 4 title 'planner', '' using 5 title 'pelvis', '' using 6 title 'IK'\n";
+    if (Status st = writeFileAtomic(dir + "/bench.dat", data.str()); !st) return st;
+    if (Status st = writeFileAtomic(dir + "/stages.dat", stages.str()); !st) return st;
+    if (Status st = writeFileAtomic(dir + "/bench.gp", gp.str()); !st) return st;
+    const std::string cmd = "cd '" + dir + "' && gnuplot bench.gp";
+    if (std::system(cmd.c_str()) != 0)
+        return Error{dir + ": gnuplot failed (is gnuplot installed?)"};
+    return {};
+}
+
+template <class T>
+std::vector<T> parseList(const std::string& flag, const std::vector<std::string>& items,
+                         T (*parse)(const std::string&, bool*)) {
+    std::vector<T> out;
+    for (const auto& it : items) {
+        bool ok = false;
+        T v = parse(it, &ok);
+        if (!ok) throw CLI::ValidationError(flag, "bad value '" + it + "'");
+        out.push_back(v);
+    }
+    return out;
+}
+
+int parseInt(const std::string& s, bool* ok) {
+    try {
+        size_t used = 0;
+        const long v = std::stol(s, &used);
+        *ok = used == s.size() && v >= 1 && v <= 1000000;
+        return int(v);
+    } catch (...) {
+        *ok = false;
+        return 0;
+    }
+}
+bool parseOnOff(const std::string& s, bool* ok) {
+    *ok = s == "on" || s == "off";
+    return s == "on";
+}
+loco::IkSolverKind parseIk(const std::string& s, bool* ok) {
+    *ok = true;
+    if (s == "fabrik") return loco::IkSolverKind::kConstrainedFabrik;
+    if (s == "fabrik-unconstrained") return loco::IkSolverKind::kUnconstrainedFabrik;
+    if (s == "two-bone") return loco::IkSolverKind::kTwoBone;
+    *ok = false;
+    return loco::IkSolverKind::kConstrainedFabrik;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App cli{"tarsus-bench: crowd scalability benchmark"};
+    std::vector<std::string> creatures_s, threads_s, lod_s, traj_s, ik_s;
+    std::string species = "spider", json_path, csv_path, plot_dir, assets_flag;
+    float seconds = 2.0f;
+    uint64_t seed = 1;
+    bool quick = false;
+    cli.add_option("--creatures", creatures_s, "crowd sizes, e.g. 100,10000")->delimiter(',');
+    cli.add_option("--threads", threads_s, "thread counts, e.g. 1,2")->delimiter(',');
+    cli.add_option("--lod", lod_s, "level of detail: off,on")->delimiter(',');
+    cli.add_option("--trajectories", traj_s, "swing trajectory tests: on,off")->delimiter(',');
+    cli.add_option("--ik", ik_s, "leg solver: fabrik,fabrik-unconstrained,two-bone")
+        ->delimiter(',');
+    cli.add_option("--species", species, "a creature name, or 'mixed'");
+    cli.add_option("--seconds", seconds, "simulated seconds measured per configuration")
+        ->check(CLI::Range(0.05, 600.0));
+    cli.add_option("--seed", seed, "random seed");
+    cli.add_option("--assets", assets_flag, "assets folder");
+    cli.add_flag("--quick", quick, "a subset that runs in under a minute (CI smoke test)");
+    cli.add_option("--json", json_path, "write results as JSON");
+    cli.add_option("--csv", csv_path, "write results as CSV");
+    cli.add_option("--plot", plot_dir, "write gnuplot PNGs into this folder");
+    std::vector<int> counts, threads;
+    std::vector<bool> lods, trajs;
+    std::vector<loco::IkSolverKind> iks;
+    try {
+        cli.parse(argc, argv);
+        counts = parseList<int>("--creatures", creatures_s, parseInt);
+        threads = parseList<int>("--threads", threads_s, parseInt);
+        lods = parseList<bool>("--lod", lod_s, parseOnOff);
+        trajs = parseList<bool>("--trajectories", traj_s, parseOnOff);
+        iks = parseList<loco::IkSolverKind>("--ik", ik_s, parseIk);
+    } catch (const CLI::ParseError& e) {
+        const int code = cli.exit(e);
+        return code == 0 ? 0 : 2;
+    }
+    auto assets = io::findAssetsDir(assets_flag);
+    if (!assets) {
+        std::fprintf(stderr, "tarsus-bench: %s\n", assets.error().c_str());
+        return 2;
+    }
+    const bool full_sweep =
+        counts.empty() && threads.empty() && lods.empty() && trajs.empty() && iks.empty();
+
+    std::vector<BenchConfig> configs;
+    auto base = [&](int n, int t, bool lod) {
+        BenchConfig c;
+        c.creatures = n;
+        c.threads = t;
+        c.lod = lod;
+        c.species = species;
+        c.seconds = seconds;
+        c.seed = seed;
+        return c;
+    };
+    if (quick) {
+        for (int n : counts.empty() ? std::vector<int>{10, 100, 1000} : counts)
+            for (int t : threads.empty() ? std::vector<int>{1, 2} : threads) {
+                BenchConfig c = base(n, t, false);
+                c.seconds = 0.5f;
+                c.warmup_seconds = 0.2f;
+                configs.push_back(c);
+            }
+        // And LOD on, at the largest size asked for (1,000 by default).
+        const int lod_n = counts.empty() ? 1000 : *std::max_element(counts.begin(), counts.end());
+        BenchConfig c = base(lod_n, 2, true);
+        c.seconds = 0.5f;
+        c.warmup_seconds = 0.2f;
+        configs.push_back(c);
+    } else {
+        if (counts.empty()) counts = {1, 10, 100, 1000, 10000, 100000};
+        if (threads.empty()) threads = {1, 2};
+        if (lods.empty()) lods = {false, true};
+        if (trajs.empty()) trajs = {true};
+        if (iks.empty()) iks = {loco::IkSolverKind::kConstrainedFabrik};
+        for (int n : counts)
+            for (int t : threads)
+                for (bool lod : lods)
+                    for (bool tr : trajs)
+                        for (auto ik : iks) {
+                            BenchConfig c = base(n, t, lod);
+                            c.trajectories = tr;
+                            c.ik = ik;
+                            configs.push_back(c);
+                        }
+        if (full_sweep) {
+            // The feature costs, at 10,000 creatures on 2 threads, LOD off.
+            for (bool tr : {false}) {
+                BenchConfig c = base(10000, 2, false);
+                c.trajectories = tr;
+                configs.push_back(c);
+            }
+            for (auto ik :
+                 {loco::IkSolverKind::kUnconstrainedFabrik, loco::IkSolverKind::kTwoBone}) {
+                BenchConfig c = base(10000, 2, false);
+                c.ik = ik;
+                configs.push_back(c);
+            }
+            BenchConfig m = base(10000, 2, false);
+            m.species = "mixed";
+            configs.push_back(m);
+        }
+    }
+
+    std::printf("tarsus-bench on %s\n", machineDescription().c_str());
+    std::printf("%9s %3s %-4s %-10s %-5s %-21s %10s %10s %9s %8s %8s %8s %6s\n", "creatures", "thr",
+                "lod", "species", "traj", "ik", "median_ms", "p95_ms", "us/creat", "rays",
+                "slide_mm", "ikerr99", "nan");
+    std::vector<BenchResult> results;
+    for (size_t i = 0; i < configs.size(); ++i) {
+        const BenchConfig& c = configs[i];
+        std::fprintf(stderr, "[%zu/%zu] %d %s, %d thread(s), LOD %s ...\r", i + 1, configs.size(),
+                     c.creatures, c.species.c_str(), c.threads, c.lod ? "on" : "off");
+        std::fflush(stderr);
+        auto r = runBench(c, *assets);
+        if (!r) {
+            std::fprintf(stderr, "\ntarsus-bench: %s\n", r.error().c_str());
+            return 2;
+        }
+        if (::isatty(2)) std::fprintf(stderr, "\r%*s\r", 70, "");
+        printRow(*r);
+        std::fflush(stdout);
+        results.push_back(std::move(r).value());
+    }
+    std::fprintf(stderr, "\n");
+
+    if (!json_path.empty()) {
+        nlohmann::json j;
+        j["machine"] = machineDescription();
+        j["runs"] = nlohmann::json::array();
+        for (const auto& r : results) j["runs"].push_back(toJson(r));
+        if (Status st = writeFileAtomic(json_path, j.dump(2) + "\n"); !st) {
+            std::fprintf(stderr, "tarsus-bench: %s\n", st.error().c_str());
+            return 1;
+        }
+    }
+    if (!csv_path.empty()) {
+        std::string csv = csvHeader();
+        for (const auto& r : results) csv += csvRow(r);
+        if (Status st = writeFileAtomic(csv_path, csv); !st) {
+            std::fprintf(stderr, "tarsus-bench: %s\n", st.error().c_str());
+            return 1;
+        }
+    }
+    if (!plot_dir.empty()) {
+        if (Status st = writePlots(plot_dir, results); !st) {
+            std::fprintf(stderr, "tarsus-bench: %s\n", st.error().c_str());
+            return 1;
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,43 @@
+# Smoke tests of the programs: each runs a real, short job and its output is checked.
+add_executable(tarsus-png-check png_check.cpp)
+target_link_libraries(tarsus-png-check PRIVATE tarsus::render CLI11::CLI11)
+tarsus_warnings(tarsus-png-check)
+find_program(XVFB_RUN xvfb-run REQUIRED)
+
+if(TARGET tarsus-demo)
+  set(shot "${CMAKE_CURRENT_BINARY_DIR}/demo-smoke.png")
+  # 90 frames of the default scene with a spider selected (the camera follows it and
+  # draws a magenta selection ring), then the screenshot is checked.
+  add_test(NAME tarsus-demo:smoke-run
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" $<TARGET_FILE:tarsus-demo>
+                   --frames 90 --width 960 --height 540 --spawn spider:3 --select 0
+                   --panel gait --screenshot ${shot})
+  add_test(NAME tarsus-demo:smoke-png
+           COMMAND tarsus-png-check ${shot} --size 960x540 --nonuniform
+                   --color ff00ff --tolerance 30 --min-pixels 20)
+  set_tests_properties(tarsus-demo:smoke-run PROPERTIES TIMEOUT 300 FIXTURES_SETUP demo_png)
+  set_tests_properties(tarsus-demo:smoke-png PROPERTIES FIXTURES_REQUIRED demo_png)
+  add_test(NAME tarsus-demo:bad-scene-exits-2
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-demo>;--scene;no-such-scene.json"
+                   -DCODE=2 -DREGEX=no-such-scene.json -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+  add_test(NAME tarsus-demo:bad-spawn-exits-2
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-demo>;--spawn;spider:lots"
+                   -DCODE=2 -DREGEX=NAME:COUNT -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+  add_test(NAME tarsus-demo:unknown-creature-exits-2
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-demo>;--spawn;unicorn:2"
+                   -DCODE=2 -DREGEX=unicorn -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+endif()
+
+if(TARGET tarsus-bench)
+  set(bj "${CMAKE_CURRENT_BINARY_DIR}/bench-smoke.json")
+  add_test(NAME tarsus-bench:quick
+           COMMAND $<TARGET_FILE:tarsus-bench> --quick --creatures 10,100 --threads 1,2
+                   --json ${bj} --csv ${CMAKE_CURRENT_BINARY_DIR}/bench-smoke.csv)
+  set_tests_properties(tarsus-bench:quick PROPERTIES TIMEOUT 600 FIXTURES_SETUP bench_json)
+  add_test(NAME tarsus-bench:json-schema
+           COMMAND ${CMAKE_COMMAND} -DFILE=${bj} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.cmake)
+  set_tests_properties(tarsus-bench:json-schema PROPERTIES FIXTURES_REQUIRED bench_json)
+  add_test(NAME tarsus-bench:bad-flag-exits-2
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-bench>;--lod;maybe"
+                   -DCODE=2 -DREGEX=maybe -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+endif()
