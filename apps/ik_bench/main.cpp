@@ -236,17 +236,23 @@ Row runTree(const std::string& name, const std::string& solver, TreeModel model,
             const std::function<SolveResult(const TreeView&, std::span<const vec3>)>& solve) {
     const TreeModel rest = model;
     const size_t e = model.effectors.size();
-    // Targets on sinusoids around the rest effectors (0.15 m amplitude, ~1 cm per frame).
+    // Targets: the effectors of a pose whose bones swing on sinusoids about the rest
+    // pose (0.35 rad, different phase and axis per bone), so that every frame's
+    // targets are reachable together; about 1 cm per frame at the tips.
     std::vector<std::vector<vec3>> targets(frames, std::vector<vec3>(e));
-    for (size_t f = 0; f < frames; ++f)
-        for (size_t l = 0; l < e; ++l) {
-            const float t = float(f) * 0.05f;
-            const float ph = float(l) * 1.3f;
-            targets[f][l] =
-                rest.joints_ws[size_t(rest.effectors[l])] +
-                vec3(std::sin(t + ph), std::sin(0.7f * t + 2.0f * ph), std::sin(0.5f * t + ph)) *
-                    0.15f;
+    std::vector<vec3> pose = rest.joints_ws;
+    for (size_t f = 0; f < frames; ++f) {
+        const float t = float(f) * 0.04f;
+        std::vector<quat> cum(pose.size(), quat(1, 0, 0, 0));
+        for (size_t k = 1; k < pose.size(); ++k) {
+            const size_t pk = size_t(rest.parents[k]);
+            const vec3 axis =
+                glm::normalize(vec3(std::sin(1.7f * float(k)), 0.5f, std::cos(1.3f * float(k))));
+            cum[k] = cum[pk] * glm::angleAxis(0.35f * std::sin(t + 0.9f * float(k)), axis);
+            pose[k] = pose[pk] + cum[k] * (rest.joints_ws[k] - rest.joints_ws[pk]);
         }
+        for (size_t l = 0; l < e; ++l) targets[f][l] = pose[size_t(rest.effectors[l])];
+    }
     Sampler sm;
     TreeView v = model.view();
     for (int k = 0; k < 5; ++k) solve(v, targets[0]);
@@ -282,6 +288,8 @@ int main(int argc, char** argv) {
     app.add_flag("--quick", quick, "a small subset that runs in a few seconds");
     app.add_option("--json", json_path, "write the results as JSON to this file");
     app.add_option("--seed", seed, "random seed for targets and start poses");
+    std::string filter;
+    app.add_option("--filter", filter, "run only the cases whose name contains this text");
     CLI11_PARSE(app, argc, argv);
 
     const size_t reachable_n = quick ? 32 : 1000;
@@ -298,7 +306,11 @@ int main(int argc, char** argv) {
     JacobianWorkspace ws;
     const std::vector<ChainSolver> solvers = chainSolvers(ws, quick);
 
+    const auto wanted = [&](const std::string& name) {
+        return filter.empty() || name.find(filter) != std::string::npos;
+    };
     for (size_t n : chain_sizes) {
+        if (!wanted("chain" + std::to_string(n))) continue;
         Rng rng(seed * 1000 + n);
         const ChainModel start = bentChain(n, rng);
         const float total = chainLength(start.lengths_m);
@@ -329,6 +341,7 @@ int main(int argc, char** argv) {
         if (!constrained) leg.frames_ws.clear();  // positions only: the bare solve
         const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
         const std::string name = constrained ? "spider_leg_walk" : "spider_leg_walk_free";
+        if (!wanted(name)) continue;
         FabrikSettings fs;
         fs.tolerance_m = kTolerance_m;
         rows.push_back(runWarm(name, "fabrik", leg, path, [&](const ChainView& c, const vec3& t) {
@@ -354,7 +367,7 @@ int main(int argc, char** argv) {
         }
     }
     // The analytic two-bone leg (level of detail), warm-started on the same kind of path.
-    {
+    if (wanted("two_bone_leg_walk")) {
         ChainModel leg = buildStraightChain(2, 0.2f);
         leg.joints_ws[1] = vec3(0.1f, 0.12f, 0.0f);
         leg.joints_ws[2] = vec3(0.25f, -0.1f, 0.0f);
@@ -377,6 +390,7 @@ int main(int argc, char** argv) {
     for (int shape = 0; shape < 2; ++shape) {
         const TreeModel model = shape == 0 ? buildYTree() : buildDoubleYTree();
         const std::string name = shape == 0 ? "tree_y_sinusoids" : "tree_double_y_sinusoids";
+        if (!wanted(name)) continue;
         TreeWorkspace tws;
         tws.reserve(model.joints_ws.size());
         FabrikTreeSettings fs;
