@@ -661,10 +661,13 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         r.foot_radius_m = l.foot_radius_m;
         r.clearance_radius_m = l.clearance_radius_m;
         r.step_height_m = gp.step_height_m;
+        r.shin_length_m = m.lengths_m[l.bone_begin + l.bone_count - 1];
+        r.shin_radius_m = l.clearance_radius_m;
         r.other_feet = std::span<const OtherFoot>(others.data(), k);
         r.effort = effort;
         if (relaxed) {
-            r.effort.trajectory_tests = false;
+            r.effort = plannerEffortFull();
+            r.effort.trajectory_tests = effort.trajectory_tests;
             r.other_feet = {};
             r.max_reach_fraction = 0.96f;
         }
@@ -705,8 +708,9 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                 glm::length(L.planted_ws[i] - bodyPoint(L.body[l.body_segment], l.hip_bs)) /
                 l.reach_m;
             if (p.outcome == PlanOutcome::kFailed && extension > 0.93f) {
-                // About to overextend: a relaxed plan (no arc tests, no foot circles) is
-                // better than a dragged foot; it still counts as a failure.
+                // About to overextend: a relaxed plan (full search, no foot circles, a
+                // little more reach) is better than a dragged foot; it still counts as a
+                // failure.
                 p = plan(i, L.planted_ws[i], L.swing_cycles[i], true);
                 if (p.outcome != PlanOutcome::kFailed) {
                     ++c.failures;
@@ -723,7 +727,7 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             }
         } else if ((f & kLegSwing) && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {
             const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
-                                   ((c.frame + uint32_t(i)) & 3u) == 0;
+                                   ((c.frame + uint32_t(i)) & 7u) == 0;
             uint32_t r = 0;
             const float u = smoothstep01(L.swing_progress[i]);
             const bool ok =

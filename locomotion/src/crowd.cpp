@@ -145,28 +145,29 @@ struct Crowd::Impl {
         const vec3 p = positions[i];
         const vec3 q = glm::floor(p / cell_m);
         vec3 push(0.0f);
+        // Keys of cells (x, y, z-1..z+1) are consecutive: one search per (x, y) column.
         for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const uint64_t key = cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) + dz);
-                    auto it = std::lower_bound(grid.begin(), grid.end(),
-                                               std::pair<uint64_t, uint32_t>{key, 0});
-                    for (; it != grid.end() && it->first == key; ++it) {
-                        const uint32_t j = it->second;
-                        if (j == i) continue;
-                        const float r = c.model->radius_m + creatures[j].model->radius_m;
-                        vec3 d = projectOnPlane(p - positions[j], c.ctrl.up_ws);
-                        float len = glm::length(d);
-                        if (len >= r) continue;
-                        if (len < 1e-6f) {
-                            // Coincident: split by id, deterministically.
-                            const float a = float((c.id * 2654435761u) % 6283u) * 1e-3f;
-                            d = headingDirection(c.ctrl, c.id < creatures[j].id ? a : a + kPi);
-                            len = 1e-6f;
-                        }
-                        push += (d / len) * (1.0f - len / r);
+            for (int dy = -1; dy <= 1; ++dy) {
+                const uint64_t lo = cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) - 1);
+                const uint64_t hi = lo + 2;
+                auto it = std::lower_bound(grid.begin(), grid.end(),
+                                           std::pair<uint64_t, uint32_t>{lo, 0});
+                for (; it != grid.end() && it->first <= hi; ++it) {
+                    const uint32_t j = it->second;
+                    if (j == i) continue;
+                    const float r = c.model->radius_m + creatures[j].model->radius_m;
+                    vec3 d = projectOnPlane(p - positions[j], c.ctrl.up_ws);
+                    float len = glm::length(d);
+                    if (len >= r) continue;
+                    if (len < 1e-6f) {
+                        // Coincident: split by id, deterministically.
+                        const float a = float((c.id * 2654435761u) % 6283u) * 1e-3f;
+                        d = headingDirection(c.ctrl, c.id < creatures[j].id ? a : a + kPi);
+                        len = 1e-6f;
                     }
+                    push += (d / len) * (1.0f - len / r);
                 }
+            }
         return push * (settings.separation_gain * c.model->controller.max_speed_mps);
     }
 

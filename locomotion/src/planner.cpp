@@ -102,11 +102,11 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
         if (i == kCurveSamples) p += c.up_ws * lift;
         pts[n++] = p;
     }
-    // The first and last segments run next to the ground the foot leaves and lands on
-    // (often against a riser): they are tested with a thin capsule.
+    // The first segment leaves the ground the foot stands on (perhaps against a riser):
+    // only its axis is tested, so that a foot can always lift. Every other segment,
+    // including the landing, keeps the full radius, so no foot lands against a wall.
     for (int i = 0; i + 1 < n; ++i) {
-        const bool end = (i == 0 && u0 <= 0.0f) || i + 2 == n;
-        const float r = end ? 0.25f * radius : radius;
+        const float r = (i == 0 && u0 <= 0.0f) ? 0.0f : radius;
         if (rays) *rays += 5;
         if (!g.segmentClearance(pts[i], pts[i + 1], r).clear) return false;
     }
@@ -241,6 +241,16 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 plan.geometry_id = c.geom;
                 plan.score = c.cost;
                 return true;
+            }
+            if (r.shin_length_m > 0.0f) {
+                const vec3 to_hip = safeNormalize(r.hip_touchdown_ws - c.p_ws, up);
+                const vec3 dir = safeNormalize(to_hip + up, up);
+                const vec3 a = c.p_ws + up * (2.0f * r.shin_radius_m + 0.005f);
+                plan.rays += 5;
+                if (!ground.segmentClearance(a, a + dir * r.shin_length_m, r.shin_radius_m).clear) {
+                    ++plan.rejected.shin;
+                    continue;
+                }
             }
             const vec3 stride = projectOnPlane(c.p_ws - r.start_ws, up);
             const vec3 lateral = safeNormalize(glm::cross(up, stride), e1);

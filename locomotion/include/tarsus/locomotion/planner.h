@@ -60,13 +60,18 @@ struct FootstepRequest {
     vec3 body_right_ws{1.0f, 0.0f, 0.0f};  ///< predicted body +x at touch-down (unit)
     float side = 0.0f;     ///< -1 left, +1 right, 0 center: which half the foot stays in
     float reach_m = 0.3f;  ///< leg length. unit: meter
-    float max_reach_fraction = 0.92f;       ///< candidates farther than this × reach are rejected
-    float min_reach_fraction = 0.12f;       ///< and closer than this × reach
-    float span_m = 0.2f;                    ///< leg span: scale of rings and costs. unit: meter
-    float max_slope_rad = 0.6f;             ///< steepest landing. unit: radian
-    float foot_radius_m = 0.02f;            ///< this foot's circle. unit: meter
-    float clearance_radius_m = 0.01f;       ///< capsule radius for swing tests. unit: meter
-    float step_height_m = 0.05f;            ///< nominal arc apex. unit: meter
+    float max_reach_fraction = 0.92f;  ///< candidates farther than this × reach are rejected
+    float min_reach_fraction = 0.12f;  ///< and closer than this × reach
+    float span_m = 0.2f;               ///< leg span: scale of rings and costs. unit: meter
+    float max_slope_rad = 0.6f;        ///< steepest landing. unit: radian
+    float foot_radius_m = 0.02f;       ///< this foot's circle. unit: meter
+    float clearance_radius_m = 0.01f;  ///< capsule radius for swing tests. unit: meter
+    float step_height_m = 0.05f;       ///< nominal arc apex. unit: meter
+    /// Length of the leg's last segment: with trajectory tests, a capsule of this length
+    /// from the footprint toward the hip (and up) must be clear, so that the shin does not
+    /// land inside an obstacle beside the footprint. 0 disables. unit: meter
+    float shin_length_m = 0.0f;
+    float shin_radius_m = 0.0f;             ///< radius of that capsule. unit: meter
     std::span<const OtherFoot> other_feet;  ///< every other leg's foot
     PlannerEffort effort;
     float sector_phase = 0.0f;  ///< rotation of the candidate pattern, in [0, 1) of a sector
@@ -81,7 +86,7 @@ enum class PlanOutcome : uint8_t {
 /// Why candidates were rejected (counts), for debugging and tests.
 struct RejectCounts {
     uint16_t gap = 0, forbidden = 0, steep = 0, reach = 0, foot_circle = 0, side = 0,
-             trajectory = 0;
+             trajectory = 0, shin = 0;
 };
 
 struct FootstepPlan {
