@@ -366,6 +366,24 @@ TEST_CASE("World obstacles move within the frame they are committed", "[world][d
         CHECK_FALSE(w.setTransform(*id, mat4(0.0f)).ok());
         TriangleMesh empty;
         CHECK_FALSE(w.setTerrain(empty).ok());
+        TriangleMesh nan_mesh = flat.mesh();
+        nan_mesh.positions[3].y = std::nanf("");
+        const Status st = w.setTerrain(nan_mesh);
+        REQUIRE_FALSE(st.ok());
+        CHECK(st.error().find("vertex 3 is not finite") != std::string::npos);
+        CHECK(w.raycast(downRay(5, 5)).geometry_id == World::kTerrainId);  // the old terrain stays
+    }
+    SECTION("a world without terrain misses; setTerrain replaces the terrain") {
+        World empty_world;
+        CHECK_FALSE(empty_world.hasTerrain());
+        CHECK_FALSE(empty_world.raycast(downRay(0, 0)).hit);
+        const Terrain stairs = makeTerrain(TerrainKind::kStairs, 1);
+        REQUIRE(empty_world.setTerrain(flat.mesh()).ok());
+        REQUIRE(empty_world.setTerrain(stairs.mesh()).ok());
+        empty_world.commit();
+        CHECK(empty_world.raycast(downRay(11, 0)).point_ws.y ==
+              Approx(stairs.heightAt(11, 0)).margin(1e-4));
+        CHECK(stairs.heightAt(11, 0) > 1.0f);
     }
 }
 
