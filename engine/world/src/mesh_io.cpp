@@ -39,6 +39,12 @@ using OmPolyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 using OmTriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
 constexpr size_t kHeadBytes = 64 * 1024;  // how much of a file the pre-validation reads
+constexpr uint64_t kUnknown = UINT64_MAX;
+
+// What the pre-validation learned about the file.
+struct HeaderInfo {
+    uint64_t faces = kUnknown;  // faces the file declares (header) or holds (OBJ 'f' lines)
+};
 
 Error fileError(const std::string& path, const std::string& problem) {
     return Error{path + ": " + problem};
@@ -115,7 +121,7 @@ Status checkCounts(const std::string& path, uint64_t vertices, uint64_t faces, u
 }
 
 Status prevalidateOff(const std::string& path, const std::string& head, uint64_t size,
-                      const MeshLoadSettings& s) {
+                      HeaderInfo& info, const MeshLoadSettings& s) {
     std::istringstream in(head);
     std::string magic;
     in >> magic;
@@ -153,11 +159,12 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
     // Smallest possible records: "0 0 0\n" (6 bytes) per vertex, "3 0 0 0\n" (8) per face.
     const uint64_t min_bytes =
         std::min(nv, s.max_elements + 1) * 6 + std::min(nf, s.max_elements + 1) * 8;
+    info.faces = nf;
     return checkCounts(path, nv, nf, min_bytes, size, s);
 }
 
 Status prevalidatePly(const std::string& path, const std::string& head, uint64_t size,
-                      const MeshLoadSettings& s) {
+                      HeaderInfo& info, const MeshLoadSettings& s) {
     const size_t end = head.find("end_header");
     if (head.compare(0, 3, "ply") != 0)
         return fileError(path, "malformed PLY header: the file does not start with 'ply'");
@@ -210,6 +217,7 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
     }
     closeElement();
     if (format.empty()) return fileError(path, "malformed PLY header: no 'format' line");
+    info.faces = nf;
     return checkCounts(path, nv, nf, min_bytes, size, s);
 }
 
@@ -253,13 +261,21 @@ bool nonFiniteToken(std::string_view t) {
 
 // Scans the coordinate lines of a text mesh for NaN/inf tokens. Streams the file once
 // (no whole-file buffer). `data_from_line`: first line that holds numbers (OFF, PLY).
-Status scanTextCoordinates(const std::string& path, const std::string& ext, size_t data_from_line) {
+Status scanTextCoordinates(const std::string& path, const std::string& ext, size_t data_from_line,
+                           HeaderInfo& info) {
     std::ifstream f(path, std::ios::binary);
     std::string line;
     size_t n = 0;
+    uint64_t obj_faces = 0;
     while (std::getline(f, line)) {
         ++n;
         if (n < data_from_line) continue;
+        if (ext == ".obj") {
+            const size_t first = line.find_first_not_of(" \t");
+            if (first != std::string::npos && line[first] == 'f' && first + 1 < line.size() &&
+                (line[first + 1] == ' ' || line[first + 1] == '\t'))
+                ++obj_faces;
+        }
         // Fast path: a NaN or inf spelling needs an 'n' or an 'N' ("nan", "inf"); most
         // coordinate lines have none, so the tokenizer runs on few lines.
         if (line.find_first_of("nN") == std::string::npos) continue;
@@ -278,6 +294,7 @@ Status scanTextCoordinates(const std::string& path, const std::string& ext, size
             is_data = true;
         } while (ls >> tok);
     }
+    if (ext == ".obj") info.faces = obj_faces;
     return {};
 }
 
@@ -292,10 +309,11 @@ std::string MeshLoadReport::repairsText() const {
     line(nonfinite_triangles, "triangles using them dropped");
     line(degenerate_triangles, "degenerate triangles dropped");
     line(nonmanifold_edges, "non-manifold edges (shared by more than two triangles) kept");
+    line(faces_dropped, "faces dropped by the reader (invalid or repeated vertex indices)");
     return s;
 }
 
-Status prevalidateMeshFile(const std::string& path, const MeshLoadSettings& s) {
+static Status prevalidate(const std::string& path, const MeshLoadSettings& s, HeaderInfo& info) {
     const std::string ext = lowerExtension(path);
     if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
         return fileError(path,
@@ -318,33 +336,39 @@ Status prevalidateMeshFile(const std::string& path, const MeshLoadSettings& s) {
     if (looksUtf16(head))
         return fileError(path, "UTF-16 text is not supported (save it as ASCII or UTF-8)");
     if (ext == ".off") {
-        if (Status st = prevalidateOff(path, head, size, s); !st) return st;
+        if (Status st = prevalidateOff(path, head, size, info, s); !st) return st;
         if (head.find("BINARY") < head.find('\n')) return {};
-        return scanTextCoordinates(path, ext, 2);
+        return scanTextCoordinates(path, ext, 2, info);
     }
     if (ext == ".ply") {
-        if (Status st = prevalidatePly(path, head, size, s); !st) return st;
+        if (Status st = prevalidatePly(path, head, size, info, s); !st) return st;
         if (head.find("format ascii") == std::string::npos) return {};
         const auto end = long(head.find("end_header"));
-        return scanTextCoordinates(path, ext,
-                                   size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2);
+        return scanTextCoordinates(
+            path, ext, size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2, info);
     }
     if (ext == ".stl") {
         if (Status st = prevalidateStl(path, head, size); !st) return st;
         if (!stlLooksAscii(head)) return {};  // binary: NaN floats are repaired after reading
-        return scanTextCoordinates(path, ext, 1);
+        return scanTextCoordinates(path, ext, 1, info);
     }
     const size_t bad = firstBinaryByte(head, head.size());
     if (bad != std::string::npos)
         return fileError(path,
                          "not a text OBJ file (binary byte at offset " + countText(bad) + ")");
-    return scanTextCoordinates(path, ext, 1);
+    return scanTextCoordinates(path, ext, 1, info);
+}
+
+Status prevalidateMeshFile(const std::string& path, const MeshLoadSettings& s) {
+    HeaderInfo info;
+    return prevalidate(path, s, info);
 }
 
 Result<LoadedMesh> loadMesh(const std::string& path, const MeshLoadSettings& s) {
     if (!(s.scale > 0.0f) || !std::isfinite(s.scale))
         return fileError(path, "scale must be a finite number > 0, got " + std::to_string(s.scale));
-    if (Status st = prevalidateMeshFile(path, s); !st) return Error{st.error()};
+    HeaderInfo info;
+    if (Status st = prevalidate(path, s, info); !st) return Error{st.error()};
 
     muteOpenMesh();
     OmPolyMesh om;
@@ -355,10 +379,15 @@ Result<LoadedMesh> loadMesh(const std::string& path, const MeshLoadSettings& s) 
     MeshLoadReport& rep = out.report;
     rep.file_vertices = om.n_vertices();
     rep.file_faces = om.n_faces();
+    if (info.faces != kUnknown && info.faces > rep.file_faces)
+        rep.faces_dropped = info.faces - rep.file_faces;
     if (rep.file_vertices == 0) return fileError(path, "no vertices");
+    if (rep.file_faces == 0 && rep.faces_dropped > 0)
+        return fileError(path, "none of its " + countText(rep.faces_dropped) +
+                                   " faces could be read (invalid vertex indices?)");
     if (rep.file_faces == 0)
-        return fileError(path, "no faces (a point cloud of " + countText(rep.file_vertices) +
-                                   " vertices, or faces with invalid vertex indices?)");
+        return fileError(
+            path, "no faces (a point cloud of " + countText(rep.file_vertices) + " vertices?)");
     om.triangulate();
 
     // Positions in world axes; non-finite ones marked.

@@ -228,6 +228,22 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         CHECK(r->mesh.triangleCount() == 3);  // OpenMesh duplicates vertices to add them
         CHECK(r->report.repairsText().find("non-manifold") != std::string::npos);
     }
+    SECTION("invalid vertex indices: faces dropped and counted, or an error if none is left") {
+        const auto p =
+            dir.write("oor.obj", "v 0 0 0\nv 1 0 0\nv 0 0 -1\nf 1 2 3\nf 1 2 99\nf 0 1 2\n");
+        auto r = loadMesh(p);
+        REQUIRE(r.ok());
+        CHECK(r->mesh.triangleCount() == 1);
+        CHECK(r->report.faces_dropped == 2);
+        CHECK(r->report.repairsText().find("2 faces dropped") != std::string::npos);
+        const auto q = dir.write("oor.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+        requireFileError(loadMesh(q), q, "none of its 1 faces");
+        const auto b = dir.write(
+            "oor.ply", binaryPly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 1, 1000000}}));
+        auto rb = loadMesh(b);
+        REQUIRE(rb.ok());
+        CHECK(rb->report.faces_dropped == 1);
+    }
     SECTION("UTF-16 text, with and without byte-order mark") {
         const std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
         std::string le = "\xFF\xFE", be = "\xFE\xFF", bare;

@@ -37,10 +37,13 @@ struct MeshLoadReport {
     size_t nonfinite_triangles = 0;   ///< triangles dropped because they used one
     size_t degenerate_triangles = 0;  ///< zero-area or repeated-index triangles dropped
     size_t nonmanifold_edges = 0;     ///< edges shared by more than two triangles (kept)
-    Bounds bounds;                    ///< of the kept mesh, in world axes. unit: meter
+    /// Faces the file declares (OFF/PLY header, OBJ 'f' lines) that the reader dropped:
+    /// invalid or repeated vertex indices. 0 when the format does not tell (STL).
+    size_t faces_dropped = 0;
+    Bounds bounds;  ///< of the kept mesh, in world axes. unit: meter
     /// True when anything was dropped or noted.
     bool repaired() const {
-        return nonfinite_vertices || degenerate_triangles || nonmanifold_edges ||
+        return nonfinite_vertices || degenerate_triangles || nonmanifold_edges || faces_dropped ||
                nonfinite_triangles;
     }
     /// One line per repair, e.g. "dropped 3 degenerate triangles"; empty if none.
