@@ -844,8 +844,23 @@ void stageIk(Creature& c, const StageContext& ctx) {
             const vec3 dt = target - L.prev_target_ws[i];
             for (size_t k = 1; k <= nb; ++k) ch.joints_ws[k] += dt * (float(k) / float(nb));
         } else if (moved || !(L.flags[i] & kLegIkConverged)) {
-            ik::SolveResult r = solveLeg(kind, fs, ch, target);
-            if (r.status != ik::SolveStatus::kReached && r.error_m > 10.0f * kIkTolerance &&
+            // A leg whose constrained solve stalled recently retries the limits only every
+            // 8th frame (the fallback would win anyway); swing targets need less precision.
+            LegSolve leg_kind = kind;
+            if (kind == LegSolve::kConstrained && (L.flags[i] & kLegLimitsStalled) &&
+                ((c.frame + uint32_t(i)) & 7u) != 0)
+                leg_kind = LegSolve::kUnconstrained;
+            ik::FabrikSettings leg_fs = fs;
+            if (L.flags[i] & kLegSwing) leg_fs.tolerance_m = 10.0f * kIkTolerance;
+            bool fell_back = false;
+            ik::SolveResult r = solveLeg(leg_kind, leg_fs, ch, target, &fell_back);
+            if (leg_kind == LegSolve::kConstrained) {
+                if (fell_back)
+                    L.flags[i] |= kLegLimitsStalled;
+                else
+                    L.flags[i] &= uint8_t(~kLegLimitsStalled);
+            }
+            if (r.status != ik::SolveStatus::kReached && r.error_m > 10.0f * leg_fs.tolerance_m &&
                 glm::length(target - hip) < 0.98f * l.reach_m) {
                 // Stalled from the warm start (a folded configuration): restart from the
                 // rest pose, moved with the body, and keep whichever is closer.
@@ -859,9 +874,9 @@ void stageIk(Creature& c, const StageContext& ctx) {
                 for (size_t k = 0; k < nb; ++k)
                     ch.frames_ws[k] =
                         glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
-                ik::FabrikSettings cold = fs;
+                ik::FabrikSettings cold = leg_fs;
                 cold.max_iterations = std::max(30, fs.max_iterations);
-                const ik::SolveResult r2 = solveLeg(kind, cold, ch, target);
+                const ik::SolveResult r2 = solveLeg(leg_kind, cold, ch, target);
                 if (r2.error_m <= r.error_m) {
                     r = r2;
                 } else {

@@ -106,7 +106,8 @@ void legConstraints(const LegDesc& leg, std::span<const quat> rest_frames,
 }
 
 ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& s, const ik::ChainView& chain,
-                         const vec3& target) {
+                         const vec3& target, bool* fell_back) {
+    if (fell_back) *fell_back = false;
     if (kind == LegSolve::kTwoBone && chain.boneCount() == 2)
         return ik::solveTwoBone(chain, target);
     ik::ChainView free = chain;
@@ -128,6 +129,7 @@ ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& s, const ik::C
     }
     const ik::SolveResult r = ik::solveFabrik(s, chain, target);
     if (r.status == ik::SolveStatus::kReached || !can_retry) return r;
+    if (fell_back) *fell_back = true;
     for (size_t i = 0; i <= n; ++i) chain.joints_ws[i] = joints[i];
     for (size_t i = 0; i < n; ++i) chain.frames_ws[i] = frames[i];
     ik::FabrikSettings more = s;

@@ -65,12 +65,13 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
 
 /// Leg state flags.
 enum LegFlag : uint8_t {
-    kLegSwing = 1,          ///< swinging (else planted)
-    kLegPlantedMoving = 2,  ///< planted on a moving geometry (planted_ls is authoritative)
-    kLegTargetMoving = 4,   ///< swing target on a moving geometry (target_ls authoritative)
-    kLegLiftRequest = 8,    ///< the gait asked for a lift-off this frame
-    kLegHeld = 16,          ///< lift-off delayed for static support
-    kLegIkConverged = 32,   ///< last solve within tolerance (allows skipping)
+    kLegSwing = 1,           ///< swinging (else planted)
+    kLegPlantedMoving = 2,   ///< planted on a moving geometry (planted_ls is authoritative)
+    kLegTargetMoving = 4,    ///< swing target on a moving geometry (target_ls authoritative)
+    kLegLiftRequest = 8,     ///< the gait asked for a lift-off this frame
+    kLegHeld = 16,           ///< lift-off delayed for static support
+    kLegIkConverged = 32,    ///< last solve within tolerance (allows skipping)
+    kLegLimitsStalled = 64,  ///< the constrained solve stalled lately: retried every 8th frame
 };
 
 /// Per-leg data of one creature, one array per field (SoA), carved from one block.

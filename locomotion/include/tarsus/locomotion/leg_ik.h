@@ -31,8 +31,9 @@ enum class LegSolve : uint8_t { kConstrained, kUnconstrained, kTwoBone };
 /// are not two-bone. Constrained: when the constrained solve does not reach the target,
 /// the leg is solved again without limits from the same warm start (and kept that way
 /// only if it gets closer), so that a planted foot never slides because the solver
-/// stalled against its limits.
+/// stalled against its limits. `fell_back` (optional) tells whether that happened.
 ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& settings,
-                         const ik::ChainView& chain, const vec3& target_ws);
+                         const ik::ChainView& chain, const vec3& target_ws,
+                         bool* fell_back = nullptr);
 
 }  // namespace tarsus::loco
