@@ -63,9 +63,11 @@ struct JacobianWorkspace::Impl {
         dtheta.resize(cols);
         term.resize(cols);
         rho.resize(cols);
-        svd = Eigen::JacobiSVD<Eigen::MatrixXf>(rows, cols,
-                                                Eigen::ComputeThinU | Eigen::ComputeThinV);
-        ldlt = Eigen::LDLT<Eigen::MatrixXf>(rows);
+        // Decompose once at this size so that both solvers own their storage.
+        jac.setZero();
+        svd.compute(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        jjt.setIdentity();
+        ldlt.compute(jjt);
         old_pos.resize(m);
         cumulative.resize(m);
         parents.resize(m);
@@ -166,7 +168,7 @@ void computeStep(const JacobianSettings& s, JacobianWorkspace::Impl& w) {
         }
         case JacobianMethod::kPseudoInverse:
         case JacobianMethod::kSelectivelyDamped: {
-            w.svd.compute(w.jac);
+            w.svd.compute(w.jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
             const auto& sigma = w.svd.singularValues();
             const auto& u = w.svd.matrixU();
             const auto& v = w.svd.matrixV();

@@ -337,8 +337,9 @@ inline void checkDeterministic(const ChainSolver& solve, const SolverTraits& t, 
             REQUIRE(std::memcmp(&ra.error_m, &rb.error_m, sizeof(float)) == 0);
             REQUIRE(std::memcmp(a.joints.data(), b.joints.data(), a.joints.size() * sizeof(vec3)) ==
                     0);
-            REQUIRE(std::memcmp(a.frames.data(), b.frames.data(), a.frames.size() * sizeof(quat)) ==
-                    0);
+            if (!a.frames.empty())
+                REQUIRE(std::memcmp(a.frames.data(), b.frames.data(),
+                                    a.frames.size() * sizeof(quat)) == 0);
         }
     }
 }
