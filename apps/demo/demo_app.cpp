@@ -170,6 +170,9 @@ void DemoApp::simulate(float dt_s) {
         if (!o.motion_enabled) (void)world_->setTransform(o.geometry_id, o.frozen_pose_ws);
     world_->commit();
     crowd_->setCamera(camera_.eye());
+    // Candidate footprints only exist while planning: collect them during the step
+    // (which then runs serially).
+    crowd_->setDebugDraw(draw_candidates_ ? &debug_ : nullptr);
     crowd_->step(dt_s);
     recordGaitHistory();
     sim_ms_ = sw.elapsedMs();
@@ -389,10 +392,9 @@ void DemoApp::drawScene() {
     renderer_->drawEllipsoids(ellipsoids_);
     renderer_->drawCapsules(capsules_);
 
-    if (draw_candidates_ || draw_chosen_ || draw_support_) {
-        crowd_->drawDebug(debug_);
-        debug_.flush(*renderer_, camera_, w, h);
-    }
+    if (draw_chosen_ || draw_support_ || color_lod_)
+        crowd_->drawDebug(debug_, loco::DebugDrawOptions{color_lod_, draw_support_, draw_chosen_});
+    debug_.flush(*renderer_, camera_, w, h);
     if (selected_ != loco::kNoCreature && crowd_->contains(selected_)) {
         const vec3 p = crowd_->position(selected_);
         const auto& c = species_[size_t(species_of_[selected_])].creature;

@@ -189,6 +189,33 @@ void DemoApp::uiGait() {
                 if (species_of_[id] == species_of_[selected_]) st = crowd_->setGait(id, g);
         status_line_ = st ? "gait updated" : st.error();
     }
+    ImGui::Separator();
+    loco::CreatureDesc& cd = sp.creature;
+    float turn_deg = cd.limits.max_turn_rate_radps * 180.0f / kPi;
+    bool body_changed = false;
+    body_changed |= ImGui::SliderFloat("max speed (m/s)", &cd.limits.max_speed_mps, 0.01f, 5.0f,
+                                       "%.2f", ImGuiSliderFlags_Logarithmic);
+    if (ImGui::SliderFloat("turn rate (deg/s)", &turn_deg, 5.0f, 720.0f, "%.0f")) {
+        cd.limits.max_turn_rate_radps = turn_deg * kPi / 180.0f;
+        body_changed = true;
+    }
+    body_changed |= ImGui::SliderFloat("body height (m)", &cd.body.standing_height_m, 0.001f, 2.0f,
+                                       "%.3f", ImGuiSliderFlags_Logarithmic);
+    if (body_changed) {
+        Status st;
+        for (loco::CreatureId id : crowd_->ids())
+            if (species_of_[id] == species_of_[selected_] && st) st = crowd_->setCreature(id, cd);
+        status_line_ = st ? "creature updated" : st.error();
+    }
+    ImGui::Separator();
+    loco::LodSettings lod = crowd_->settings().lod;
+    bool lod_changed = ImGui::Checkbox("level of detail", &lod.enabled);
+    lod_changed |= ImGui::SliderFloat("full up to (m)", &lod.full_m, 0.5f, 200.0f, "%.1f");
+    lod_changed |= ImGui::SliderFloat("reduced up to (m)", &lod.reduced_m, 0.5f, 400.0f, "%.1f");
+    lod_changed |= ImGui::SliderFloat("coarse up to (m)", &lod.coarse_m, 0.5f, 1000.0f, "%.1f");
+    if (lod_changed) crowd_->setLodSettings(lod);
+    int iters = crowd_->settings().ik_iterations;
+    if (ImGui::SliderInt("IK iterations", &iters, 1, 50)) crowd_->setIkIterations(iters);
     const loco::PoseView pv = crowd_->pose(selected_);
     ImGui::Text("tempo %.2f Hz   duty %.2f   speed %.2f m/s", double(pv.tempo_hz),
                 double(pv.duty_factor), double(glm::length(pv.velocity_ws)));

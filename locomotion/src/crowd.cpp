@@ -311,9 +311,54 @@ void Crowd::setCamera(const vec3& camera_ws) {
 
 void Crowd::setDebugDraw(DebugDraw* draw) { impl_->draw = draw; }
 
-void Crowd::drawDebug(DebugDraw& draw) const {
-    for (const Creature& c : impl_->creatures) drawCreature(c, draw);
+void Crowd::drawDebug(DebugDraw& draw, const DebugDrawOptions& options) const {
+    for (const Creature& c : impl_->creatures) drawCreature(c, draw, options);
 }
+
+Status Crowd::setCreature(CreatureId id, const CreatureDesc& creature) {
+    Impl& im = *impl_;
+    Creature* c = im.find(id);
+    if (!c) return Error{"setCreature: unknown creature id " + std::to_string(id)};
+    if (Status s = validateCreature(creature); !s) return Error{"creature: " + s.error()};
+    const uint64_t key = hashCreatureDesc(creature);
+    auto it = im.models.find(key);
+    if (it == im.models.end()) {
+        auto model = buildCreatureModel(creature);
+        if (!model) return Error{"creature: " + model.error()};
+        it = im.models.emplace(key, std::move(model.value())).first;
+    }
+    const CreatureModel& a = *c->model;
+    const CreatureModel& b = *it->second;
+    bool same = a.legs.size() == b.legs.size() && a.joint_count == b.joint_count &&
+                a.bone_count == b.bone_count && a.segment_count == b.segment_count &&
+                a.trail_capacity == b.trail_capacity;
+    for (size_t i = 0; same && i < a.legs.size(); ++i)
+        same = a.legs[i].bone_count == b.legs[i].bone_count &&
+               a.legs[i].joint_begin == b.legs[i].joint_begin &&
+               a.legs[i].bone_begin == b.legs[i].bone_begin &&
+               a.legs[i].body_segment == b.legs[i].body_segment;
+    if (!same)
+        return Error{"creature: the leg structure differs (legs, segments per leg or body "
+                     "segments); remove the creature and spawn it again"};
+    c->model = it->second;
+    return {};
+}
+
+void Crowd::setLodSettings(const LodSettings& lod) {
+    LodSettings l = lod;
+    auto fix = [](float v, float lo) { return std::isfinite(v) ? std::max(v, lo) : lo; };
+    l.full_m = fix(l.full_m, 0.0f);
+    l.reduced_m = fix(l.reduced_m, l.full_m);
+    l.coarse_m = fix(l.coarse_m, l.reduced_m);
+    l.hysteresis_m = fix(l.hysteresis_m, 0.0f);
+    impl_->settings.lod = l;
+}
+
+void Crowd::setIkIterations(int iterations) {
+    impl_->settings.ik_iterations = std::clamp(iterations, 1, 1000);
+}
+
+void Crowd::setTrajectoryTests(bool on) { impl_->settings.trajectory_tests = on; }
 
 void Crowd::step(float dt_s) {
     Impl& im = *impl_;

@@ -8,4 +8,5 @@ tarsus_test(tarsus-locomotion-tests
     lod_test.cpp
     metrics_test.cpp
     crowd_test.cpp
+    crowd_live_test.cpp
   LIBS tarsus::locomotion tarsus::world_query)

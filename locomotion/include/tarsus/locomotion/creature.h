@@ -152,7 +152,7 @@ void stagePelvis(Creature& c, const StageContext& ctx);
 void stageIk(Creature& c, const StageContext& ctx);
 
 /// Debug geometry of one creature's current state.
-void drawCreature(const Creature& c, DebugDraw& draw);
+void drawCreature(const Creature& c, DebugDraw& draw, const DebugDrawOptions& options = {});
 /// Adds the creature's pose to a hash.
 void hashCreature(const Creature& c, Hasher& h);
 

@@ -66,6 +66,13 @@ struct CrowdSettings {
     int block_size = 64;
 };
 
+/// What Crowd::drawDebug draws (the demo's toggles).
+struct DebugDrawOptions {
+    bool lod = true;       ///< a sphere and a label coloured by LOD level. default true
+    bool support = true;   ///< support polygon of the planted feet and the fitted plane normal
+    bool planned = true;   ///< chosen footprints and swing trajectories of swinging legs
+};
+
 /// A body segment's pose: body space → world space.
 struct BodyTransform {
     vec3 position_ws{0.0f};  ///< origin of the segment's body space. unit: meter
@@ -125,6 +132,17 @@ public:
     void stop(CreatureId id);
     /// Live gait change, blended over one cycle. Errors name the field.
     Status setGait(CreatureId id, const GaitDesc& gait);
+    /// Live change of a creature's description keeping its pose and planted feet: limits
+    /// (speed, turn rate, slope), standing height, body shape, joint limits, rest stance.
+    /// The leg structure (legs, segments per leg, body segments) must stay the same;
+    /// otherwise remove and spawn again. Errors name the field.
+    Status setCreature(CreatureId id, const CreatureDesc& creature);
+
+    /// Live changes of the settings (the demo's LOD and solver sliders).
+    void setLodSettings(const LodSettings& lod);
+    /// FABRIK iterations at full detail, clamped to [1, 1000].
+    void setIkIterations(int iterations);
+    void setTrajectoryTests(bool on);
 
     /// Camera position for the level of detail.
     void setCamera(const vec3& camera_ws);
@@ -134,7 +152,7 @@ public:
     void setDebugDraw(DebugDraw* draw);
     /// Draws the current state of every creature (support polygons, fitted planes,
     /// planned footprints and trajectories, LOD colour). Call between steps.
-    void drawDebug(DebugDraw& draw) const;
+    void drawDebug(DebugDraw& draw, const DebugDrawOptions& options = {}) const;
 
     /// One frame for all creatures, in parallel. dt is clamped to (0, 0.1]. unit: second
     void step(float dt_s);
