@@ -14,6 +14,7 @@ option(TARSUS_BUILD_APPS "Build the programs in apps/" ON)
 option(TARSUS_BUILD_TESTS "Build the Catch2 tests in tests/" ON)
 option(TARSUS_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(TARSUS_WARNINGS_AS_ERRORS "Treat warnings in tarsus's own code as errors" ON)
+option(TARSUS_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(TarsusTarget)
