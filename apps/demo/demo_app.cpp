@@ -258,10 +258,16 @@ void DemoApp::handleInput(float dt_s) {
                 } else if (click_mode_ == ClickMode::kCrate) {
                     world::ObstacleDesc d;
                     d.shape = world::ObstacleShape::kBox;
-                    d.half_extents_m = vec3(0.4f, 0.25f, 0.4f);
+                    // Sized for the creature chosen in the spawn panel.
+                    float span = 0.1f;
+                    if (!species_.empty())
+                        for (const auto& leg : species_[size_t(spawn_species_)].creature.legs)
+                            span = std::max(span, glm::length(leg.rest_foot_bs));
+                    d.half_extents_m = vec3(0.6f, 0.2f, 0.6f) * span;
                     d.tag = crate_forbidden_ ? world::SurfaceTag::kForbidden
                                              : world::SurfaceTag::kWalkable;
-                    d.pose_ws = glm::translate(mat4(1.0f), hit->point_ws + vec3(0, 0.25f, 0));
+                    d.pose_ws = glm::translate(mat4(1.0f), hit->point_ws + vec3(0, d.half_extents_m.y, 0));
+                    d.motion.kind = world::MotionKind::kUser;  // draggable
                     auto id = world_->addObstacle(d);
                     if (id) {
                         obstacles_.push_back({*id, d, true, d.pose_ws});
@@ -287,7 +293,8 @@ void DemoApp::handleInput(float dt_s) {
                     o.frozen_pose_ws = world_->geometryTransform(o.geometry_id);
                     o.frozen_pose_ws[3] = vec4(p.x, o.frozen_pose_ws[3].y, p.z, 1.0f);
                     o.motion_enabled = false;
-                    (void)world_->setTransform(o.geometry_id, o.frozen_pose_ws);
+                    if (Status st = world_->setTransform(o.geometry_id, o.frozen_pose_ws); !st)
+                        status_line_ = st.error();
                     world_->commit();
                 }
             }

@@ -38,6 +38,10 @@ Status DemoApp::loadScene() {
         scene->terrain.scale = options_.scale;
         scene->base_dir.assign(1, '.');  // --terrain is relative to the working folder
     }
+    // Every obstacle can be dragged in the demo: static ones become user-moved (the world
+    // keeps only moving obstacles in its refitted geometries).
+    for (io::SceneObstacle& o : scene->obstacles)
+        if (o.motion.kind == world::MotionKind::kStatic) o.motion.kind = world::MotionKind::kUser;
     auto built = io::buildWorld(*scene);
     if (!built) return Error{built.error()};
     world_ = std::move(built->world);
