@@ -74,6 +74,7 @@ std::vector<std::string> shippedCreatures(const std::string& assets_dir) {
 }
 
 Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) {
+    Stopwatch total_wall;
     // Species.
     std::vector<Species> species;
     const std::vector<std::string> names =
@@ -163,15 +164,30 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
         world->commit();
         crowd.step(kDt);
     };
+    // Warm-up, then the measured steps. Both stop early once their wall-time budget is
+    // spent (big crowds): the warm-up after at least 3 steps, the measurement after at
+    // least min_steps, so that a 100,000-creature configuration takes a bounded time.
     const int warm = std::max(1, int(cfg.warmup_seconds / kDt));
-    for (int i = 0; i < warm; ++i) frame();
+    int warm_done = 0;
+    Stopwatch warm_wall;
+    for (; warm_done < warm; ++warm_done) {
+        if (warm_done >= 3 && cfg.max_warmup_wall_seconds > 0.0f &&
+            warm_wall.elapsedS() > double(cfg.max_warmup_wall_seconds))
+            break;
+        frame();
+    }
     crowd.resetMetrics();
 
     const int steps = std::max(3, int(cfg.seconds / kDt));
+    const int min_steps = std::clamp(cfg.min_steps, 3, steps);
     std::vector<double> ms;
     ms.reserve(size_t(steps));
     loco::StageTimes sum;
+    Stopwatch measure_wall;
     for (int i = 0; i < steps; ++i) {
+        if (i >= min_steps && cfg.max_wall_seconds > 0.0f &&
+            measure_wall.elapsedS() > double(cfg.max_wall_seconds))
+            break;
         Stopwatch sw;
         frame();
         ms.push_back(sw.elapsedMs());
@@ -183,21 +199,24 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
         sum.ik_ns += st.ik_ns;
         sum.rays += st.rays;
     }
+    const int measured = int(ms.size());
 
     BenchResult r;
     r.config = cfg;
-    r.steps = steps;
+    r.steps = measured;
+    r.warmup_steps = warm_done;
     r.step_ms_median = percentile(ms, 0.5);
     r.step_ms_p95 = percentile(ms, 0.95);
     r.us_per_creature = r.step_ms_median * 1000.0 / double(cfg.creatures);
-    const double n = double(steps) * 1000.0;  // ns → µs per step
+    const double n = double(measured) * 1000.0;  // ns → µs per step
     r.stages_us = {double(sum.controller_ns) / n, double(sum.gait_ns) / n,
                    double(sum.planner_ns) / n, double(sum.pelvis_ns) / n, double(sum.ik_ns) / n};
-    r.rays_per_step = double(sum.rays) / double(steps);
+    r.rays_per_step = double(sum.rays) / double(measured);
     r.metrics = crowd.metrics();
     r.state_bytes_per_creature = double(crowd.stateBytes()) / double(cfg.creatures);
     for (loco::CreatureId id : crowd.ids()) ++r.lod_counts[size_t(crowd.pose(id).lod)];
     r.peak_rss_mb = peakRssMb();
+    r.wall_s = total_wall.elapsedS();
     return r;
 }
 

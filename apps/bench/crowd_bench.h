@@ -21,6 +21,13 @@ struct BenchConfig {
     loco::IkSolverKind ik = loco::IkSolverKind::kConstrainedFabrik;
     float seconds = 2.0f;         ///< simulated time measured (after warm-up). unit: s
     float warmup_seconds = 0.5f;  ///< simulated, not measured. unit: s
+    /// Wall-time budget of the measured steps: big crowds stop measuring once it is
+    /// spent (after at least min_steps), so a full sweep stays within minutes. <= 0
+    /// disables the cap. unit: s
+    float max_wall_seconds = 30.0f;
+    int min_steps = 20;  ///< measured steps whatever the budget, >= 3
+    /// Wall-time budget of the warm-up (at least 3 warm-up steps). unit: s
+    float max_warmup_wall_seconds = 6.0f;
     uint64_t seed = 1;
 };
 
@@ -37,7 +44,9 @@ struct BenchResult {
     loco::Metrics metrics;
     double peak_rss_mb = 0;               ///< process peak resident set so far. unit: MiB
     double state_bytes_per_creature = 0;  ///< Crowd::stateBytes() / creatures. unit: byte
-    int steps = 0;
+    int steps = 0;                        ///< measured steps
+    int warmup_steps = 0;                 ///< warm-up steps run before them
+    double wall_s = 0;  ///< wall time of the whole configuration (setup included). unit: s
     int lod_counts[4] = {0, 0, 0, 0};  ///< creatures per LOD level at the end
 };
 

@@ -15,6 +15,7 @@
 
 #include "crowd_bench.h"
 #include "tarsus/core/atomic_file.h"
+#include "tarsus/core/timer.h"
 #include "tarsus/io/assets.h"
 
 using namespace tarsus;
@@ -43,6 +44,8 @@ nlohmann::json toJson(const BenchResult& r) {
         {"trajectories", r.config.trajectories},
         {"ik", ikName(r.config.ik)},
         {"steps", r.steps},
+        {"warmup_steps", r.warmup_steps},
+        {"wall_s", r.wall_s},
         {"step_ms_median", r.step_ms_median},
         {"step_ms_p95", r.step_ms_p95},
         {"us_per_creature", r.us_per_creature},
@@ -79,7 +82,7 @@ std::string csvHeader() {
            "creature,"
            "controller_us,gait_us,planner_us,pelvis_us,ik_us,rays_per_step,stance_slide_mm_max,"
            "penetration_mm_max,ik_error_mm_p99,footstep_failures,steps_taken,nan_count,"
-           "state_bytes_per_creature,peak_rss_mb\n";
+           "state_bytes_per_creature,peak_rss_mb,steps,wall_s\n";
 }
 
 std::string csvRow(const BenchResult& r) {
@@ -87,24 +90,25 @@ std::string csvRow(const BenchResult& r) {
     std::snprintf(
         buf, sizeof buf,
         "%d,%d,%s,%s,%d,%s,%.4f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%.2f,%.1f,%.4f,%.3f,%.4f,%llu,%llu,%"
-        "llu,%.0f,%.1f\n",
+        "llu,%.0f,%.1f,%d,%.1f\n",
         r.config.creatures, r.config.threads, r.config.lod ? "on" : "off", r.config.species.c_str(),
         r.config.trajectories ? 1 : 0, ikName(r.config.ik), r.step_ms_median, r.step_ms_p95,
         r.us_per_creature, r.stages_us.controller, r.stages_us.gait, r.stages_us.planner,
         r.stages_us.pelvis, r.stages_us.ik, r.rays_per_step, r.metrics.stance_slide_mm_max,
         r.metrics.penetration_mm_max, r.metrics.ik_error_mm_p99,
         (unsigned long long)r.metrics.footstep_failures, (unsigned long long)r.metrics.steps_taken,
-        (unsigned long long)r.metrics.nan_count, r.state_bytes_per_creature, r.peak_rss_mb);
+        (unsigned long long)r.metrics.nan_count, r.state_bytes_per_creature, r.peak_rss_mb, r.steps,
+        r.wall_s);
     return buf;
 }
 
 void printRow(const BenchResult& r) {
-    std::printf("%9d %3d %-4s %-10s %-5s %-21s %10.3f %10.3f %9.2f %8.0f %8.3f %8.3f %6llu\n",
+    std::printf("%9d %3d %-4s %-10s %-5s %-21s %10.3f %10.3f %9.2f %8.0f %8.3f %8.3f %6llu %5d\n",
                 r.config.creatures, r.config.threads, r.config.lod ? "on" : "off",
                 r.config.species.c_str(), r.config.trajectories ? "on" : "off", ikName(r.config.ik),
                 r.step_ms_median, r.step_ms_p95, r.us_per_creature, r.rays_per_step,
                 r.metrics.stance_slide_mm_max, r.metrics.ik_error_mm_p99,
-                (unsigned long long)r.metrics.nan_count);
+                (unsigned long long)r.metrics.nan_count, r.steps);
 }
 
 // gnuplot PNGs: step time against creatures per thread count (and LOD), the cost per
@@ -218,6 +222,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> creatures_s, threads_s, lod_s, traj_s, ik_s;
     std::string species = "spider", json_path, csv_path, plot_dir, assets_flag;
     float seconds = 2.0f;
+    float budget_s = 30.0f;
     uint64_t seed = 1;
     bool quick = false;
     cli.add_option("--creatures", creatures_s, "crowd sizes, e.g. 100,10000")->delimiter(',');
@@ -229,6 +234,10 @@ int main(int argc, char** argv) {
     cli.add_option("--species", species, "a creature name, or 'mixed'");
     cli.add_option("--seconds", seconds, "simulated seconds measured per configuration")
         ->check(CLI::Range(0.05, 600.0));
+    cli.add_option("--budget", budget_s,
+                   "wall seconds of measured steps per configuration: big crowds stop after at "
+                   "least 20 steps once it is spent (0: no cap)")
+        ->check(CLI::Range(0.0, 3600.0));
     cli.add_option("--seed", seed, "random seed");
     cli.add_option("--assets", assets_flag, "assets folder");
     cli.add_flag("--quick", quick, "a subset that runs in under a minute (CI smoke test)");
@@ -266,6 +275,8 @@ int main(int argc, char** argv) {
         c.species = species;
         c.seconds = seconds;
         c.seed = seed;
+        c.max_wall_seconds = budget_s;
+        c.max_warmup_wall_seconds = budget_s > 0.0f ? std::max(1.0f, 0.2f * budget_s) : 0.0f;
         return c;
     };
     if (quick) {
@@ -274,6 +285,8 @@ int main(int argc, char** argv) {
                 BenchConfig c = base(n, t, false);
                 c.seconds = 0.5f;
                 c.warmup_seconds = 0.2f;
+                c.max_wall_seconds = 5.0f;
+                c.max_warmup_wall_seconds = 2.0f;
                 configs.push_back(c);
             }
         // And LOD on, at the largest size asked for (1,000 by default).
@@ -281,6 +294,8 @@ int main(int argc, char** argv) {
         BenchConfig c = base(lod_n, 2, true);
         c.seconds = 0.5f;
         c.warmup_seconds = 0.2f;
+        c.max_wall_seconds = 5.0f;
+        c.max_warmup_wall_seconds = 2.0f;
         configs.push_back(c);
     } else {
         if (counts.empty()) counts = {1, 10, 100, 1000, 10000, 100000};
@@ -318,10 +333,11 @@ int main(int argc, char** argv) {
     }
 
     std::printf("tarsus-bench on %s\n", machineDescription().c_str());
-    std::printf("%9s %3s %-4s %-10s %-5s %-21s %10s %10s %9s %8s %8s %8s %6s\n", "creatures", "thr",
-                "lod", "species", "traj", "ik", "median_ms", "p95_ms", "us/creat", "rays",
-                "slide_mm", "ikerr99", "nan");
+    std::printf("%9s %3s %-4s %-10s %-5s %-21s %10s %10s %9s %8s %8s %8s %6s %5s\n", "creatures",
+                "thr", "lod", "species", "traj", "ik", "median_ms", "p95_ms", "us/creat", "rays",
+                "slide_mm", "ikerr99", "nan", "steps");
     std::vector<BenchResult> results;
+    Stopwatch sweep_wall;
     for (size_t i = 0; i < configs.size(); ++i) {
         const BenchConfig& c = configs[i];
         std::fprintf(stderr, "[%zu/%zu] %d %s, %d thread(s), LOD %s ...\r", i + 1, configs.size(),
@@ -338,6 +354,7 @@ int main(int argc, char** argv) {
         results.push_back(std::move(r).value());
     }
     std::fprintf(stderr, "\n");
+    std::printf("%zu configurations in %.0f s\n", results.size(), sweep_wall.elapsedS());
 
     if (!json_path.empty()) {
         nlohmann::json j;

@@ -26,6 +26,9 @@ namespace tarsus::loco {
 namespace {
 
 constexpr float kIkTolerance = 1e-5f;  // 0.01 mm. unit: meter
+// Quality metrics probe the joints of one leg in kPenetrationStride per frame (legs
+// staggered), so every joint is probed every kPenetrationStride frames (15 Hz at 60 Hz).
+constexpr uint32_t kPenetrationStride = 4;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -177,6 +180,7 @@ void LegArrays::allocate(const CreatureModel& m) {
         carve(planted_geom, n);
         carve(target_geom, n);
         carve(flags, n);
+        carve(stall_level, n);
     };
     layout();
     bytes = offset;
@@ -313,6 +317,7 @@ void resetLegsToRest(Creature& c, const world::GroundQuery& g) {
         const world::RayHit h = g.groundBelow(foot, c.ctrl.up_ws, l.reach_m, l.reach_m);
         if (h.hit && isFinite(h.point_ws)) foot = h.point_ws;
         L.flags[i] = 0;
+        L.stall_level[i] = 0;
         L.stance_cycles[i] = 1.0f;
         L.swing_progress[i] = 0.0f;
         L.swing_cycles[i] = 0.3f;
@@ -830,6 +835,10 @@ void stageIk(Creature& c, const StageContext& ctx) {
     }
     const bool interpolate_frame = coarse && ((c.frame + c.id) & 1u);
     uint64_t rays = 0;
+    constexpr size_t kMaxProbes = 64;
+    world::Ray probe_rays[kMaxProbes];
+    float probe_above[kMaxProbes];
+    size_t probes = 0;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         const LegModel& l = m.legs[i];
         const ik::ChainView ch = c.chain(i);
@@ -845,20 +854,27 @@ void stageIk(Creature& c, const StageContext& ctx) {
             for (size_t k = 1; k <= nb; ++k) ch.joints_ws[k] += dt * (float(k) / float(nb));
         } else if (moved || !(L.flags[i] & kLegIkConverged)) {
             // A leg whose constrained solve stalled recently retries the limits only every
-            // 8th frame (the fallback would win anyway); swing targets need less precision.
+            // 8th frame (the fallback would win anyway), backing off to every 64th while
+            // the retries keep stalling (a failed retry costs a full constrained solve plus
+            // the fallback); swing targets need less precision.
             LegSolve leg_kind = kind;
-            if (kind == LegSolve::kConstrained && (L.flags[i] & kLegLimitsStalled) &&
-                ((c.frame + uint32_t(i)) & 7u) != 0)
+            const bool stalled = (L.flags[i] & kLegLimitsStalled) != 0;
+            const uint32_t retry_mask = (8u << L.stall_level[i]) - 1u;
+            if (kind == LegSolve::kConstrained && stalled &&
+                ((c.frame + uint32_t(i)) & retry_mask) != 0)
                 leg_kind = LegSolve::kUnconstrained;
             ik::FabrikSettings leg_fs = fs;
             if (L.flags[i] & kLegSwing) leg_fs.tolerance_m = 10.0f * kIkTolerance;
             bool fell_back = false;
             ik::SolveResult r = solveLeg(leg_kind, leg_fs, ch, target, &fell_back);
             if (leg_kind == LegSolve::kConstrained) {
-                if (fell_back)
+                if (fell_back) {
+                    if (stalled) L.stall_level[i] = uint8_t(std::min(3, L.stall_level[i] + 1));
                     L.flags[i] |= kLegLimitsStalled;
-                else
+                } else {
                     L.flags[i] &= uint8_t(~kLegLimitsStalled);
+                    L.stall_level[i] = 0;
+                }
             }
             if (r.status != ik::SolveStatus::kReached && r.error_m > 10.0f * leg_fs.tolerance_m &&
                 glm::length(target - hip) < 0.98f * l.reach_m) {
@@ -911,16 +927,29 @@ void stageIk(Creature& c, const StageContext& ctx) {
             if (glm::length(target - hip) > l.reach_m) ++mb.overextension;
             if (!(L.flags[i] & kLegSwing))
                 mb.stanceSlide(double(glm::length(ch.joints_ws[nb] - L.planted_ws[i])) * 1e3);
-            if (!coarse) {
+            if (!coarse && ((c.frame + uint32_t(i)) % kPenetrationStride) == 0) {
+                // Penetration probes, a deterministic subset: this leg's joints this frame
+                // (every leg every kPenetrationStride frames, staggered), cast together
+                // below.
                 const float above = std::max(0.05f, 0.5f * l.reach_m);
-                for (size_t k = 1; k <= nb; ++k) {
-                    const world::RayHit h = g.groundBelow(ch.joints_ws[k], up, above, 0.0f);
-                    ++rays;
-                    if (h.hit && h.distance_m < above)
-                        mb.penetration(double(above - h.distance_m) * 1e3);
+                for (size_t k = 1; k <= nb && probes < kMaxProbes; ++k) {
+                    world::Ray& r = probe_rays[probes];
+                    r.origin_ws = ch.joints_ws[k] + up * above;
+                    r.direction_ws = -up;
+                    r.t_max_m = above;
+                    probe_above[probes++] = above;
                 }
             }
         }
+    }
+    if (probes > 0) {
+        world::RayHit hits[kMaxProbes];
+        g.raycastBatch(std::span<const world::Ray>(probe_rays, probes),
+                       std::span<world::RayHit>(hits, probes));
+        rays += probes;
+        for (size_t k = 0; k < probes; ++k)
+            if (hits[k].hit && hits[k].distance_m < probe_above[k])
+                ctx.metrics->penetration(double(probe_above[k] - hits[k].distance_m) * 1e3);
     }
     if (ctx.rays) *ctx.rays += rays;
 }

@@ -17,7 +17,9 @@
 #include "tarsus/locomotion/crowd.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -210,7 +212,8 @@ struct Crowd::Impl {
     }
 
     float dt = 0.0f;
-    std::atomic<int64_t> stage_ns[5] = {};
+    // Merged once per block; on their own cache line, away from the read-mostly fields.
+    alignas(64) std::atomic<int64_t> stage_ns[5] = {};
     std::atomic<uint64_t> stage_rays{0};
 };
 
@@ -338,8 +341,9 @@ Status Crowd::setCreature(CreatureId id, const CreatureDesc& creature) {
                a.legs[i].bone_begin == b.legs[i].bone_begin &&
                a.legs[i].body_segment == b.legs[i].body_segment;
     if (!same)
-        return Error{"creature: the leg structure differs (legs, segments per leg or body "
-                     "segments); remove the creature and spawn it again"};
+        return Error{
+            "creature: the leg structure differs (legs, segments per leg or body "
+            "segments); remove the creature and spawn it again"};
     c->model = it->second;
     return {};
 }
@@ -368,7 +372,13 @@ void Crowd::step(float dt_s) {
     im.stage_rays.store(0);
     if (im.settings.separation_gain > 0.0f && im.creatures.size() > 1) im.buildGrid();
     const size_t n = im.creatures.size();
-    const size_t block = size_t(im.settings.block_size);
+    // Blocks of block_size creatures, smaller for small crowds so that every worker gets
+    // a few blocks (results never depend on the split).
+    const size_t workers = size_t(std::max(
+        1, std::min(
+               int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)),
+               tbb::this_task_arena::max_concurrency())));
+    const size_t block = std::clamp(n / (4 * workers), size_t(1), size_t(im.settings.block_size));
     if (im.draw) {
         for (size_t b = 0; b < n; b += block) im.runBlock(b, std::min(n, b + block), im.draw);
     } else {

@@ -130,14 +130,25 @@ ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& s, const ik::C
     const ik::SolveResult r = ik::solveFabrik(s, chain, target);
     if (r.status == ik::SolveStatus::kReached || !can_retry) return r;
     if (fell_back) *fell_back = true;
-    for (size_t i = 0; i <= n; ++i) chain.joints_ws[i] = joints[i];
-    for (size_t i = 0; i < n; ++i) chain.frames_ws[i] = frames[i];
+    // Keep the constrained answer (restored below if the fallback does no better) and
+    // restart from the warm start.
+    vec3 solved_j[kMax + 1];
+    quat solved_f[kMax];
+    for (size_t i = 0; i <= n; ++i) {
+        solved_j[i] = chain.joints_ws[i];
+        chain.joints_ws[i] = joints[i];
+    }
+    for (size_t i = 0; i < n; ++i) {
+        solved_f[i] = chain.frames_ws[i];
+        chain.frames_ws[i] = frames[i];
+    }
     ik::FabrikSettings more = s;
     more.max_iterations = std::max(30, s.max_iterations);
     ik::SolveResult u = ik::solveFabrik(more, free, target);
     if (u.error_m > r.error_m) {
         // The limits were not the reason: keep the constrained answer.
-        (void)ik::solveFabrik(s, chain, target);
+        for (size_t i = 0; i <= n; ++i) chain.joints_ws[i] = solved_j[i];
+        for (size_t i = 0; i < n; ++i) chain.frames_ws[i] = solved_f[i];
         return r;
     }
     u.status = u.status == ik::SolveStatus::kReached ? ik::SolveStatus::kReached : u.status;

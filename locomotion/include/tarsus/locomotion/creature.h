@@ -4,7 +4,7 @@
 // from one allocation. The stage functions run the frame of DESIGN.md on one creature;
 // Crowd calls them over blocks of creatures, stage by stage.
 //
-// State size for an 8-leg, 4-segment creature: about 2.6 KB (see Crowd::stateBytes()).
+// State size of an 8-leg spider: about 3 KB (see Crowd::stateBytes()).
 
 #include <cstdint>
 #include <memory>
@@ -65,18 +65,21 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
 
 /// Leg state flags.
 enum LegFlag : uint8_t {
-    kLegSwing = 1,           ///< swinging (else planted)
-    kLegPlantedMoving = 2,   ///< planted on a moving geometry (planted_ls is authoritative)
-    kLegTargetMoving = 4,    ///< swing target on a moving geometry (target_ls authoritative)
-    kLegLiftRequest = 8,     ///< the gait asked for a lift-off this frame
-    kLegHeld = 16,           ///< lift-off delayed for static support
-    kLegIkConverged = 32,    ///< last solve within tolerance (allows skipping)
-    kLegLimitsStalled = 64,  ///< the constrained solve stalled lately: retried every 8th frame
+    kLegSwing = 1,          ///< swinging (else planted)
+    kLegPlantedMoving = 2,  ///< planted on a moving geometry (planted_ls is authoritative)
+    kLegTargetMoving = 4,   ///< swing target on a moving geometry (target_ls authoritative)
+    kLegLiftRequest = 8,    ///< the gait asked for a lift-off this frame
+    kLegHeld = 16,          ///< lift-off delayed for static support
+    kLegIkConverged = 32,   ///< last solve within tolerance (allows skipping)
+    /// The constrained solve stalled lately: the limits are retried every 8th frame, then
+    /// (while the retries keep stalling) every 16th, 32nd and 64th frame.
+    kLegLimitsStalled = 64,
 };
 
 /// Per-leg data of one creature, one array per field (SoA), carved from one block.
 struct LegArrays {
     uint8_t* flags = nullptr;
+    uint8_t* stall_level = nullptr;   ///< 0..3: limits retried every (8 << level) frames
     float* offset_from = nullptr;     ///< gait phase offset before a change, [0, 1)
     float* offset_to = nullptr;       ///< gait phase offset after it, [0, 1)
     float* stance_cycles = nullptr;   ///< cycles since touch-down

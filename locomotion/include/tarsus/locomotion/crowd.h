@@ -58,7 +58,8 @@ struct CrowdSettings {
     int ik_iterations = 10;  ///< FABRIK iterations at full detail, >= 1. default 10
     bool trajectory_tests = true;  ///< test swing trajectories for clearance. default true
     IkSolverKind ik_solver = IkSolverKind::kConstrainedFabrik;  ///< default constrained FABRIK
-    /// Measure stance slide, penetration (extra rays) and IK error. default true
+    /// Measure stance slide, penetration and IK error. Penetration costs rays: the joints
+    /// of every leg are probed every 4th frame, legs staggered (see Metrics). default true
     bool quality_metrics = true;
     /// Strength of the separation steering between creatures, >= 0 (0 = off). default 1
     float separation_gain = 1.0f;
@@ -68,9 +69,9 @@ struct CrowdSettings {
 
 /// What Crowd::drawDebug draws (the demo's toggles).
 struct DebugDrawOptions {
-    bool lod = true;       ///< a sphere and a label coloured by LOD level. default true
-    bool support = true;   ///< support polygon of the planted feet and the fitted plane normal
-    bool planned = true;   ///< chosen footprints and swing trajectories of swinging legs
+    bool lod = true;      ///< a sphere and a label coloured by LOD level. default true
+    bool support = true;  ///< support polygon of the planted feet and the fitted plane normal
+    bool planned = true;  ///< chosen footprints and swing trajectories of swinging legs
 };
 
 /// A body segment's pose: body space → world space.

@@ -14,7 +14,10 @@ struct Metrics {
     double stance_slide_mm_max = 0;   ///< largest distance of a planted foot from its touch-down
                                       ///< point (relative to its platform). unit: mm
     double stance_slide_mm_mean = 0;  ///< mean of that distance over stance leg-frames. unit: mm
-    double penetration_mm_max = 0;    ///< deepest foot or joint below the surface. unit: mm
+    /// Deepest foot or joint below the surface. Sampled: each frame the joints of one leg
+    /// in four are probed (legs staggered), so every joint of a creature at full or reduced
+    /// detail is probed every 4th frame; coarse creatures are not probed. unit: mm
+    double penetration_mm_max = 0;
     double ik_error_mm_p99 =
         0;  ///< 99th percentile of foot-to-target distance after the solve. unit: mm
     double ik_error_mm_max = 0;        ///< largest foot-to-target distance. unit: mm

@@ -50,21 +50,21 @@ struct SegmentDesc {
 enum class Side : int8_t { kLeft = -1, kCenter = 0, kRight = 1 };
 
 struct LegDesc {
-    std::string name;                 ///< e.g. "R1" (right front); unique in the creature
-    Side side = Side::kRight;         ///< which side of the body; mirrored pairs get kLeft
-    uint32_t body_segment = 0;        ///< body segment the hip is attached to (0 = front)
-    vec3 hip_bs{0.1f, 0.0f, 0.0f};    ///< hip attachment, in the body segment's space. unit: m
+    std::string name;                      ///< e.g. "R1" (right front); unique in the creature
+    Side side = Side::kRight;              ///< which side of the body; mirrored pairs get kLeft
+    uint32_t body_segment = 0;             ///< body segment the hip is attached to (0 = front)
+    vec3 hip_bs{0.1f, 0.0f, 0.0f};         ///< hip attachment, in the body segment's space. unit: m
     vec3 rest_foot_bs{0.3f, -0.1f, 0.0f};  ///< foot at rest, standing. unit: meter
     vec3 bend_hint_bs{0.0f, 1.0f, 0.0f};   ///< direction the knees bend toward (up and out)
-    float foot_radius_m = 0.02f;      ///< no other foot may land within this circle. unit: m
-    std::vector<SegmentDesc> segments;  ///< 2 to 6 segments, hip to foot
+    float foot_radius_m = 0.02f;           ///< no other foot may land within this circle. unit: m
+    std::vector<SegmentDesc> segments;     ///< 2 to 6 segments, hip to foot
 };
 
 /// One ellipsoid of the body, for drawing and for ground clearance of the body.
 struct BodyPartDesc {
-    vec3 center_bs{0.0f};         ///< unit: meter
+    vec3 center_bs{0.0f};              ///< unit: meter
     vec3 radii_m{0.1f, 0.05f, 0.15f};  ///< half-extents along x, y, z. unit: meter; > 0
-    uint32_t body_segment = 0;    ///< segment it belongs to
+    uint32_t body_segment = 0;         ///< segment it belongs to
 };
 
 struct BodyDesc {
@@ -72,8 +72,8 @@ struct BodyDesc {
     /// Number of body segments (1 for a rigid body; a centipede has many). Segment k
     /// follows the path of the front segment at arc length k * segment_spacing_m.
     uint32_t segment_count = 1;
-    float segment_spacing_m = 0.0f;   ///< unit: meter; > 0 when segment_count > 1
-    float standing_height_m = 0.1f;   ///< pelvis height above flat ground at rest. unit: m
+    float segment_spacing_m = 0.0f;     ///< unit: meter; > 0 when segment_count > 1
+    float standing_height_m = 0.1f;     ///< pelvis height above flat ground at rest. unit: m
     uint32_t color_rgba = 0xFF3A3A3Au;  ///< drawing colour, 0xAABBGGRR
 };
 
@@ -89,9 +89,9 @@ struct MotionLimits {
 };
 
 struct CreatureDesc {
-    std::string name;                 ///< e.g. "spider"
+    std::string name;  ///< e.g. "spider"
     BodyDesc body;
-    std::vector<LegDesc> legs;        ///< all legs, mirrored pairs expanded; 1 or more
+    std::vector<LegDesc> legs;  ///< all legs, mirrored pairs expanded; 1 or more
     MotionLimits limits;
     std::string default_gait = "tripod";  ///< gait name (see gait.h) used when none is given
 };
