@@ -34,15 +34,12 @@ out="${FUZZ_OUT:-$build/runs}"
 jobs="${JOBS:-2}"
 san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 
-# Until the top-level CMakeLists adds tests/fuzz itself, build through the wrapper
-# project in tests/reliability/standalone.
-source_dir="$root"
-grep -q 'tests/fuzz' "$root/CMakeLists.txt" || source_dir="$root/tests/reliability/standalone"
-if ! cmake -S "$source_dir" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+mkdir -p "$build"
+if ! cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DTARSUS_FUZZ=ON \
-    -DTARSUS_BUILD_APPS=OFF -DTARSUS_BUILD_TESTS=OFF -DTARSUS_BUILD_BENCHMARKS=OFF \
-    "-DCMAKE_CXX_FLAGS=$san" "-DCMAKE_C_FLAGS=$san" >"$build.configure.log" 2>&1; then
-  cat "$build.configure.log" >&2
+    -DTARSUS_BUILD_APPS=OFF -DTARSUS_BUILD_TESTS=ON -DTARSUS_BUILD_BENCHMARKS=OFF \
+    "-DCMAKE_CXX_FLAGS=$san" "-DCMAKE_C_FLAGS=$san" >"$build/configure.log" 2>&1; then
+  cat "$build/configure.log" >&2
   echo "fuzz.sh: configure failed" >&2
   exit 2
 fi
@@ -74,7 +71,7 @@ for t in "${targets[@]}"; do
   if [[ $rc -ne 0 || $findings -ne 0 ]]; then
     found=1
     summary+=("$t: FOUND a problem (exit $rc, $findings input(s) in $dir); log: $dir/log.txt")
-    grep -m3 -E 'ERROR|oracle|SUMMARY' "$dir/log.txt" | sed 's/^/    /' || true
+    grep -m3 -E 'ERROR: |tarsus fuzz oracle|SUMMARY: ' "$dir/log.txt" | sed 's/^/    /' || true
   else
     summary+=("$t: $execs executions in $seconds s, coverage $cov, corpus $units inputs, no finding")
   fi

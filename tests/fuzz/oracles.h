@@ -97,10 +97,10 @@ inline bool finite3(const vec3& v) {
 inline std::string checkMeshInput(const uint8_t* data, size_t size) {
     if (size == 0) return {};
     static const char* const kExtensions[4] = {".obj", ".off", ".ply", ".stl"};
-    const std::string path = (std::filesystem::temp_directory_path() /
-                              ("tarsus-fuzz-mesh-" + std::to_string(::getpid()) +
-                               kExtensions[data[0] & 3u]))
-                                 .string();
+    const std::string path =
+        (std::filesystem::temp_directory_path() /
+         ("tarsus-fuzz-mesh-" + std::to_string(::getpid()) + kExtensions[data[0] & 3u]))
+            .string();
     {
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         out.write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
@@ -129,8 +129,7 @@ inline std::string checkMeshInput(const uint8_t* data, size_t size) {
     for (const vec3& n : mesh.normals)
         if (!finite3(n)) return "non-finite normal";
     for (const auto& t : mesh.triangles) {
-        if (t[0] >= mesh.vertexCount() || t[1] >= mesh.vertexCount() ||
-            t[2] >= mesh.vertexCount())
+        if (t[0] >= mesh.vertexCount() || t[1] >= mesh.vertexCount() || t[2] >= mesh.vertexCount())
             return "triangle index out of range";
         if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return "repeated-index triangle kept";
     }
