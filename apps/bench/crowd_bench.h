@@ -24,7 +24,7 @@ struct BenchConfig {
     /// Wall-time budget of the measured steps: big crowds stop measuring once it is
     /// spent (after at least min_steps), so a full sweep stays within minutes. <= 0
     /// disables the cap. unit: s
-    float max_wall_seconds = 30.0f;
+    float max_wall_seconds = 20.0f;
     int min_steps = 20;  ///< measured steps whatever the budget, >= 3
     /// Wall-time budget of the warm-up (at least 3 warm-up steps). unit: s
     float max_warmup_wall_seconds = 6.0f;

@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> creatures_s, threads_s, lod_s, traj_s, ik_s;
     std::string species = "spider", json_path, csv_path, plot_dir, assets_flag;
     float seconds = 2.0f;
-    float budget_s = 30.0f;
+    float budget_s = 20.0f;
     uint64_t seed = 1;
     bool quick = false;
     cli.add_option("--creatures", creatures_s, "crowd sizes, e.g. 100,10000")->delimiter(',');
@@ -255,8 +255,9 @@ int main(int argc, char** argv) {
         trajs = parseList<bool>("--trajectories", traj_s, parseOnOff);
         iks = parseList<loco::IkSolverKind>("--ik", ik_s, parseIk);
     } catch (const CLI::ParseError& e) {
-        const int code = cli.exit(e);
-        return code == 0 ? 0 : 2;
+        if (e.get_exit_code() == 0) return cli.exit(e);  // --help
+        std::fprintf(stderr, "%s: %s\n", "tarsus-bench", e.what());  // one line
+        return 2;
     }
     auto assets = io::findAssetsDir(assets_flag);
     if (!assets) {

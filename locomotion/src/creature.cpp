@@ -392,13 +392,17 @@ void initCreature(Creature& c, const GaitDesc& gait, const SpawnDesc& at,
     }
     updateBody(c, q);
     resetLegsToRest(c, g);
-    // Fit the legs onto their planted feet.
+    // Fit the legs onto their planted feet, as a frame would (limits first, the
+    // unconstrained fallback when they stall): 50 constrained iterations that stall cost
+    // more than the rest of a 100,000-creature spawn.
     ik::FabrikSettings fs;
-    fs.max_iterations = 50;
+    fs.max_iterations = 10;
     fs.tolerance_m = kIkTolerance;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         const ik::ChainView ch = c.chain(i);
-        (void)ik::solveFabrik(fs, ch, c.legs.planted_ws[i]);
+        bool fell_back = false;
+        (void)solveLeg(LegSolve::kConstrained, fs, ch, c.legs.planted_ws[i], &fell_back);
+        if (fell_back) c.legs.flags[i] |= kLegLimitsStalled;
     }
 }
 
@@ -773,10 +777,23 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
         const float offs[3] = {0.0f, m.half_length_m, -m.half_length_m};
         const int count = offscreen || c.lod == LodLevel::kCoarse ? 1 : 3;
         const vec3 base = c.ctrl.root_ws + up * c.pelvis.height_m;
+        // The rays under the body (parallel and close together), as one packet; a single
+        // ray goes alone (a packet costs more than one incoherent or lone ray).
+        world::Ray body_rays[3];
+        world::RayHit body_hits[3];
         for (int k = 0; k < count; ++k) {
-            const world::RayHit h =
-                g.groundBelow(base + fwd * offs[k], up, probe * 0.5f, probe + c.pelvis.height_m);
-            ++rays;
+            body_rays[k].origin_ws = base + fwd * offs[k] + up * (probe * 0.5f);
+            body_rays[k].direction_ws = -up;
+            body_rays[k].t_max_m = probe * 0.5f + probe + c.pelvis.height_m;
+        }
+        if (count > 1)
+            g.raycastBatch(std::span<const world::Ray>(body_rays, size_t(count)),
+                           std::span<world::RayHit>(body_hits, size_t(count)));
+        else
+            body_hits[0] = g.raycast(body_rays[0]);
+        rays += uint64_t(count);
+        for (int k = 0; k < count; ++k) {
+            const world::RayHit& h = body_hits[k];
             if (h.hit && h.tag == world::SurfaceTag::kWalkable) {
                 heights[nh++] = glm::dot(h.point_ws - c.ctrl.root_ws, up);
                 normal += h.normal_ws;

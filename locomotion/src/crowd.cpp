@@ -3,16 +3,18 @@
 // Design note. Abdul Karim et al. 2013 animated dozens of creatures with level of detail;
 // tarsus aims at tens of thousands on two cores. Creatures are independent within a
 // frame except for separation steering, which reads a snapshot of every position taken
-// before the parallel part (a sorted uniform grid), so a creature's update depends only
-// on its own state, the read-only world and that snapshot: poses are bitwise identical
-// whatever the number of threads or the block size. The parallel part is a
+// before the parallel part (a sorted uniform grid, its cells found by hashing), so a
+// creature's update depends only on its own state, the read-only world and that
+// snapshot: poses are bitwise identical whatever the number of threads or the block
+// size. The parallel part is a
 // tbb::parallel_for over blocks of creatures; inside a block the stages run one after
 // the other over all its creatures (controller, gait, planner, pelvis, IK), which keeps
 // the per-stage timers cheap (five clock reads per block) and the data of one stage hot.
 // Metrics are accumulated per block in plain integers and merged with atomics, so they
-// too are independent of the split. Nothing allocates per frame after warm-up: leg data
-// lives in one block per creature, the grid vectors keep their capacity, and the
-// planner's scratch is thread_local.
+// too are independent of the split. Blocks hold at most block_size creatures and are
+// smaller for small crowds, so that both workers get several. Nothing allocates per frame
+// after warm-up: leg data lives in one block per creature, the grid vectors keep their
+// capacity, and the planner's scratch is thread_local.
 
 #include "tarsus/locomotion/crowd.h"
 
@@ -104,10 +106,36 @@ struct Crowd::Impl {
     DebugDraw* draw = nullptr;
     MetricsAccumulator metrics;
     StageTimes last, total;
-    // Separation snapshot.
+    // Separation snapshot: (cell key, creature) sorted, and an open-addressing table from
+    // cell key to its range in `grid` (hashing instead of binary searches keeps the
+    // neighbour lookup O(1) for 100,000 creatures).
+    struct CellRange {
+        uint64_t key;
+        uint32_t begin, end;
+    };
+    static constexpr uint64_t kNoCell = ~uint64_t(0);
     std::vector<std::pair<uint64_t, uint32_t>> grid;
+    std::vector<CellRange> cells;
+    uint64_t cell_mask = 0;
     std::vector<vec3> positions;
     float cell_m = 1.0f;
+
+    // A full 64-bit mix (splitmix64's finaliser): every key bit reaches the low bits.
+    static uint64_t cellHash(uint64_t key) {
+        key ^= key >> 33;
+        key *= 0xFF51AFD7ED558CCDull;
+        key ^= key >> 33;
+        key *= 0xC4CEB9FE1A85EC53ull;
+        return key ^ (key >> 33);
+    }
+
+    const CellRange* findCell(uint64_t key) const {
+        for (uint64_t h = cellHash(key) & cell_mask;; h = (h + 1) & cell_mask) {
+            const CellRange& c = cells[h];
+            if (c.key == key) return &c;
+            if (c.key == kNoCell) return nullptr;
+        }
+    }
 
     static constexpr uint32_t kNone = 0xFFFFFFFFu;
 
@@ -140,6 +168,18 @@ struct Crowd::Impl {
             grid[i] = {cellKey(int(q.x), int(q.y), int(q.z)), uint32_t(i)};
         }
         std::sort(grid.begin(), grid.end());
+        size_t cap = 16;
+        while (cap < 2 * n) cap *= 2;
+        cells.assign(cap, CellRange{kNoCell, 0, 0});
+        cell_mask = cap - 1;
+        for (size_t b = 0; b < n;) {
+            size_t e = b + 1;
+            while (e < n && grid[e].first == grid[b].first) ++e;
+            uint64_t h = cellHash(grid[b].first) & cell_mask;
+            while (cells[h].key != kNoCell) h = (h + 1) & cell_mask;
+            cells[h] = CellRange{grid[b].first, uint32_t(b), uint32_t(e)};
+            b = e;
+        }
     }
 
     vec3 separation(size_t i) const {
@@ -147,29 +187,29 @@ struct Crowd::Impl {
         const vec3 p = positions[i];
         const vec3 q = glm::floor(p / cell_m);
         vec3 push(0.0f);
-        // Keys of cells (x, y, z-1..z+1) are consecutive: one search per (x, y) column.
+        // The 27 cells around, in key order (as the sorted grid holds them).
         for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy) {
-                const uint64_t lo = cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) - 1);
-                const uint64_t hi = lo + 2;
-                auto it = std::lower_bound(grid.begin(), grid.end(),
-                                           std::pair<uint64_t, uint32_t>{lo, 0});
-                for (; it != grid.end() && it->first <= hi; ++it) {
-                    const uint32_t j = it->second;
-                    if (j == i) continue;
-                    const float r = c.model->radius_m + creatures[j].model->radius_m;
-                    vec3 d = projectOnPlane(p - positions[j], c.ctrl.up_ws);
-                    float len = glm::length(d);
-                    if (len >= r) continue;
-                    if (len < 1e-6f) {
-                        // Coincident: split by id, deterministically.
-                        const float a = float((c.id * 2654435761u) % 6283u) * 1e-3f;
-                        d = headingDirection(c.ctrl, c.id < creatures[j].id ? a : a + kPi);
-                        len = 1e-6f;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const CellRange* cell =
+                        findCell(cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) + dz));
+                    if (!cell) continue;
+                    for (uint32_t g = cell->begin; g < cell->end; ++g) {
+                        const uint32_t j = grid[g].second;
+                        if (j == i) continue;
+                        const float r = c.model->radius_m + creatures[j].model->radius_m;
+                        vec3 d = projectOnPlane(p - positions[j], c.ctrl.up_ws);
+                        float len = glm::length(d);
+                        if (len >= r) continue;
+                        if (len < 1e-6f) {
+                            // Coincident: split by id, deterministically.
+                            const float a = float((c.id * 2654435761u) % 6283u) * 1e-3f;
+                            d = headingDirection(c.ctrl, c.id < creatures[j].id ? a : a + kPi);
+                            len = 1e-6f;
+                        }
+                        push += (d / len) * (1.0f - len / r);
                     }
-                    push += (d / len) * (1.0f - len / r);
                 }
-            }
         return push * (settings.separation_gain * c.model->controller.max_speed_mps);
     }
 
@@ -460,7 +500,8 @@ size_t Crowd::stateBytes() const {
     const Impl& im = *impl_;
     size_t b = sizeof(Impl) + im.creatures.capacity() * sizeof(Creature) +
                im.ids.capacity() * sizeof(CreatureId) + im.index_of.capacity() * sizeof(uint32_t) +
-               im.grid.capacity() * sizeof(im.grid[0]) + im.positions.capacity() * sizeof(vec3);
+               im.grid.capacity() * sizeof(im.grid[0]) + im.positions.capacity() * sizeof(vec3) +
+               im.cells.capacity() * sizeof(Impl::CellRange);
     for (const Creature& c : im.creatures) b += c.legs.bytes + c.path_ws.capacity() * sizeof(vec3);
     for (const auto& [key, m] : im.models) b += m->bytes();
     return b;
