@@ -36,8 +36,9 @@ int main(int argc, char** argv) {
     try {
         cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        const int code = cli.exit(e);
-        return code == 0 ? 0 : 2;
+        if (e.get_exit_code() == 0) return cli.exit(e);  // --help
+        std::fprintf(stderr, "%s: %s\n", "tarsus-demo", e.what());  // one line
+        return 2;
     }
     for (const std::string& s : spawns) {
         const size_t colon = s.rfind(':');

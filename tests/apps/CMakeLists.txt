@@ -17,15 +17,19 @@ if(TARGET tarsus-demo)
                    --color ff00ff --tolerance 30 --min-pixels 20)
   set_tests_properties(tarsus-demo:smoke-run PROPERTIES TIMEOUT 300 FIXTURES_SETUP demo_png)
   set_tests_properties(tarsus-demo:smoke-png PROPERTIES FIXTURES_REQUIRED demo_png)
-  add_test(NAME tarsus-demo:bad-scene-exits-2
-           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-demo>;--scene;no-such-scene.json"
-                   -DCODE=2 -DREGEX=no-such-scene.json -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
-  add_test(NAME tarsus-demo:bad-spawn-exits-2
-           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-demo>;--spawn;spider:lots"
-                   -DCODE=2 -DREGEX=NAME:COUNT -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
-  add_test(NAME tarsus-demo:unknown-creature-exits-2
-           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-demo>;--spawn;unicorn:2"
-                   -DCODE=2 -DREGEX=unicorn -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+  # Bad files and arguments: exit 2 and one line on stderr naming the problem.
+  foreach(case "bad-scene|--scene|no-such-scene.json|no-such-scene.json"
+               "bad-spawn|--spawn|spider:lots|NAME:COUNT"
+               "unknown-creature|--spawn|unicorn:2|unicorn")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 3 regex)
+    list(SUBLIST parts 1 2 args)
+    string(REPLACE ";" "|" args "${args}")
+    add_test(NAME tarsus-demo:${name}-exits-2
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:tarsus-demo> "-DARGS=${args}"
+                     -DEXPECTED=2 -DREGEX=${regex} -P ${PROJECT_SOURCE_DIR}/tests/cmake/expect_exit.cmake)
+  endforeach()
 endif()
 
 if(TARGET tarsus-bench)
@@ -38,6 +42,6 @@ if(TARGET tarsus-bench)
            COMMAND ${CMAKE_COMMAND} -DFILE=${bj} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.cmake)
   set_tests_properties(tarsus-bench:json-schema PROPERTIES FIXTURES_REQUIRED bench_json)
   add_test(NAME tarsus-bench:bad-flag-exits-2
-           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:tarsus-bench>;--lod;maybe"
-                   -DCODE=2 -DREGEX=maybe -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:tarsus-bench> "-DARGS=--lod|maybe"
+                   -DEXPECTED=2 -DREGEX=maybe -P ${PROJECT_SOURCE_DIR}/tests/cmake/expect_exit.cmake)
 endif()

@@ -36,7 +36,7 @@ if(TARGET tarsus-terrain)
     string(REPLACE ";" "|" args "${parts}")
     add_test(NAME tarsus-terrain:${name}-exits-2
       COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:tarsus-terrain> "-DARGS=${args}" -DEXPECTED=2
-              -P "${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake")
+              -P "${PROJECT_SOURCE_DIR}/tests/cmake/expect_exit.cmake")
   endforeach()
   set_tests_properties(tarsus-terrain:bad-up-exits-2 PROPERTIES FIXTURES_REQUIRED terrain_cli_files)
 endif()
