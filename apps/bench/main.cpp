@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -255,8 +256,13 @@ int main(int argc, char** argv) {
         trajs = parseList<bool>("--trajectories", traj_s, parseOnOff);
         iks = parseList<loco::IkSolverKind>("--ik", ik_s, parseIk);
     } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return cli.exit(e);  // --help
+        if (e.get_exit_code() == 0) return cli.exit(e);              // --help
         std::fprintf(stderr, "%s: %s\n", "tarsus-bench", e.what());  // one line
+        return 2;
+    }
+    // CLI11's Range check lets NaN through (every comparison with NaN is false).
+    if (!std::isfinite(seconds)) {
+        std::fprintf(stderr, "tarsus-bench: --seconds: must be a finite number, got nan\n");
         return 2;
     }
     auto assets = io::findAssetsDir(assets_flag);

@@ -290,7 +290,18 @@ int main(int argc, char** argv) {
     app.add_option("--seed", seed, "random seed for targets and start poses");
     std::string filter;
     app.add_option("--filter", filter, "run only the cases whose name contains this text");
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // One line on stderr and status 2, as every tarsus program (CLI11_PARSE printed
+        // two lines and returned CLI11's own code).
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::string what = e.what();
+        for (char& c : what)
+            if (c == '\n' || c == '\r') c = ' ';
+        std::fprintf(stderr, "tarsus-ik-bench: %s\n", what.c_str());
+        return 2;
+    }
 
     const size_t reachable_n = quick ? 32 : 1000;
     const size_t unreachable_n = quick ? 16 : 200;

@@ -146,6 +146,11 @@ int main(int argc, char** argv) {
         if (e.get_exit_code() == 0) return app.exit(e);
         return fail(e.what());
     }
+    // CLI11's Range and PositiveNumber checks let NaN through (every comparison with NaN
+    // is false): a NaN --dt or --seconds made the frame count undefined and the run
+    // endless (found by the reliability catalogue).
+    if (!std::isfinite(opt.seconds)) return fail("--seconds: must be a finite number, got nan");
+    if (!std::isfinite(opt.dt)) return fail("--dt: must be a finite number, got nan");
     if (opt.terrain.empty() && (app.count("--up") || app.count("--scale")))
         return fail("--up and --scale apply to a --terrain mesh; give --terrain too");
 

@@ -8,7 +8,6 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # The tree's root, also when this folder is added by tests/reliability/standalone.
 get_filename_component(TARSUS_RELIABILITY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
-set(PROJECT_SOURCE_DIR "${TARSUS_RELIABILITY_ROOT}")
 
 tarsus_test(tarsus-reliability-tests
   SOURCES extreme_params_test.cpp fuzz_replay_test.cpp
@@ -55,9 +54,12 @@ foreach(case IN LISTS cases)
   if(NOT TARGET ${program})
     continue()
   endif()
-  string(REPLACE ";" "\\;" args "${parts}")
+  set(cmd "$<TARGET_FILE:${program}>")
+  if(parts)
+    string(APPEND cmd ";${parts}")
+  endif()
   add_test(NAME tarsus-reliability:cli-${name}
-    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:${program}>\\;${args}" "-DREGEX=${regex}"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" "-DREGEX=${regex}"
             -P "${CMAKE_CURRENT_SOURCE_DIR}/expect_refusal.cmake")
   set_tests_properties(tarsus-reliability:cli-${name} PROPERTIES TIMEOUT 120
     ENVIRONMENT "TARSUS_ASSETS=${assets}")

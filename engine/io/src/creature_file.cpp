@@ -193,6 +193,7 @@ void readLeg(const Json& v, const std::string& path, const std::string& file, Wa
             if (m->get<bool>()) mirror_name = mirroredLegName(leg.name);
         } else if (m->is_string() && !m->get<std::string>().empty()) {
             mirror_name = m->get<std::string>();
+            detail::requireNoControlCharacter(mirror_name, o.childPath("mirror"), *m);
         } else {
             fail(o.childPath("mirror"),
                  "must be true, false or the mirrored leg's name, got " + detail::describe(*m));

@@ -51,8 +51,17 @@ void fail(const std::string& path, const std::string& what) {
     throw FieldError{path.empty() ? what : path + ": " + what};
 }
 
+bool hasControlCharacter(const std::string& s) {
+    return std::any_of(s.begin(), s.end(),
+                       [](char c) { return static_cast<unsigned char>(c) < 0x20; });
+}
+
 std::string joinPath(const std::string& prefix, const std::string& key) {
-    return prefix.empty() ? key : prefix + "." + key;
+    // A key holding "\r" or "\n" once split a message over two lines (a fuzzer finding).
+    const std::string shown = hasControlCharacter(key)
+                                  ? Json(key).dump(-1, ' ', false, Json::error_handler_t::replace)
+                                  : key;
+    return prefix.empty() ? shown : prefix + "." + shown;
 }
 
 std::string indexPath(const std::string& prefix, size_t index) {
@@ -84,6 +93,12 @@ std::string describe(const Json& v) {
         case Json::value_t::object: return "an object";
         default: return v.type_name();
     }
+}
+
+void requireNoControlCharacter(const std::string& s, const std::string& path, const Json& v) {
+    // Names and paths are echoed in messages; a newline in one would split the message.
+    if (hasControlCharacter(s))
+        fail(path, "must not contain control characters (tab, newline...), got " + describe(v));
 }
 
 namespace {
@@ -343,7 +358,9 @@ bool ObjectReader::boolean(const char* key, bool fallback) {
 std::string ObjectReader::string(const char* key) {
     const Json& v = require(key);
     if (!v.is_string()) fail(childPath(key), "must be a string, got " + describe(v));
-    return v.get<std::string>();
+    const std::string& text = v.get_ref<const std::string&>();
+    requireNoControlCharacter(text, childPath(key), v);
+    return text;
 }
 
 std::string ObjectReader::string(const char* key, const std::string& fallback) {

@@ -40,7 +40,14 @@ std::string describe(const Json& v);
 /// Shortest text that reads back as the same float.
 std::string formatNumber(double v);
 
-/// "a.b" from "a" and "b"; "b" when the prefix is empty.
+/// True when `s` holds a control character (U+0000 to U+001F): such text would break a
+/// one-line message, so keys are shown escaped and string values are refused.
+bool hasControlCharacter(const std::string& s);
+/// Fails "path: must not contain control characters, got string ..." when it does.
+void requireNoControlCharacter(const std::string& s, const std::string& path, const Json& v);
+
+/// "a.b" from "a" and "b"; "b" when the prefix is empty. A key with a control character
+/// is written as a JSON string ("a.\"x\\ny\"") so that the path stays on one line.
 std::string joinPath(const std::string& prefix, const std::string& key);
 /// "a[3]".
 std::string indexPath(const std::string& prefix, size_t index);

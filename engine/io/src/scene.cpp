@@ -231,6 +231,8 @@ SceneDesc readScene(const Json& root, const std::string& label, Warnings* warnin
     return s;
 }
 
+bool sameMotion(const world::Motion& a, const world::Motion& b);
+
 Json motionJson(const world::Motion& m) {
     const world::Motion d;
     Json o = Json::object();
@@ -313,8 +315,9 @@ std::string sceneToJson(const SceneDesc& s) {
         j["position"] = encodeVec3(ob.position_ws);
         if (ob.yaw_rad != 0.0f) j["yaw_deg"] = encodeDegrees(ob.yaw_rad);
         j["tag"] = ob.tag == world::SurfaceTag::kForbidden ? "forbidden" : "walkable";
-        if (ob.motion.kind != world::MotionKind::kStatic || !ob.motion.path_ws.empty())
-            j["motion"] = motionJson(ob.motion);
+        // Any field off its default is saved, even for a static motion (a static motion
+        // with a speed once lost it on save: load(save(x)) != x, a fuzzer finding).
+        if (!sameMotion(ob.motion, world::Motion{})) j["motion"] = motionJson(ob.motion);
         obs.push_back(std::move(j));
     }
     o["obstacles"] = std::move(obs);

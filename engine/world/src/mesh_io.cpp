@@ -19,9 +19,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <sstream>
 #include <unordered_map>
@@ -163,13 +165,39 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
     return checkCounts(path, nv, nf, min_bytes, size, s);
 }
 
+// A PLY scalar type name (the classic and the sized spellings).
+bool plyType(const std::string& t) {
+    static const char* const kTypes[] = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                         "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                         "int32", "uint32", "float32", "float64"};
+    return std::find(std::begin(kTypes), std::end(kTypes), t) != std::end(kTypes);
+}
+
+// Where the PLY header ends: the start of the first line whose first token is
+// "end_header", or npos. OpenMesh reads the header token by token until that keyword;
+// a header without it (say "comment end_header", or "end_heade" glued to garbage) made
+// its reader loop forever at the end of the file (a fuzzer finding).
+size_t plyHeaderEnd(const std::string& head) {
+    size_t line = 0;
+    while (line < head.size()) {
+        size_t eol = head.find('\n', line);
+        if (eol == std::string::npos) eol = head.size();
+        std::istringstream ls(head.substr(line, eol - line));
+        std::string key;
+        ls >> key;
+        if (key == "end_header") return line;
+        line = eol + 1;
+    }
+    return std::string::npos;
+}
+
 Status prevalidatePly(const std::string& path, const std::string& head, uint64_t size,
                       HeaderInfo& info, const MeshLoadSettings& s) {
-    const size_t end = head.find("end_header");
+    const size_t end = plyHeaderEnd(head);
     if (head.compare(0, 3, "ply") != 0)
         return fileError(path, "malformed PLY header: the file does not start with 'ply'");
     if (end == std::string::npos)
-        return fileError(path, "malformed PLY header: no 'end_header' in the first " +
+        return fileError(path, "malformed PLY header: no 'end_header' line in the first " +
                                    countText(kHeadBytes / 1024) + " KiB");
     const size_t bad = firstBinaryByte(head, end);
     if (bad != std::string::npos)
@@ -186,16 +214,25 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                          std::max<uint64_t>(1, current_props) * (ascii ? 2 : 1);
     };
     uint64_t other = 0;
+    size_t line_number = 0;
     while (std::getline(in, line)) {
+        ++line_number;
         std::istringstream ls(line);
         std::string key;
         ls >> key;
         if (key == "format") {
-            ls >> format;
+            std::string version;
+            ls >> format >> version;
             if (format != "ascii" && format != "binary_little_endian" &&
                 format != "binary_big_endian")
                 return fileError(
                     path, "malformed PLY header: unknown format '" + format.substr(0, 24) + "'");
+            // OpenMesh reads the version as a number; a failed read made it loop forever.
+            char* stop = nullptr;
+            (void)std::strtod(version.c_str(), &stop);
+            if (version.empty() || *stop != '\0')
+                return fileError(path, "malformed PLY header: format version '" +
+                                           version.substr(0, 24) + "' is not a number");
             ascii = format == "ascii";
         } else if (key == "element") {
             closeElement();
@@ -212,7 +249,26 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                 return fileError(path, "header claims " + countText(n) + " " + name.substr(0, 24) +
                                            " elements (limit " + countText(s.max_elements) + ")");
         } else if (key == "property") {
+            // "property TYPE NAME" or "property list COUNT_TYPE ITEM_TYPE NAME": a short
+            // line would make OpenMesh take the next line's keyword as the name.
+            std::string type, a, b, c;
+            ls >> type >> a >> b >> c;
+            const bool list = type == "list";
+            if (a.empty() || (list && c.empty()))
+                return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                           ": incomplete 'property' line");
+            const std::string* types[2] = {list ? &a : &type, list ? &b : nullptr};
+            for (const std::string* t : types)
+                if (t && !plyType(*t))
+                    return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                               ": unknown property type '" + t->substr(0, 24) +
+                                               "'");
             ++current_props;
+        } else if (!key.empty() && key != "ply" && key != "comment" && key != "obj_info") {
+            return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                       ": unknown keyword '" + key.substr(0, 24) +
+                                       "' (expected format, element, property, comment, "
+                                       "obj_info or end_header)");
         }
     }
     closeElement();
