@@ -265,6 +265,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "tarsus-bench: --seconds: must be a finite number, got nan\n");
         return 2;
     }
+    if (!std::isfinite(budget_s)) {
+        std::fprintf(stderr, "tarsus-bench: --budget: must be a finite number, got nan\n");
+        return 2;
+    }
     auto assets = io::findAssetsDir(assets_flag);
     if (!assets) {
         std::fprintf(stderr, "tarsus-bench: %s\n", assets.error().c_str());
