@@ -69,7 +69,7 @@ endforeach()
 if(TARGET tarsus-sim)
   add_test(NAME tarsus-reliability:soak-short
     COMMAND bash "${TARSUS_RELIABILITY_ROOT}/scripts/soak.sh" --sim $<TARGET_FILE:tarsus-sim>
-            --creatures 24 --seconds 60 --out "${CMAKE_CURRENT_BINARY_DIR}/soak-short")
+            --creatures 48 --seconds 60 --out "${CMAKE_CURRENT_BINARY_DIR}/soak-short")
   set_tests_properties(tarsus-reliability:soak-short PROPERTIES TIMEOUT 600
     ENVIRONMENT "TARSUS_ASSETS=${assets}")
 endif()
