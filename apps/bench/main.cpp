@@ -349,22 +349,26 @@ int main(int argc, char** argv) {
                 "slide_mm", "ikerr99", "nan", "steps");
     std::vector<BenchResult> results;
     Stopwatch sweep_wall;
+    // Progress only on a terminal: in a log or a pipe, stderr holds just the error line.
+    const bool tty = ::isatty(2);
     for (size_t i = 0; i < configs.size(); ++i) {
         const BenchConfig& c = configs[i];
-        std::fprintf(stderr, "[%zu/%zu] %d %s, %d thread(s), LOD %s ...\r", i + 1, configs.size(),
-                     c.creatures, c.species.c_str(), c.threads, c.lod ? "on" : "off");
-        std::fflush(stderr);
+        if (tty) {
+            std::fprintf(stderr, "[%zu/%zu] %d %s, %d thread(s), LOD %s ...\r", i + 1,
+                         configs.size(), c.creatures, c.species.c_str(), c.threads,
+                         c.lod ? "on" : "off");
+            std::fflush(stderr);
+        }
         auto r = runBench(c, *assets);
+        if (tty) std::fprintf(stderr, "\r%*s\r", 70, "");
         if (!r) {
-            std::fprintf(stderr, "\ntarsus-bench: %s\n", r.error().c_str());
+            std::fprintf(stderr, "tarsus-bench: %s\n", r.error().c_str());
             return 2;
         }
-        if (::isatty(2)) std::fprintf(stderr, "\r%*s\r", 70, "");
         printRow(*r);
         std::fflush(stdout);
         results.push_back(std::move(r).value());
     }
-    std::fprintf(stderr, "\n");
     std::printf("%zu configurations in %.0f s\n", results.size(), sweep_wall.elapsedS());
 
     if (!json_path.empty()) {
