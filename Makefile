@@ -3,7 +3,7 @@
 JOBS ?= $(shell nproc)
 PRESET ?= release
 
-.PHONY: all deps configure build demo test bench sanitize format clean
+.PHONY: all deps configure build demo test bench sanitize fuzz soak format clean
 
 all: build
 
@@ -27,6 +27,14 @@ bench: build
 
 sanitize:
 	$(MAKE) test PRESET=asan
+
+# libFuzzer (clang): every target for FUZZ_SECONDS (default 60) on its seed corpus.
+fuzz: deps
+	@bash scripts/fuzz.sh $(or $(FUZZ_SECONDS),60)
+
+# tarsus-sim on the playground with moving obstacles: no NaN, nobody lost, flat memory.
+soak: build
+	@bash scripts/soak.sh --sim build/$(PRESET)/bin/tarsus-sim --creatures 500 --seconds 60 --no-trace
 
 format:
 	git ls-files -z '*.h' '*.hpp' '*.cpp' '*.cc' | xargs -0 -r clang-format -i
