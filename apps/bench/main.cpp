@@ -151,11 +151,14 @@ Status writePlots(const std::string& dir, const std::vector<BenchResult>& runs) 
     std::ostringstream stages;
     for (const auto& r : runs)
         if (r.config.trajectories && r.config.ik == loco::IkSolverKind::kConstrainedFabrik &&
-            !r.config.lod)
-            stages << r.config.creatures << "x" << r.config.threads << "t "
-                   << r.stages_us.controller << " " << r.stages_us.gait << " "
-                   << r.stages_us.planner << " " << r.stages_us.pelvis << " " << r.stages_us.ik
-                   << "\n";
+            !r.config.lod) {
+            // Per creature, so that crowds of 1 and 100,000 share one linear axis.
+            const double n = double(r.config.creatures);
+            stages << r.config.creatures << "x" << r.config.threads << "t"
+                   << (r.config.species == "mixed" ? "-mixed " : " ") << r.stages_us.controller / n
+                   << " " << r.stages_us.gait / n << " " << r.stages_us.planner / n << " "
+                   << r.stages_us.pelvis / n << " " << r.stages_us.ik / n << "\n";
+        }
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,560\nset grid\nset key left top\nset logscale x\n"
        << "set xlabel 'creatures'\n"
@@ -166,8 +169,9 @@ Status writePlots(const std::string& dir, const std::vector<BenchResult>& runs) 
        << "set title 'cost per creature'\nplot " << plot_cost << "\n"
        << "set output 'stages.png'\nunset logscale x\nset style data histograms\n"
        << "set style histogram rowstacked\nset style fill solid 0.8\nset boxwidth 0.7\n"
-       << "set xtics rotate by -45\nset ylabel 'CPU µs per step (all threads)'\nset logscale y\n"
-       << "set title 'stage breakdown (LOD off)'\n"
+       << "set xtics rotate by -45\nunset logscale\n"
+       << "set ylabel 'CPU µs per creature-step (all threads)'\n"
+       << "set title 'stage breakdown per creature (LOD off; creatures x threads)'\n"
        << "plot 'stages.dat' using 2:xtic(1) title 'controller', '' using 3 title 'gait', "
        << "'' using 4 title 'planner', '' using 5 title 'pelvis', '' using 6 title 'IK'\n";
     if (Status st = writeFileAtomic(dir + "/bench.dat", data.str()); !st) return st;
