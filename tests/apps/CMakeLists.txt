@@ -16,6 +16,11 @@ if(TARGET tarsus-demo)
            COMMAND tarsus-png-check ${shot} --size 960x540 --nonuniform
                    --color ff00ff --tolerance 30 --min-pixels 20)
   set_tests_properties(tarsus-demo:smoke-run PROPERTIES TIMEOUT 300 FIXTURES_SETUP demo_png)
+  if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+    # Mesa's unloaded driver leaks unattributable bytes: see tests/engine/render/CMakeLists.txt.
+    set_tests_properties(tarsus-demo:smoke-run PROPERTIES
+                         ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
   set_tests_properties(tarsus-demo:smoke-png PROPERTIES FIXTURES_REQUIRED demo_png)
   # Bad files and arguments: exit 2 and one line on stderr naming the problem.
   foreach(case "bad-scene|--scene|no-such-scene.json|no-such-scene.json"

@@ -7,3 +7,11 @@ find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME tarsus-render-tests:gl
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" $<TARGET_FILE:tarsus-render-tests> "[gl]")
 set_tests_properties(tarsus-render-tests:gl PROPERTIES TIMEOUT 300)
+# Under AddressSanitizer, Mesa's software driver is unloaded before LeakSanitizer runs,
+# so its small allocations (2 × 56 bytes per window) show as "<unknown module>" and no
+# suppression can name them: leak detection is off for the window tests only (ASan's
+# memory checks and UBSan stay on; every other test keeps leak detection).
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+  set_tests_properties(tarsus-render-tests:gl PROPERTIES
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
