@@ -30,7 +30,7 @@ sanitize:
 
 # libFuzzer (clang): every target for FUZZ_SECONDS (default 60) on its seed corpus.
 fuzz: deps
-	@bash scripts/fuzz.sh $(or $(FUZZ_SECONDS),60)
+	@FUZZ_SEED=$(FUZZ_SEED) bash scripts/fuzz.sh $(or $(FUZZ_SECONDS),60)
 
 # tarsus-sim on the playground with moving obstacles: no NaN, nobody lost, flat memory.
 soak: build

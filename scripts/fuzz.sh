@@ -9,7 +9,9 @@
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     (default 60 s, every target)
 # Environment: FUZZ_BUILD (build folder, default build/fuzz), FUZZ_OUT (where
 # the scratch corpora, logs and findings go, default FUZZ_BUILD/runs), JOBS (build
-# parallelism, default 2), FUZZ_KEEP_CORPUS=1 keeps the grown corpora in FUZZ_OUT.
+# parallelism, default 2), FUZZ_KEEP_CORPUS=1 keeps the grown corpora in FUZZ_OUT,
+# FUZZ_SEED=N fixes libFuzzer's random seed (CI pins one, so that a CI finding replays
+# here with the same command; unset, every run explores afresh).
 # Exit status: 0 nothing found, 1 a finding, 2 bad usage or build failure.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -57,11 +59,13 @@ for t in "${targets[@]}"; do
   cp -r "$root/tests/fuzz/corpus/$t/." "$dir/corpus/"
   seeds=("$dir/corpus")
   [[ -d "$root/tests/fuzz/regressions/$t" ]] && seeds+=("$root/tests/fuzz/regressions/$t")
-  echo "fuzz.sh: $t for $seconds s"
+  echo "fuzz.sh: $t for $seconds s${FUZZ_SEED:+, seed $FUZZ_SEED}"
   rc=0
   # -timeout: one input taking over 10 s is a hang; -rss_limit_mb: a lying header that
   # allocates gigabytes is a finding (oom-*).
-  (cd "$dir" && "$build/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  seed_flag=()
+  [[ -n "${FUZZ_SEED:-}" ]] && seed_flag=(-seed="$FUZZ_SEED")
+  (cd "$dir" && "$build/fuzz/$t" "${seed_flag[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 "${seeds[@]}" >"$dir/log.txt" 2>&1) || rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$dir/log.txt" | grep -o '[0-9]*$' || echo "?")
   cov=$(grep -o 'cov: [0-9]*' "$dir/log.txt" | tail -1 | grep -o '[0-9]*' || echo "?")

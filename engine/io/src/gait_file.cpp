@@ -44,11 +44,14 @@ loco::GaitDesc readGait(const Json& root, const std::string& label, Warnings* wa
     g.feet_spacing_scale = o.number("feet_spacing_scale", g.feet_spacing_scale);
     g.stand_speed_mps = o.number("stand_speed_mps", g.stand_speed_mps);
     o.finish();
-    if (g.pattern != loco::GaitPattern::kExplicit && !g.phase_offsets.empty())
+    if (g.pattern != loco::GaitPattern::kExplicit && !g.phase_offsets.empty()) {
+        // Dropped, not kept: a kept list would be saved back and warn again on every load.
         emitWarning(warnings, label +
                                   ": phase_offsets: used only by the \"explicit\" pattern, "
                                   "ignored by \"" +
-                                  pattern + "\"");
+                                  pattern + "\" (dropped)");
+        g.phase_offsets.clear();
+    }
     // validateGait names the struct's fields, which are the file's keys.
     if (Status s = loco::validateGait(g); !s) throw detail::FieldError{s.error()};
     return g;

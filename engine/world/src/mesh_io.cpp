@@ -19,12 +19,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -140,6 +142,36 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
     }
     std::string tok;
     if (binary) in >> tok;  // "BINARY"
+    if (!binary) {
+        // OpenMesh's text reader takes line 1 as the header and reads the counts from
+        // line 2 as they stand: counts on line 1 ("OFF 8 6 0"), a comment or a blank line
+        // before them left its counts unset, and it reserved gigabytes (a fuzzer finding).
+        const size_t eol1 = head.find('\n');
+        const std::string line1 = head.substr(0, eol1);
+        std::istringstream l1(line1);
+        std::string first, extra;
+        l1 >> first >> extra;
+        if (!extra.empty())
+            return fileError(path, "malformed OFF header: line 1 must hold only '" + magic +
+                                       "' (the counts go on line 2), got '" +
+                                       extra.substr(0, 16) + "' after it");
+        const size_t eol2 = eol1 == std::string::npos ? eol1 : head.find('\n', eol1 + 1);
+        const std::string line2 =
+            eol1 == std::string::npos ? std::string{} : head.substr(eol1 + 1, eol2 - eol1 - 1);
+        std::istringstream l2(line2);
+        size_t numbers = 0;
+        while (l2 >> tok) {
+            uint64_t v = 0;
+            if (!parseCount(tok, v))
+                return fileError(path, "malformed OFF header: line 2 must hold the vertex, face "
+                                       "and edge counts and nothing else, got '" +
+                                           tok.substr(0, 16) + "'");
+            ++numbers;
+        }
+        if (numbers < (magic.find('n') != std::string::npos ? 4u : 3u))
+            return fileError(path, "malformed OFF header: line 2 must hold the vertex, face and "
+                                   "edge counts (no comment or blank line before them)");
+    }
     std::vector<uint64_t> counts;
     const size_t wanted = magic.find('n') != std::string::npos ? 4 : 3;  // nOFF: dimension first
     while (counts.size() < wanted && in >> tok) {
@@ -315,22 +347,109 @@ bool nonFiniteToken(std::string_view t) {
     return low == "nan" || low.rfind("nan(", 0) == 0 || low == "inf" || low == "infinity";
 }
 
-// Scans the coordinate lines of a text mesh for NaN/inf tokens. Streams the file once
-// (no whole-file buffer). `data_from_line`: first line that holds numbers (OFF, PLY).
+// Does the whole token parse as a finite number (strtod, nothing left over)?
+bool finiteNumberToken(const std::string& t) {
+    if (t.empty()) return false;
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    return end == t.c_str() + t.size() && std::isfinite(v);
+}
+
+// Parses one OBJ index ("12", "-3"); empty means "absent". False if it is not an integer,
+// or (when `defined` is given) is zero or names an element not defined above it.
+bool objIndexOk(std::string_view t, std::optional<uint64_t> defined, bool may_be_absent) {
+    if (t.empty()) return may_be_absent;
+    if (t[0] == '-') t.remove_prefix(1);
+    if (t.empty() || t.size() > 18) return false;
+    uint64_t v = 0;
+    for (char c : t) {
+        if (c < '0' || c > '9') return false;
+        v = v * 10 + uint64_t(c - '0');
+    }
+    return !defined || (v >= 1 && v <= *defined);
+}
+
+// OpenMesh's OBJ reader asserts (aborts the process) on a face whose vertex list it
+// cannot parse, and trusts indices. So every OBJ line OpenMesh acts on is checked here:
+// 'v', 'vt' and 'vn' need numbers (so the counts below are the reader's counts), and a
+// face needs at least three corners "v", "v/t", "v//n" or "v/t/n" of integers, whose
+// texture and normal indices name elements defined above it (1-based, or negative =
+// relative to the end). A vertex index out of range is the reader's to drop (counted in
+// MeshLoadReport::faces_dropped).
+struct ObjCounts {
+    uint64_t v = 0, vt = 0, vn = 0, faces = 0;
+};
+
+Status checkObjLine(const std::string& path, size_t n, std::istringstream& ls,
+                    const std::string& key, ObjCounts& c) {
+    std::string tok;
+    auto bad = [&](const std::string& what) {
+        return fileError(path, "line " + countText(n) + ": " + what);
+    };
+    if (key == "v" || key == "vn" || key == "vt") {
+        const size_t need = key == "vt" ? 1 : 3;
+        size_t numbers = 0;
+        while (ls >> tok) {
+            if (nonFiniteToken(tok))
+                return bad("non-finite coordinate '" + tok.substr(0, 16) +
+                           "' (text readers cannot skip it safely; fix or remove the vertex)");
+            if (!finiteNumberToken(tok))
+                return bad("'" + key + "' has a non-number '" + tok.substr(0, 16) + "'");
+            ++numbers;
+        }
+        if (numbers < need)
+            return bad("'" + key + "' needs " + countText(need) + " numbers, got " +
+                       countText(numbers));
+        (key == "v" ? c.v : key == "vn" ? c.vn : c.vt)++;
+        return {};
+    }
+    if (key != "f") return {};
+    size_t corners = 0;
+    while (ls >> tok) {
+        const size_t s1 = tok.find('/');
+        const size_t s2 = s1 == std::string::npos ? s1 : tok.find('/', s1 + 1);
+        const std::string_view t(tok);
+        const std::string_view vi = t.substr(0, s1);
+        const std::string_view ti =
+            s1 == std::string::npos ? std::string_view{} : t.substr(s1 + 1, s2 - s1 - 1);
+        const std::string_view ni = s2 == std::string::npos ? std::string_view{} : t.substr(s2 + 1);
+        const bool shape_ok = (s2 == std::string::npos || tok.find('/', s2 + 1) == std::string::npos) &&
+                              (s2 == std::string::npos || !ni.empty());
+        if (!shape_ok || !objIndexOk(vi, std::nullopt, false) || !objIndexOk(ti, c.vt, true) ||
+            !objIndexOk(ni, c.vn, true))
+            return bad("face corner '" + tok.substr(0, 24) +
+                       "' is not v, v/t, v//n or v/t/n with texture and normal indices of "
+                       "elements defined above it (" +
+                       countText(c.vt) + " vt, " + countText(c.vn) + " vn so far)");
+        ++corners;
+    }
+    if (corners < 3) return bad("face with " + countText(corners) + " corners (needs 3 or more)");
+    ++c.faces;
+    return {};
+}
+
+// Scans the lines of a text mesh: NaN/inf tokens in coordinates (all formats), and the
+// OBJ lines OpenMesh acts on (checkObjLine). Streams the file once (no whole-file
+// buffer). `data_from_line`: first line that holds numbers (OFF, PLY).
 Status scanTextCoordinates(const std::string& path, const std::string& ext, size_t data_from_line,
                            HeaderInfo& info) {
     std::ifstream f(path, std::ios::binary);
     std::string line;
     size_t n = 0;
-    uint64_t obj_faces = 0;
+    ObjCounts obj;
+    const bool is_obj = ext == ".obj";
     while (std::getline(f, line)) {
         ++n;
         if (n < data_from_line) continue;
-        if (ext == ".obj") {
-            const size_t first = line.find_first_not_of(" \t");
-            if (first != std::string::npos && line[first] == 'f' && first + 1 < line.size() &&
-                (line[first + 1] == ' ' || line[first + 1] == '\t'))
-                ++obj_faces;
+        if (is_obj) {
+            // Only lines that can start with "v" or "f" matter to the reader's counts.
+            const size_t first = line.find_first_not_of(" \t\r\f\v");
+            if (first == std::string::npos || (line[first] != 'v' && line[first] != 'f')) continue;
+            std::istringstream ls(line);
+            std::string key;
+            ls >> key;
+            if (Status st = checkObjLine(path, n, ls, key, obj); !st) return st;
+            continue;
         }
         // Fast path: a NaN or inf spelling needs an 'n' or an 'N' ("nan", "inf"); most
         // coordinate lines have none, so the tokenizer runs on few lines.
@@ -338,9 +457,8 @@ Status scanTextCoordinates(const std::string& path, const std::string& ext, size
         std::istringstream ls(line);
         std::string tok;
         if (!(ls >> tok) || tok[0] == '#') continue;
-        if (ext == ".obj" && tok != "v" && tok != "vn") continue;
         if (ext == ".stl" && tok != "vertex") continue;
-        // OBJ and STL lines start with a keyword; OFF and PLY data lines with a number.
+        // STL lines start with a keyword; OFF and PLY data lines with a number.
         bool is_data = ext == ".off" || ext == ".ply";
         do {
             if (is_data && nonFiniteToken(tok))
@@ -350,7 +468,7 @@ Status scanTextCoordinates(const std::string& path, const std::string& ext, size
             is_data = true;
         } while (ls >> tok);
     }
-    if (ext == ".obj") info.faces = obj_faces;
+    if (is_obj) info.faces = obj.faces;
     return {};
 }
 

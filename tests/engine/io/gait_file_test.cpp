@@ -38,7 +38,7 @@ TEST_CASE("parseGait reads the file form", "[io][gait]") {
         REQUIRE(loco::validateGait(*g, 4).ok());
         REQUIRE_FALSE(loco::validateGait(*g, 6).ok());
     }
-    SECTION("offsets with a named pattern are kept but warned about; unknown keys warned") {
+    SECTION("offsets with a named pattern are dropped with a warning; unknown keys warned") {
         Warnings w;
         auto g =
             parseGait(R"({"pattern": "wave", "phase_offsets": [0.5], "tempo": 3})", "w.json", &w);
@@ -46,6 +46,12 @@ TEST_CASE("parseGait reads the file form", "[io][gait]") {
         REQUIRE(w.size() == 2);
         REQUIRE(w[0] == "w.json: tempo: unknown key, ignored");
         REQUIRE(contains(w[1], "w.json: phase_offsets: used only by the \"explicit\" pattern"));
+        // Dropped, so that a save and a load give the same gait and no warning again.
+        REQUIRE(g->phase_offsets.empty());
+        Warnings again;
+        auto g2 = parseGait(gaitToJson(*g), "w.json", &again);
+        REQUIRE(g2.ok());
+        REQUIRE(again.empty());
     }
 }
 

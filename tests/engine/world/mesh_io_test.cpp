@@ -207,6 +207,59 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             dir.write("comment.obj", "# nan info inf\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
         CHECK(loadMesh(c).ok());
     }
+    SECTION("OBJ lines the reader would choke on are refused with their line") {
+        // OpenMesh's OBJ reader aborts the process (an assertion) on a face whose corner
+        // list it cannot parse, and trusts indices: each case must be a one-line error.
+        const std::string quad = "v 0 0 0\nv 1 0 0\nv 1 0 -1\nv 0 0 -1\n";
+        const std::pair<const char*, const char*> cases[] = {
+            {"f /5 2 3 4\n", "line 5: face corner '/5'"},  // the fuzzer's find
+            {"f\n", "line 5: face with 0 corners"},
+            {"f 1 2\n", "face with 2 corners"},
+            {"f 1 2 3/1\n", "face corner '3/1'"},  // no vt defined
+            {"f 1 2 3//1\n", "face corner '3//1'"},  // no vn defined
+            {"f 1 2 3x\n", "face corner '3x'"},
+            {"f 1 2 3/1/1/1\n", "face corner '3/1/1/1'"},
+            {"v 1 2\nf 1 2 3\n", "line 5: 'v' needs 3 numbers, got 2"},
+            {"vn 1 x 0\nf 1 2 3\n", "line 5: 'vn' has a non-number 'x'"},
+            {"f 1 2 3 \\\n4\n", "face corner '\\'"},
+        };
+        int i = 0;
+        for (const auto& [tail, message] : cases) {
+            const auto path = dir.write("bad" + std::to_string(i++) + ".obj", quad + tail);
+            INFO(tail);
+            requireFileError(loadMesh(path), path, message);
+        }
+        // The same faces written correctly load: relative indices, v/t, v//n, v/t/n.
+        const auto ok = dir.write(
+            "good.obj", quad + "vt 0 0\nvt 1 0\nvn 0 1 0\nf 1/1/1 2/2/1 3//1\nf -4 -2 -1\n"
+                               "f\t1/1 3/2 4/1\n");
+        auto r = loadMesh(ok);
+        REQUIRE(r.ok());
+        CHECK(r->mesh.triangleCount() == 3);
+        // Vertex indices out of range are the reader's to drop, counted (next section).
+    }
+    SECTION("OFF counts exactly on line 2, as the reader takes them") {
+        // OpenMesh reads line 2 as the counts: anything else left them unset and it
+        // reserved gigabytes for "OFF 0 1 2" (a fuzzer finding).
+        const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+        const std::pair<std::string, const char*> cases[] = {
+            {"OFF 0 1 2\n", "line 1 must hold only 'OFF'"},
+            {"OFF 3 1 0\n" + body, "line 1 must hold only 'OFF'"},
+            {"OFF\n# comment\n3 1 0\n" + body, "line 2 must hold"},
+            {"OFF\n\n3 1 0\n" + body, "no comment or blank line"},
+            {"OFF\n3 1 0 # x\n" + body, "got '#'"},
+            {"OFF\n3 1\n" + body, "line 2 must hold"},
+            {"\nOFF\n3 1 0\n" + body, "line 2 must hold"},
+        };
+        int i = 0;
+        for (const auto& [text, message] : cases) {
+            const auto path = dir.write("hdr" + std::to_string(i++) + ".off", text);
+            INFO(text);
+            requireFileError(loadMesh(path), path, message);
+        }
+        const auto ok = dir.write("crlf.off", "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
+        CHECK(loadMesh(ok).ok());
+    }
     SECTION("degenerate triangles dropped and counted") {
         const auto p = dir.write(
             "degen.obj", "v 0 0 0\nv 1 0 0\nv 0 0 -1\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 4 2\n");
