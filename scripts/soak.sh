@@ -2,13 +2,16 @@
 # Soak test of tarsus-sim (issue 8): N creatures for S simulated seconds on the
 # playground scene (its moving platform, roller and sweeper move all along), then:
 #   - no NaN (report metrics.nan_count == 0);
-#   - no creature lost: every foot of every frame finite, inside the terrain's square
-#     and not below it (from the --record trace; see --no-trace), and the report's
+#   - no creature lost: the report's lost_count (tarsus-sim checks every body at every
+#     timeline sample: finite, inside the terrain's bounds, no terrain above it) is 0
+#     and, unless --no-trace, every foot of every frame is finite, inside the terrain's
+#     square and not below it (from the --record trace), and the report's
 #     deepest penetration (feet and leg joints below the surface) under
 #     --max-penetration-mm (default 1000: a leg a metre deep is a creature lost; more
 #     than 50 mm is printed as a note, a locomotion quality problem);
-#   - memory flat after warm-up: resident set size (sampled from /proc while the
-#     simulation runs) at 1/10 of the stepping loop and at its end within 5 %.
+#   - memory flat after warm-up: resident set size at 1/10 of the simulated time and at
+#     its end within 5 % (tarsus-sim's report timeline; the script also samples /proc
+#     while it runs, as a cross-check it prints).
 # The trace is recorded in a second, identical run (same seed: the pose hash must
 # match), because tarsus-sim keeps the trace in memory, which would grow the RSS.
 #
@@ -123,6 +126,16 @@ read -r rss_warm rss_end total <<<"$(awk -v wall="$wall" '
     print warm, r[n], total
   }' "$out/rss.txt")"
 samples=$(grep -vc end "$out/rss.txt" || true)
+# The report's own timeline: its first sample is at 1/10 of the simulated time (minute
+# 1 of 10 in the full soak), its last at the end.
+tl_rss=$(grep -o '"rss_kb": *-\?[0-9]*' "$report" | sed 's/.*: *//')
+tl_first=$(echo "$tl_rss" | head -1)
+tl_last=$(echo "$tl_rss" | tail -1)
+lost=$(grep -o '"lost": *[0-9]*' "$report" | sed 's/.*: *//' | sort -n | tail -1)
+lost=${lost:-$(json_number lost_count "$report")}
+proc_warm=$rss_warm
+proc_end=$rss_end
+if [[ -n "$tl_first" && "$tl_first" -gt 0 ]]; then rss_warm=$tl_first; rss_end=$tl_last; fi
 rss_ok=$(awk -v a="$rss_warm" -v b="$rss_end" -v tol="$rss_tol" \
   'BEGIN { d = (b - a) / a * 100; if (d < 0) d = -d; print (d <= tol) ? 1 : 0 }')
 rss_pct=$(awk -v a="$rss_warm" -v b="$rss_end" 'BEGIN { printf "%+.2f", (b - a) / a * 100 }')
@@ -136,7 +149,9 @@ check "no NaN" "$([[ "$nan" == 0 ]] && echo 1 || echo 0)" "metrics.nan_count = $
 check "penetration" "$(awk -v p="$pen" -v m="$max_pen_mm" 'BEGIN { print (p <= m) ? 1 : 0 }')" \
   "deepest foot or joint below the surface: $pen mm (limit $max_pen_mm mm)"
 check "RSS flat" "$rss_ok" \
-  "$rss_warm kB at 1/10 of the loop, $rss_end kB at its end ($rss_pct %, limit $rss_tol %; $samples samples)"
+  "$rss_warm kB at 1/10 of the simulated time, $rss_end kB at its end ($rss_pct %, limit $rss_tol %; /proc cross-check: $proc_warm -> $proc_end kB over $samples samples)"
+check "none lost (report)" "$([[ "$lost" == 0 ]] && echo 1 || echo 0)" \
+  "at most $lost lost at any timeline sample (bodies non-finite, outside the terrain or under it)"
 
 trace_rows=0
 outside=""
@@ -186,6 +201,9 @@ if [[ -n "$result" ]]; then
   "rss_kb_at_end": $rss_end,
   "rss_change_percent": $rss_pct,
   "rss_samples": $samples,
+  "rss_kb_proc_at_tenth": $proc_warm,
+  "rss_kb_proc_at_end": $proc_end,
+  "lost_max_over_timeline": $lost,
   "trace_rows_checked": $trace_rows,
   "creatures_lost": "$outside",
   "passed": $([[ $fail -eq 0 ]] && echo true || echo false)

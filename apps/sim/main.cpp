@@ -4,17 +4,21 @@
 //   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
 //              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
 //              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
+//              [--sample-every S]
 //
 // Without arguments it runs assets/scenes/playground.json. --creature replaces the
 // scene's spawns by groups of --count (default 3) creatures standing side by side where
 // the scene's first group stood, walking to its goal; --terrain replaces the terrain
 // (and drops the scene's obstacles, which were placed for the old one) and puts the
 // groups at the mesh's centre. Bad files or arguments exit with status 2 and one line
-// on stderr.
+// on stderr. The report's timeline samples the resident memory, the creatures lost
+// (io::countLostCreatures) and the NaN count every --sample-every simulated seconds
+// (default: a tenth of the run), and at the end.
 
 #include <oneapi/tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +29,7 @@
 #include <vector>
 
 #include "tarsus/core/log.h"
+#include "tarsus/core/memory.h"
 #include "tarsus/core/timer.h"
 #include "tarsus/io/assets.h"
 #include "tarsus/io/creature_file.h"
@@ -62,6 +67,7 @@ struct Options {
     std::string json;
     std::string record;
     std::string assets;
+    double sample_every = 0.0;  // 0: a tenth of the run
 };
 
 // A command-line file reference is relative to the working folder, not to the scene.
@@ -140,6 +146,9 @@ int main(int argc, char** argv) {
                    "write every foot's position in every frame to this CSV");
     app.add_option("--assets", opt.assets,
                    "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
+    app.add_option("--sample-every", opt.sample_every,
+                   "timeline sample period in simulated seconds (default: a tenth of the run)")
+        ->check(CLI::Range(0.0, 1e6));
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -151,6 +160,8 @@ int main(int argc, char** argv) {
     // endless (found by the reliability catalogue).
     if (!std::isfinite(opt.seconds)) return fail("--seconds: must be a finite number, got nan");
     if (!std::isfinite(opt.dt)) return fail("--dt: must be a finite number, got nan");
+    if (!std::isfinite(opt.sample_every))
+        return fail("--sample-every: must be a finite number, got nan");
     if (opt.terrain.empty() && (app.count("--up") || app.count("--scale")))
         return fail("--up and --scale apply to a --terrain mesh; give --terrain too");
 
@@ -245,15 +256,32 @@ int main(int argc, char** argv) {
     io::FootTrace trace;
     const bool recording = !opt.record.empty();
     if (recording) trace.addFrame(0, 0.0, crowd);
+    // Timeline: every `sample_frames` frames and after the last one.
+    const double period = opt.sample_every > 0.0 ? opt.sample_every : opt.seconds / 10.0;
+    const uint64_t sample_frames =
+        std::max<uint64_t>(1, uint64_t(std::llround(std::max(period, opt.dt) / opt.dt)));
+    std::vector<io::SimSample> timeline;
     Stopwatch wall;
+    auto sample = [&](uint64_t frame) {
+        io::SimSample s;
+        s.t_s = double(frame) * opt.dt;
+        s.wall_s = wall.elapsedS();
+        s.rss_kb = currentRssKb();
+        s.lost = io::countLostCreatures(crowd, world, built->terrain_bounds,
+                                        world::World::kTerrainId);
+        s.nan_count = crowd.metrics().nan_count;
+        timeline.push_back(s);
+    };
     for (uint64_t f = 0; f < frames; ++f) {
         const double t = double(f + 1) * opt.dt;
         world.update(float(t));
         world.commit();
         crowd.step(float(opt.dt));
         if (recording) trace.addFrame(f + 1, t, crowd);
+        if ((f + 1) % sample_frames == 0 && f + 1 < frames) sample(f + 1);
     }
     const double wall_s = wall.elapsedS();
+    sample(frames);
 
     io::SimReport report;
     report.scene = scene->name;
@@ -267,6 +295,8 @@ int main(int argc, char** argv) {
     report.seed = settings.seed;
     report.metrics = crowd.metrics();
     report.stage_times = crowd.totalStageTimes();
+    report.timeline = std::move(timeline);
+    report.peak_rss_kb = peakRssKb();
 
     const loco::Metrics& m = report.metrics;
     char hash[17];
@@ -290,6 +320,11 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(m.steps_taken),
                 static_cast<unsigned long long>(m.footstep_failures),
                 fixed(m.distance_m, 2).c_str(), static_cast<unsigned long long>(m.nan_count));
+    const io::SimSample& first = report.timeline.front();
+    const io::SimSample& last = report.timeline.back();
+    std::printf("  lost %zu creatures; RSS %lld kB at %s s, %lld kB at the end, peak %lld kB\n",
+                last.lost, static_cast<long long>(first.rss_kb), fixed(first.t_s, 1).c_str(),
+                static_cast<long long>(last.rss_kb), static_cast<long long>(report.peak_rss_kb));
 
     if (!opt.json.empty()) {
         if (Status st = io::writeReport(report, opt.json); !st) return fail(st.error());

@@ -1,5 +1,6 @@
 #include "tarsus/io/report.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "json_reader.h"
@@ -45,7 +46,46 @@ std::string reportToJson(const SimReport& r) {
     sj["step_ms"] = double(t.step_ns) * 1e-6;
     sj["rays"] = t.rays;
     o["stages"] = std::move(sj);
+    o["lost_count"] = r.timeline.empty() ? size_t(0) : r.timeline.back().lost;
+    o["peak_rss_kb"] = r.peak_rss_kb;
+    Json tl = Json::array();
+    for (const SimSample& s : r.timeline) {
+        Json e = Json::object();
+        e["t_s"] = s.t_s;
+        e["wall_s"] = s.wall_s;
+        e["rss_kb"] = s.rss_kb;
+        e["lost"] = s.lost;
+        e["nan_count"] = s.nan_count;
+        tl.push_back(std::move(e));
+    }
+    o["timeline"] = std::move(tl);
     return detail::prettyJson(o);
+}
+
+size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
+                          const world::Bounds& b, uint32_t terrain_geometry_id) {
+    constexpr float kSideMargin = 1.0f, kAbove = 100.0f;
+    size_t lost = 0;
+    for (const loco::CreatureId id : crowd.ids()) {
+        const loco::PoseView pose = crowd.pose(id);
+        if (pose.body.empty()) continue;
+        const vec3 p = pose.body.front().position_ws;
+        const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+        if (!finite || p.x < b.min_ws.x - kSideMargin || p.x > b.max_ws.x + kSideMargin ||
+            p.z < b.min_ws.z - kSideMargin || p.z > b.max_ws.z + kSideMargin ||
+            p.y < b.min_ws.y - kSideMargin || p.y > b.max_ws.y + kAbove) {
+            ++lost;
+            continue;
+        }
+        world::Ray up;
+        up.origin_ws = p;
+        up.direction_ws = vec3(0.0f, 1.0f, 0.0f);
+        up.t_max_m = b.max_ws.y - p.y + kSideMargin;
+        if (!(up.t_max_m > 0.0f)) continue;
+        const world::RayHit h = ground.raycast(up);
+        if (h.hit && h.geometry_id == terrain_geometry_id) ++lost;
+    }
+    return lost;
 }
 
 Status writeReport(const SimReport& report, const std::string& path) {

@@ -33,7 +33,23 @@ TEST_CASE("reportToJson", "[io][report]") {
             r.metrics.footstep_failures = rng.nextU64() >> 30;
             r.metrics.nan_count = rng.below(10);
             r.metrics.distance_m = rng.uniform(0, 1e4);
+            const size_t samples = rng.below(5);
+            for (size_t i = 0; i < samples; ++i)
+                r.timeline.push_back({rng.uniform(0, 600), rng.uniform(0, 60),
+                                      int64_t(rng.below(1 << 24)), rng.below(10), rng.below(3)});
+            r.peak_rss_kb = int64_t(rng.below(1 << 24));
             const auto j = nlohmann::json::parse(reportToJson(r));
+            REQUIRE(j["timeline"].size() == samples);
+            for (size_t i = 0; i < samples; ++i) {
+                const auto& e = j["timeline"][i];
+                REQUIRE(e["t_s"].get<double>() == r.timeline[i].t_s);
+                REQUIRE(e["wall_s"].get<double>() == r.timeline[i].wall_s);
+                REQUIRE(e["rss_kb"].get<int64_t>() == r.timeline[i].rss_kb);
+                REQUIRE(e["lost"].get<size_t>() == r.timeline[i].lost);
+                REQUIRE(e["nan_count"].get<uint64_t>() == r.timeline[i].nan_count);
+            }
+            REQUIRE(j["lost_count"].get<size_t>() == (samples ? r.timeline.back().lost : 0));
+            REQUIRE(j["peak_rss_kb"].get<int64_t>() == r.peak_rss_kb);
             REQUIRE(j["scene"] == r.scene);
             REQUIRE(j["creatures"].get<size_t>() == r.creatures);
             REQUIRE(j["frames"].get<uint64_t>() == r.frames);
@@ -108,5 +124,40 @@ TEST_CASE("FootTrace", "[io][report][trace]") {
         REQUIRE(x == Approx(foot.x).margin(1e-5));
         REQUIRE(y == Approx(foot.y).margin(1e-5));
         REQUIRE(z == Approx(foot.z).margin(1e-5));
+    }
+}
+
+TEST_CASE("countLostCreatures", "[io][report][lost]") {
+    auto spider = loadCreature(io::test::sourcePath("assets/creatures/spider.json"));
+    auto gait = loadGait(io::test::sourcePath("assets/gaits/tripod.json"));
+    REQUIRE((spider.ok() && gait.ok()));
+    const world::Bounds square{vec3(-20, -1, -20), vec3(20, 1, 20)};
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        world::AnalyticGround ground = world::AnalyticGround::plane();
+        loco::Crowd crowd(ground, loco::CrowdSettings{});
+        const size_t n = 2 + rng.below(6);
+        for (size_t i = 0; i < n; ++i) {
+            const vec3 at(rng.uniform(-15, 15), 0.0f, rng.uniform(-15, 15));
+            REQUIRE(crowd.spawn(*spider, *gait, {at, rng.uniform(-3, 3), vec3(0, 1, 0)}).ok());
+        }
+        crowd.step(1.0f / 60.0f);
+        INFO("seed " << seed);
+        // Standing on the ground, inside the square: none lost, also under a crate.
+        REQUIRE(countLostCreatures(crowd, ground, square, world::AnalyticGround::kTerrainId) == 0);
+        ground.addBox(vec3(-30, 2, -30), vec3(30, 3, 30), world::SurfaceTag::kWalkable);
+        REQUIRE(countLostCreatures(crowd, ground, square, world::AnalyticGround::kTerrainId) == 0);
+        // The terrain above every body (a ground raised over them): all sunk.
+        const float raise = rng.uniform(0.5f, 1.5f);
+        const world::AnalyticGround raised = world::AnalyticGround::plane(vec3(0, 1, 0), raise);
+        const world::Bounds raised_square{vec3(-20, -1, -20), vec3(20, raise + 1.0f, 20)};
+        REQUIRE(countLostCreatures(crowd, raised, raised_square,
+                                   world::AnalyticGround::kTerrainId) == n);
+        // Bounds that leave them out (more than the 1 m margin): all lost.
+        const float off = rng.uniform(40, 100);
+        const world::Bounds away{vec3(off, -1, off), vec3(off + 10, 1, off + 10)};
+        REQUIRE(countLostCreatures(crowd, ground, away, world::AnalyticGround::kTerrainId) == n);
+        const world::Bounds below{vec3(-20, 5, -20), vec3(20, 6, 20)};
+        REQUIRE(countLostCreatures(crowd, ground, below, world::AnalyticGround::kTerrainId) == n);
     }
 }

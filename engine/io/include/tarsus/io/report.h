@@ -5,12 +5,31 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tarsus/core/result.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/metrics.h"
+#include "tarsus/world/ground_query.h"
+#include "tarsus/world/triangle_mesh.h"
 
 namespace tarsus::io {
+
+/// One point of a run's timeline (tarsus-sim --sample-every).
+struct SimSample {
+    double t_s = 0.0;        ///< simulated time. unit: second
+    double wall_s = 0.0;     ///< wall time since the stepping loop started. unit: second
+    int64_t rss_kb = -1;     ///< resident set size then (-1: unknown). unit: KiB
+    size_t lost = 0;         ///< creatures lost then (see countLostCreatures)
+    uint64_t nan_count = 0;  ///< metrics.nan_count so far
+};
+
+/// Creatures that are lost: a body position that is not finite, more than 1 m outside
+/// the terrain's bounds sideways or below them, more than 100 m above them, or with the
+/// terrain geometry straight above it (sunk under the surface). Obstacles above a body
+/// (a bridge, a crate held up) do not count. The world's up is +y (loaders convert).
+size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
+                          const world::Bounds& terrain_bounds, uint32_t terrain_geometry_id);
 
 struct SimReport {
     std::string scene;               ///< scene name (or "command line")
@@ -24,11 +43,15 @@ struct SimReport {
     uint64_t seed = 0;       ///< crowd seed
     loco::Metrics metrics;   ///< quality metrics over the whole run
     loco::StageTimes stage_times;  ///< summed over the run (CPU time per stage, rays)
+    std::vector<SimSample> timeline;  ///< samples over the run, the last at its end
+    int64_t peak_rss_kb = -1;         ///< peak resident set size of the process. unit: KiB
 };
 
 /// The report as pretty JSON (final newline). Keys: scene, creatures, frames,
 /// seconds_simulated, wall_seconds, pose_hash, dt_s, threads, seed, metrics{...},
-/// stages{controller_ms, gait_ms, planner_ms, pelvis_ms, ik_ms, step_ms, rays}.
+/// stages{controller_ms, gait_ms, planner_ms, pelvis_ms, ik_ms, step_ms, rays},
+/// lost_count (creatures lost at the end), peak_rss_kb and
+/// timeline[{t_s, wall_s, rss_kb, lost, nan_count}].
 std::string reportToJson(const SimReport& report);
 /// Writes reportToJson atomically.
 Status writeReport(const SimReport& report, const std::string& path);
