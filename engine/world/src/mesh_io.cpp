@@ -285,6 +285,11 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
             // line would make OpenMesh take the next line's keyword as the name.
             std::string type, a, b, c;
             ls >> type >> a >> b >> c;
+            // OpenMesh's format probe crashed (an out-of-bounds copy) on a property that
+            // belongs to no element (a fuzzer finding).
+            if (!current)
+                return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                           ": 'property' before any 'element'");
             const bool list = type == "list";
             if (a.empty() || (list && c.empty()))
                 return fileError(path, "malformed PLY header: line " + countText(line_number) +

@@ -150,6 +150,10 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         const auto f =
             dir.write("badformat.ply", "ply\nformat utf7 1.0\nelement vertex 1\nend_header\n");
         requireFileError(loadMesh(f), f, "unknown format");
+        const auto h = dir.write("orphan.ply",
+                                 "ply\nformat ascii 1.0\n\nproperty list uchar int vertex_indices\n"
+                                 "end_header\n00 1\n3 0 1 2\n");
+        requireFileError(loadMesh(h), h, "line 4: 'property' before any 'element'");
         const auto g = dir.write("short.stl", std::string(40, 'x'));
         requireFileError(loadMesh(g), g, "too short");
     }
