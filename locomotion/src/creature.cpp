@@ -64,7 +64,7 @@ vec3 restFoot(const LegModel& l, const BodyTransform& t, float spacing) {
 
 size_t CreatureModel::bytes() const {
     size_t b = sizeof(CreatureModel) + legs.capacity() * sizeof(LegModel) +
-               lengths_m.capacity() * sizeof(float) +
+               lengths_m.capacity() * sizeof(float) + radii_m.capacity() * sizeof(float) +
                constraints.capacity() * sizeof(ik::JointConstraint) +
                rest_joints_bs.capacity() * sizeof(vec3) + rest_frames_bs.capacity() * sizeof(quat);
     for (const LegDesc& l : desc.legs)
@@ -100,6 +100,7 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
     m->bone_count = bones;
     m->joint_count = joints;
     m->lengths_m.resize(bones);
+    m->radii_m.resize(bones);
     m->constraints.resize(bones);
     m->rest_joints_bs.resize(joints);
     m->rest_frames_bs.resize(bones);
@@ -107,8 +108,10 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
     for (size_t i = 0; i < desc.legs.size(); ++i) {
         const LegDesc& l = desc.legs[i];
         const LegModel& lm = m->legs[i];
-        for (uint32_t k = 0; k < lm.bone_count; ++k)
+        for (uint32_t k = 0; k < lm.bone_count; ++k) {
             m->lengths_m[lm.bone_begin + k] = l.segments[k].length_m;
+            m->radii_m[lm.bone_begin + k] = l.segments[k].radius_m;
+        }
         std::span<vec3> rj(m->rest_joints_bs.data() + lm.joint_begin, lm.bone_count + 1);
         std::span<quat> rf(m->rest_frames_bs.data() + lm.bone_begin, lm.bone_count);
         legRestPose(l, rj, rf);
@@ -139,7 +142,8 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
     m->controller.max_turn_rate_radps = lim.max_turn_rate_radps;
     const vec3 pd = lim.preferred_direction_bs;
     m->controller.preferred_angle_rad = std::atan2(pd.x, pd.z);
-    m->controller.arrive_radius_m = std::max(0.02f, 0.25f * m->leg_span_m);
+    m->controller.arrive_radius_m =
+        std::max(std::min(0.02f, 2.0f * m->leg_span_m), 0.25f * m->leg_span_m);
     m->pelvis.standing_height_m = desc.body.standing_height_m;
     m->pelvis.bob_m = 0.04f * desc.body.standing_height_m;
     m->pelvis.max_tilt_rad = std::min(0.7f, lim.max_slope_rad + 0.1f);
@@ -181,6 +185,7 @@ void LegArrays::allocate(const CreatureModel& m) {
         carve(target_geom, n);
         carve(flags, n);
         carve(stall_level, n);
+        carve(floor_skip, n);
     };
     layout();
     bytes = offset;
@@ -318,6 +323,7 @@ void resetLegsToRest(Creature& c, const world::GroundQuery& g) {
         if (h.hit && isFinite(h.point_ws)) foot = h.point_ws;
         L.flags[i] = 0;
         L.stall_level[i] = 0;
+        L.floor_skip[i] = 0;
         L.stance_cycles[i] = 1.0f;
         L.swing_progress[i] = 0.0f;
         L.swing_cycles[i] = 0.3f;
@@ -365,7 +371,10 @@ void initCreature(Creature& c, const GaitDesc& gait, const SpawnDesc& at,
     c.duty = c.gait_to.duty_slow;
     c.tempo_hz = c.gait_to.tempo_min_hz;
     // Pelvis on the ground under the spawn point.
-    const float probe = std::max(1.0f, 4.0f * m.desc.body.standing_height_m);
+    // Probe lengths scale with the body (a cap for big creatures, so that a mite does not
+    // probe from a meter above).
+    const float probe = std::max(std::min(1.0f, 40.0f * m.desc.body.standing_height_m),
+                                 4.0f * m.desc.body.standing_height_m);
     const world::RayHit h = g.groundBelow(s.root_ws, s.up_ws, probe, probe);
     const float ground_h = h.hit ? glm::dot(h.point_ws - s.root_ws, s.up_ws) : 0.0f;
     c.pelvis.height_m = ground_h + m.desc.body.standing_height_m;
@@ -457,8 +466,12 @@ void stageGait(Creature& c, const StageContext& ctx) {
     const float speed = glm::length(c.ctrl.velocity_ws);
     const float eff_speed = std::max(speed, std::abs(c.ctrl.yaw_rate_radps) * m.turn_radius_m);
     const float top = std::min(m.controller.max_speed_mps, g.stride_m * g.tempo_max_hz);
-    c.walking = eff_speed >= std::max(1e-4f, g.stand_speed_mps) ||
-                (glm::length(c.ctrl.desired_velocity_ws) > g.stand_speed_mps &&
+    // The gait's stand speed is in m/s: scaled down for creatures too small (too slow)
+    // to ever exceed it (a 2 mm mite tops out at 5 mm/s), or they never walk.
+    const float stand_speed = std::min(g.stand_speed_mps, 0.1f * m.controller.max_speed_mps);
+    c.walking = eff_speed >= std::max(std::min(1e-4f, 0.01f * m.controller.max_speed_mps),
+                                      stand_speed) ||
+                (glm::length(c.ctrl.desired_velocity_ws) > stand_speed &&
                  c.ctrl.mode == DriveMode::kVelocity);
     c.tempo_hz = c.walking ? gaitTempo(g, eff_speed) : settleTempo(g);
     c.duty = gaitDutyFactor(g, eff_speed, top);
@@ -545,7 +558,8 @@ void stageGait(Creature& c, const StageContext& ctx) {
             const float offset = blendPhase(L.offset_from[i], L.offset_to[i], blend);
             const float phi = wrap01(c.phase + offset);
             const bool due = phi >= c.duty && L.stance_cycles[i] >= 0.6f * c.duty;
-            const bool urgent = extension > 0.9f && L.stance_cycles[i] >= 0.25f * c.duty;
+            const bool urgent = (extension > 0.9f || (f & kLegBlocked)) &&
+                                L.stance_cycles[i] >= 0.25f * c.duty;
             want = due || urgent;
             if (due)
                 swing_cycles = std::clamp(1.0f - phi, 0.6f * (1.0f - c.duty), 1.0f - c.duty);
@@ -554,7 +568,8 @@ void stageGait(Creature& c, const StageContext& ctx) {
         } else {
             const vec3 rest = restFoot(l, L.body[l.body_segment], g.feet_spacing);
             const float err = glm::length(projectOnPlane(L.planted_ws[i] - rest, up));
-            want = (err > 0.12f * m.leg_span_m || extension > 0.9f) && L.stance_cycles[i] >= 0.3f &&
+            want = (err > 0.12f * m.leg_span_m || extension > 0.9f || (f & kLegBlocked)) &&
+                   L.stance_cycles[i] >= 0.3f &&
                    swinging < max_settle;
             swing_cycles = 1.0f - g.duty_slow;
         }
@@ -771,7 +786,8 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
     size_t nh = 0;
     vec3 normal(0.0f);
     const bool offscreen = c.lod == LodLevel::kOffscreen;
-    const float probe = std::max(0.5f, 3.0f * m.desc.body.standing_height_m);
+    const float probe = std::max(std::min(0.5f, 20.0f * m.desc.body.standing_height_m),
+                                 3.0f * m.desc.body.standing_height_m);
     uint64_t rays = 0;
     if (!offscreen || (c.frame & 7u) == 0) {
         const float offs[3] = {0.0f, m.half_length_m, -m.half_length_m};
@@ -832,6 +848,101 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
     if (ctx.rays) *ctx.rays += rays;
     if (ctx.draw) drawCreature(c, *ctx.draw);
 }
+
+namespace {
+
+// Height above a joint from which the ground under it is probed (the penetration metric
+// uses the same). unit: meter
+float probeAbove(const LegModel& l) {
+    return std::max(std::min(0.05f, 2.0f * l.reach_m), 0.5f * l.reach_m);
+}
+
+bool floorProbeDue(LegArrays& L, size_t i) {
+    if (L.floor_skip[i] == 0) return true;
+    --L.floor_skip[i];
+    return false;
+}
+
+// Probes the ground under the interior joints of leg i (one batch) and lifts the joints
+// that are below it, three times at most (a lifted joint moves sideways, perhaps over a higher
+// surface). A leg whose joints all stand well clear of the ground is re-probed only
+// every 4th frame. Returns the end effector's distance to the target afterwards.
+float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target,
+              const world::GroundQuery& g, float tolerance_m, uint64_t* rays) {
+    const CreatureModel& m = *c.model;
+    const LegModel& l = m.legs[i];
+    const vec3 up = c.ctrl.up_ws;
+    const size_t nb = l.bone_count;
+    const float above = probeAbove(l);
+    const float below = 0.5f * l.reach_m;
+    float floor_m[7];
+    world::Ray r[6];
+    world::RayHit h[6];
+    float err = glm::length(ch.joints_ws[nb] - target);
+    c.legs.flags[i] &= uint8_t(~kLegBlocked);
+    for (int round = 0; round < 3; ++round) {
+        const size_t nr = nb - 1;
+        for (size_t k = 1; k < nb; ++k) {
+            r[k - 1].origin_ws = ch.joints_ws[k] + up * above;
+            r[k - 1].direction_ws = -up;
+            r[k - 1].t_max_m = above + below;
+        }
+        g.raycastBatch(std::span<const world::Ray>(r, nr), std::span<world::RayHit>(h, nr));
+        *rays += nr;
+        bool lift = false;
+        float clearance = 1e30f;
+        floor_m[0] = floor_m[nb] = -1e30f;
+        for (size_t k = 1; k < nb; ++k) {
+            const world::RayHit& hk = h[k - 1];
+            floor_m[k] = -1e30f;
+            if (!hk.hit || !isFinite(hk.point_ws)) continue;
+            const float ground = glm::dot(hk.point_ws, up);
+            const float margin = std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) +
+                                 0.002f * l.reach_m;
+            floor_m[k] = ground + margin;
+            const float height = glm::dot(ch.joints_ws[k], up);
+            clearance = std::min(clearance, height - ground);
+            lift |= height < floor_m[k];
+        }
+        c.legs.floor_skip[i] = round == 0 && clearance > 0.25f * l.reach_m ? 3 : 0;
+        if (!lift) break;
+        vec3 keep_j[7];
+        quat keep_f[6];
+        for (size_t k = 0; k <= nb; ++k) keep_j[k] = ch.joints_ws[k];
+        for (size_t k = 0; k < nb; ++k) keep_f[k] = ch.frames_ws[k];
+        auto restore = [&] {
+            for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = keep_j[k];
+            for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];
+        };
+        const float limit = std::max(err, 5.0f * tolerance_m);
+        const std::span<const float> floors(floor_m, nb + 1);
+        float e = liftLegAboveFloors(ch, target, up, floors, tolerance_m, 16);
+        if (e > limit && nb >= 3) {
+            // The joint cannot rise where it is (an ankle out over a higher step than the
+            // foot's): stand the last segment up from the foot (straight up, then leaning
+            // toward the hip) and lift the rest.
+            const vec3 in = safeNormalize(projectOnPlane(keep_j[0] - target, up), vec3(0.0f));
+            for (float a : {0.0f, 0.5f, 0.9f}) {
+                restore();
+                const vec3 dir = safeNormalize(up * std::cos(a) + in * std::sin(a), up);
+                e = liftLegAboveFloors(ch, target, up, floors, tolerance_m, 16, &dir);
+                if (e <= limit) break;
+            }
+        }
+        if (e > limit) {
+            // The floors cannot all be met with the foot on its target (the foot is too
+            // far from the hip past an edge, or the hip itself is too low): keep the solved
+            // pose rather than drag the foot, and ask for an early step.
+            restore();
+            c.legs.flags[i] |= kLegBlocked;
+            return err;
+        }
+        err = e;
+    }
+    return err;
+}
+
+}  // namespace
 
 void stageIk(Creature& c, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
@@ -917,6 +1028,13 @@ void stageIk(Creature& c, const StageContext& ctx) {
                     for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];
                 }
             }
+            if (!coarse && floorProbeDue(L, i)) {
+                // Ground-aware legs: interior joints below the surface are lifted back
+                // above it along the creature's up (knees over step edges and crates).
+                const float err = liftLeg(c, i, ch, target, g, leg_fs.tolerance_m, &rays);
+                if (err > leg_fs.tolerance_m && r.status == ik::SolveStatus::kReached)
+                    r.status = ik::SolveStatus::kIterationLimit;
+            }
             if (r.status == ik::SolveStatus::kReached)
                 L.flags[i] |= kLegIkConverged;
             else
@@ -948,7 +1066,7 @@ void stageIk(Creature& c, const StageContext& ctx) {
                 // Penetration probes, a deterministic subset: this leg's joints this frame
                 // (every leg every kPenetrationStride frames, staggered), cast together
                 // below.
-                const float above = std::max(0.05f, 0.5f * l.reach_m);
+                const float above = probeAbove(l);
                 for (size_t k = 1; k <= nb && probes < kMaxProbes; ++k) {
                     world::Ray& r = probe_rays[probes];
                     r.origin_ws = ch.joints_ws[k] + up * above;

@@ -1,5 +1,6 @@
 #include "tarsus/locomotion/morphology.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -146,6 +147,15 @@ Status validateCreature(const CreatureDesc& desc) {
                               "must be below the hip (hip y = " + num(leg.hip_bs.y) + "), got " +
                                   num(leg.rest_foot_bs.y));
     }
+    // The legs must reach the ground from the standing height: the hip of the best
+    // placed leg is standing_height + hip.y above the ground, at most its reach.
+    float reachable = 0.0f;
+    for (const LegDesc& leg : desc.legs)
+        reachable = std::max(reachable, legReach(leg) - leg.hip_bs.y);
+    if (b.standing_height_m > reachable)
+        return fieldError("body.standing_height_m",
+                          num(b.standing_height_m) + " is beyond the legs' reach (" +
+                              num(reachable) + " m)");
     const MotionLimits& m = desc.limits;
     if (Status s = checkPositive("limits.max_speed_mps", m.max_speed_mps); !s) return s;
     if (Status s = checkPositive("limits.max_accel_mps2", m.max_accel_mps2); !s) return s;

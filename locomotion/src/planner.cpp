@@ -94,7 +94,7 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
                 uint32_t* rays) {
     vec3 pts[kCurveSamples + 1];
     int n = 0;
-    const float lift = 2.0f * radius + 0.005f;
+    const float lift = 2.0f * radius + std::min(0.005f, 2.0f * radius);
     for (int i = 0; i <= kCurveSamples; ++i) {
         const float u = u0 + (1.0f - u0) * float(i) / float(kCurveSamples);
         vec3 p = c.at(u);
@@ -245,7 +245,8 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
             if (r.shin_length_m > 0.0f) {
                 const vec3 to_hip = safeNormalize(r.hip_touchdown_ws - c.p_ws, up);
                 const vec3 dir = safeNormalize(to_hip + up, up);
-                const vec3 a = c.p_ws + up * (2.0f * r.shin_radius_m + 0.005f);
+                const vec3 a =
+                    c.p_ws + up * (2.0f * r.shin_radius_m + std::min(0.005f, 0.05f * span));
                 plan.rays += 5;
                 if (!ground.segmentClearance(a, a + dir * r.shin_length_m, r.shin_radius_m).clear) {
                     ++plan.rejected.shin;
@@ -309,12 +310,14 @@ bool swingStillValid(const world::GroundQuery& ground, const SwingCurve& curve, 
                      uint32_t target_geometry, float clearance_radius_m, float max_slope_rad,
                      bool test_path, uint32_t* rays) {
     const vec3 up = curve.up_ws;
-    const float above = std::max(curve.lift2_m, 4.0f * clearance_radius_m) + 0.02f;
-    const world::RayHit h = ground.groundBelow(curve.target_ws, up, above, 0.1f);
+    // Tolerances scale with the leg (its last segment's radius), capped for big legs.
+    const float tol = std::min(0.02f, 10.0f * clearance_radius_m);
+    const float above = std::max(curve.lift2_m, 4.0f * clearance_radius_m) + tol;
+    const world::RayHit h = ground.groundBelow(curve.target_ws, up, above, 5.0f * tol);
     if (rays) *rays += 1;
     if (!h.hit || h.tag == world::SurfaceTag::kForbidden || h.geometry_id != target_geometry)
         return false;
-    if (glm::length(h.point_ws - curve.target_ws) > 0.02f) return false;
+    if (glm::length(h.point_ws - curve.target_ws) > tol) return false;
     if (angleBetween(safeNormalize(h.normal_ws, up), up) > max_slope_rad) return false;
     if (test_path && u < 0.85f) return curveClear(ground, curve, u, clearance_radius_m, rays);
     return true;

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <limits>
 
 #include "tarsus/core/rng.h"
@@ -116,6 +117,22 @@ TEST_CASE("validateCreature names the bad field", "[locomotion][morphology]") {
         const Status s = validateCreature(c);
         REQUIRE_FALSE(s.ok());
         CHECK(contains(s.error(), "body.parts: must hold at least one part"));
+    }
+    SECTION("standing height beyond the legs' reach") {
+        float reach = 0.0f;
+        for (const LegDesc& l : c.legs) reach = std::max(reach, legReach(l) - l.hip_bs.y);
+        c.body.standing_height_m = 1e6f;
+        Status s = validateCreature(c);
+        REQUIRE_FALSE(s.ok());
+        CHECK(contains(s.error(), "body.standing_height_m: 1e+06 is beyond the legs' reach"));
+        CHECK(s.error().find('\n') == std::string::npos);
+        c.body.standing_height_m = 1.01f * reach;
+        s = validateCreature(c);
+        REQUIRE_FALSE(s.ok());
+        CHECK(contains(s.error(), "body.standing_height_m"));
+        // Within reach it is accepted (a crouched or a tall stance).
+        c.body.standing_height_m = 0.99f * reach;
+        CHECK(validateCreature(c).ok());
     }
 }
 

@@ -303,9 +303,6 @@ std::vector<Case> catalogue() {
     creatureEdit(
         "standing_height = 1e6", [](Json& c) { c["body"]["standing_height"] = 1e6; },
         "body.standing_height");
-    cases.back().known_issue =
-        "accepted with legs of 0.3 m; the pelvis starts 1e6 m up and falls 5e5 m in 2 s "
-        "(validateCreature could require standing_height below the legs' reach)";
     creatureEdit(
         "body radii = 0",
         [](Json& c) {

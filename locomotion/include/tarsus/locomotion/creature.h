@@ -45,6 +45,7 @@ struct CreatureModel {
     CreatureDesc desc;
     std::vector<LegModel> legs;
     std::vector<float> lengths_m;                  ///< every bone, leg after leg
+    std::vector<float> radii_m;                    ///< every bone, leg after leg
     std::vector<ik::JointConstraint> constraints;  ///< every bone
     std::vector<vec3> rest_joints_bs;              ///< every joint (N+1 per leg)
     std::vector<quat> rest_frames_bs;              ///< every bone
@@ -74,12 +75,16 @@ enum LegFlag : uint8_t {
     /// The constrained solve stalled lately: the limits are retried every 8th frame, then
     /// (while the retries keep stalling) every 16th, 32nd and 64th frame.
     kLegLimitsStalled = 64,
+    /// A joint of the planted leg is inside the ground and cannot be lifted out with the
+    /// foot where it is: the leg asks to step early.
+    kLegBlocked = 128,
 };
 
 /// Per-leg data of one creature, one array per field (SoA), carved from one block.
 struct LegArrays {
     uint8_t* flags = nullptr;
     uint8_t* stall_level = nullptr;   ///< 0..3: limits retried every (8 << level) frames
+    uint8_t* floor_skip = nullptr;    ///< frames left before the leg's joints are re-probed
     float* offset_from = nullptr;     ///< gait phase offset before a change, [0, 1)
     float* offset_to = nullptr;       ///< gait phase offset after it, [0, 1)
     float* stance_cycles = nullptr;   ///< cycles since touch-down

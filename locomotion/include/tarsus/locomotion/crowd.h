@@ -39,8 +39,9 @@ inline constexpr CreatureId kNoCreature = 0xFFFFFFFFu;
 struct SpawnDesc {
     vec3 position_ws{0.0f};  ///< a point on (or near) the ground under the body. unit: meter
     /// Heading about up_ws. 0 faces the reference forward: +z projected on the plane
-    /// perpendicular to up_ws (or +x when up_ws is along z); positive turns left
-    /// (right-handed about up). unit: radian
+    /// perpendicular to up_ws (or +x when up_ws is along z); positive turns toward the
+    /// body's +x, the creature's right (the side of its R legs): heading pi/2 with up +y
+    /// faces +x. It is a right-handed rotation about up. unit: radian
     float heading_rad = 0.0f;
     vec3 up_ws{0.0f, 1.0f, 0.0f};  ///< the creature's own up; unit vector. default +y
 };

@@ -36,4 +36,16 @@ ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& settings,
                          const ik::ChainView& chain, const vec3& target_ws,
                          bool* fell_back = nullptr);
 
+/// Ground-aware correction of a solved leg: FABRIK passes (root and end effector pinned
+/// to the hip and `target_ws`) in which every interior joint k (1..N-1) whose height
+/// along `up_ws` is below `floor_m[k]` is pushed back up to it along up. `floor_m` has
+/// N+1 entries (heights along up; -infinity for "no floor"; [0] and [N] are ignored).
+/// Lengths stay exact; frames_ws (if given) follow by shortest-arc rotation. Returns the
+/// distance end effector ↔ target afterwards. With `last_dir` (a unit vector; 3 bones or
+/// more) the last bone is set along it from the target (e.g. straight up, for a foot
+/// placed against a riser) and the rest of the chain reaches its top. unit: meter
+float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, const vec3& up_ws,
+                         std::span<const float> floor_m, float tolerance_m, int iterations,
+                         const vec3* last_dir = nullptr);
+
 }  // namespace tarsus::loco
