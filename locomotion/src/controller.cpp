@@ -107,9 +107,12 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
     s.root_ws += s.velocity_ws * dt;
 
     // Yaw servo with a 0.25 s time constant, limited in rate and in yaw acceleration.
+    // The legs' speed scale (slowed when a planted leg nears the end of its reach or a
+    // lift-off is held) limits turning as well: a turn on the spot also stretches legs.
     const float tau = 0.25f;
-    float rate =
-        std::clamp(err / std::max(tau, dt), -lim.max_turn_rate_radps, lim.max_turn_rate_radps);
+    const float wmax =
+        std::max(0.0f, lim.max_turn_rate_radps) * std::clamp(s.speed_scale, 0.1f, 1.0f);
+    float rate = std::clamp(err / std::max(tau, dt), -wmax, wmax);
     const float dr_max = 4.0f * lim.max_turn_rate_radps * dt;
     rate = std::clamp(rate, s.yaw_rate_radps - dr_max, s.yaw_rate_radps + dr_max);
     if (std::abs(err) < 1e-5f && std::abs(rate) < 1e-4f) rate = 0.0f;
@@ -125,7 +128,16 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
 PredictedPose predictPose(const ControllerState& s, float ahead_s) {
     const float t = std::clamp(std::isfinite(ahead_s) ? ahead_s : 0.0f, 0.0f, 5.0f);
     PredictedPose p;
-    p.root_ws = s.root_ws + s.velocity_ws * t;
+    vec3 move = s.velocity_ws * t;
+    if (s.mode == DriveMode::kGoal && isFinite(s.goal_ws)) {
+        // The body stops at the goal: no prediction past it (feet planned for a body that
+        // kept going would land out of reach once it stands).
+        const vec3 to_goal = projectOnPlane(s.goal_ws - s.root_ws, s.up_ws);
+        const float ahead = glm::dot(move, safeNormalize(to_goal, vec3(0.0f)));
+        const float left = glm::length(to_goal);
+        if (ahead > left && ahead > 0.0f) move *= left / ahead;
+    }
+    p.root_ws = s.root_ws + move;
     p.heading_rad = s.heading_rad + std::clamp(s.yaw_rate_radps * t, -1.0f, 1.0f);
     return p;
 }

@@ -568,9 +568,10 @@ void stageGait(Creature& c, const StageContext& ctx) {
         } else {
             const vec3 rest = restFoot(l, L.body[l.body_segment], g.feet_spacing);
             const float err = glm::length(projectOnPlane(L.planted_ws[i] - rest, up));
+            // A leg planted out of reach (the body stopped short of where the step was
+            // planned for) re-steps at once.
             want = (err > 0.12f * m.leg_span_m || extension > 0.9f || (f & kLegBlocked)) &&
-                   L.stance_cycles[i] >= 0.3f &&
-                   swinging < max_settle;
+                   (L.stance_cycles[i] >= 0.3f || extension > 0.97f) && swinging < max_settle;
             swing_cycles = 1.0f - g.duty_slow;
         }
         if (!want) continue;
@@ -584,7 +585,7 @@ void stageGait(Creature& c, const StageContext& ctx) {
             if (now && !after) allowed = false;
         }
         if (!allowed) {
-            f |= kLegHeld;
+                f |= kLegHeld;
             c.ctrl.speed_scale =
                 extension > 0.93f ? 0.1f : std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
             continue;
@@ -754,7 +755,15 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                                    ((c.frame + uint32_t(i)) & 7u) == 0;
             uint32_t r = 0;
             const float u = smoothstep01(L.swing_progress[i]);
+            // A body that stopped short of where the step was planned for (it arrived)
+            // leaves the target out of reach: re-plan it.
+            const LegModel& l = m.legs[i];
+            const bool reachable =
+                c.walking || glm::length(L.curve[i].target_ws -
+                                         bodyPoint(L.body[l.body_segment], l.hip_bs)) <=
+                                 0.95f * l.reach_m;
             const bool ok =
+                reachable &&
                 swingStillValid(g, L.curve[i], u, L.target_geom[i], m.legs[i].clearance_radius_m,
                                 m.desc.limits.max_slope_rad, test_path, &r);
             rays += r;
@@ -864,9 +873,10 @@ bool floorProbeDue(LegArrays& L, size_t i) {
 }
 
 // Probes the ground under the interior joints of leg i (one batch) and lifts the joints
-// that are below it, three times at most (a lifted joint moves sideways, perhaps over a higher
-// surface). A leg whose joints all stand well clear of the ground is re-probed only
-// every 4th frame. Returns the end effector's distance to the target afterwards.
+// that are below it, three times at most (a lifted joint moves sideways, perhaps over a
+// higher surface). A leg whose joints all stand clear of the ground is re-probed only
+// every 2nd frame (clear by 5% of its reach) or every 4th (15%). Returns the end
+// effector's distance to the target afterwards.
 float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target,
               const world::GroundQuery& g, float tolerance_m, uint64_t* rays) {
     const CreatureModel& m = *c.model;
@@ -904,7 +914,10 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             clearance = std::min(clearance, height - ground);
             lift |= height < floor_m[k];
         }
-        c.legs.floor_skip[i] = round == 0 && clearance > 0.25f * l.reach_m ? 3 : 0;
+        if (round == 0)
+            c.legs.floor_skip[i] = clearance > 0.15f * l.reach_m   ? 3
+                                   : clearance > 0.05f * l.reach_m ? 1
+                                                                   : 0;
         if (!lift) break;
         vec3 keep_j[7];
         quat keep_f[6];

@@ -9,4 +9,5 @@ tarsus_test(tarsus-locomotion-tests
     metrics_test.cpp
     crowd_test.cpp
     crowd_live_test.cpp
-  LIBS tarsus::locomotion tarsus::world_query)
+    shipped_creatures_test.cpp
+  LIBS tarsus::locomotion tarsus::world_query tarsus::world tarsus::io)
