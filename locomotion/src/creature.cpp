@@ -545,13 +545,24 @@ void stageGait(Creature& c, const StageContext& ctx) {
             continue;
         }
         L.stance_cycles[i] += std::max(cycles, g.tempo_min_hz * dt);
+        const LegModel& l = m.legs[i];
+        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
+        const float extension = glm::length(L.planted_ws[i] - hip) / l.reach_m;
+        if (extension > 1.0f) {
+            // Out of reach (carried off by a moving platform, or pulled away by the body
+            // riding one): the foot supports nothing and only drags. It lifts now, with no
+            // support check and no wait.
+            L.retry_cycles[i] = 0.0f;
+            f |= kLegLiftRequest;
+            L.swing_cycles[i] = std::max(0.05f, 0.8f * (1.0f - c.duty));
+            --stance;
+            ++swinging;
+            continue;
+        }
         if (L.retry_cycles[i] > 0.0f) {
             L.retry_cycles[i] -= std::max(cycles, g.tempo_min_hz * dt);
             continue;
         }
-        const LegModel& l = m.legs[i];
-        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
-        const float extension = glm::length(L.planted_ws[i] - hip) / l.reach_m;
         bool want = false;
         float swing_cycles = 1.0f - c.duty;
         if (c.walking) {
@@ -742,6 +753,24 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                     if (ctx.metrics) ++ctx.metrics->failures;
                 }
             }
+            if (p.outcome == PlanOutcome::kFailed && extension > 1.0f) {
+                // Out of reach and nowhere valid to step: swing to the rest foot on the
+                // ground below it rather than drag the foot along (still a failure).
+                const BodyTransform& t = L.body[l.body_segment];
+                const vec3 rest = restFoot(l, t, gp.feet_spacing);
+                const world::RayHit h = g.groundBelow(rest, up, l.reach_m, l.reach_m);
+                ++rays;
+                if (h.hit && isFinite(h.point_ws) && h.tag != world::SurfaceTag::kForbidden) {
+                    p.outcome = PlanOutcome::kWidened;
+                    p.curve = makeSwingCurve(L.planted_ws[i], h.point_ws, up, gp.step_height_m,
+                                             vec3(0.0f));
+                    p.footprint_ws = h.point_ws;
+                    p.normal_ws = h.normal_ws;
+                    p.geometry_id = h.geometry_id;
+                    ++c.failures;
+                    if (ctx.metrics) ++ctx.metrics->failures;
+                }
+            }
             if (p.outcome == PlanOutcome::kFailed) {
                 ++c.failures;
                 if (ctx.metrics) ++ctx.metrics->failures;
@@ -828,12 +857,26 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
     vec3 feet[64];
     size_t nf = 0;
     size_t swing = 0;
+    float lowest_foot = 1e30f;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         if (L.flags[i] & kLegSwing) {
             ++swing;
             continue;
         }
-        if (m.legs[i].body_segment < 2 && nf < 64 && !offscreen) feet[nf++] = L.planted_ws[i];
+        if (m.legs[i].body_segment < 2 && nf < 64 && !offscreen) {
+            feet[nf++] = L.planted_ws[i];
+            lowest_foot = std::min(lowest_foot, glm::dot(L.planted_ws[i] - c.ctrl.root_ws, up));
+        }
+    }
+    if (nf >= 3) {
+        // Ground far below every planted foot (the floor of a crevasse the body spans)
+        // would pull the body down out of its legs' reach: bridge it on the feet instead.
+        const float floor_h = lowest_foot - 0.5f * m.leg_span_m;
+        size_t keep = 0;
+        for (size_t k = 0; k < nh; ++k)
+            if (heights[k] >= floor_h) heights[keep++] = heights[k];
+        if (keep == 0) normal = vec3(0.0f);
+        nh = keep;
     }
     PelvisInput in;
     in.root_ws = c.ctrl.root_ws;
@@ -1036,6 +1079,25 @@ void stageIk(Creature& c, const StageContext& ctx) {
                 const ik::SolveResult r2 = solveLeg(leg_kind, cold, ch, target);
                 if (r2.error_m <= r.error_m) {
                     r = r2;
+                } else {
+                    for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = keep_j[k];
+                    for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];
+                }
+            }
+            if (!(L.flags[i] & kLegSwing) && r.error_m > 5.0f * leg_fs.tolerance_m &&
+                glm::length(target - hip) < l.reach_m) {
+                // A planted foot must not slide: a stance solve that is still off its
+                // target gets a longer unconstrained solve from where it stopped.
+                vec3 keep_j[7];
+                quat keep_f[6];
+                for (size_t k = 0; k <= nb; ++k) keep_j[k] = ch.joints_ws[k];
+                for (size_t k = 0; k < nb; ++k) keep_f[k] = ch.frames_ws[k];
+                ik::FabrikSettings more = leg_fs;
+                more.max_iterations = std::max(60, fs.max_iterations);
+                more.min_progress_fraction = 0.0f;
+                const ik::SolveResult r3 = solveLeg(LegSolve::kUnconstrained, more, ch, target);
+                if (r3.error_m < r.error_m) {
+                    r = r3;
                 } else {
                     for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = keep_j[k];
                     for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];

@@ -216,11 +216,9 @@ const KnownIssue kKnownIssues[] = {
     // Legs cut through step edges and stay stretched past the riser; the ground-aware lift
     // cannot clear them with the foot where it is.
     {"crab", Ground::kStairs,
-     "seed 1: penetration 7.6 mm; seed 2: penetration 5.1 mm, slide 10 mm, 23 "
-     "overextensions; seed 3: slide 0.75 mm, 7 overextensions"},
-    {"crab", Ground::kBoulders,
-     "seed 1: slide 2.8 mm, 23 overextensions; seed 2: penetration 7.9 mm; seed 3: "
-     "penetration 12.6 mm"},
+     "seed 1: penetration 7.6 mm; seed 2: penetration 5.1 mm, slide 0.48 mm, 11 "
+     "overextensions; seed 3: slide 0.51 mm, 9 overextensions"},
+    {"crab", Ground::kBoulders, "seed 2: penetration 7.9 mm; seed 3: penetration 12.6 mm"},
 };
 
 bool isKnownIssue(const std::string& creature, Ground g) {
