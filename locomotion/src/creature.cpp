@@ -185,7 +185,6 @@ void LegArrays::allocate(const CreatureModel& m) {
         carve(target_geom, n);
         carve(flags, n);
         carve(stall_level, n);
-        carve(floor_skip, n);
     };
     layout();
     bytes = offset;
@@ -323,7 +322,6 @@ void resetLegsToRest(Creature& c, const world::GroundQuery& g) {
         if (h.hit && isFinite(h.point_ws)) foot = h.point_ws;
         L.flags[i] = 0;
         L.stall_level[i] = 0;
-        L.floor_skip[i] = 0;
         L.stance_cycles[i] = 1.0f;
         L.swing_progress[i] = 0.0f;
         L.swing_cycles[i] = 0.3f;
@@ -909,17 +907,12 @@ float probeAbove(const LegModel& l) {
     return std::max(std::min(0.05f, 2.0f * l.reach_m), 0.5f * l.reach_m);
 }
 
-bool floorProbeDue(LegArrays& L, size_t i) {
-    if (L.floor_skip[i] == 0) return true;
-    --L.floor_skip[i];
-    return false;
-}
 
 // Probes the ground under the interior joints of leg i (one batch) and lifts the joints
 // that are below it, three times at most (a lifted joint moves sideways, perhaps over a
-// higher surface). A leg whose joints all stand clear of the ground is re-probed only
-// every 2nd frame (clear by 5% of its reach) or every 4th (15%). Returns the end
-// effector's distance to the target afterwards.
+// higher surface), every frame the leg is solved (skipping frames lets the warm-started
+// solve pull a knee back down unseen). Returns the end effector's distance to the target
+// afterwards.
 float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target,
               const world::GroundQuery& g, float tolerance_m, uint64_t* rays) {
     const CreatureModel& m = *c.model;
@@ -943,7 +936,6 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
         g.raycastBatch(std::span<const world::Ray>(r, nr), std::span<world::RayHit>(h, nr));
         *rays += nr;
         bool lift = false;
-        float clearance = 1e30f;
         floor_m[0] = floor_m[nb] = -1e30f;
         for (size_t k = 1; k < nb; ++k) {
             const world::RayHit& hk = h[k - 1];
@@ -954,13 +946,8 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
                                  0.002f * l.reach_m;
             floor_m[k] = ground + margin;
             const float height = glm::dot(ch.joints_ws[k], up);
-            clearance = std::min(clearance, height - ground);
             lift |= height < floor_m[k];
         }
-        if (round == 0)
-            c.legs.floor_skip[i] = clearance > 0.15f * l.reach_m   ? 3
-                                   : clearance > 0.05f * l.reach_m ? 1
-                                                                   : 0;
         if (!lift) break;
         vec3 keep_j[7];
         quat keep_f[6];
@@ -983,6 +970,39 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
                 const vec3 dir = safeNormalize(up * std::cos(a) + in * std::sin(a), up);
                 e = liftLegAboveFloors(ch, target, up, floors, tolerance_m, 16, &dir);
                 if (e <= limit) break;
+            }
+        }
+        if (e > limit) {
+            // Not over it, then: out of its side (a post, a crate's wall). For each buried
+            // joint, the bone coming from the hip side (or from the foot) meets the
+            // obstacle's face; keep the joint outside that face.
+            vec4 planes[7];
+            bool any_side = false;
+            for (size_t k = 0; k <= nb; ++k) planes[k] = vec4(up, floor_m[k]);
+            for (size_t k = 1; k < nb; ++k) {
+                if (glm::dot(keep_j[k], up) >= floor_m[k]) continue;
+                for (const vec3& from : {keep_j[k - 1], keep_j[k + 1]}) {
+                    const vec3 d = keep_j[k] - from;
+                    const float dl = glm::length(d);
+                    if (!(dl > 1e-9f)) continue;
+                    world::Ray ray;
+                    ray.origin_ws = from;
+                    ray.direction_ws = d / dl;
+                    ray.t_max_m = dl;
+                    const world::RayHit hk = g.raycast(ray);
+                    ++*rays;
+                    if (!hk.hit || !isFinite(hk.point_ws) || !isFinite(hk.normal_ws)) continue;
+                    const vec3 nrm = safeNormalize(hk.normal_ws, up);
+                    const float margin = floor_m[k] - glm::dot(h[k - 1].point_ws, up);
+                    planes[k] = vec4(nrm, glm::dot(nrm, hk.point_ws) + margin);
+                    any_side = true;
+                    break;
+                }
+            }
+            if (any_side) {
+                restore();
+                e = liftLegOutside(ch, target, up, std::span<const vec4>(planes, nb + 1),
+                                   tolerance_m, 16);
             }
         }
         if (e > limit) {
@@ -1103,7 +1123,7 @@ void stageIk(Creature& c, const StageContext& ctx) {
                     for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];
                 }
             }
-            if (!coarse && floorProbeDue(L, i)) {
+            if (!coarse) {
                 // Ground-aware legs: interior joints below the surface are lifted back
                 // above it along the creature's up (knees over step edges and crates).
                 const float err = liftLeg(c, i, ch, target, g, leg_fs.tolerance_m, &rays);

@@ -155,9 +155,9 @@ ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& s, const ik::C
     return u;
 }
 
-float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, const vec3& up,
-                         std::span<const float> floor_m, float tolerance_m, int iterations,
-                         const vec3* last_dir) {
+float liftLegOutside(const ik::ChainView& chain, const vec3& target_ws, const vec3& up,
+                     std::span<const vec4> planes, float tolerance_m, int iterations,
+                     const vec3* last_dir) {
     const size_t nc = chain.boneCount();
     // With last_dir the last bone stands along it from the target and the rest of the
     // chain reaches its top.
@@ -165,21 +165,22 @@ float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, cons
     const vec3 target = n < nc ? target_ws + *last_dir * chain.lengths_m[nc - 1] : target_ws;
     vec3* j = chain.joints_ws.data();
     const float* len = chain.lengths_m.data();
-    if (n < 2 || floor_m.size() != nc + 1 || chain.joints_ws.size() != nc + 1)
+    if (n < 2 || planes.size() != nc + 1 || chain.joints_ws.size() != nc + 1)
         return glm::length(j[nc] - target_ws);
     constexpr size_t kMax = 8;
     vec3 dir_old[kMax];
     const bool frames = chain.frames_ws.size() == nc && nc <= kMax;
     if (frames)
         for (size_t i = 0; i < nc; ++i) dir_old[i] = safeNormalize(j[i + 1] - j[i], up);
-    // Place `k` at `len` from `from` along its current direction, then lift it onto its
-    // floor and put it back at `len` from `from` (lengths stay exact; the height
-    // converges over the passes).
+    // Place `k` at `len` from `from` along its current direction, then push it out of its
+    // half-space along the plane's normal and put it back at `len` from `from` (lengths
+    // stay exact; the constraint converges over the passes).
     auto place = [&](size_t k, const vec3& from, float l) {
         j[k] = from + safeNormalize(j[k] - from, up) * l;
         if (k == 0 || k == n) return;
-        const float below = floor_m[k] - glm::dot(j[k], up);
-        if (below > 0.0f) j[k] = from + safeNormalize(j[k] + up * below - from, up) * l;
+        const vec3 nrm(planes[k]);
+        const float below = planes[k].w - glm::dot(j[k], nrm);
+        if (below > 0.0f) j[k] = from + safeNormalize(j[k] + nrm * below - from, up) * l;
     };
     const vec3 root = j[0];
     float err = glm::length(j[n] - target);
@@ -189,9 +190,10 @@ float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, cons
         j[0] = root;
         for (size_t k = 1; k <= n; ++k) place(k, j[k - 1], len[k - 1]);
         err = glm::length(j[n] - target);
-        bool above = true;
-        for (size_t k = 1; k < n; ++k) above &= glm::dot(j[k], up) >= floor_m[k] - tolerance_m;
-        if (err <= tolerance_m && above) break;
+        bool outside = true;
+        for (size_t k = 1; k < n; ++k)
+            outside &= glm::dot(j[k], vec3(planes[k])) >= planes[k].w - tolerance_m;
+        if (err <= tolerance_m && outside) break;
     }
     if (n < nc) {
         j[nc] = target_ws;
@@ -203,6 +205,19 @@ float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, cons
             chain.frames_ws[i] = glm::normalize(rotationBetween(dir_old[i], d) * chain.frames_ws[i]);
         }
     return err;
+}
+
+float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, const vec3& up,
+                         std::span<const float> floor_m, float tolerance_m, int iterations,
+                         const vec3* last_dir) {
+    constexpr size_t kMax = 8;
+    const size_t nc = chain.boneCount();
+    if (nc > kMax || floor_m.size() != nc + 1)
+        return glm::length(chain.joints_ws[nc] - target_ws);
+    vec4 planes[kMax + 1];
+    for (size_t k = 0; k <= nc; ++k) planes[k] = vec4(up, floor_m[k]);
+    return liftLegOutside(chain, target_ws, up, std::span<const vec4>(planes, nc + 1),
+                          tolerance_m, iterations, last_dir);
 }
 
 }  // namespace tarsus::loco

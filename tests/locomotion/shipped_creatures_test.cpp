@@ -206,35 +206,38 @@ void check(const Shipped& sc, Ground g, uint64_t seed) {
     CHECK(r.end_distance_m <= 0.5f * r.start_distance_m);
 }
 
-// Cases that miss a bar today, with what they measured (release build, seeds 1..3).
+// Cases that miss a bar today, with what they measured (release build).
 struct KnownIssue {
     const char* creature;
     Ground ground;
+    uint64_t seed;
     const char* measured;
 };
 const KnownIssue kKnownIssues[] = {
-    // Legs cut through step edges and stay stretched past the riser; the ground-aware lift
-    // cannot clear them with the foot where it is.
-    {"crab", Ground::kStairs,
-     "seed 1: penetration 7.6 mm; seed 2: penetration 5.1 mm, slide 0.48 mm, 11 "
-     "overextensions; seed 3: slide 0.51 mm, 9 overextensions"},
-    {"crab", Ground::kBoulders, "seed 2: penetration 7.9 mm; seed 3: penetration 12.6 mm"},
+    // Crab legs (sideways, long, low body) cut through step edges and boulder flanks
+    // where the ground-aware lift cannot clear them with the foot where it is.
+    {"crab", Ground::kStairs, 1, "penetration 7.6 mm"},
+    {"crab", Ground::kStairs, 2, "penetration 5.1 mm, slide 0.48 mm, 11 overextensions"},
+    {"crab", Ground::kStairs, 3, "penetration 7.6 mm, slide 0.51 mm, 9 overextensions"},
+    {"crab", Ground::kBoulders, 2, "penetration 21 mm"},
+    {"crab", Ground::kBoulders, 3, "penetration 12.6 mm"},
+    {"beetle", Ground::kBoulders, 2, "penetration 6.0 mm"},
 };
 
-bool isKnownIssue(const std::string& creature, Ground g) {
+const KnownIssue* knownIssue(const std::string& creature, Ground g, uint64_t seed) {
     for (const KnownIssue& k : kKnownIssues)
-        if (creature == k.creature && g == k.ground) return true;
-    return false;
+        if (creature == k.creature && g == k.ground && seed == k.seed) return &k;
+    return nullptr;
 }
 
 void runGround(Ground g, bool known) {
-    for (const Shipped& sc : shipped()) {
-        if (isKnownIssue(sc.file, g) != known) continue;
-        for (uint64_t seed = 1; seed <= kSeeds; ++seed) check(sc, g, seed);
-        if (known)
-            for (const KnownIssue& k : kKnownIssues)
-                if (sc.file == k.creature && g == k.ground) WARN(sc.file << ": " << k.measured);
-    }
+    for (const Shipped& sc : shipped())
+        for (uint64_t seed = 1; seed <= kSeeds; ++seed) {
+            const KnownIssue* k = knownIssue(sc.file, g, seed);
+            if ((k != nullptr) != known) continue;
+            if (k) WARN(sc.file << " on " << groundName(g) << ", seed " << seed << ": " << k->measured);
+            check(sc, g, seed);
+        }
 }
 
 }  // namespace

@@ -84,7 +84,6 @@ enum LegFlag : uint8_t {
 struct LegArrays {
     uint8_t* flags = nullptr;
     uint8_t* stall_level = nullptr;   ///< 0..3: limits retried every (8 << level) frames
-    uint8_t* floor_skip = nullptr;    ///< frames left before the leg's joints are re-probed
     float* offset_from = nullptr;     ///< gait phase offset before a change, [0, 1)
     float* offset_to = nullptr;       ///< gait phase offset after it, [0, 1)
     float* stance_cycles = nullptr;   ///< cycles since touch-down

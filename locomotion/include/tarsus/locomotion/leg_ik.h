@@ -47,5 +47,10 @@ ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& settings,
 float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, const vec3& up_ws,
                          std::span<const float> floor_m, float tolerance_m, int iterations,
                          const vec3* last_dir = nullptr);
+/// The same with one half-space per joint: joint k is kept where dot(n, p) >= w for
+/// planes[k] = (n, w) (n unit; w = -infinity for none), pushed out along n.
+float liftLegOutside(const ik::ChainView& chain, const vec3& target_ws, const vec3& up_ws,
+                     std::span<const vec4> planes, float tolerance_m, int iterations,
+                     const vec3* last_dir = nullptr);
 
 }  // namespace tarsus::loco
