@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of tests/fuzz with clang (the libraries instrumented with
+# Builds the libFuzzer targets of tests/fuzz (loaders and, with fuzz-cli, every
+# program's command-line parser) with clang (the libraries instrumented with
 # -fsanitize=fuzzer-no-link,address,undefined) and runs each for SECONDS on a scratch
 # copy of its seed corpus (tests/fuzz/corpus/<target>/, never modified), plus its saved
 # reproducers (tests/fuzz/regressions/<target>/). Fails if any target finds a crash, a
@@ -21,7 +22,7 @@ seconds="${1:-60}"
 [[ $# -gt 0 ]] && shift
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -ge 1 ]] ||
   { echo "fuzz.sh: SECONDS must be a whole number >= 1, got '$seconds'" >&2; exit 2; }
-all_targets=(fuzz-mesh fuzz-creature fuzz-gait fuzz-scene)
+all_targets=(fuzz-mesh fuzz-creature fuzz-gait fuzz-scene fuzz-cli)
 targets=("$@")
 [[ ${#targets[@]} -eq 0 ]] && targets=("${all_targets[@]}")
 for t in "${targets[@]}"; do
@@ -65,6 +66,8 @@ for t in "${targets[@]}"; do
   # allocates gigabytes is a finding (oom-*).
   seed_flag=()
   [[ -n "${FUZZ_SEED:-}" ]] && seed_flag=(-seed="$FUZZ_SEED")
+  # A dictionary (tests/fuzz/<target>.dict: fuzz-cli's flags and names), when there is one.
+  [[ -f "$root/tests/fuzz/$t.dict" ]] && seed_flag+=(-dict="$root/tests/fuzz/$t.dict")
   (cd "$dir" && "$build/fuzz/$t" "${seed_flag[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 "${seeds[@]}" >"$dir/log.txt" 2>&1) || rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$dir/log.txt" | grep -o '[0-9]*$' || echo "?")

@@ -1,7 +1,6 @@
 // tarsus-bench: "How many spiders can I animate at 60 Hz on this machine, and what does
 // each feature cost?" Sweeps crowd size, threads, LOD and features; prints a table and
 // writes JSON, CSV and gnuplot plots.
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
@@ -14,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bench_cli.h"
 #include "crowd_bench.h"
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/timer.h"
@@ -183,97 +183,33 @@ Status writePlots(const std::string& dir, const std::vector<BenchResult>& runs) 
     return {};
 }
 
-template <class T>
-std::vector<T> parseList(const std::string& flag, const std::vector<std::string>& items,
-                         T (*parse)(const std::string&, bool*)) {
-    std::vector<T> out;
-    for (const auto& it : items) {
-        bool ok = false;
-        T v = parse(it, &ok);
-        if (!ok) throw CLI::ValidationError(flag, "bad value '" + it + "'");
-        out.push_back(v);
-    }
-    return out;
-}
-
-int parseInt(const std::string& s, bool* ok) {
-    try {
-        size_t used = 0;
-        const long v = std::stol(s, &used);
-        *ok = used == s.size() && v >= 1 && v <= 1000000;
-        return int(v);
-    } catch (...) {
-        *ok = false;
-        return 0;
-    }
-}
-bool parseOnOff(const std::string& s, bool* ok) {
-    *ok = s == "on" || s == "off";
-    return s == "on";
-}
-loco::IkSolverKind parseIk(const std::string& s, bool* ok) {
-    *ok = true;
-    if (s == "fabrik") return loco::IkSolverKind::kConstrainedFabrik;
-    if (s == "fabrik-unconstrained") return loco::IkSolverKind::kUnconstrainedFabrik;
-    if (s == "two-bone") return loco::IkSolverKind::kTwoBone;
-    *ok = false;
-    return loco::IkSolverKind::kConstrainedFabrik;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App cli{"tarsus-bench: crowd scalability benchmark"};
-    std::vector<std::string> creatures_s, threads_s, lod_s, traj_s, ik_s;
-    std::string species = "spider", json_path, csv_path, plot_dir, assets_flag;
-    float seconds = 2.0f;
-    float budget_s = 20.0f;
-    uint64_t seed = 1;
-    bool quick = false;
-    cli.add_option("--creatures", creatures_s, "crowd sizes, e.g. 100,10000")->delimiter(',');
-    cli.add_option("--threads", threads_s, "thread counts, e.g. 1,2")->delimiter(',');
-    cli.add_option("--lod", lod_s, "level of detail: off,on")->delimiter(',');
-    cli.add_option("--trajectories", traj_s, "swing trajectory tests: on,off")->delimiter(',');
-    cli.add_option("--ik", ik_s, "leg solver: fabrik,fabrik-unconstrained,two-bone")
-        ->delimiter(',');
-    cli.add_option("--species", species, "a creature name, or 'mixed'");
-    cli.add_option("--seconds", seconds, "simulated seconds measured per configuration")
-        ->check(CLI::Range(0.05, 600.0));
-    cli.add_option("--budget", budget_s,
-                   "wall seconds of measured steps per configuration: big crowds stop after at "
-                   "least 20 steps once it is spent (0: no cap)")
-        ->check(CLI::Range(0.0, 3600.0));
-    cli.add_option("--seed", seed, "random seed");
-    cli.add_option("--assets", assets_flag, "assets folder");
-    cli.add_flag("--quick", quick, "a subset that runs in under a minute (CI smoke test)");
-    cli.add_option("--json", json_path, "write results as JSON");
-    cli.add_option("--csv", csv_path, "write results as CSV");
-    cli.add_option("--plot", plot_dir, "write gnuplot PNGs into this folder");
-    std::vector<int> counts, threads;
-    std::vector<bool> lods, trajs;
-    std::vector<loco::IkSolverKind> iks;
-    try {
-        cli.parse(argc, argv);
-        counts = parseList<int>("--creatures", creatures_s, parseInt);
-        threads = parseList<int>("--threads", threads_s, parseInt);
-        lods = parseList<bool>("--lod", lod_s, parseOnOff);
-        trajs = parseList<bool>("--trajectories", traj_s, parseOnOff);
-        iks = parseList<loco::IkSolverKind>("--ik", ik_s, parseIk);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return cli.exit(e);              // --help
-        std::fprintf(stderr, "%s: %s\n", "tarsus-bench", e.what());  // one line
-        return 2;
+    const auto cli = parseCommandLine(argc, argv);
+    if (cli.action == apps::CliAction::kHelp) {
+        std::fputs(cli.text.c_str(), stdout);
+        return apps::kCliHelpExit;
     }
-    // CLI11's Range check lets NaN through (every comparison with NaN is false).
-    if (!std::isfinite(seconds)) {
-        std::fprintf(stderr, "tarsus-bench: --seconds: must be a finite number, got nan\n");
-        return 2;
+    if (cli.action == apps::CliAction::kError) {
+        std::fprintf(stderr, "%s\n", cli.text.c_str());  // one line
+        return apps::kCliErrorExit;
     }
-    if (!std::isfinite(budget_s)) {
-        std::fprintf(stderr, "tarsus-bench: --budget: must be a finite number, got nan\n");
-        return 2;
-    }
-    auto assets = io::findAssetsDir(assets_flag);
+    Options o = cli.options;
+    std::vector<int>& counts = o.counts;
+    std::vector<int>& threads = o.threads;
+    std::vector<bool>& lods = o.lods;
+    std::vector<bool>& trajs = o.trajs;
+    std::vector<loco::IkSolverKind>& iks = o.iks;
+    const std::string& species = o.species;
+    const float seconds = o.seconds;
+    const float budget_s = o.budget_s;
+    const uint64_t seed = o.seed;
+    const bool quick = o.quick;
+    const std::string& json_path = o.json_path;
+    const std::string& csv_path = o.csv_path;
+    const std::string& plot_dir = o.plot_dir;
+    auto assets = io::findAssetsDir(o.assets_dir);
     if (!assets) {
         std::fprintf(stderr, "tarsus-bench: %s\n", assets.error().c_str());
         return 2;

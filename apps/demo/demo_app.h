@@ -1,7 +1,7 @@
 #pragma once
 // The interactive demo: a scene (terrain, obstacles, creatures), the crowd running it,
-// a camera, the renderer and the ImGui panels. main.cpp parses the command line and
-// runs it, in a window or headless for a fixed number of frames.
+// a camera, the renderer and the ImGui panels. main.cpp parses the command line
+// (demo_cli.cpp) and runs it, in a window or headless for a fixed number of frames.
 
 #include <deque>
 #include <memory>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "demo_cli.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/render/camera.h"
 #include "tarsus/render/debug_draw_gl.h"
@@ -18,21 +19,7 @@
 
 namespace tarsus::demo {
 
-struct DemoOptions {
-    std::string scene_path;    ///< scene file; empty: the default playground scene
-    std::string terrain_path;  ///< a mesh to walk on instead of the scene's terrain
-    std::string up = "y";      ///< the mesh's up axis
-    float scale = 1.0f;        ///< the mesh's scale
-    std::string assets_dir;    ///< where creatures/ and gaits/ are
-    int frames = 0;            ///< > 0: run this many frames headless, then exit
-    std::string screenshot;    ///< PNG of the last frame
-    std::vector<std::pair<std::string, int>> spawns;  ///< --spawn NAME:COUNT
-    int select = -1;                                  ///< creature index to select at start
-    std::string panel;  ///< panel to open at start ("gait", "spawn", ...)
-    int width = 1280, height = 720;
-    int threads = 0;  ///< 0: all cores
-    uint64_t seed = 1;
-};
+// DemoOptions: demo_cli.h.
 
 /// A loaded species: its description, its gait, and where they came from.
 struct Species {

@@ -8,7 +8,6 @@
 // bones, hinge knees, bend hint) following a walking foot path (warm-started), with and
 // without its limits. Prints a table and, with --json, writes the results.
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "ik_bench_cli.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/ik/ccd.h"
 #include "tarsus/ik/fabrik.h"
@@ -281,27 +281,20 @@ void printRow(const Row& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"tarsus-ik-bench: compares every IK solver on the same targets"};
-    bool quick = false;
-    std::string json_path;
-    uint64_t seed = 1;
-    app.add_flag("--quick", quick, "a small subset that runs in a few seconds");
-    app.add_option("--json", json_path, "write the results as JSON to this file");
-    app.add_option("--seed", seed, "random seed for targets and start poses");
-    std::string filter;
-    app.add_option("--filter", filter, "run only the cases whose name contains this text");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        // One line on stderr and status 2, as every tarsus program (CLI11_PARSE printed
-        // two lines and returned CLI11's own code).
-        if (e.get_exit_code() == 0) return app.exit(e);
-        std::string what = e.what();
-        for (char& c : what)
-            if (c == '\n' || c == '\r') c = ' ';
-        std::fprintf(stderr, "tarsus-ik-bench: %s\n", what.c_str());
-        return 2;
+    const auto cli = ik_bench::parseCommandLine(argc, argv);
+    if (cli.action == apps::CliAction::kHelp) {
+        std::fputs(cli.text.c_str(), stdout);
+        return apps::kCliHelpExit;
     }
+    if (cli.action == apps::CliAction::kError) {
+        // One line on stderr and status 2, as every tarsus program.
+        std::fprintf(stderr, "%s\n", cli.text.c_str());
+        return apps::kCliErrorExit;
+    }
+    const bool quick = cli.options.quick;
+    const std::string& json_path = cli.options.json_path;
+    const uint64_t seed = cli.options.seed;
+    const std::string& filter = cli.options.filter;
 
     const size_t reachable_n = quick ? 32 : 1000;
     const size_t unreachable_n = quick ? 16 : 200;

@@ -1,5 +1,12 @@
 # tarsus-sim: headless runs of a scene with a quality report (issue 5).
-find_package(TBB REQUIRED)
-tarsus_app(tarsus-sim SOURCES main.cpp)
-target_link_libraries(tarsus-sim PRIVATE tarsus::io tarsus::locomotion tarsus::world
-  CLI11::CLI11 TBB::tbb)
+# tarsus_sim_cli: the command line, parsed without I/O (also fuzzed: tests/fuzz).
+add_library(tarsus_sim_cli STATIC sim_cli.cpp)
+target_include_directories(tarsus_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tarsus_sim_cli PUBLIC tarsus_cli_support)
+tarsus_warnings(tarsus_sim_cli)
+if(TARSUS_BUILD_APPS)
+  find_package(TBB REQUIRED)
+  tarsus_app(tarsus-sim SOURCES main.cpp)
+  target_link_libraries(tarsus-sim PRIVATE tarsus_sim_cli tarsus::io tarsus::locomotion
+                        tarsus::world TBB::tbb)
+endif()

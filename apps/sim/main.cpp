@@ -13,11 +13,11 @@
 // groups at the mesh's centre. Bad files or arguments exit with status 2 and one line
 // on stderr. The report's timeline samples the resident memory, the creatures lost
 // (io::countLostCreatures) and the NaN count every --sample-every simulated seconds
-// (default: a tenth of the run), and at the end.
+// (default: a tenth of the run), and at the end. The command line is parsed by
+// sim_cli.cpp (no I/O there; fuzzed by fuzz-cli).
 
 #include <oneapi/tbb/global_control.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "sim_cli.h"
 #include "tarsus/core/log.h"
 #include "tarsus/core/memory.h"
 #include "tarsus/core/timer.h"
@@ -52,23 +53,6 @@ int fail(const std::string& message) {
     return kBadInput;
 }
 
-struct Options {
-    std::string scene;
-    std::string terrain;
-    std::string up = "y";
-    float scale = 1.0f;
-    std::vector<std::string> creatures;
-    int count = 0;  // 0: not given
-    std::string gait;
-    double seconds = 10.0;
-    double dt = 1.0 / 60.0;
-    int threads = 0;  // 0: all cores
-    std::optional<uint64_t> seed;
-    std::string json;
-    std::string record;
-    std::string assets;
-    double sample_every = 0.0;  // 0: a tenth of the run
-};
 
 // A command-line file reference is relative to the working folder, not to the scene.
 std::string fromWorkingDir(const std::string& ref) {
@@ -116,54 +100,16 @@ std::string fixed(double v, int digits) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    Options opt;
-    CLI::App app{
-        "tarsus-sim: runs a scene of many-legged creatures headless and reports "
-        "locomotion quality metrics"};
-    app.add_option("--scene", opt.scene, "scene file (default: assets/scenes/playground.json)");
-    app.add_option("--terrain", opt.terrain,
-                   "terrain mesh (.obj .off .ply .stl) replacing the scene's");
-    app.add_option("--up", opt.up, "up axis of the --terrain mesh")
-        ->check(CLI::IsMember({"y", "z"}));
-    app.add_option("--scale", opt.scale, "scale of the --terrain mesh")->check(CLI::PositiveNumber);
-    app.add_option("--creature", opt.creatures,
-                   "creature name (assets/creatures/NAME.json) or file; repeatable");
-    app.add_option("--count", opt.count,
-                   "creatures per --creature (default 3); without "
-                   "--creature, the size of every scene group")
-        ->check(CLI::Range(1, 1000000));
-    app.add_option("--gait", opt.gait,
-                   "gait name (assets/gaits/NAME.json) or file for every creature");
-    app.add_option("--seconds", opt.seconds, "simulated time (default 10)")
-        ->check(CLI::Range(0.0, 1e6));
-    app.add_option("--dt", opt.dt, "time step in seconds (default 1/60)")
-        ->check(CLI::Range(1e-5, 0.1));
-    app.add_option("--threads", opt.threads, "worker threads (default: all cores)")
-        ->check(CLI::Range(1, 4096));
-    app.add_option("--seed", opt.seed, "crowd seed (default: the scene's)");
-    app.add_option("--json", opt.json, "write the report to this JSON file");
-    app.add_option("--record", opt.record,
-                   "write every foot's position in every frame to this CSV");
-    app.add_option("--assets", opt.assets,
-                   "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
-    app.add_option("--sample-every", opt.sample_every,
-                   "timeline sample period in simulated seconds (default: a tenth of the run)")
-        ->check(CLI::Range(0.0, 1e6));
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return app.exit(e);
-        return fail(e.what());
+    const auto cli = sim::parseCommandLine(argc, argv);
+    if (cli.action == apps::CliAction::kHelp) {
+        std::fputs(cli.text.c_str(), stdout);
+        return apps::kCliHelpExit;
     }
-    // CLI11's Range and PositiveNumber checks let NaN through (every comparison with NaN
-    // is false): a NaN --dt or --seconds made the frame count undefined and the run
-    // endless (found by the reliability catalogue).
-    if (!std::isfinite(opt.seconds)) return fail("--seconds: must be a finite number, got nan");
-    if (!std::isfinite(opt.dt)) return fail("--dt: must be a finite number, got nan");
-    if (!std::isfinite(opt.sample_every))
-        return fail("--sample-every: must be a finite number, got nan");
-    if (opt.terrain.empty() && (app.count("--up") || app.count("--scale")))
-        return fail("--up and --scale apply to a --terrain mesh; give --terrain too");
+    if (cli.action == apps::CliAction::kError) {
+        std::fprintf(stderr, "%s\n", cli.text.c_str());  // one line
+        return apps::kCliErrorExit;
+    }
+    const sim::Options& opt = cli.options;
 
     // The assets folder is needed for the default scene and for names.
     auto assets = io::findAssetsDir(opt.assets);

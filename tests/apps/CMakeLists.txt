@@ -4,6 +4,17 @@ target_link_libraries(tarsus-png-check PRIVATE tarsus::render CLI11::CLI11)
 tarsus_warnings(tarsus-png-check)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 
+# The programs' command-line parsers (apps/<app>/<app>_cli.cpp, no I/O): random argument
+# lists and the fuzz-cli corpus and reproducers, through tests/fuzz/cli_oracle.h. With
+# TARSUS_BUILD_APPS=OFF the parser libraries come from adding apps/ for them only.
+if(NOT TARGET tarsus_terrain_cli)
+  add_subdirectory("${PROJECT_SOURCE_DIR}/apps" "${PROJECT_BINARY_DIR}/apps-cli")
+endif()
+tarsus_test(tarsus-apps-cli-tests
+  SOURCES cli_parse_test.cpp
+  LIBS tarsus_terrain_cli tarsus_ik_bench_cli tarsus_bench_cli tarsus_demo_cli tarsus_sim_cli)
+target_include_directories(tarsus-apps-cli-tests PRIVATE "${PROJECT_SOURCE_DIR}/tests/fuzz")
+
 if(TARGET tarsus-demo)
   set(shot "${CMAKE_CURRENT_BINARY_DIR}/demo-smoke.png")
   # 90 frames of the default scene with a spider selected (the camera follows it and

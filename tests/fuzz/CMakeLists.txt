@@ -3,6 +3,8 @@
 #   fuzz-creature  io::parseCreature
 #   fuzz-gait      io::parseGait
 #   fuzz-scene     io::parseScene
+#   fuzz-cli       every program's command-line parser (apps/<app>/<app>_cli.cpp): byte 0
+#                  picks the program, the rest split on NUL bytes is argv (cli_oracle.h)
 # The targets get -fsanitize=fuzzer,address,undefined. For coverage inside the
 # libraries they fuzz, the whole build needs -fsanitize=fuzzer-no-link,address,undefined
 # in CMAKE_CXX_FLAGS: scripts/fuzz.sh configures such a build folder.
@@ -47,5 +49,14 @@ tarsus_fuzz_target(fuzz-mesh fuzz_mesh.cpp tarsus::io tarsus::world)
 tarsus_fuzz_target(fuzz-creature fuzz_creature.cpp tarsus::io)
 tarsus_fuzz_target(fuzz-gait fuzz_gait.cpp tarsus::io)
 tarsus_fuzz_target(fuzz-scene fuzz_scene.cpp tarsus::io)
+
+# The command-line parsers are libraries of apps/ (tarsus_<app>_cli); the fuzz build has
+# TARSUS_BUILD_APPS=OFF, so add that folder here for those libraries only.
+if(NOT TARGET tarsus_terrain_cli)
+  add_subdirectory("${PROJECT_SOURCE_DIR}/apps" "${PROJECT_BINARY_DIR}/apps-cli")
+endif()
+tarsus_fuzz_target(fuzz-cli fuzz_cli.cpp tarsus_terrain_cli tarsus_ik_bench_cli tarsus_bench_cli
+                   tarsus_demo_cli
+                   tarsus_sim_cli)
 
 add_custom_target(tarsus-fuzzers DEPENDS ${TARSUS_FUZZ_TARGETS})

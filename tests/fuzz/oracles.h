@@ -22,6 +22,7 @@
 #include <string>
 #include <string_view>
 
+#include "message_line.h"
 #include "tarsus/io/creature_file.h"
 #include "tarsus/io/gait_file.h"
 #include "tarsus/io/json_file.h"
@@ -29,16 +30,6 @@
 #include "tarsus/world/mesh_io.h"
 
 namespace tarsus::fuzz {
-
-/// "" when `message` is one line "LABEL: something", else what is wrong with it.
-inline std::string checkMessageLine(const std::string& message, const std::string& label) {
-    if (message.rfind(label + ": ", 0) != 0)
-        return "message does not start with \"" + label + ": \": " + message;
-    if (message.size() <= label.size() + 2) return "message has no text after the label";
-    if (message.find_first_of("\r\n") != std::string::npos)
-        return "message is not one line: " + message;
-    return {};
-}
 
 /// Parse, then save and parse again (see the file comment).
 template <class Parse, class ToJson, class Same>

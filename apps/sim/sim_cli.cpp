@@ -1,0 +1,74 @@
+#include "sim_cli.h"
+
+namespace tarsus::sim {
+
+apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
+    Options o;
+    CLI::App app{
+        "tarsus-sim: runs a scene of many-legged creatures headless and reports "
+        "locomotion quality metrics"};
+    app.add_option("--scene", o.scene, "scene file (default: assets/scenes/playground.json)");
+    app.add_option("--terrain", o.terrain,
+                   "terrain mesh (.obj .off .ply .stl) replacing the scene's");
+    CLI::Option* up = app.add_option("--up", o.up, "up axis of the --terrain mesh")
+                          ->check(CLI::IsMember({"y", "z"}));
+    CLI::Option* scale =
+        app.add_option("--scale", o.scale, "scale of the --terrain mesh")
+            ->check(CLI::PositiveNumber)
+            ->check(apps::notEmpty());
+    app.add_option("--creature", o.creatures,
+                   "creature name (assets/creatures/NAME.json) or file; repeatable");
+    app.add_option("--count", o.count,
+                   "creatures per --creature (default 3); without "
+                   "--creature, the size of every scene group")
+        ->check(CLI::Range(1, 1000000))
+        ->check(apps::notEmpty());
+    app.add_option("--gait", o.gait,
+                   "gait name (assets/gaits/NAME.json) or file for every creature");
+    app.add_option("--seconds", o.seconds, "simulated time (default 10)")
+        ->check(CLI::Range(0.0, 1e6))
+        ->check(apps::notEmpty());
+    app.add_option("--dt", o.dt, "time step in seconds (default 1/60)")
+        ->check(CLI::Range(1e-5, 0.1))
+        ->check(apps::notEmpty());
+    app.add_option("--threads", o.threads, "worker threads (default: all cores)")
+        ->check(CLI::Range(1, 4096))
+        ->check(apps::notEmpty());
+    app.add_option("--seed", o.seed, "crowd seed (default: the scene's)")
+        ->check(apps::notEmpty());
+    app.add_option("--json", o.json, "write the report to this JSON file");
+    app.add_option("--record", o.record,
+                   "write every foot's position in every frame to this CSV");
+    app.add_option("--assets", o.assets,
+                   "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
+    app.add_option("--sample-every", o.sample_every,
+                   "timeline sample period in simulated seconds (default: a tenth of the run)")
+        ->check(CLI::Range(0.0, 1e6))
+        ->check(apps::notEmpty());
+    return apps::parseWithCli(app, o, kProgram, argc, argv, [&](Options& opt) {
+        // CLI11's Range and PositiveNumber checks let NaN through (every comparison with
+        // NaN is false): a NaN --dt or --seconds made the frame count undefined and the
+        // run endless (found by the reliability catalogue).
+        apps::requireFinite("--seconds", opt.seconds);
+        apps::requireFinite("--dt", opt.dt);
+        apps::requireFinite("--sample-every", opt.sample_every);
+        // Checked in double by CLI11, stored as a float: may round to 0 or inf.
+        apps::requireFinite("--scale", opt.scale);
+        if (!(opt.scale > 0.0f)) throw apps::refuse("--scale", "must be > 0");
+        if (opt.terrain.empty() && (up->count() > 0 || scale->count() > 0))
+            throw CLI::ValidationError(
+                "--up and --scale apply to a --terrain mesh; give --terrain too");
+        apps::requireNoControl("--scene", opt.scene);
+        apps::requireNoControl("--terrain", opt.terrain);
+        apps::requireNoControl("--gait", opt.gait);
+        apps::requireNoControl("--json", opt.json);
+        apps::requireNoControl("--record", opt.record);
+        apps::requireNoControl("--assets", opt.assets);
+        for (const std::string& c : opt.creatures) {
+            apps::requireNoControl("--creature", c);
+            if (c.empty()) throw apps::refuse("--creature", "must not be empty");
+        }
+    });
+}
+
+}  // namespace tarsus::sim

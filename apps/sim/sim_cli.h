@@ -1,0 +1,42 @@
+#pragma once
+// tarsus-sim's command line, parsed without I/O (see tarsus/apps/cli_support.h):
+//   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
+//              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
+//              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
+//              [--sample-every S]
+// Files and names are checked by main() (they need the file system).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tarsus/apps/cli_support.h"
+
+namespace tarsus::sim {
+
+struct Options {
+    std::string scene;
+    std::string terrain;
+    std::string up = "y";  ///< "y" or "z"; given only with --terrain
+    float scale = 1.0f;    ///< finite, > 0; given only with --terrain
+    std::vector<std::string> creatures;  ///< non-empty names or files
+    int count = 0;                       ///< [1, 1e6]; 0: not given
+    std::string gait;
+    double seconds = 10.0;      ///< finite, [0, 1e6]
+    double dt = 1.0 / 60.0;     ///< finite, [1e-5, 0.1]
+    int threads = 0;            ///< [1, 4096]; 0: all cores
+    std::optional<uint64_t> seed;
+    std::string json;
+    std::string record;
+    std::string assets;
+    double sample_every = 0.0;  ///< finite, [0, 1e6]; 0: a tenth of the run
+    // Every string above is free of control characters.
+};
+
+/// Errors start with this ("tarsus-sim: error: --dt: ...").
+inline constexpr const char* kProgram = "tarsus-sim: error";
+
+apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv);
+
+}  // namespace tarsus::sim
