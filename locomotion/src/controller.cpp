@@ -107,12 +107,9 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
     s.root_ws += s.velocity_ws * dt;
 
     // Yaw servo with a 0.25 s time constant, limited in rate and in yaw acceleration.
-    // The legs' speed scale (slowed when a planted leg nears the end of its reach or a
-    // lift-off is held) limits turning as well: a turn on the spot also stretches legs.
     const float tau = 0.25f;
-    const float wmax =
-        std::max(0.0f, lim.max_turn_rate_radps) * std::clamp(s.speed_scale, 0.1f, 1.0f);
-    float rate = std::clamp(err / std::max(tau, dt), -wmax, wmax);
+    float rate =
+        std::clamp(err / std::max(tau, dt), -lim.max_turn_rate_radps, lim.max_turn_rate_radps);
     const float dr_max = 4.0f * lim.max_turn_rate_radps * dt;
     rate = std::clamp(rate, s.yaw_rate_radps - dr_max, s.yaw_rate_radps + dr_max);
     if (std::abs(err) < 1e-5f && std::abs(rate) < 1e-4f) rate = 0.0f;

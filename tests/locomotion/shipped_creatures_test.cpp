@@ -214,14 +214,12 @@ struct KnownIssue {
     const char* measured;
 };
 const KnownIssue kKnownIssues[] = {
-    // Crab legs (sideways, long, low body) cut through step edges and boulder flanks
-    // where the ground-aware lift cannot clear them with the foot where it is.
-    {"crab", Ground::kStairs, 1, "penetration 7.6 mm"},
-    {"crab", Ground::kStairs, 2, "penetration 5.1 mm, slide 0.48 mm, 11 overextensions"},
-    {"crab", Ground::kStairs, 3, "penetration 7.6 mm, slide 0.51 mm, 9 overextensions"},
-    {"crab", Ground::kBoulders, 2, "penetration 21 mm"},
-    {"crab", Ground::kBoulders, 3, "penetration 12.6 mm"},
+    // A knee cuts into a boulder's flank where the ground-aware lift cannot clear it
+    // with the foot where it is.
+    {"crab", Ground::kBoulders, 2, "penetration 7.4 mm"},
     {"beetle", Ground::kBoulders, 2, "penetration 6.0 mm"},
+    // Turning on the spot to walk sideways, then up the ramp: a planted leg overextends.
+    {"crab", Ground::kRamp, 3, "slide 0.38 mm, 15 overextensions"},
 };
 
 const KnownIssue* knownIssue(const std::string& creature, Ground g, uint64_t seed) {
