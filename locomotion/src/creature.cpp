@@ -546,19 +546,18 @@ void stageGait(Creature& c, const StageContext& ctx) {
         const LegModel& l = m.legs[i];
         const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
         const float extension = glm::length(L.planted_ws[i] - hip) / l.reach_m;
+        if (L.retry_cycles[i] > 0.0f) {
+            L.retry_cycles[i] -= std::max(cycles, g.tempo_min_hz * dt);
+            continue;
+        }
         if (extension > 1.0f) {
             // Out of reach (carried off by a moving platform, or pulled away by the body
             // riding one): the foot supports nothing and only drags. It lifts now, with no
-            // support check and no wait.
-            L.retry_cycles[i] = 0.0f;
+            // support check (after the short wait of a failed plan, if one just failed).
             f |= kLegLiftRequest;
             L.swing_cycles[i] = std::max(0.05f, 0.8f * (1.0f - c.duty));
             --stance;
             ++swinging;
-            continue;
-        }
-        if (L.retry_cycles[i] > 0.0f) {
-            L.retry_cycles[i] -= std::max(cycles, g.tempo_min_hz * dt);
             continue;
         }
         bool want = false;
