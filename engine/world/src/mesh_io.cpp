@@ -48,6 +48,15 @@ constexpr uint64_t kUnknown = UINT64_MAX;
 // What the pre-validation learned about the file.
 struct HeaderInfo {
     uint64_t faces = kUnknown;  // faces the file declares (header) or holds (OBJ 'f' lines)
+    // PLY: each element's name, count and properties (true: a list), in file order.
+    struct PlyElement {
+        std::string name;
+        uint64_t count = 0;
+        std::vector<bool> list;
+    };
+    std::vector<PlyElement> ply;
+    uint64_t off_vertices = 0;  // OFF: the counts of line 2
+    uint64_t off_faces = 0;
 };
 
 Error fileError(const std::string& path, const std::string& problem) {
@@ -190,6 +199,8 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
     if (counts.size() < wanted)
         return fileError(path, "malformed OFF header: expected vertex, face and edge counts");
     const uint64_t nv = counts[wanted - 3], nf = counts[wanted - 2];
+    info.off_vertices = nv;
+    info.off_faces = nf;
     // Smallest possible records: "0 0 0\n" (6 bytes) per vertex, "3 0 0 0\n" (8) per face.
     const uint64_t min_bytes =
         std::min(nv, s.max_elements + 1) * 6 + std::min(nf, s.max_elements + 1) * 8;
@@ -277,6 +288,7 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
             current = name == "vertex" ? &nv : name == "face" ? &nf : &other;
             *current = n;
             current_props = 0;
+            info.ply.push_back({name, n, {}});
             if (n > s.max_elements)
                 return fileError(path, "header claims " + countText(n) + " " + name.substr(0, 24) +
                                            " elements (limit " + countText(s.max_elements) + ")");
@@ -301,6 +313,7 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                                                ": unknown property type '" + t->substr(0, 24) +
                                                "'");
             ++current_props;
+            info.ply.back().list.push_back(list);
         } else if (!key.empty() && key != "ply" && key != "comment" && key != "obj_info") {
             return fileError(path, "malformed PLY header: line " + countText(line_number) +
                                        ": unknown keyword '" + key.substr(0, 24) +
@@ -433,6 +446,122 @@ Status checkObjLine(const std::string& path, size_t n, std::istringstream& ls,
     return {};
 }
 
+// Reads the whitespace-separated tokens of a text file from a given line on, keeping the
+// line number for messages.
+class TokenReader {
+public:
+    TokenReader(const std::string& path, size_t from_line) : f_(path, std::ios::binary) {
+        while (line_no_ + 1 < from_line && std::getline(f_, line_)) ++line_no_;
+        line_.clear();
+    }
+    // The next token, or false at the end of the file.
+    bool next(std::string& tok) {
+        while (!(ls_ >> tok)) {
+            if (!std::getline(f_, line_)) return false;
+            ++line_no_;
+            ls_.clear();
+            ls_.str(line_);
+        }
+        return true;
+    }
+    // The next token of the current line only.
+    bool nextOnLine(std::string& tok) { return bool(ls_ >> tok); }
+    // Starts the next non-blank line; false at the end of the file.
+    bool nextLine() {
+        std::string tok;
+        while (std::getline(f_, line_)) {
+            ++line_no_;
+            if (line_.find_first_not_of(" \t\r\f\v") == std::string::npos) continue;
+            ls_.clear();
+            ls_.str(line_);
+            return true;
+        }
+        return false;
+    }
+    size_t line() const { return line_no_; }
+
+private:
+    std::ifstream f_;
+    std::string line_;
+    std::istringstream ls_;
+    size_t line_no_ = 0;
+};
+
+// A data value of a text OFF or PLY file: a finite number. OpenMesh's text readers do
+// not check their stream: a word where a number belongs left a count unset, and the
+// reader looped on it for ever (a fuzzer finding).
+Status checkDataToken(const std::string& path, size_t line, const std::string& tok) {
+    if (nonFiniteToken(tok))
+        return fileError(path, "line " + countText(line) + ": non-finite coordinate '" +
+                                   tok.substr(0, 16) +
+                                   "' (text readers cannot skip it safely; fix or remove the vertex)");
+    if (!finiteNumberToken(tok))
+        return fileError(path, "line " + countText(line) + ": '" + tok.substr(0, 16) +
+                                   "' is not a number");
+    return {};
+}
+
+// Walks the data of an ASCII PLY file element by element, property by property, as the
+// reader will: every value a number, every list count a whole number whose items follow.
+Status scanAsciiPly(const std::string& path, size_t data_from_line, const HeaderInfo& info) {
+    TokenReader in(path, data_from_line);
+    std::string tok;
+    for (const HeaderInfo::PlyElement& e : info.ply) {
+        for (uint64_t k = 0; k < e.count; ++k) {
+            for (const bool list : e.list) {
+                if (!in.next(tok))
+                    return fileError(path, "the data ends inside element '" + e.name.substr(0, 24) +
+                                               "' " + countText(k) + " of " + countText(e.count));
+                if (Status st = checkDataToken(path, in.line(), tok); !st) return st;
+                if (!list) continue;
+                uint64_t items = 0;
+                if (!parseCount(tok, items))
+                    return fileError(path, "line " + countText(in.line()) + ": list size '" +
+                                               tok.substr(0, 16) + "' is not a whole number");
+                for (uint64_t i = 0; i < items; ++i) {
+                    if (!in.next(tok))
+                        return fileError(path, "line " + countText(in.line()) + ": a list of " +
+                                                   countText(items) +
+                                                   " items runs past the end of the file");
+                    if (Status st = checkDataToken(path, in.line(), tok); !st) return st;
+                }
+            }
+        }
+    }
+    return {};
+}
+
+// The data of a text OFF file: vertex lines of at least three numbers, then face lines
+// "K i1 ... iK [colour]" with K items on the line; every value a number.
+Status scanAsciiOff(const std::string& path, const HeaderInfo& info) {
+    TokenReader in(path, 3);
+    std::string tok;
+    const uint64_t records = info.off_vertices + info.off_faces;
+    for (uint64_t r = 0; r < records; ++r) {
+        const bool face = r >= info.off_vertices;
+        if (!in.nextLine())
+            return fileError(path, "the data ends after " + countText(r) + " of " +
+                                       countText(records) + " vertex and face lines");
+        uint64_t values = 0, need = face ? 1 : 3;
+        while (in.nextOnLine(tok)) {
+            if (Status st = checkDataToken(path, in.line(), tok); !st) return st;
+            if (face && values == 0) {
+                uint64_t k = 0;
+                if (!parseCount(tok, k))
+                    return fileError(path, "line " + countText(in.line()) + ": face size '" +
+                                               tok.substr(0, 16) + "' is not a whole number");
+                need = 1 + k;
+            }
+            ++values;
+        }
+        if (values < need)
+            return fileError(path, "line " + countText(in.line()) + ": " +
+                                       (face ? "a face needs " : "a vertex needs ") +
+                                       countText(need) + " values, got " + countText(values));
+    }
+    return {};
+}
+
 // Scans the lines of a text mesh: NaN/inf tokens in coordinates (all formats), and the
 // OBJ lines OpenMesh acts on (checkObjLine). Streams the file once (no whole-file
 // buffer). `data_from_line`: first line that holds numbers (OFF, PLY).
@@ -517,14 +646,14 @@ static Status prevalidate(const std::string& path, const MeshLoadSettings& s, He
     if (ext == ".off") {
         if (Status st = prevalidateOff(path, head, size, info, s); !st) return st;
         if (head.find("BINARY") < head.find('\n')) return {};
-        return scanTextCoordinates(path, ext, 2, info);
+        return scanAsciiOff(path, info);
     }
     if (ext == ".ply") {
         if (Status st = prevalidatePly(path, head, size, info, s); !st) return st;
         if (head.find("format ascii") == std::string::npos) return {};
-        const auto end = long(head.find("end_header"));
-        return scanTextCoordinates(
-            path, ext, size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2, info);
+        const auto end = long(plyHeaderEnd(head));
+        return scanAsciiPly(path, size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2,
+                            info);
     }
     if (ext == ".stl") {
         if (Status st = prevalidateStl(path, head, size); !st) return st;

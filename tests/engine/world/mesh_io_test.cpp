@@ -264,6 +264,48 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         const auto ok = dir.write("crlf.off", "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
         CHECK(loadMesh(ok).ok());
     }
+    SECTION("text OFF and PLY data: numbers only, lists as long as they say") {
+        // OpenMesh's text readers do not check their stream: a word where a number belongs
+        // left a list size unset and the PLY reader looped for ever (a fuzzer finding).
+        const std::string ply_head =
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "end_header\n";
+        const std::string verts = "0 0 0\n1 0 0\n0 0 -1\n";
+        const std::pair<std::string, const char*> ply_cases[] = {
+            {ply_head + verts + "\x9a\x01v 1 2\n", "line 13: '"},
+            {ply_head + verts + "3 0 1\n", "runs past the end of the file"},
+            {ply_head + verts + "4000000000 0 1 2\n", "runs past the end of the file"},
+            {ply_head + verts + "-3 0 1 2\n", "list size '-3' is not a whole number"},
+            {ply_head + verts + "3 0 x 2\n", "line 13: 'x' is not a number"},
+            {ply_head + "0 0 0\n1 0 0\n", "the data ends inside element 'vertex' 2 of 3"},
+            {ply_head + "0 0 0\n1 inf 0\n0 0 -1\n3 0 1 2\n", "line 11: non-finite coordinate 'inf'"},
+        };
+        int i = 0;
+        for (const auto& [text, message] : ply_cases) {
+            const auto path = dir.write("data" + std::to_string(i++) + ".ply", text);
+            INFO(text);
+            requireFileError(loadMesh(path), path, message);
+        }
+        // Elements on shared lines, or split over lines, are fine: the reader is token based.
+        const auto ok = dir.write("tokens.ply", ply_head + "0 0 0 1 0 0\n0 0\n-1 3 0\n1 2\n");
+        CHECK(loadMesh(ok).ok());
+        const std::pair<std::string, const char*> off_cases[] = {
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "a face needs 4 values, got 3"},
+            {"OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "line 4: a vertex needs 3 values, got 2"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\nthree 0 1 2\n", "'three' is not a number"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n", "face size '-3'"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n" + std::string(40, ' ') + "\n", "the data ends after 2 of 4"},
+        };
+        for (const auto& [text, message] : off_cases) {
+            const auto path = dir.write("data" + std::to_string(i++) + ".off", text);
+            INFO(text);
+            requireFileError(loadMesh(path), path, message);
+        }
+        const auto coff = dir.write("c.off", "COFF\n3 1 0\n0 0 0 255 0 0 255\n\n1 0 0 0 255 0 255\n"
+                                             "0 1 0 0 0 255 255\n3 0 1 2 1 1 1\n");
+        CHECK(loadMesh(coff).ok());
+    }
     SECTION("degenerate triangles dropped and counted") {
         const auto p = dir.write(
             "degen.obj", "v 0 0 0\nv 1 0 0\nv 0 0 -1\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 4 2\n");
