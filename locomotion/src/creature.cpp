@@ -854,26 +854,12 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
     vec3 feet[64];
     size_t nf = 0;
     size_t swing = 0;
-    float lowest_foot = 1e30f;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         if (L.flags[i] & kLegSwing) {
             ++swing;
             continue;
         }
-        if (m.legs[i].body_segment < 2 && nf < 64 && !offscreen) {
-            feet[nf++] = L.planted_ws[i];
-            lowest_foot = std::min(lowest_foot, glm::dot(L.planted_ws[i] - c.ctrl.root_ws, up));
-        }
-    }
-    if (nf >= 3) {
-        // Ground far below every planted foot (the floor of a crevasse the body spans)
-        // would pull the body down out of its legs' reach: bridge it on the feet instead.
-        const float floor_h = lowest_foot - 0.5f * m.leg_span_m;
-        size_t keep = 0;
-        for (size_t k = 0; k < nh; ++k)
-            if (heights[k] >= floor_h) heights[keep++] = heights[k];
-        if (keep == 0) normal = vec3(0.0f);
-        nh = keep;
+        if (m.legs[i].body_segment < 2 && nf < 64 && !offscreen) feet[nf++] = L.planted_ws[i];
     }
     PelvisInput in;
     in.root_ws = c.ctrl.root_ws;
