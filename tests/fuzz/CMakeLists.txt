@@ -56,7 +56,6 @@ if(NOT TARGET tarsus_terrain_cli)
   add_subdirectory("${PROJECT_SOURCE_DIR}/apps" "${PROJECT_BINARY_DIR}/apps-cli")
 endif()
 tarsus_fuzz_target(fuzz-cli fuzz_cli.cpp tarsus_terrain_cli tarsus_ik_bench_cli tarsus_bench_cli
-                   tarsus_demo_cli
-                   tarsus_sim_cli)
+                   tarsus_demo_cli tarsus_sim_cli)
 
 add_custom_target(tarsus-fuzzers DEPENDS ${TARSUS_FUZZ_TARGETS})
