@@ -1,5 +1,6 @@
 #include "tarsus/io/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -77,13 +78,36 @@ size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& gr
             ++lost;
             continue;
         }
-        world::Ray up;
-        up.origin_ws = p;
-        up.direction_ws = vec3(0.0f, 1.0f, 0.0f);
-        up.t_max_m = b.max_ws.y - p.y + kSideMargin;
-        if (!(up.t_max_m > 0.0f)) continue;
-        const world::RayHit h = ground.raycast(up);
-        if (h.hit && h.geometry_id == terrain_geometry_id) ++lost;
+        // Sunk: every foot under the terrain surface (the terrain straight above it, by
+        // more than a tenth of the creature's extent). A body that dips into a bump, or
+        // stands in a crevasse with its body inside a steep wall, keeps its feet on the
+        // surface and is not lost.
+        float extent = 0.0f;
+        bool joints_finite = true;
+        for (size_t i = 0; i < pose.leg_count; ++i)
+            for (const vec3& j : pose.leg(i).joints_ws) {
+                joints_finite = joints_finite && std::isfinite(j.x) && std::isfinite(j.y) &&
+                                std::isfinite(j.z);
+                extent = std::max(extent, glm::distance(j, p));
+            }
+        if (!joints_finite || !std::isfinite(extent)) {
+            ++lost;
+            continue;
+        }
+        size_t feet = 0, buried = 0;
+        for (size_t i = 0; i < pose.leg_count; ++i) {
+            const auto joints = pose.leg(i).joints_ws;
+            if (joints.empty()) continue;
+            ++feet;
+            world::Ray up;
+            up.origin_ws = joints.back() + vec3(0.0f, 0.1f * extent + 0.01f, 0.0f);
+            up.direction_ws = vec3(0.0f, 1.0f, 0.0f);
+            up.t_max_m = b.max_ws.y - up.origin_ws.y + kSideMargin;
+            if (!(up.t_max_m > 0.0f)) continue;
+            const world::RayHit h = ground.raycast(up);
+            if (h.hit && h.geometry_id == terrain_geometry_id) ++buried;
+        }
+        if (feet > 0 && buried == feet) ++lost;
     }
     return lost;
 }

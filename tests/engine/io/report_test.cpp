@@ -147,7 +147,10 @@ TEST_CASE("countLostCreatures", "[io][report][lost]") {
         REQUIRE(countLostCreatures(crowd, ground, square, world::AnalyticGround::kTerrainId) == 0);
         ground.addBox(vec3(-30, 2, -30), vec3(30, 3, 30), world::SurfaceTag::kWalkable);
         REQUIRE(countLostCreatures(crowd, ground, square, world::AnalyticGround::kTerrainId) == 0);
-        // The terrain above every body (a ground raised over them): all sunk.
+        // The terrain above every foot (a ground raised over them): all sunk. Raised by
+        // less than the margin over the feet (a tenth of the creature's size): none lost.
+        const world::AnalyticGround dip = world::AnalyticGround::plane(vec3(0, 1, 0), 0.005f);
+        REQUIRE(countLostCreatures(crowd, dip, square, world::AnalyticGround::kTerrainId) == 0);
         const float raise = rng.uniform(0.5f, 1.5f);
         const world::AnalyticGround raised = world::AnalyticGround::plane(vec3(0, 1, 0), raise);
         const world::Bounds raised_square{vec3(-20, -1, -20), vec3(20, raise + 1.0f, 20)};

@@ -24,10 +24,13 @@ struct SimSample {
     uint64_t nan_count = 0;  ///< metrics.nan_count so far
 };
 
-/// Creatures that are lost: a body position that is not finite, more than 1 m outside
-/// the terrain's bounds sideways or below them, more than 100 m above them, or with the
-/// terrain geometry straight above it (sunk under the surface). Obstacles above a body
-/// (a bridge, a crate held up) do not count. The world's up is +y (loaders convert).
+/// Creatures that are lost: a body position or joint that is not finite, a body more
+/// than 1 m outside the terrain's bounds sideways or below them or more than 100 m above
+/// them, or sunk: every foot under the terrain (its geometry straight above the foot, by
+/// more than a tenth of the creature's extent). A body dipping into a bump, or standing
+/// in a crevasse with its centre inside a steep wall, keeps its feet on the surface and
+/// is not lost; obstacles above (a bridge, a crate held up) do not count. The world's up
+/// is +y (loaders convert).
 size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
                           const world::Bounds& terrain_bounds, uint32_t terrain_geometry_id);
 
