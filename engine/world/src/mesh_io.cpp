@@ -133,6 +133,15 @@ Status checkCounts(const std::string& path, uint64_t vertices, uint64_t faces, u
     return {};
 }
 
+// Is this OFF file binary, as OpenMesh decides it: the magic word at the very start of
+// the file, one separator, then "BINARY". ("OFF 0\xcaBINARY", which an earlier "BINARY
+// anywhere on line 1" test called binary, is read as text by OpenMesh, whose unset counts
+// then reserved gigabytes: a fuzzer finding.)
+bool offIsBinary(const std::string& head, const std::string& magic) {
+    return head.compare(0, magic.size(), magic) == 0 &&
+           head.compare(magic.size() + 1, 6, "BINARY") == 0;
+}
+
 Status prevalidateOff(const std::string& path, const std::string& head, uint64_t size,
                       HeaderInfo& info, const MeshLoadSettings& s) {
     std::istringstream in(head);
@@ -141,8 +150,7 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
     if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0)
         return fileError(path,
                          "malformed OFF header: expected 'OFF', got '" + magic.substr(0, 16) + "'");
-    const bool binary =
-        head.find("BINARY") != std::string::npos && head.find("BINARY") < head.find('\n');
+    const bool binary = offIsBinary(head, magic);
     if (!binary) {
         const size_t bad = firstBinaryByte(head, head.size());
         if (bad != std::string::npos)
@@ -645,7 +653,9 @@ static Status prevalidate(const std::string& path, const MeshLoadSettings& s, He
         return fileError(path, "UTF-16 text is not supported (save it as ASCII or UTF-8)");
     if (ext == ".off") {
         if (Status st = prevalidateOff(path, head, size, info, s); !st) return st;
-        if (head.find("BINARY") < head.find('\n')) return {};
+        std::string magic;
+        std::istringstream(head) >> magic;
+        if (offIsBinary(head, magic)) return {};
         return scanAsciiOff(path, info);
     }
     if (ext == ".ply") {

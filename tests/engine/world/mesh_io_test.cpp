@@ -254,6 +254,9 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"OFF\n3 1 0 # x\n" + body, "got '#'"},
             {"OFF\n3 1\n" + body, "line 2 must hold"},
             {"\nOFF\n3 1 0\n" + body, "line 2 must hold"},
+            // "BINARY" not right after the magic word: text to OpenMesh (a fuzzer finding).
+            {"OFF 0\xca" "BINARY\xca\xca\xca 1", "line 1 must hold only 'OFF'"},
+            {"OFF  BINARY\n3 1 0\n" + body, "line 1 must hold only 'OFF'"},
         };
         int i = 0;
         for (const auto& [text, message] : cases) {
