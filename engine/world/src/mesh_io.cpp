@@ -138,7 +138,7 @@ Status checkCounts(const std::string& path, uint64_t vertices, uint64_t faces, u
 // anywhere on line 1" test called binary, is read as text by OpenMesh, whose unset counts
 // then reserved gigabytes: a fuzzer finding.)
 bool offIsBinary(const std::string& head, const std::string& magic) {
-    return head.compare(0, magic.size(), magic) == 0 &&
+    return head.size() >= magic.size() + 7 && head.compare(0, magic.size(), magic) == 0 &&
            head.compare(magic.size() + 1, 6, "BINARY") == 0;
 }
 

@@ -257,6 +257,8 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             // "BINARY" not right after the magic word: text to OpenMesh (a fuzzer finding).
             {"OFF 0\xca" "BINARY\xca\xca\xca 1", "line 1 must hold only 'OFF'"},
             {"OFF  BINARY\n3 1 0\n" + body, "line 1 must hold only 'OFF'"},
+            {"OFF", "malformed OFF header"},
+            {"OFF BINAR", "malformed OFF header"},
         };
         int i = 0;
         for (const auto& [text, message] : cases) {
