@@ -271,9 +271,21 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
         std::istringstream ls(line);
         std::string key;
         ls >> key;
-        if (key == "format") {
+        // OpenMesh reads the header token by token, not line by line: a word after a
+        // line's last field would be read as the next keyword ("format ascii 1.0\v
+        // property ..." put a property before any element, and its format probe
+        // crashed: a fuzzer finding). So no line may hold more than its fields.
+        std::string extra;
+        const auto trailing = [&](const char* what) {
+            return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                       ": '" + extra.substr(0, 24) + "' after the " + what);
+        };
+        if (key == "ply" || key == "end_header") {
+            if (ls >> extra) return trailing(key == "ply" ? "'ply' magic word" : "'end_header'");
+        } else if (key == "format") {
             std::string version;
             ls >> format >> version;
+            if (ls >> extra) return trailing("format version");
             if (format != "ascii" && format != "binary_little_endian" &&
                 format != "binary_big_endian")
                 return fileError(
@@ -289,6 +301,7 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
             closeElement();
             std::string name, count;
             ls >> name >> count;
+            if (ls >> extra) return trailing("element count");
             uint64_t n = 0;
             if (!parseCount(count, n))
                 return fileError(path, "malformed PLY header: element '" + name.substr(0, 24) +
@@ -305,6 +318,11 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
             // line would make OpenMesh take the next line's keyword as the name.
             std::string type, a, b, c;
             ls >> type >> a >> b >> c;
+            if (type != "list" && !b.empty()) {
+                extra = b;
+                return trailing("property name");
+            }
+            if (type == "list" && (ls >> extra)) return trailing("property name");
             // OpenMesh's format probe crashed (an out-of-bounds copy) on a property that
             // belongs to no element (a fuzzer finding).
             if (!current)
@@ -331,6 +349,15 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
     }
     closeElement();
     if (format.empty()) return fileError(path, "malformed PLY header: no 'format' line");
+    {
+        const size_t eol = head.find('\n', end);
+        std::istringstream ls(head.substr(end, eol == std::string::npos ? eol : eol - end));
+        std::string key, extra;
+        ls >> key >> extra;
+        if (!extra.empty())
+            return fileError(path, "malformed PLY header: '" + extra.substr(0, 24) +
+                                       "' after 'end_header' (the data starts on the next line)");
+    }
     info.faces = nf;
     return checkCounts(path, nv, nf, min_bytes, size, s);
 }

@@ -154,6 +154,36 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
                                  "ply\nformat ascii 1.0\n\nproperty list uchar int vertex_indices\n"
                                  "end_header\n00 1\n3 0 1 2\n");
         requireFileError(loadMesh(h), h, "line 4: 'property' before any 'element'");
+        // OpenMesh reads the header token by token: no line may hold more than its fields
+        // (a vertical tab put a property on the format line: a fuzzer finding).
+        const std::string rest =
+            "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0\n1 0 0\n0 0 1\n3 0 1 2\n";
+        const std::pair<std::string, const char*> extra_cases[] = {
+            {"ply\nformat ascii 1.00\vproperty list uchar int v\n" + rest,
+             "line 2: 'property' after the format version"},
+            {"ply extra\nformat ascii 1.0\n" + rest, "after the 'ply' magic word"},
+            {"ply\nformat ascii 1.0\nelement vertex 3 x\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 0 0\n0 0 1\n3 0 1 2\n",
+             "'x' after the element count"},
+            {"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x y\nproperty float y\n"
+             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 0 0\n0 0 1\n3 0 1 2\n",
+             "'y' after the property name"},
+            {"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header 0 0 0\n1 0 0\n0 0 1\n3 0 1 2\n",
+             "'0' after 'end_header'"},
+        };
+        int n_extra = 0;
+        for (const auto& [text, message] : extra_cases) {
+            const auto path = dir.write("extra" + std::to_string(n_extra++) + ".ply", text);
+            INFO(text);
+            requireFileError(loadMesh(path), path, message);
+        }
+        CHECK(loadMesh(dir.write("fine.ply", "ply\nformat ascii 1.0\n" + rest)).ok());
         const auto g = dir.write("short.stl", std::string(40, 'x'));
         requireFileError(loadMesh(g), g, "too short");
     }
