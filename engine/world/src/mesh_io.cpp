@@ -189,8 +189,28 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
             return fileError(path, "malformed OFF header: line 2 must hold the vertex, face and "
                                    "edge counts (no comment or blank line before them)");
     }
-    std::vector<uint64_t> counts;
     const size_t wanted = magic.find('n') != std::string::npos ? 4 : 3;  // nOFF: dimension first
+    if (binary) {
+        // OpenMesh takes line 1 as the header and reads the counts that follow as 32-bit
+        // integers in the machine's byte order; it does not check them (a fuzzer finding
+        // made it reserve 3.3 GB).
+        const size_t eol1 = head.find('\n');
+        if (eol1 == std::string::npos || head.size() < eol1 + 1 + 4 * wanted)
+            return fileError(path, "binary OFF file too short for its vertex, face and edge counts");
+        int32_t c[4] = {0, 0, 0, 0};
+        std::memcpy(c, head.data() + eol1 + 1, 4 * wanted);
+        const int32_t bv = c[wanted - 3], bf = c[wanted - 2];
+        if (bv < 0 || bf < 0)
+            return fileError(path, "binary OFF header: negative count (" + std::to_string(bv) +
+                                       " vertices, " + std::to_string(bf) + " faces)");
+        const uint64_t nv = uint64_t(bv), nf = uint64_t(bf);
+        info.off_vertices = nv;
+        info.off_faces = nf;
+        info.faces = nf;
+        // Smallest records: 3 floats per vertex, a count and 3 indices per face.
+        return checkCounts(path, nv, nf, nv * 12 + nf * 16, size, s);
+    }
+    std::vector<uint64_t> counts;
     while (counts.size() < wanted && in >> tok) {
         if (tok[0] == '#') {
             std::getline(in, tok);
@@ -203,7 +223,6 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
                                  tok.substr(0, 16) + "'");
         counts.push_back(v);
     }
-    if (binary && counts.size() < wanted) return {};  // binary counts: OpenMesh checks them
     if (counts.size() < wanted)
         return fileError(path, "malformed OFF header: expected vertex, face and edge counts");
     const uint64_t nv = counts[wanted - 3], nf = counts[wanted - 2];
