@@ -191,24 +191,10 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
     }
     const size_t wanted = magic.find('n') != std::string::npos ? 4 : 3;  // nOFF: dimension first
     if (binary) {
-        // OpenMesh takes line 1 as the header and reads the counts that follow as 32-bit
-        // integers in the machine's byte order; it does not check them (a fuzzer finding
-        // made it reserve 3.3 GB).
-        const size_t eol1 = head.find('\n');
-        if (eol1 == std::string::npos || head.size() < eol1 + 1 + 4 * wanted)
-            return fileError(path, "binary OFF file too short for its vertex, face and edge counts");
-        int32_t c[4] = {0, 0, 0, 0};
-        std::memcpy(c, head.data() + eol1 + 1, 4 * wanted);
-        const int32_t bv = c[wanted - 3], bf = c[wanted - 2];
-        if (bv < 0 || bf < 0)
-            return fileError(path, "binary OFF header: negative count (" + std::to_string(bv) +
-                                       " vertices, " + std::to_string(bf) + " faces)");
-        const uint64_t nv = uint64_t(bv), nf = uint64_t(bf);
-        info.off_vertices = nv;
-        info.off_faces = nf;
-        info.faces = nf;
-        // Smallest records: 3 floats per vertex, a count and 3 indices per face.
-        return checkCounts(path, nv, nf, nv * 12 + nf * 16, size, s);
+        // OpenMesh's binary OFF reader trusts every count in the file: the vertex and face
+        // counts (it reserved 3.3 GB for garbage ones) and each face's corner count (it
+        // looped for ever on a huge one): fuzzer findings. Binary OFF is rare; refused.
+        return fileError(path, "binary OFF is not supported (save it as text OFF, OBJ or PLY)");
     }
     std::vector<uint64_t> counts;
     while (counts.size() < wanted && in >> tok) {

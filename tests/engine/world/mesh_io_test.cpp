@@ -288,11 +288,9 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"OFF 0\xca" "BINARY\xca\xca\xca 1", "line 1 must hold only 'OFF'"},
             {"OFF  BINARY\n3 1 0\n" + body, "line 1 must hold only 'OFF'"},
             {"OFF", "malformed OFF header"},
-            // Binary counts are checked too (they made OpenMesh reserve 3.3 GB).
-            {"OFF BINARY\n1 \n1*1 0\n" + std::string(40, '\0'), "822747185 vertices"},
-            {"OFF BINARY\n\xff\xff\xff\xff\x01\0\0\0\0\0\0\0" + std::string(40, '\0'),
-             "negative count"},
-            {"OFF BINARY\n\x01\0", "too short"},
+            // Binary OFF: OpenMesh trusts its counts (3.3 GB reserved, endless loops).
+            {"OFF BINARY\n1 \n1*1 0\n" + std::string(40, '\0'), "binary OFF is not supported"},
+            {"OFF\vBINARY01 0\n" + std::string(40, '\0'), "binary OFF is not supported"},
             {"OFF BINAR", "malformed OFF header"},
         };
         int i = 0;
@@ -302,21 +300,16 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             requireFileError(loadMesh(path), path, message);
         }
         {
-            // Binary OFF as OpenMesh reads it: machine-order 32-bit counts, floats, faces.
+            // Binary OFF is refused: OpenMesh's reader trusts its counts (fuzzer findings).
             std::string bin = "OFF BINARY\n";
-            auto put = [&bin](const void* p, size_t n) {
-                bin.append(static_cast<const char*>(p), n);
-            };
             const int32_t counts[3] = {3, 1, 0};
             const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 0, -1};
             const int32_t face[5] = {3, 0, 1, 2, 0};
-            put(counts, sizeof counts);
-            put(xyz, sizeof xyz);
-            put(face, sizeof face);
-            auto rb = loadMesh(dir.write("bin.off", bin));
-            INFO((rb.ok() ? std::string("ok") : rb.error()));
-            CHECK(rb.ok());
-            if (rb.ok()) CHECK(rb->mesh.triangleCount() == 1);
+            bin.append(reinterpret_cast<const char*>(counts), sizeof counts);
+            bin.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+            bin.append(reinterpret_cast<const char*>(face), sizeof face);
+            const auto path = dir.write("bin.off", bin);
+            requireFileError(loadMesh(path), path, "binary OFF is not supported");
         }
         const auto ok = dir.write("crlf.off", "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
         CHECK(loadMesh(ok).ok());
