@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -295,10 +296,12 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                 format != "binary_big_endian")
                 return fileError(
                     path, "malformed PLY header: unknown format '" + format.substr(0, 24) + "'");
-            // OpenMesh reads the version as a number; a failed read made it loop forever.
+            // OpenMesh reads the version as a float; a failed read (not a number, or out
+            // of a float's range: "4444...1.0") made it loop forever (fuzzer findings).
             char* stop = nullptr;
-            (void)std::strtod(version.c_str(), &stop);
-            if (version.empty() || *stop != '\0')
+            errno = 0;
+            const float v = std::strtof(version.c_str(), &stop);
+            if (version.empty() || *stop != '\0' || errno == ERANGE || !std::isfinite(v))
                 return fileError(path, "malformed PLY header: format version '" +
                                            version.substr(0, 24) + "' is not a number");
             ascii = format == "ascii";

@@ -164,6 +164,9 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"ply\nformat ascii 1.00\vproperty list uchar int v\n" + rest,
              "line 2: 'property' after the format version"},
             {"ply extra\nformat ascii 1.0\n" + rest, "after the 'ply' magic word"},
+            // A version out of a float's range failed OpenMesh's read: it hung.
+            {"ply\nformat ascii 4" + std::string(100, '4') + "1.0\n" + rest, "is not a number"},
+            {"ply\nformat ascii 1e-60\n" + rest, "is not a number"},
             {"ply\nformat ascii 1.0\nelement vertex 3 x\nproperty float x\nproperty float y\n"
              "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
              "end_header\n0 0 0\n1 0 0\n0 0 1\n3 0 1 2\n",
