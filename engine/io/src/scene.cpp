@@ -544,7 +544,17 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
             auto id = crowd.spawn(*creature, *gait, loco::SpawnDesc{p, heading, up});
             if (!id.ok()) return Error{label + ": " + at + ": " + id.error()};
             if (sp.goal_ws) {
-                crowd.setGoal(*id, *sp.goal_ws + offset);
+                // A large group's goals spread as wide as the group; one that has no ground
+                // under it (off the terrain's edge) is pulled toward the group's goal until
+                // it has, so that nobody walks off the world (the 2,000-creature soak lost
+                // some that way).
+                vec3 goal_offset = offset;
+                for (int tries = 0; tries < 8; ++tries) {
+                    if (ground.groundBelow(*sp.goal_ws + goal_offset, up, 1000.0f, 1000.0f).hit)
+                        break;
+                    goal_offset *= tries < 7 ? 0.5f : 0.0f;
+                }
+                crowd.setGoal(*id, *sp.goal_ws + goal_offset);
             } else if (!sp.path_ws.empty()) {
                 std::vector<vec3> path = sp.path_ws;
                 for (vec3& q : path) q += offset;
