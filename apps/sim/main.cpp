@@ -26,6 +26,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "sim_cli.h"
@@ -52,7 +53,6 @@ int fail(const std::string& message) {
     std::fprintf(stderr, "tarsus-sim: error: %s\n", line.c_str());
     return kBadInput;
 }
-
 
 // A command-line file reference is relative to the working folder, not to the scene.
 std::string fromWorkingDir(const std::string& ref) {
@@ -197,6 +197,14 @@ int main(int argc, char** argv) {
     auto ids = io::spawnScene(*scene, crowd, world, assets_dir, fromWorkingDir(opt.gait));
     if (!ids.ok()) return fail(ids.error());
     const double setup_s = setup.elapsedS();
+    // Which creature each id is, for the report's lost list (spawnScene spawns group by
+    // group, in order).
+    std::unordered_map<loco::CreatureId, std::string> names;
+    {
+        size_t k = 0;
+        for (const io::SceneSpawn& sp : scene->spawns)
+            for (int i = 0; i < sp.count && k < ids->size(); ++i) names[(*ids)[k++]] = sp.creature;
+    }
 
     const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
     io::FootTrace trace;
@@ -207,14 +215,15 @@ int main(int argc, char** argv) {
     const uint64_t sample_frames =
         std::max<uint64_t>(1, uint64_t(std::llround(std::max(period, opt.dt) / opt.dt)));
     std::vector<io::SimSample> timeline;
+    std::vector<io::LostCreature> lost;  // at the last sample
     Stopwatch wall;
     auto sample = [&](uint64_t frame) {
         io::SimSample s;
         s.t_s = double(frame) * opt.dt;
         s.wall_s = wall.elapsedS();
         s.rss_kb = currentRssKb();
-        s.lost = io::countLostCreatures(crowd, world, built->terrain_bounds,
-                                        world::World::kTerrainId);
+        lost = io::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
+        s.lost = lost.size();
         s.nan_count = crowd.metrics().nan_count;
         timeline.push_back(s);
     };
@@ -243,6 +252,10 @@ int main(int argc, char** argv) {
     report.stage_times = crowd.totalStageTimes();
     report.timeline = std::move(timeline);
     report.peak_rss_kb = peakRssKb();
+    for (const io::LostCreature& l : lost) {
+        const auto it = names.find(l.id);
+        report.lost.push_back({l, it == names.end() ? std::string() : it->second});
+    }
 
     const loco::Metrics& m = report.metrics;
     char hash[17];
@@ -271,6 +284,14 @@ int main(int argc, char** argv) {
     std::printf("  lost %zu creatures; RSS %lld kB at %s s, %lld kB at the end, peak %lld kB\n",
                 last.lost, static_cast<long long>(first.rss_kb), fixed(first.t_s, 1).c_str(),
                 static_cast<long long>(last.rss_kb), static_cast<long long>(report.peak_rss_kb));
+    for (size_t i = 0; i < report.lost.size() && i < 5; ++i) {
+        const io::SimReport::Lost& l = report.lost[i];
+        const vec3& p = l.creature.position_ws;
+        std::printf("    lost: creature %u (%s), %s, at (%s, %s, %s)\n", unsigned(l.creature.id),
+                    l.name.c_str(), io::lostReasonName(l.creature.reason), fixed(p.x, 2).c_str(),
+                    fixed(p.y, 2).c_str(), fixed(p.z, 2).c_str());
+    }
+    if (report.lost.size() > 5) std::printf("    ... (all in the report)\n");
 
     if (!opt.json.empty()) {
         if (Status st = io::writeReport(report, opt.json); !st) return fail(st.error());

@@ -48,6 +48,21 @@ std::string reportToJson(const SimReport& r) {
     sj["rays"] = t.rays;
     o["stages"] = std::move(sj);
     o["lost_count"] = r.timeline.empty() ? size_t(0) : r.timeline.back().lost;
+    Json lost = Json::array();
+    for (size_t i = 0; i < r.lost.size() && i < 100; ++i) {
+        const SimReport::Lost& l = r.lost[i];
+        Json e = Json::object();
+        e["id"] = l.creature.id;
+        e["creature"] = l.name;
+        e["reason"] = lostReasonName(l.creature.reason);
+        const vec3& p = l.creature.position_ws;
+        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+            e["position"] = Json::array({p.x, p.y, p.z});
+        else
+            e["position"] = nullptr;
+        lost.push_back(std::move(e));
+    }
+    o["lost"] = std::move(lost);
     o["peak_rss_kb"] = r.peak_rss_kb;
     Json tl = Json::array();
     for (const SimSample& s : r.timeline) {
@@ -63,19 +78,33 @@ std::string reportToJson(const SimReport& r) {
     return detail::prettyJson(o);
 }
 
-size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
-                          const world::Bounds& b, uint32_t terrain_geometry_id) {
+const char* lostReasonName(LostReason reason) {
+    switch (reason) {
+        case LostReason::kNotFinite: return "not_finite";
+        case LostReason::kOutside: return "outside";
+        case LostReason::kSunk: return "sunk";
+    }
+    return "unknown";
+}
+
+std::vector<LostCreature> findLostCreatures(const loco::Crowd& crowd,
+                                            const world::GroundQuery& ground,
+                                            const world::Bounds& b, uint32_t terrain_geometry_id) {
     constexpr float kSideMargin = 1.0f, kAbove = 100.0f;
-    size_t lost = 0;
+    std::vector<LostCreature> lost;
     for (const loco::CreatureId id : crowd.ids()) {
         const loco::PoseView pose = crowd.pose(id);
         if (pose.body.empty()) continue;
         const vec3 p = pose.body.front().position_ws;
         const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-        if (!finite || p.x < b.min_ws.x - kSideMargin || p.x > b.max_ws.x + kSideMargin ||
+        if (!finite) {
+            lost.push_back({id, LostReason::kNotFinite, p});
+            continue;
+        }
+        if (p.x < b.min_ws.x - kSideMargin || p.x > b.max_ws.x + kSideMargin ||
             p.z < b.min_ws.z - kSideMargin || p.z > b.max_ws.z + kSideMargin ||
             p.y < b.min_ws.y - kSideMargin || p.y > b.max_ws.y + kAbove) {
-            ++lost;
+            lost.push_back({id, LostReason::kOutside, p});
             continue;
         }
         // Sunk: every foot under the terrain surface (the terrain straight above it, by
@@ -86,12 +115,12 @@ size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& gr
         bool joints_finite = true;
         for (size_t i = 0; i < pose.leg_count; ++i)
             for (const vec3& j : pose.leg(i).joints_ws) {
-                joints_finite = joints_finite && std::isfinite(j.x) && std::isfinite(j.y) &&
-                                std::isfinite(j.z);
+                joints_finite =
+                    joints_finite && std::isfinite(j.x) && std::isfinite(j.y) && std::isfinite(j.z);
                 extent = std::max(extent, glm::distance(j, p));
             }
         if (!joints_finite || !std::isfinite(extent)) {
-            ++lost;
+            lost.push_back({id, LostReason::kNotFinite, p});
             continue;
         }
         size_t feet = 0, buried = 0;
@@ -107,9 +136,14 @@ size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& gr
             const world::RayHit h = ground.raycast(up);
             if (h.hit && h.geometry_id == terrain_geometry_id) ++buried;
         }
-        if (feet > 0 && buried == feet) ++lost;
+        if (feet > 0 && buried == feet) lost.push_back({id, LostReason::kSunk, p});
     }
     return lost;
+}
+
+size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
+                          const world::Bounds& b, uint32_t terrain_geometry_id) {
+    return findLostCreatures(crowd, ground, b, terrain_geometry_id).size();
 }
 
 Status writeReport(const SimReport& report, const std::string& path) {

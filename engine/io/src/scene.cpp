@@ -1,8 +1,11 @@
 #include "tarsus/io/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -495,6 +498,70 @@ float headingToward(const vec3& d) {
     return std::atan2(d.x, d.z);
 }
 
+// Whether the ground from `from` to `to` (both above the ground, up +y) is one walkable
+// surface: every sample along the way has ground, and no two neighbouring samples, at
+// most half a leg's reach apart, differ in height by more than `max_rise` (a wall or a
+// drop the legs cannot bridge: the side of a crevasse, a cliff). A spot in a pit, or
+// across a gap, from the group's centre fails.
+bool connectedGround(const world::GroundQuery& ground, const vec3& from, const vec3& to,
+                     float max_rise) {
+    const vec3 up(0.0f, 1.0f, 0.0f);
+    const float dist = glm::length(vec2(to.x - from.x, to.z - from.z));
+    const int n = std::clamp(int(std::ceil(dist / (0.5f * max_rise))), 1, 256);
+    float last = 0.0f;
+    for (int i = 0; i <= n; ++i) {
+        const vec3 q = glm::mix(from, to, float(i) / float(n));
+        const world::RayHit h = ground.groundBelow(q, up, 1000.0f, 1000.0f);
+        if (!h.hit) return false;
+        if (i > 0 && std::abs(h.point_ws.y - last) > max_rise) return false;
+        last = h.point_ws.y;
+    }
+    return true;
+}
+
+// A group's spots, relative to its position: the rows x cols block around it first (in
+// order), then, for any block spot whose ground is not connected to the centre's
+// (connectedGround), the nearest free lattice spot outside the block that is. When too
+// few spots qualify within three times the block's width, the rest keep their block
+// spot (as placed before this check existed).
+std::vector<vec3> groupOffsets(const world::GroundQuery& ground, const vec3& centre, int count,
+                               float spacing, float max_rise, bool check) {
+    const int cols = int(std::ceil(std::sqrt(double(count))));
+    const int rows = (count + cols - 1) / cols;
+    auto at = [&](int i, int j) {
+        return vec3(spacing * (float(i) - 0.5f * float(cols - 1)), 0.0f,
+                    spacing * (float(j) - 0.5f * float(rows - 1)));
+    };
+    std::vector<vec3> out;
+    out.reserve(size_t(count));
+    for (int k = 0; k < count; ++k) out.push_back(at(k % cols, k / cols));
+    if (!check || !ground.groundBelow(centre, vec3(0, 1, 0), 1000.0f, 1000.0f).hit) return out;
+    std::vector<int> bad;
+    for (int k = 0; k < count; ++k)
+        if (!connectedGround(ground, centre, centre + out[size_t(k)], max_rise)) bad.push_back(k);
+    if (bad.empty()) return out;
+    // Candidates outside the block, nearest first (ties in lattice order).
+    std::vector<std::pair<float, vec3>> extra;
+    const int span = std::max(cols, rows);
+    for (int j = -span; j < rows + span; ++j)
+        for (int i = -span; i < cols + span; ++i) {
+            if (i >= 0 && i < cols && j >= 0 && j < rows && j * cols + i < count) continue;
+            const vec3 o = at(i, j);
+            extra.emplace_back(glm::length(o), o);
+        }
+    std::stable_sort(extra.begin(), extra.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    size_t next = 0;
+    for (const int k : bad) {
+        while (next < extra.size() &&
+               !connectedGround(ground, centre, centre + extra[next].second, max_rise))
+            ++next;
+        if (next == extra.size()) break;
+        out[size_t(k)] = extra[next++].second;
+    }
+    return out;
+}
+
 }  // namespace
 
 Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::Crowd& crowd,
@@ -515,11 +582,16 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
         if (!gait.ok()) return Error{label + ": " + at + ".gait: " + gait.error()};
         const float spacing =
             sp.spacing_m > 0.0f ? sp.spacing_m : 1.5f * footprintDiameter(*creature);
-        const int cols = int(std::ceil(std::sqrt(double(sp.count))));
-        const int rows = (sp.count + cols - 1) / cols;
+        // A drop of more than the longest leg's reach between neighbouring ground samples
+        // is a wall or a pit: nobody is placed, or sent, beyond one from the group.
+        float reach = 0.0f;
+        for (const loco::LegDesc& leg : creature->legs)
+            reach = std::max(reach, loco::legReach(leg));
+        reach = std::max(reach, 1e-3f);
+        const std::vector<vec3> offsets =
+            groupOffsets(ground, sp.position_ws, sp.count, spacing, reach, sp.place_on_ground);
         for (int k = 0; k < sp.count; ++k) {
-            const vec3 offset(spacing * (float(k % cols) - 0.5f * float(cols - 1)), 0.0f,
-                              spacing * (float(k / cols) - 0.5f * float(rows - 1)));
+            const vec3 offset = offsets[size_t(k)];
             vec3 p = sp.position_ws + offset;
             const vec3 up(0.0f, 1.0f, 0.0f);
             if (sp.place_on_ground) {
@@ -545,12 +617,16 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
             if (!id.ok()) return Error{label + ": " + at + ": " + id.error()};
             if (sp.goal_ws) {
                 // A large group's goals spread as wide as the group; one that has no ground
-                // under it (off the terrain's edge) is pulled toward the group's goal until
-                // it has, so that nobody walks off the world (the 2,000-creature soak lost
-                // some that way).
+                // under it (off the terrain's edge) or lies beyond a wall or a pit from the
+                // group's goal is pulled toward the group's goal until it is not, so that
+                // nobody walks off the world or into a crevasse (the 2,000-creature soak
+                // lost some both ways).
                 vec3 goal_offset = offset;
+                const bool goal_ground = ground.groundBelow(*sp.goal_ws, up, 1000.0f, 1000.0f).hit;
                 for (int tries = 0; tries < 8; ++tries) {
-                    if (ground.groundBelow(*sp.goal_ws + goal_offset, up, 1000.0f, 1000.0f).hit)
+                    const vec3 g = *sp.goal_ws + goal_offset;
+                    if (goal_ground ? connectedGround(ground, *sp.goal_ws, g, reach)
+                                    : ground.groundBelow(g, up, 1000.0f, 1000.0f).hit)
                         break;
                     goal_offset *= tries < 7 ? 0.5f : 0.0f;
                 }

@@ -3,7 +3,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "tarsus/core/atomic_file.h"
@@ -38,7 +41,30 @@ TEST_CASE("reportToJson", "[io][report]") {
                 r.timeline.push_back({rng.uniform(0, 600), rng.uniform(0, 60),
                                       int64_t(rng.below(1 << 24)), rng.below(10), rng.below(3)});
             r.peak_rss_kb = int64_t(rng.below(1 << 24));
+            const size_t lost = rng.below(4) == 0 ? rng.below(150) : 0;
+            for (size_t i = 0; i < lost; ++i) {
+                LostCreature l{uint32_t(rng.below(1u << 20)), LostReason(rng.below(3)),
+                               vec3(rng.uniform(-50, 50), rng.uniform(-50, 50), 0.0f)};
+                if (rng.below(5) == 0) l.position_ws.y = std::numeric_limits<float>::quiet_NaN();
+                r.lost.push_back({l, rng.below(2) ? "spider" : ""});
+            }
             const auto j = nlohmann::json::parse(reportToJson(r));
+            // The first 100 lost creatures, each with its id, creature, reason and position
+            // (null when not finite).
+            REQUIRE(j["lost"].size() == std::min<size_t>(lost, 100));
+            for (size_t i = 0; i < j["lost"].size(); ++i) {
+                const auto& e = j["lost"][i];
+                const SimReport::Lost& l = r.lost[i];
+                REQUIRE(e["id"].get<uint32_t>() == l.creature.id);
+                REQUIRE(e["creature"] == l.name);
+                REQUIRE(e["reason"] == lostReasonName(l.creature.reason));
+                if (std::isfinite(l.creature.position_ws.y)) {
+                    REQUIRE(e["position"][0].get<float>() == l.creature.position_ws.x);
+                    REQUIRE(e["position"][1].get<float>() == l.creature.position_ws.y);
+                } else {
+                    REQUIRE(e["position"].is_null());
+                }
+            }
             REQUIRE(j["timeline"].size() == samples);
             for (size_t i = 0; i < samples; ++i) {
                 const auto& e = j["timeline"][i];
@@ -156,10 +182,22 @@ TEST_CASE("countLostCreatures", "[io][report][lost]") {
         const world::Bounds raised_square{vec3(-20, -1, -20), vec3(20, raise + 1.0f, 20)};
         REQUIRE(countLostCreatures(crowd, raised, raised_square,
                                    world::AnalyticGround::kTerrainId) == n);
+        for (const LostCreature& l :
+             findLostCreatures(crowd, raised, raised_square, world::AnalyticGround::kTerrainId)) {
+            REQUIRE(l.reason == LostReason::kSunk);
+            REQUIRE(crowd.contains(l.id));
+            REQUIRE(l.position_ws == crowd.position(l.id));
+        }
         // Bounds that leave them out (more than the 1 m margin): all lost.
         const float off = rng.uniform(40, 100);
         const world::Bounds away{vec3(off, -1, off), vec3(off + 10, 1, off + 10)};
         REQUIRE(countLostCreatures(crowd, ground, away, world::AnalyticGround::kTerrainId) == n);
+        const auto outside =
+            findLostCreatures(crowd, ground, away, world::AnalyticGround::kTerrainId);
+        REQUIRE(std::all_of(outside.begin(), outside.end(), [](const LostCreature& l) {
+            return l.reason == LostReason::kOutside;
+        }));
+        REQUIRE(std::string(lostReasonName(LostReason::kSunk)) == "sunk");
         const world::Bounds below{vec3(-20, 5, -20), vec3(20, 6, 20)};
         REQUIRE(countLostCreatures(crowd, ground, below, world::AnalyticGround::kTerrainId) == n);
     }

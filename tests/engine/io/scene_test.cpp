@@ -10,6 +10,7 @@
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/io/assets.h"
+#include "tarsus/world/analytic_ground.h"
 #include "test_util.h"
 
 using namespace tarsus;
@@ -363,6 +364,72 @@ TEST_CASE("buildWorld and spawnScene", "[io][scene][world]") {
         ids = spawnScene(*sc, crowd3, *ws->world, kAssets);
         REQUIRE_FALSE(ids.ok());
         REQUIRE(contains(ids.error(), "park.json: spawns[0].gait: unknown gait \"trot\""));
+    }
+}
+
+TEST_CASE("spawnScene keeps a group out of a pit beside it", "[io][scene][spawn]") {
+    // A plateau at height 0 over a floor at -3, cut by a crevasse across x: a group whose
+    // grid would reach into the crevasse has no member down there, every member is
+    // placed once, and goals beside the crevasse do not send anybody into it.
+    auto spider = loadCreatureRef("spider", ".", kAssets);
+    REQUIRE(spider.ok());
+    const float diameter = footprintDiameter(*spider);
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        const float gap_lo = rng.uniform(-2.0f, 2.0f), gap_w = rng.uniform(1.5f, 4.0f);
+        world::AnalyticGround ground = world::AnalyticGround::plane(vec3(0, 1, 0), -3.0f);
+        ground.addBox(vec3(-60, -3, -60), vec3(gap_lo, 0, 60), world::SurfaceTag::kWalkable);
+        ground.addBox(vec3(gap_lo + gap_w, -3, -60), vec3(60, 0, 60), world::SurfaceTag::kWalkable);
+        SceneDesc scene;
+        SceneSpawn sp;
+        sp.creature = "spider";
+        sp.count = 9 + int(rng.below(60));
+        sp.spacing_m = rng.below(2) ? rng.uniform(1.0f, 2.0f) * diameter : 0.0f;
+        const float spacing = sp.spacing_m > 0.0f ? sp.spacing_m : 1.5f * diameter;
+        // The group's centre on the plateau, at most two rows from the crevasse's edge.
+        sp.position_ws = vec3(gap_lo - rng.uniform(0.3f, 2.0f) * spacing, 0, rng.uniform(-5, 5));
+        scene.spawns.push_back(sp);
+        loco::Crowd crowd(ground, loco::CrowdSettings{});
+        auto ids = spawnScene(scene, crowd, ground, kAssets);
+        CAPTURE(ids.ok() ? std::string() : ids.error());
+        REQUIRE(ids.ok());
+        REQUIRE(crowd.size() == size_t(sp.count));
+        for (size_t a = 0; a < ids->size(); ++a) {
+            const vec3 p = crowd.position((*ids)[a]);
+            CAPTURE(p.x, p.y, p.z);
+            REQUIRE(p.y > -1.0f);  // standing on the plateau, not on the crevasse's floor
+            for (size_t b = 0; b < a; ++b) {
+                const vec3 q = crowd.position((*ids)[b]);
+                REQUIRE(glm::length(vec2(p.x - q.x, p.z - q.z)) > 0.5f * spacing);
+            }
+        }
+    }
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+        // Goals at the crevasse's edge: a group walking there stays on the plateau.
+        Rng rng(100 + seed);
+        INFO("goal seed " << seed);
+        world::AnalyticGround ground = world::AnalyticGround::plane(vec3(0, 1, 0), -3.0f);
+        ground.addBox(vec3(-60, -3, -60), vec3(0, 0, 60), world::SurfaceTag::kWalkable);
+        ground.addBox(vec3(3, -3, -60), vec3(60, 0, 60), world::SurfaceTag::kWalkable);
+        SceneDesc scene;
+        SceneSpawn sp;
+        sp.creature = "spider";
+        sp.count = 9;
+        sp.position_ws = vec3(-6.0f, 0, rng.uniform(-3, 3));
+        sp.goal_ws = vec3(-rng.uniform(0.2f, 0.6f) * diameter, 0, sp.position_ws.z);
+        scene.spawns.push_back(sp);
+        loco::Crowd crowd(ground, loco::CrowdSettings{});
+        auto ids = spawnScene(scene, crowd, ground, kAssets);
+        REQUIRE(ids.ok());
+        for (int f = 0; f < 60 * 20; ++f) crowd.step(1.0f / 60.0f);
+        for (loco::CreatureId id : *ids) {
+            const vec3 p = crowd.position(id);
+            CAPTURE(p.x, p.y, p.z);
+            REQUIRE(p.y > -1.0f);
+            REQUIRE(p.x < 0.5f);
+            REQUIRE(p.x > -3.0f);  // it did walk to its goal
+        }
     }
 }
 

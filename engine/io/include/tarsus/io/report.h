@@ -34,6 +34,27 @@ struct SimSample {
 size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
                           const world::Bounds& terrain_bounds, uint32_t terrain_geometry_id);
 
+/// Why a creature counts as lost (see countLostCreatures).
+enum class LostReason : uint8_t {
+    kNotFinite,  ///< a body position or joint is NaN or infinite
+    kOutside,    ///< the body is outside the terrain's bounds (sideways, below, far above)
+    kSunk,       ///< every foot is under the terrain
+};
+const char* lostReasonName(LostReason reason);  ///< "not_finite", "outside", "sunk"
+
+/// One lost creature: which, why, and where its body is.
+struct LostCreature {
+    loco::CreatureId id{};
+    LostReason reason = LostReason::kOutside;
+    vec3 position_ws{0.0f};  ///< front body segment (may be non-finite). unit: m
+};
+
+/// The lost creatures themselves, in the crowd's order; countLostCreatures is its size.
+std::vector<LostCreature> findLostCreatures(const loco::Crowd& crowd,
+                                            const world::GroundQuery& ground,
+                                            const world::Bounds& terrain_bounds,
+                                            uint32_t terrain_geometry_id);
+
 struct SimReport {
     std::string scene;               ///< scene name (or "command line")
     size_t creatures = 0;            ///< creatures simulated
@@ -45,15 +66,23 @@ struct SimReport {
     int threads = 0;         ///< worker threads allowed
     uint64_t seed = 0;       ///< crowd seed
     loco::Metrics metrics;   ///< quality metrics over the whole run
-    loco::StageTimes stage_times;  ///< summed over the run (CPU time per stage, rays)
+    loco::StageTimes stage_times;     ///< summed over the run (CPU time per stage, rays)
     std::vector<SimSample> timeline;  ///< samples over the run, the last at its end
     int64_t peak_rss_kb = -1;         ///< peak resident set size of the process. unit: KiB
+    /// The creatures lost at the end (findLostCreatures), with the creature each one is
+    /// (its spawn's creature name or file; may be empty).
+    struct Lost {
+        LostCreature creature;
+        std::string name;
+    };
+    std::vector<Lost> lost;
 };
 
 /// The report as pretty JSON (final newline). Keys: scene, creatures, frames,
 /// seconds_simulated, wall_seconds, pose_hash, dt_s, threads, seed, metrics{...},
 /// stages{controller_ms, gait_ms, planner_ms, pelvis_ms, ik_ms, step_ms, rays},
-/// lost_count (creatures lost at the end), peak_rss_kb and
+/// lost_count (creatures lost at the end), lost[{id, creature, reason, position}] (the
+/// first 100 of them; a non-finite position is written as null), peak_rss_kb and
 /// timeline[{t_s, wall_s, rss_kb, lost, nan_count}].
 std::string reportToJson(const SimReport& report);
 /// Writes reportToJson atomically.
