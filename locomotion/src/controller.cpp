@@ -9,6 +9,25 @@
 // error is large the speed fades out (cos of the error), so a creature turns on the
 // spot before walking off. Everything is expressed in the plane perpendicular to the
 // creature's own up vector; no world axis is assumed.
+//
+// Obstacle avoidance (feelers, as Reynolds' "unaligned collision avoidance" and the
+// whiskers of game steering; the cone test is a one-sided velocity obstacle, Fiorini &
+// Shiller 1998). A few rays a frame are cast in the creature's ground plane, at a probe
+// height above the ground under the body, along its velocity: parallel rays across the
+// corridor the body and legs sweep and a fan to the sides, cycling through a fixed
+// pattern so that within a few frames the corridor is covered densely (a post thinner
+// than the corridor is found). A hit flatter than the slope limit is ground; a steeper
+// one gets a second ray down onto its top: a walkable top no higher than the climb
+// height is a ledge to step onto (a stair, a low crate), anything else (a forbidden
+// surface, a wall, the inside of a post) is an obstacle, and its hit point is kept for
+// a second in a small memory (in its geometry's frame, so a moving obstacle carries it).
+// Every remembered point within the look-ahead is a cone of half-angle asin(r / d)
+// around its direction, r the corridor's half-width; the travel direction is turned
+// off the straight line to the target by the smallest angle that leaves every cone on
+// one side, the side the creature committed to when the path first became blocked (no
+// dithering between sides in front of a symmetric obstacle). The angle is followed
+// with a time constant and a rate limit, so the heading stays smooth; the creature still
+// walks at full speed around the obstacle, then turns back to its target.
 
 #include "tarsus/locomotion/controller.h"
 
@@ -50,7 +69,13 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
         const float brake = std::max(lim.arrive_radius_m,
                                      vmax * vmax / (2.0f * std::max(1e-3f, lim.max_accel_mps2)));
         const float speed = arrive ? vmax * std::min(1.0f, dist / (2.0f * brake)) : vmax;
-        desired = safeNormalize(d, vec3(0.0f)) * speed;
+        vec3 dir = safeNormalize(d, vec3(0.0f));
+        if (s.avoid_angle_rad != 0.0f && std::isfinite(s.avoid_angle_rad)) {
+            // Around an obstacle: off the straight line by the avoidance angle.
+            const vec3 side = glm::cross(up, dir);
+            dir = dir * std::cos(s.avoid_angle_rad) + side * std::sin(s.avoid_angle_rad);
+        }
+        desired = dir * speed;
         face_travel = dist > 1e-4f;
         return true;
     };
@@ -137,6 +162,202 @@ PredictedPose predictPose(const ControllerState& s, float ahead_s) {
     p.root_ws = s.root_ws + move;
     p.heading_rad = s.heading_rad + std::clamp(s.yaw_rate_radps * t, -1.0f, 1.0f);
     return p;
+}
+
+bool seekTarget(const ControllerState& s, std::span<const vec3> path, vec3* target) {
+    if (s.mode == DriveMode::kGoal) {
+        if (!isFinite(s.goal_ws)) return false;
+        *target = s.goal_ws;
+        return true;
+    }
+    if (s.mode == DriveMode::kPath && s.path_index < path.size()) {
+        *target = path[s.path_index];
+        return isFinite(*target);
+    }
+    return false;
+}
+
+namespace {
+
+// The feeler pattern: lateral offset (fraction of the corridor's half-width) and angle
+// off the travel direction (degrees), interleaved so that consecutive frames spread.
+struct Feeler {
+    float lateral, angle_deg;
+};
+constexpr Feeler kFeelers[] = {
+    {0.0f, 0.0f},   {1.0f, 0.0f},   {-1.0f, 0.0f},  {0.0f, 35.0f},  {0.5f, 0.0f},
+    {-0.5f, 0.0f},  {0.0f, -35.0f}, {0.75f, 0.0f},  {-0.25f, 0.0f}, {0.0f, 65.0f},
+    {-0.75f, 0.0f}, {0.25f, 0.0f},  {0.0f, -65.0f},
+};
+constexpr int kFeelerCount = int(sizeof(kFeelers) / sizeof(kFeelers[0]));
+// The widest detour off the target line: beyond it the creature would turn back.
+constexpr float kMaxDetour_rad = 1.75f;
+
+// The smallest angle off the target line, toward `side` (+1: positive angles), outside
+// every cone [theta - beta, theta + beta].
+float passAngle(const float* theta, const float* beta, int n, float side) {
+    float a = 0.0f;
+    for (int pass = 0; pass <= n; ++pass) {
+        bool moved = false;
+        for (int k = 0; k < n; ++k) {
+            const float lo = theta[k] - beta[k], hi = theta[k] + beta[k];
+            if (a > lo && a < hi) {
+                a = side > 0.0f ? hi : lo;
+                moved = true;
+            }
+        }
+        if (!moved) break;
+    }
+    return a;
+}
+
+}  // namespace
+
+uint32_t updateAvoidance(const world::GroundQuery& g, const AvoidanceSettings& set,
+                         std::span<const vec3> path, const vec3& ground_ws, float dt,
+                         ControllerState& s, AvoidanceState& av) {
+    if (!(dt > 0.0f) || !std::isfinite(dt)) return 0;
+    const vec3 up = s.up_ws;
+    uint32_t rays = 0;
+    for (int k = 0; k < AvoidanceState::kSlots; ++k)
+        if (av.age_s[k] >= 0.0f) {
+            av.age_s[k] += dt;
+            if (av.age_s[k] > AvoidanceState::kMemory_s) av.age_s[k] = -1.0f;
+        }
+    vec3 target(0.0f);
+    const bool seeking = seekTarget(s, path, &target);
+    const vec3 to_target = projectOnPlane(target - s.root_ws, up);
+    const float target_dist = glm::length(to_target);
+    const float radius = std::max(1e-4f, set.radius_m);
+    float want = 0.0f;
+    if (seeking && target_dist > 1e-4f && isFinite(ground_ws)) {
+        const vec3 fwd = to_target / target_dist;
+        const vec3 side = glm::cross(up, fwd);
+        // Feelers along the velocity (the intended direction when slow).
+        const float a0 = s.avoid_angle_rad;
+        vec3 travel = fwd * std::cos(a0) + side * std::sin(a0);
+        if (glm::length(s.velocity_ws) > 1e-3f * set.lookahead_m)
+            travel = safeNormalize(projectOnPlane(s.velocity_ws, up), travel);
+        const vec3 travel_side = glm::cross(up, travel);
+        const vec3 base = ground_ws + up * set.probe_height_m;
+        const float above = std::max(0.0f, set.climb_m - set.probe_height_m);
+        for (int f = 0; f < std::clamp(set.feelers, 0, 4); ++f) {
+            const Feeler& fe = kFeelers[av.scan % kFeelerCount];
+            av.scan = uint8_t((av.scan + 1) % kFeelerCount);
+            const float a = glm::radians(fe.angle_deg);
+            world::Ray r;
+            r.direction_ws = travel * std::cos(a) + travel_side * std::sin(a);
+            r.origin_ws = base + travel_side * (fe.lateral * radius);
+            r.t_max_m = set.lookahead_m;
+            const world::RayHit h = g.raycast(r);
+            ++rays;
+            if (!h.hit || !isFinite(h.point_ws)) continue;
+            const vec3 n = safeNormalize(h.normal_ws, up);
+            if (h.tag == world::SurfaceTag::kWalkable && angleBetween(n, up) <= set.max_slope_rad)
+                continue;  // rising ground, not a wall
+            // A walkable surface facing down: the underside of the ground (the feeler
+            // started under a bump the body's ground estimate has not risen to) or an
+            // overhang, not a wall. (A forbidden one facing down is the rounded foot of a
+            // post or a ball: an obstacle.)
+            if (h.tag == world::SurfaceTag::kWalkable && glm::dot(n, up) < -0.3f) continue;
+            // A steep face: a ledge to step onto, or an obstacle? Look down onto its top a
+            // little past the face: a walkable top between the hit and the climb height
+            // is a ledge (a stair, a low crate, a bump of steep ground). Landing below the
+            // hit means the ray went through a thin obstacle or started inside one.
+            world::Ray down;
+            const float past = std::min(0.25f * radius, 0.5f * set.probe_height_m);
+            down.origin_ws = h.point_ws + r.direction_ws * past + up * above;
+            down.direction_ws = -up;
+            down.t_max_m = above + 0.05f * set.probe_height_m;
+            const world::RayHit top = g.raycast(down);
+            ++rays;
+            if (top.hit && top.tag == world::SurfaceTag::kWalkable)
+                continue;
+            // An obstacle point: refresh a slot nearby, or take the oldest (or a free one).
+            const bool moves = h.geometry_id != world::kNoGeometry && g.geometryMoves(h.geometry_id);
+            const vec3 p_ls =
+                moves ? vec3(glm::inverse(g.geometryTransform(h.geometry_id)) * vec4(h.point_ws, 1.0f))
+                      : h.point_ws;
+            int slot = -1, free_slot = -1, oldest = 0;
+            for (int k = 0; k < AvoidanceState::kSlots; ++k) {
+                if (av.age_s[k] < 0.0f) {
+                    if (free_slot < 0) free_slot = k;
+                    continue;
+                }
+                if (av.geometry_id[k] == h.geometry_id &&
+                    glm::length(av.point_ls[k] - p_ls) < 0.2f * radius) {
+                    slot = k;
+                    break;
+                }
+                if (av.age_s[k] > av.age_s[oldest] || av.age_s[oldest] < 0.0f) oldest = k;
+            }
+            if (slot < 0) slot = free_slot >= 0 ? free_slot : oldest;
+            if (slot < 0) continue;
+            av.point_ls[slot] = p_ls;
+            av.geometry_id[slot] = h.geometry_id;
+            av.age_s[slot] = 0.0f;
+            av.moving = uint8_t(moves ? av.moving | (1u << slot) : av.moving & ~(1u << slot));
+        }
+        // Cones of the remembered points, as angles off the target line.
+        float theta[AvoidanceState::kSlots], beta[AvoidanceState::kSlots];
+        int nc = 0;
+        for (int k = 0; k < AvoidanceState::kSlots; ++k) {
+            if (av.age_s[k] < 0.0f) continue;
+            vec3 p = av.point_ls[k];
+            if (av.moving & (1u << k)) p = vec3(g.geometryTransform(av.geometry_id[k]) * vec4(p, 1.0f));
+            const vec3 rel = projectOnPlane(p - s.root_ws, up);
+            const float d = glm::length(rel);
+            if (!(d < set.lookahead_m) || !std::isfinite(d)) continue;
+            // Past the target: no need to go around it.
+            if (glm::dot(rel, fwd) > target_dist + radius) continue;
+            const float th = std::atan2(glm::dot(rel, side), glm::dot(rel, fwd));
+            // (Capped below a right angle: a point beside the body, inside the corridor,
+            // pushes it away a little, never around.)
+            const float b = d > radius ? std::min(1.35f, std::asin(radius / d)) : 1.35f;
+            // Behind and to the side, out of the way whatever the direction.
+            if (std::abs(th) - b > 0.5f * kPi) continue;
+            theta[nc] = th;
+            beta[nc] = b;
+            ++nc;
+        }
+        const float right = passAngle(theta, beta, nc, 1.0f);
+        const float left = passAngle(theta, beta, nc, -1.0f);
+        const bool blocked = right != 0.0f || left != 0.0f;
+        if (!blocked) {
+            av.clear_s += dt;
+            if (av.clear_s > 0.5f) av.side = 0;
+        } else {
+            av.clear_s = 0.0f;
+            if (av.side == 0) {
+                // Commit to the cheaper side (ties: the side the body already leans to).
+                const float dr = std::abs(right), dl = std::abs(left);
+                if (std::abs(dr - dl) > 1e-3f)
+                    av.side = dr < dl ? 1 : -1;
+                else
+                    av.side = s.avoid_angle_rad < 0.0f ? -1 : 1;
+            } else {
+                // Keep the side unless it has become far worse than the other.
+                const float keep = av.side > 0 ? right : left;
+                const float other = av.side > 0 ? left : right;
+                if (std::abs(keep) > std::abs(other) + 1.5f) av.side = int8_t(-av.side);
+            }
+            want = av.side > 0 ? right : left;
+            // Boxed in (both ways turn the body back): walk on and let the legs cope.
+            if (std::abs(right) > kMaxDetour_rad && std::abs(left) > kMaxDetour_rad) want = 0.0f;
+            want = std::clamp(want, -kMaxDetour_rad, kMaxDetour_rad);
+        }
+    } else {
+        av.side = 0;
+        av.clear_s = 0.0f;
+    }
+    // Follow the wanted angle: time constant 0.15 s, at most the turn rate.
+    const float tau = 0.15f;
+    float da = (want - s.avoid_angle_rad) * std::min(1.0f, dt / tau);
+    const float max_da = std::max(0.0f, set.max_turn_rate_radps) * dt;
+    da = std::clamp(da, -max_da, max_da);
+    s.avoid_angle_rad = std::clamp(s.avoid_angle_rad + da, -kPi, kPi);
+    if (!std::isfinite(s.avoid_angle_rad)) s.avoid_angle_rad = 0.0f;
+    return rays;
 }
 
 }  // namespace tarsus::loco

@@ -144,6 +144,23 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
     m->controller.preferred_angle_rad = std::atan2(pd.x, pd.z);
     m->controller.arrive_radius_m =
         std::max(std::min(0.02f, 2.0f * m->leg_span_m), 0.25f * m->leg_span_m);
+    // Avoidance: the corridor covers the rest feet and a margin; the creature walks onto
+    // ledges a foot reaches from the standing hip (0.6 of a leg above it) and
+    // looks ahead about a second and a quarter at top speed.
+    // (Rest feet are in their own segment's body space: the corridor is as wide as the
+    // widest segment's feet, whatever the body's length.)
+    float mean_reach = 0.0f, corridor = 0.0f;
+    for (const LegModel& l : m->legs) {
+        mean_reach += l.reach_m;
+        corridor = std::max(corridor, glm::length(vec2(l.rest_foot_bs.x, l.rest_foot_bs.z)));
+    }
+    mean_reach /= float(std::max<size_t>(1, m->legs.size()));
+    m->avoidance.radius_m = 1.15f * std::max(corridor, 0.25f * m->leg_span_m);
+    m->avoidance.climb_m = desc.body.standing_height_m + 0.6f * mean_reach;
+    m->avoidance.lookahead_m =
+        std::max(3.0f * m->avoidance.radius_m, m->avoidance.radius_m + 1.25f * lim.max_speed_mps);
+    m->avoidance.max_slope_rad = lim.max_slope_rad;
+    m->avoidance.max_turn_rate_radps = lim.max_turn_rate_radps;
     m->pelvis.standing_height_m = desc.body.standing_height_m;
     m->pelvis.bob_m = 0.04f * desc.body.standing_height_m;
     m->pelvis.max_tilt_rad = std::min(0.7f, lim.max_slope_rad + 0.1f);
@@ -445,6 +462,19 @@ void stageController(Creature& c, const StageContext& ctx) {
     // The legs cannot carry the body faster than one stride per cycle at top tempo.
     lim.max_speed_mps = std::min(lim.max_speed_mps, 0.95f * g.stride_m * g.tempo_max_hz);
     const vec3 before = c.ctrl.root_ws;
+    AvoidanceSettings av = m.avoidance;
+    // Feelers at the step height (never above the body), fewer at lower detail, none
+    // off screen.
+    av.probe_height_m = std::clamp(g.step_height_m, 0.25f * av.climb_m, 0.6f * av.climb_m);
+    av.feelers = c.lod == LodLevel::kFull      ? 3
+                 : c.lod == LodLevel::kReduced ? 2
+                 : c.lod == LodLevel::kCoarse  ? int((c.frame + c.id) & 1u)
+                                               : 0;
+    const vec3 ground_ws = c.ctrl.root_ws +
+                           c.ctrl.up_ws * (c.pelvis.height_m - m.desc.body.standing_height_m);
+    const uint32_t rays =
+        updateAvoidance(*ctx.ground, av, c.path_ws, ground_ws, ctx.dt_s, c.ctrl, c.avoid);
+    if (ctx.rays) *ctx.rays += rays;
     updateController(lim, c.path_ws, c.steering_ws, ctx.dt_s, c.ctrl);
     if (ctx.metrics)
         ctx.metrics->distance_um +=

@@ -56,6 +56,9 @@ struct CreatureModel {
     float half_length_m = 0.05f;   ///< half the front segment's length. unit: meter
     float trail_spacing_m = 0.0f;  ///< distance between trail samples. unit: meter
     uint32_t trail_capacity = 0;   ///< trail samples for the segmented body
+    /// Obstacle avoidance: corridor half-width, climb height, feeler length (the probe
+    /// height and feeler count are set per frame from the gait and the LOD).
+    AvoidanceSettings avoidance;
     ControllerLimits controller;
     PelvisSettings pelvis;
     size_t bytes() const;
@@ -127,6 +130,7 @@ struct Creature {
     Rng rng{1};
     uint32_t trail_head = 0, trail_count = 0;
     vec3 steering_ws{0.0f};
+    AvoidanceState avoid;
     uint64_t steps = 0, failures = 0;
     LegArrays legs;
 
