@@ -350,10 +350,11 @@ uint32_t updateAvoidance(const world::GroundQuery& g, const AvoidanceSettings& s
         av.side = 0;
         av.clear_s = 0.0f;
     }
-    // Follow the wanted angle: time constant 0.15 s, at most the turn rate.
+    // Follow the wanted angle: time constant 0.15 s, at most half the turn rate (the
+    // body turns with it, and a crab walking sideways turns its whole body).
     const float tau = 0.15f;
     float da = (want - s.avoid_angle_rad) * std::min(1.0f, dt / tau);
-    const float max_da = std::max(0.0f, set.max_turn_rate_radps) * dt;
+    const float max_da = 0.5f * std::max(0.0f, set.max_turn_rate_radps) * dt;
     da = std::clamp(da, -max_da, max_da);
     s.avoid_angle_rad = std::clamp(s.avoid_angle_rad + da, -kPi, kPi);
     if (!std::isfinite(s.avoid_angle_rad)) s.avoid_angle_rad = 0.0f;

@@ -10,4 +10,5 @@ tarsus_test(tarsus-locomotion-tests
     crowd_test.cpp
     crowd_live_test.cpp
     shipped_creatures_test.cpp
+    obstacle_avoidance_test.cpp
   LIBS tarsus::locomotion tarsus::world_query tarsus::world tarsus::io)
