@@ -307,3 +307,65 @@ TEST_CASE("Avoidance is deterministic across thread counts", "[locomotion][avoid
     };
     CHECK(run(1) == run(2));
 }
+
+TEST_CASE("Leg joints clear an obstacle's edge", "[locomotion][avoidance][clearance]") {
+    // Driven by velocity (no avoidance), a creature walks along a low forbidden kerb whose
+    // inner face runs under its legs on one side: those feet must land beside it or beyond
+    // it, and the knees pass over its top edge. Over random seeds (creature, kerb height
+    // and distance, heading noise), no joint goes into the kerb by more than issue 5's
+    // 5 mm, and no foot stands on it.
+    const char* kNames[] = {"spider", "ant", "beetle", "robot5", "harvestman", "crab"};
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        const std::string name = kNames[(seed - 1) % 6];
+        const Shipped sc = loadShipped(name);
+        const CreatureDesc& c = sc.creature;
+        Rng rng(seed * 7907u + 3u);
+        const float span = legSpan(c);
+        float lateral = 0.0f;
+        for (const LegDesc& l : c.legs) lateral = std::max(lateral, std::abs(l.rest_foot_bs.x));
+        Footprint f;
+        // Even seeds: a wall far taller than the creature (the knees beside its face).
+        f.top = seed % 2 == 0 ? 3.0f * (c.body.standing_height_m + span)
+                              : rng.uniform(0.3f, 0.8f) * c.body.standing_height_m;
+        const float inner = rng.uniform(0.5f, 0.8f) * lateral;
+        f.half = vec2(0.5f * span, 20.0f * span);
+        f.center = vec2(inner + f.half.x, 0.0f);
+        auto w = flatWorld(60.0f * span);
+        addFootprint(*w, f);
+        w->commit();
+        CrowdSettings cs;
+        cs.seed = seed;
+        Crowd crowd(*w, cs);
+        const vec3 pd = c.limits.preferred_direction_bs;
+        const float heading = -std::atan2(pd.x, pd.z) + rng.uniform(-0.05f, 0.05f);
+        auto id = crowd.spawn(c, sc.gait, SpawnDesc{vec3(0, 0, -8.0f * span), heading, vec3(0, 1, 0)});
+        REQUIRE(id.ok());
+        crowd.setDesiredVelocity(*id, vec3(0, 0, 0.5f * c.limits.max_speed_mps), heading);
+        // (Spawning plants the rest feet on whatever is under them, the kerb included:
+        // only footholds the planner chose count.)
+        int on_kerb = 0;
+        std::vector<bool> stepped(crowd.pose(*id).leg_count, false);
+        const int frames = int(std::min(10.0f, 12.0f * span / (0.5f * c.limits.max_speed_mps)) / kDt);
+        for (int k = 0; k < frames; ++k) {
+            crowd.step(kDt);
+            const PoseView p = crowd.pose(*id);
+            for (size_t i = 0; i < p.leg_count; ++i) {
+                const LegPoseView l = p.leg(i);
+                if (!l.in_stance) stepped[i] = true;
+                if (stepped[i] && l.in_stance && f.distance(l.target_ws) <= 0.0f &&
+                    l.target_ws.y > 0.5f * f.top)
+                    ++on_kerb;
+            }
+        }
+        const Metrics m = crowd.metrics();
+        INFO(name << ", seed " << seed << ": kerb " << f.top << " m high, inner face at x "
+                  << inner << " (widest rest foot " << lateral << "); penetration "
+                  << m.penetration_mm_max << " mm, slide " << m.stance_slide_mm_max
+                  << " mm, ik p99 " << m.ik_error_mm_p99 << " mm, failures "
+                  << m.footstep_failures << ", steps " << m.steps_taken);
+        CHECK(m.steps_taken > 0);
+        CHECK(on_kerb == 0);
+        CHECK(m.penetration_mm_max <= 5.0);
+        CHECK(m.nan_count == 0);
+    }
+}
