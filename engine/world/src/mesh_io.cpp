@@ -50,10 +50,15 @@ constexpr uint64_t kUnknown = UINT64_MAX;
 struct HeaderInfo {
     uint64_t faces = kUnknown;  // faces the file declares (header) or holds (OBJ 'f' lines)
     // PLY: each element's name, count and properties (true: a list), in file order.
+    struct PlyProperty {
+        bool list = false;
+        std::string type;        // the scalar's type, or the list's item type
+        std::string count_type;  // a list's count type
+    };
     struct PlyElement {
         std::string name;
         uint64_t count = 0;
-        std::vector<bool> list;
+        std::vector<PlyProperty> props;
     };
     std::vector<PlyElement> ply;
     uint64_t off_vertices = 0;  // OFF: the counts of line 2
@@ -171,8 +176,8 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
         l1 >> first >> extra;
         if (!extra.empty())
             return fileError(path, "malformed OFF header: line 1 must hold only '" + magic +
-                                       "' (the counts go on line 2), got '" +
-                                       extra.substr(0, 16) + "' after it");
+                                       "' (the counts go on line 2), got '" + extra.substr(0, 16) +
+                                       "' after it");
         const size_t eol2 = eol1 == std::string::npos ? eol1 : head.find('\n', eol1 + 1);
         const std::string line2 =
             eol1 == std::string::npos ? std::string{} : head.substr(eol1 + 1, eol2 - eol1 - 1);
@@ -181,14 +186,16 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
         while (l2 >> tok) {
             uint64_t v = 0;
             if (!parseCount(tok, v))
-                return fileError(path, "malformed OFF header: line 2 must hold the vertex, face "
-                                       "and edge counts and nothing else, got '" +
-                                           tok.substr(0, 16) + "'");
+                return fileError(path,
+                                 "malformed OFF header: line 2 must hold the vertex, face "
+                                 "and edge counts and nothing else, got '" +
+                                     tok.substr(0, 16) + "'");
             ++numbers;
         }
         if (numbers < (magic.find('n') != std::string::npos ? 4u : 3u))
-            return fileError(path, "malformed OFF header: line 2 must hold the vertex, face and "
-                                   "edge counts (no comment or blank line before them)");
+            return fileError(path,
+                             "malformed OFF header: line 2 must hold the vertex, face and "
+                             "edge counts (no comment or blank line before them)");
     }
     const size_t wanted = magic.find('n') != std::string::npos ? 4 : 3;  // nOFF: dimension first
     if (binary) {
@@ -228,6 +235,17 @@ bool plyType(const std::string& t) {
                                          "float", "double", "int8",    "uint8",  "int16", "uint16",
                                          "int32", "uint32", "float32", "float64"};
     return std::find(std::begin(kTypes), std::end(kTypes), t) != std::end(kTypes);
+}
+
+// Bytes of a PLY scalar type in binary data (0: not a type).
+uint64_t plyTypeSize(const std::string& t) {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" ||
+        t == "float32")
+        return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
 }
 
 // Where the PLY header ends: the start of the first line whose first token is
@@ -283,8 +301,8 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
         // crashed: a fuzzer finding). So no line may hold more than its fields.
         std::string extra;
         const auto trailing = [&](const char* what) {
-            return fileError(path, "malformed PLY header: line " + countText(line_number) +
-                                       ": '" + extra.substr(0, 24) + "' after the " + what);
+            return fileError(path, "malformed PLY header: line " + countText(line_number) + ": '" +
+                                       extra.substr(0, 24) + "' after the " + what);
         };
         if (key == "ply" || key == "end_header") {
             if (ls >> extra) return trailing(key == "ply" ? "'ply' magic word" : "'end_header'");
@@ -347,8 +365,17 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                                                ": unknown property type '" + t->substr(0, 24) +
                                                "'");
             ++current_props;
-            info.ply.back().list.push_back(list);
-        } else if (!key.empty() && key != "ply" && key != "comment" && key != "obj_info") {
+            info.ply.back().props.push_back({list, list ? b : type, list ? a : std::string()});
+        } else if (key == "obj_info") {
+            // OpenMesh reads an obj_info line word by word as keywords: an "element" or a
+            // "property" in it would declare one.
+            std::string word;
+            while (ls >> word)
+                if (word == "element" || word == "property" || word == "end_header" ||
+                    word == "format")
+                    return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                               ": obj_info holds the keyword '" + word + "'");
+        } else if (!key.empty() && key != "ply" && key != "comment") {
             return fileError(path, "malformed PLY header: line " + countText(line_number) +
                                        ": unknown keyword '" + key.substr(0, 24) +
                                        "' (expected format, element, property, comment, "
@@ -474,8 +501,9 @@ Status checkObjLine(const std::string& path, size_t n, std::istringstream& ls,
         const std::string_view ti =
             s1 == std::string::npos ? std::string_view{} : t.substr(s1 + 1, s2 - s1 - 1);
         const std::string_view ni = s2 == std::string::npos ? std::string_view{} : t.substr(s2 + 1);
-        const bool shape_ok = (s2 == std::string::npos || tok.find('/', s2 + 1) == std::string::npos) &&
-                              (s2 == std::string::npos || !ni.empty());
+        const bool shape_ok =
+            (s2 == std::string::npos || tok.find('/', s2 + 1) == std::string::npos) &&
+            (s2 == std::string::npos || !ni.empty());
         if (!shape_ok || !objIndexOk(vi, std::nullopt, false) || !objIndexOk(ti, c.vt, true) ||
             !objIndexOk(ni, c.vn, true))
             return bad("face corner '" + tok.substr(0, 24) +
@@ -535,12 +563,12 @@ private:
 // reader looped on it for ever (a fuzzer finding).
 Status checkDataToken(const std::string& path, size_t line, const std::string& tok) {
     if (nonFiniteToken(tok))
-        return fileError(path, "line " + countText(line) + ": non-finite coordinate '" +
-                                   tok.substr(0, 16) +
-                                   "' (text readers cannot skip it safely; fix or remove the vertex)");
+        return fileError(
+            path, "line " + countText(line) + ": non-finite coordinate '" + tok.substr(0, 16) +
+                      "' (text readers cannot skip it safely; fix or remove the vertex)");
     if (!finiteNumberToken(tok))
-        return fileError(path, "line " + countText(line) + ": '" + tok.substr(0, 16) +
-                                   "' is not a number");
+        return fileError(
+            path, "line " + countText(line) + ": '" + tok.substr(0, 16) + "' is not a number");
     return {};
 }
 
@@ -551,7 +579,8 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
     std::string tok;
     for (const HeaderInfo::PlyElement& e : info.ply) {
         for (uint64_t k = 0; k < e.count; ++k) {
-            for (const bool list : e.list) {
+            for (const HeaderInfo::PlyProperty& prop : e.props) {
+                const bool list = prop.list;
                 if (!in.next(tok))
                     return fileError(path, "the data ends inside element '" + e.name.substr(0, 24) +
                                                "' " + countText(k) + " of " + countText(e.count));
@@ -572,6 +601,158 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
         }
     }
     return {};
+}
+
+// Reads a file front to back through a buffer (the binary PLY walk).
+class ByteReader {
+public:
+    ByteReader(const std::string& path, uint64_t from, uint64_t size)
+        : f_(path, std::ios::binary), pos_(from), size_(size) {
+        f_.seekg(std::streamoff(from));
+    }
+    uint64_t remaining() const { return size_ > pos_ ? size_ - pos_ : 0; }
+    // Skips n bytes; false when fewer remain.
+    bool skip(uint64_t n) {
+        if (n > remaining()) return false;
+        const uint64_t buffered = uint64_t(end_ - next_);
+        if (n <= buffered) {
+            next_ += n;
+        } else {
+            f_.seekg(std::streamoff(pos_ + n));
+            next_ = end_ = 0;
+        }
+        pos_ += n;
+        return true;
+    }
+    // Reads n <= 8 bytes; false when fewer remain.
+    bool read(unsigned char* out, size_t n) {
+        if (n > remaining()) return false;
+        for (size_t i = 0; i < n; ++i) {
+            if (next_ == end_) {
+                f_.read(reinterpret_cast<char*>(buf_), sizeof buf_);
+                end_ = size_t(std::max<std::streamsize>(0, f_.gcount()));
+                next_ = 0;
+                if (end_ == 0) return false;
+            }
+            out[i] = buf_[next_++];
+        }
+        pos_ += n;
+        return true;
+    }
+    uint64_t offset() const { return pos_; }
+
+private:
+    std::ifstream f_;
+    uint64_t pos_ = 0, size_ = 0;
+    unsigned char buf_[64 * 1024];
+    size_t next_ = 0, end_ = 0;
+};
+
+// Walks the data of a binary PLY file element by element from `from`, as OpenMesh's
+// reader will: its list count types are uchar, uint8, uint16 or int (it refuses others),
+// and it trusts every list count it reads; a negative or huge one made it loop for ever.
+// Every list must fit in what is left of the file.
+Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool big_endian,
+                     const HeaderInfo& info) {
+    ByteReader in(path, from, size);
+    for (const HeaderInfo::PlyElement& e : info.ply) {
+        const std::string name = "'" + e.name.substr(0, 24) + "'";
+        uint64_t row = 0;  // bytes of an item without lists
+        bool lists = false;
+        for (const HeaderInfo::PlyProperty& p : e.props) {
+            if (p.list) {
+                lists = true;
+                if (p.count_type != "uchar" && p.count_type != "uint8" &&
+                    p.count_type != "uint16" && p.count_type != "int")
+                    return fileError(path, "binary PLY: element " + name + ": list count type '" +
+                                               p.count_type.substr(0, 24) +
+                                               "' is not supported (uchar, uint8, uint16 or int)");
+            } else {
+                row += plyTypeSize(p.type);
+            }
+        }
+        if (!lists) {
+            if (e.count > 0 &&
+                (row == 0 || e.count > in.remaining() / row || !in.skip(e.count * row)))
+                return fileError(path, "binary PLY: the data ends inside element " + name + " (" +
+                                           countText(e.count) + " of " + countText(row) +
+                                           " bytes each need more than the " +
+                                           countText(in.remaining()) + " bytes left)");
+            continue;
+        }
+        for (uint64_t k = 0; k < e.count; ++k) {
+            for (const HeaderInfo::PlyProperty& p : e.props) {
+                const uint64_t item = plyTypeSize(p.type);
+                if (!p.list) {
+                    if (!in.skip(item))
+                        return fileError(path, "binary PLY: the data ends inside element " + name +
+                                                   " " + countText(k) + " of " +
+                                                   countText(e.count));
+                    continue;
+                }
+                const size_t n = size_t(plyTypeSize(p.count_type));
+                unsigned char b[4] = {0, 0, 0, 0};
+                if (!in.read(b, n))
+                    return fileError(path, "binary PLY: the data ends inside element " + name +
+                                               " " + countText(k) + " of " + countText(e.count));
+                uint32_t raw = 0;
+                for (size_t i = 0; i < n; ++i)
+                    raw |= uint32_t(b[big_endian ? n - 1 - i : i]) << (8 * i);
+                const int64_t count = p.count_type == "int" ? int64_t(int32_t(raw)) : int64_t(raw);
+                const uint64_t at = in.offset() - n;
+                if (count < 0)
+                    return fileError(path, "binary PLY: element " + name + " " + countText(k) +
+                                               ": negative list size " + std::to_string(count) +
+                                               " at byte " + countText(at));
+                if (uint64_t(count) > in.remaining() / std::max<uint64_t>(item, 1) ||
+                    !in.skip(uint64_t(count) * item))
+                    return fileError(path, "binary PLY: element " + name + " " + countText(k) +
+                                               ": a list of " + std::to_string(count) +
+                                               " items at byte " + countText(at) +
+                                               " runs past the end of the file");
+            }
+        }
+    }
+    return {};
+}
+
+// Where OpenMesh starts reading a binary PLY file's data: 12 bytes after the end of the
+// token before "end_header" (14 when that is followed by CR LF), or 12 bytes after the
+// start of the "end_header" line when a comment line (read whole) comes before it. Only
+// "TOKEN\nend_header\n" (or CR LF both times) after a line that is not a comment puts
+// it right after the header; anything else (trailing blanks, a blank line, a comment
+// last) would make it read from the wrong byte, so it is refused.
+Result<uint64_t> binaryPlyDataStart(const std::string& path, const std::string& head,
+                                    size_t end_header_line) {
+    const auto at = [&](size_t from, const char* what) {
+        const size_t n = std::char_traits<char>::length(what);
+        return from <= head.size() && head.compare(from, n, what) == 0;
+    };
+    const auto solid = [&](size_t i) { return !std::isspace(static_cast<unsigned char>(head[i])); };
+    const size_t l = end_header_line;
+    uint64_t start = 0;
+    size_t prev_end = 0;  // end of the line before (its newline)
+    if (l >= 2 && at(l - 1, "\nend_header\n") && solid(l - 2)) {
+        start = l + 11;
+        prev_end = l - 1;
+    } else if (l >= 3 && at(l - 2, "\r\nend_header\r\n") && solid(l - 3)) {
+        start = l + 12;
+        prev_end = l - 2;
+    } else {
+        return fileError(path,
+                         "malformed binary PLY header: 'end_header' must follow the last header "
+                         "line directly, alone on its line (no blanks, no blank line before it)");
+    }
+    const size_t prev = head.rfind('\n', prev_end - 1);
+    const size_t from = prev == std::string::npos ? 0 : prev + 1;
+    std::istringstream ls(head.substr(from, prev_end - from));
+    std::string key;
+    ls >> key;
+    if (key == "comment")
+        return fileError(path,
+                         "malformed binary PLY header: a comment line right before 'end_header' "
+                         "(OpenMesh then reads the data from the wrong byte; move the comment up)");
+    return start;
 }
 
 // The data of a text OFF file: vertex lines of at least three numbers, then face lines
@@ -695,8 +876,13 @@ static Status prevalidate(const std::string& path, const MeshLoadSettings& s, He
     }
     if (ext == ".ply") {
         if (Status st = prevalidatePly(path, head, size, info, s); !st) return st;
-        if (head.find("format ascii") == std::string::npos) return {};
         const auto end = long(plyHeaderEnd(head));
+        if (head.find("format ascii") == std::string::npos) {
+            auto start = binaryPlyDataStart(path, head, size_t(end));
+            if (!start.ok()) return Error{start.error()};
+            return scanBinaryPly(path, *start, size,
+                                 head.find("format binary_big_endian") != std::string::npos, info);
+        }
         return scanAsciiPly(path, size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2,
                             info);
     }

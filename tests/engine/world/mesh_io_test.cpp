@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -252,7 +253,7 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"f /5 2 3 4\n", "line 5: face corner '/5'"},  // the fuzzer's find
             {"f\n", "line 5: face with 0 corners"},
             {"f 1 2\n", "face with 2 corners"},
-            {"f 1 2 3/1\n", "face corner '3/1'"},  // no vt defined
+            {"f 1 2 3/1\n", "face corner '3/1'"},    // no vt defined
             {"f 1 2 3//1\n", "face corner '3//1'"},  // no vn defined
             {"f 1 2 3x\n", "face corner '3x'"},
             {"f 1 2 3/1/1/1\n", "face corner '3/1/1/1'"},
@@ -267,9 +268,10 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             requireFileError(loadMesh(path), path, message);
         }
         // The same faces written correctly load: relative indices, v/t, v//n, v/t/n.
-        const auto ok = dir.write(
-            "good.obj", quad + "vt 0 0\nvt 1 0\nvn 0 1 0\nf 1/1/1 2/2/1 3//1\nf -4 -2 -1\n"
-                               "f\t1/1 3/2 4/1\n");
+        const auto ok =
+            dir.write("good.obj", quad +
+                                      "vt 0 0\nvt 1 0\nvn 0 1 0\nf 1/1/1 2/2/1 3//1\nf -4 -2 -1\n"
+                                      "f\t1/1 3/2 4/1\n");
         auto r = loadMesh(ok);
         REQUIRE(r.ok());
         CHECK(r->mesh.triangleCount() == 3);
@@ -288,7 +290,9 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"OFF\n3 1\n" + body, "line 2 must hold"},
             {"\nOFF\n3 1 0\n" + body, "line 2 must hold"},
             // "BINARY" not right after the magic word: text to OpenMesh (a fuzzer finding).
-            {"OFF 0\xca" "BINARY\xca\xca\xca 1", "line 1 must hold only 'OFF'"},
+            {"OFF 0\xca"
+             "BINARY\xca\xca\xca 1",
+             "line 1 must hold only 'OFF'"},
             {"OFF  BINARY\n3 1 0\n" + body, "line 1 must hold only 'OFF'"},
             {"OFF", "malformed OFF header"},
             // Binary OFF: OpenMesh trusts its counts (3.3 GB reserved, endless loops).
@@ -314,7 +318,8 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             const auto path = dir.write("bin.off", bin);
             requireFileError(loadMesh(path), path, "binary OFF is not supported");
         }
-        const auto ok = dir.write("crlf.off", "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
+        const auto ok =
+            dir.write("crlf.off", "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
         CHECK(loadMesh(ok).ok());
     }
     SECTION("text OFF and PLY data: numbers only, lists as long as they say") {
@@ -332,7 +337,8 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {ply_head + verts + "-3 0 1 2\n", "list size '-3' is not a whole number"},
             {ply_head + verts + "3 0 x 2\n", "line 13: 'x' is not a number"},
             {ply_head + "0 0 0\n1 0 0\n", "the data ends inside element 'vertex' 2 of 3"},
-            {ply_head + "0 0 0\n1 inf 0\n0 0 -1\n3 0 1 2\n", "line 11: non-finite coordinate 'inf'"},
+            {ply_head + "0 0 0\n1 inf 0\n0 0 -1\n3 0 1 2\n",
+             "line 11: non-finite coordinate 'inf'"},
         };
         int i = 0;
         for (const auto& [text, message] : ply_cases) {
@@ -348,15 +354,17 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "line 4: a vertex needs 3 values, got 2"},
             {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\nthree 0 1 2\n", "'three' is not a number"},
             {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n", "face size '-3'"},
-            {"OFF\n3 1 0\n0 0 0\n1 0 0\n" + std::string(40, ' ') + "\n", "the data ends after 2 of 4"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n" + std::string(40, ' ') + "\n",
+             "the data ends after 2 of 4"},
         };
         for (const auto& [text, message] : off_cases) {
             const auto path = dir.write("data" + std::to_string(i++) + ".off", text);
             INFO(text);
             requireFileError(loadMesh(path), path, message);
         }
-        const auto coff = dir.write("c.off", "COFF\n3 1 0\n0 0 0 255 0 0 255\n\n1 0 0 0 255 0 255\n"
-                                             "0 1 0 0 0 255 255\n3 0 1 2 1 1 1\n");
+        const auto coff = dir.write("c.off",
+                                    "COFF\n3 1 0\n0 0 0 255 0 0 255\n\n1 0 0 0 255 0 255\n"
+                                    "0 1 0 0 0 255 255\n3 0 1 2 1 1 1\n");
         CHECK(loadMesh(coff).ok());
     }
     SECTION("degenerate triangles dropped and counted") {
@@ -433,6 +441,173 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         requireFileError(loadMesh(p, s), p, "scale");
         s.scale = std::numeric_limits<float>::quiet_NaN();
         requireFileError(loadMesh(p, s), p, "scale");
+    }
+}
+
+namespace {
+
+// A random binary PLY grid of quads (as triangle pairs) in either byte order, with any of
+// the list count types OpenMesh reads, extra scalar properties of random types, and an
+// extra element after the faces.
+struct RandomPly {
+    std::string bytes;
+    size_t triangles = 0;
+    std::vector<size_t> list_counts;  // byte offsets of every face's list count
+    std::string count_type;
+};
+
+template <typename T>
+std::string ordered(T v, bool big) {
+    std::string b = bytesOf(v);
+    if (big) std::reverse(b.begin(), b.end());
+    return b;
+}
+
+RandomPly randomBinaryPly(Rng& rng) {
+    RandomPly out;
+    const bool big = rng.below(2) == 1;
+    const int n = 2 + int(rng.below(6));  // n x n vertices
+    const char* count_types[] = {"uchar", "uint8", "uint16", "int"};
+    out.count_type = count_types[rng.below(4)];
+    const char* extra_types[] = {"uchar", "short", "int", "double", "float"};
+    const char* vertex_extra = rng.below(2) ? extra_types[rng.below(5)] : nullptr;
+    const char* face_extra = rng.below(2) ? extra_types[rng.below(5)] : nullptr;
+    const uint32_t extra_count = rng.below(3);
+    std::string h = "ply\nformat " +
+                    std::string(big ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\ncomment random grid\nelement vertex " + std::to_string(n * n) +
+                    "\nproperty float x\nproperty float y\nproperty float z\n";
+    if (vertex_extra) h += std::string("property ") + vertex_extra + " quality\n";
+    const int faces = 2 * (n - 1) * (n - 1);
+    h += "element face " + std::to_string(faces) + "\nproperty list " + out.count_type +
+         " int vertex_indices\n";
+    if (face_extra) h += std::string("property ") + face_extra + " flags\n";
+    h += "element material " + std::to_string(extra_count) + "\nproperty uchar red\n";
+    h += "end_header\n";
+    std::string d;
+    auto scalar = [&](const char* type) {
+        const std::string t = type;
+        if (t == "uchar") d += char(rng.below(256));
+        if (t == "short") d += ordered(int16_t(rng.below(1000)), big);
+        if (t == "int") d += ordered(int32_t(rng.below(1000)), big);
+        if (t == "double") d += ordered(double(rng.uniform()), big);
+        if (t == "float") d += ordered(float(rng.uniform()), big);
+    };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            d += ordered(float(i), big) + ordered(0.1f * rng.uniform(), big) +
+                 ordered(float(j), big);
+            if (vertex_extra) scalar(vertex_extra);
+        }
+    auto face = [&](int32_t a, int32_t b, int32_t c) {
+        out.list_counts.push_back(h.size() + d.size());
+        if (out.count_type == "uint16")
+            d += ordered(uint16_t(3), big);
+        else if (out.count_type == "int")
+            d += ordered(int32_t(3), big);
+        else
+            d += char(3);
+        d += ordered(a, big) + ordered(b, big) + ordered(c, big);
+        if (face_extra) scalar(face_extra);
+    };
+    for (int j = 0; j + 1 < n; ++j)
+        for (int i = 0; i + 1 < n; ++i) {
+            const int32_t v = j * n + i;
+            face(v, v + n, v + 1);
+            face(v + 1, v + n, v + n + 1);
+        }
+    for (uint32_t k = 0; k < extra_count; ++k) d += char(rng.below(256));
+    out.bytes = h + d;
+    out.triangles = size_t(faces);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_io][ply]") {
+    // OpenMesh's binary PLY reader trusts each face's list count: a negative or huge one
+    // made it loop for ever. Every list must fit in the file, and the data must start
+    // where OpenMesh starts reading it.
+    TempDir dir;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        RandomPly ply = randomBinaryPly(rng);
+        INFO("count type " << ply.count_type);
+        const auto good = dir.write("good" + std::to_string(seed) + ".ply", ply.bytes);
+        auto r = loadMesh(good);
+        CAPTURE(r.ok() ? std::string() : r.error());
+        REQUIRE(r.ok());
+        CHECK(r->mesh.triangleCount() == ply.triangles);
+        // A lying list count in a random face: negative (int only) or past the end.
+        std::string bad = ply.bytes;
+        const size_t at = ply.list_counts[rng.below(uint32_t(ply.list_counts.size()))];
+        const bool big = bad.find("binary_big_endian") != std::string::npos;
+        const char* expected = "runs past the end of the file";
+        if (ply.count_type == "int") {
+            const int32_t v = rng.below(2) ? -int32_t(1 + rng.below(1000))
+                                           : int32_t(0x7fffffff - rng.below(1000));
+            if (v < 0) expected = "negative list size";
+            bad.replace(at, 4, ordered(v, big));
+        } else if (ply.count_type == "uint16") {
+            // Past the end needs more items than the file has left after this face.
+            const uint16_t v = 0xffff;
+            if (bad.size() - at > 4 * size_t(v)) continue;
+            bad.replace(at, 2, ordered(v, big));
+        } else {
+            if (bad.size() - at > 4 * 255) continue;  // 255 items may still fit
+            bad[at] = char(255);
+        }
+        const auto lie = dir.write("lie" + std::to_string(seed) + ".ply", bad);
+        requireFileError(loadMesh(lie), lie, expected);
+        // Cut anywhere in the data: refused or read, never a hang.
+        const size_t header = ply.bytes.find("end_header\n") + 11;
+        const size_t cut = header + rng.below(uint32_t(ply.bytes.size() - header));
+        const auto cut_path =
+            dir.write("cut" + std::to_string(seed) + ".ply", ply.bytes.substr(0, cut));
+        auto rc = loadMesh(cut_path);
+        if (!rc.ok()) {
+            CHECK(rc.error().rfind(cut_path + ": ", 0) == 0);
+            CHECK(rc.error().find('\n') == std::string::npos);
+        }
+    }
+    SECTION("headers whose data OpenMesh would start reading at the wrong byte") {
+        Rng rng(7);
+        const std::string bytes = randomBinaryPly(rng).bytes;
+        const size_t e = bytes.find("end_header\n");
+        const std::pair<std::string, const char*> cases[] = {
+            {bytes.substr(0, e - 1) + "  \nend_header\n" + bytes.substr(e + 11),
+             "alone on its line"},
+            {bytes.substr(0, e) + "\nend_header\n" + bytes.substr(e + 11), "alone on its line"},
+            {bytes.substr(0, e) + "comment last\nend_header\n" + bytes.substr(e + 11),
+             "a comment line right before 'end_header'"},
+            {bytes.substr(0, e) + "end_header \n" + bytes.substr(e + 11), "alone on its line"},
+        };
+        int i = 0;
+        for (const auto& [text, message] : cases) {
+            const auto path = dir.write("start" + std::to_string(i++) + ".ply", text);
+            requireFileError(loadMesh(path), path, message);
+        }
+        // CR LF line ends throughout are fine.
+        std::string crlf;
+        const std::string head = bytes.substr(0, e + 11);
+        for (char c : head) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+        const auto ok = dir.write("crlf.ply", crlf + bytes.substr(e + 11));
+        auto r = loadMesh(ok);
+        CAPTURE(r.ok() ? std::string() : r.error());
+        CHECK(r.ok());
+    }
+    SECTION("a list count type OpenMesh does not read, and keywords hidden in obj_info") {
+        const std::string tail =
+            "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uint int vertex_indices\nend_header\n" +
+            std::string(12 * 3 + 4 + 12, '\0');
+        const auto u = dir.write("uint.ply", "ply\nformat binary_little_endian 1.0\n" + tail);
+        requireFileError(loadMesh(u), u, "list count type 'uint' is not supported");
+        const auto o = dir.write("objinfo.ply",
+                                 "ply\nformat ascii 1.0\nobj_info property "
+                                 "list uchar int vertex_indices\nend_header\n");
+        requireFileError(loadMesh(o), o, "obj_info holds the keyword 'property'");
     }
 }
 
