@@ -271,13 +271,13 @@ uint32_t updateAvoidance(const world::GroundQuery& g, const AvoidanceSettings& s
             down.t_max_m = above + 0.05f * set.probe_height_m;
             const world::RayHit top = g.raycast(down);
             ++rays;
-            if (top.hit && top.tag == world::SurfaceTag::kWalkable)
-                continue;
+            if (top.hit && top.tag == world::SurfaceTag::kWalkable) continue;
             // An obstacle point: refresh a slot nearby, or take the oldest (or a free one).
-            const bool moves = h.geometry_id != world::kNoGeometry && g.geometryMoves(h.geometry_id);
-            const vec3 p_ls =
-                moves ? vec3(glm::inverse(g.geometryTransform(h.geometry_id)) * vec4(h.point_ws, 1.0f))
-                      : h.point_ws;
+            const bool moves =
+                h.geometry_id != world::kNoGeometry && g.geometryMoves(h.geometry_id);
+            const vec3 p_ls = moves ? vec3(glm::inverse(g.geometryTransform(h.geometry_id)) *
+                                           vec4(h.point_ws, 1.0f))
+                                    : h.point_ws;
             int slot = -1, free_slot = -1, oldest = 0;
             for (int k = 0; k < AvoidanceState::kSlots; ++k) {
                 if (av.age_s[k] < 0.0f) {
@@ -304,7 +304,8 @@ uint32_t updateAvoidance(const world::GroundQuery& g, const AvoidanceSettings& s
         for (int k = 0; k < AvoidanceState::kSlots; ++k) {
             if (av.age_s[k] < 0.0f) continue;
             vec3 p = av.point_ls[k];
-            if (av.moving & (1u << k)) p = vec3(g.geometryTransform(av.geometry_id[k]) * vec4(p, 1.0f));
+            if (av.moving & (1u << k))
+                p = vec3(g.geometryTransform(av.geometry_id[k]) * vec4(p, 1.0f));
             const vec3 rel = projectOnPlane(p - s.root_ws, up);
             const float d = glm::length(rel);
             if (!(d < set.lookahead_m) || !std::isfinite(d)) continue;

@@ -470,8 +470,8 @@ void stageController(Creature& c, const StageContext& ctx) {
                  : c.lod == LodLevel::kReduced ? 2
                  : c.lod == LodLevel::kCoarse  ? int((c.frame + c.id) & 1u)
                                                : 0;
-    const vec3 ground_ws = c.ctrl.root_ws +
-                           c.ctrl.up_ws * (c.pelvis.height_m - m.desc.body.standing_height_m);
+    const vec3 ground_ws =
+        c.ctrl.root_ws + c.ctrl.up_ws * (c.pelvis.height_m - m.desc.body.standing_height_m);
     const uint32_t rays =
         updateAvoidance(*ctx.ground, av, c.path_ws, ground_ws, ctx.dt_s, c.ctrl, c.avoid);
     if (ctx.rays) *ctx.rays += rays;

@@ -8,8 +8,8 @@
 // issue 5's 5 mm; stance slide within its 0.1 mm; the same pose hash with 1 and 2
 // threads.
 
-#include <catch2/catch.hpp>
 #include <tbb/global_control.h>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -157,12 +157,11 @@ TEST_CASE("updateAvoidance routes around a tall obstacle", "[locomotion][avoidan
         const vec3 end = crowd.position(*id);
         const float left = glm::length(vec2(end.x - goal.x, end.z - goal.z));
         INFO(name << ", seed " << seed << (f.post ? ": post r " : ": box half ")
-                  << (f.post ? f.radius : f.half.x) << " at x " << f.center.x
-                  << "; closest body " << closest << " m (body half-width " << half_width
-                  << "), left to goal " << left << " m of " << d << ", penetration "
-                  << m.penetration_mm_max << " mm, slide " << m.stance_slide_mm_max
-                  << " mm, ik p99 " << m.ik_error_mm_p99 << " mm, failures "
-                  << m.footstep_failures);
+                  << (f.post ? f.radius : f.half.x) << " at x " << f.center.x << "; closest body "
+                  << closest << " m (body half-width " << half_width << "), left to goal " << left
+                  << " m of " << d << ", penetration " << m.penetration_mm_max << " mm, slide "
+                  << m.stance_slide_mm_max << " mm, ik p99 " << m.ik_error_mm_p99
+                  << " mm, failures " << m.footstep_failures);
         CHECK(left <= 0.5f * span);
         CHECK(closest >= half_width);
         CHECK(on_obstacle == 0);
@@ -273,7 +272,8 @@ TEST_CASE("updateAvoidance uses the creature's own up", "[locomotion][avoidance]
     }
 }
 
-TEST_CASE("Avoidance is deterministic across thread counts", "[locomotion][avoidance][determinism]") {
+TEST_CASE("Avoidance is deterministic across thread counts",
+          "[locomotion][avoidance][determinism]") {
     auto w = flatWorld(20.0f);
     Footprint a;
     a.half = vec2(0.25f, 0.25f);
@@ -297,8 +297,9 @@ TEST_CASE("Avoidance is deterministic across thread counts", "[locomotion][avoid
         Rng rng(9);
         for (int k = 0; k < 9; ++k) {
             const Shipped& sc = kinds[k % 3];
-            auto id = crowd.spawn(sc.creature, sc.gait,
-                                  SpawnDesc{vec3(rng.uniform(-1, 1), 0, -2.0f), 0.0f, vec3(0, 1, 0)});
+            auto id =
+                crowd.spawn(sc.creature, sc.gait,
+                            SpawnDesc{vec3(rng.uniform(-1, 1), 0, -2.0f), 0.0f, vec3(0, 1, 0)});
             REQUIRE(id.ok());
             crowd.setGoal(*id, vec3(rng.uniform(-1, 1), 0, 2.5f));
         }
@@ -338,14 +339,16 @@ TEST_CASE("Leg joints clear an obstacle's edge", "[locomotion][avoidance][cleara
         Crowd crowd(*w, cs);
         const vec3 pd = c.limits.preferred_direction_bs;
         const float heading = -std::atan2(pd.x, pd.z) + rng.uniform(-0.05f, 0.05f);
-        auto id = crowd.spawn(c, sc.gait, SpawnDesc{vec3(0, 0, -8.0f * span), heading, vec3(0, 1, 0)});
+        auto id =
+            crowd.spawn(c, sc.gait, SpawnDesc{vec3(0, 0, -8.0f * span), heading, vec3(0, 1, 0)});
         REQUIRE(id.ok());
         crowd.setDesiredVelocity(*id, vec3(0, 0, 0.5f * c.limits.max_speed_mps), heading);
         // (Spawning plants the rest feet on whatever is under them, the kerb included:
         // only footholds the planner chose count.)
         int on_kerb = 0;
         std::vector<bool> stepped(crowd.pose(*id).leg_count, false);
-        const int frames = int(std::min(10.0f, 12.0f * span / (0.5f * c.limits.max_speed_mps)) / kDt);
+        const int frames =
+            int(std::min(10.0f, 12.0f * span / (0.5f * c.limits.max_speed_mps)) / kDt);
         for (int k = 0; k < frames; ++k) {
             crowd.step(kDt);
             const PoseView p = crowd.pose(*id);
@@ -358,11 +361,10 @@ TEST_CASE("Leg joints clear an obstacle's edge", "[locomotion][avoidance][cleara
             }
         }
         const Metrics m = crowd.metrics();
-        INFO(name << ", seed " << seed << ": kerb " << f.top << " m high, inner face at x "
-                  << inner << " (widest rest foot " << lateral << "); penetration "
-                  << m.penetration_mm_max << " mm, slide " << m.stance_slide_mm_max
-                  << " mm, ik p99 " << m.ik_error_mm_p99 << " mm, failures "
-                  << m.footstep_failures << ", steps " << m.steps_taken);
+        INFO(name << ", seed " << seed << ": kerb " << f.top << " m high, inner face at x " << inner
+                  << " (widest rest foot " << lateral << "); penetration " << m.penetration_mm_max
+                  << " mm, slide " << m.stance_slide_mm_max << " mm, ik p99 " << m.ik_error_mm_p99
+                  << " mm, failures " << m.footstep_failures << ", steps " << m.steps_taken);
         CHECK(m.steps_taken > 0);
         CHECK(on_kerb == 0);
         CHECK(m.penetration_mm_max <= 5.0);

@@ -89,25 +89,25 @@ struct AvoidanceSettings {
     /// Highest ledge the creature walks onto (a feeler's hit whose top is within this of
     /// the ground under the body, walkable and not too steep, is no obstacle). unit: m
     float climb_m = 0.1f;
-    float lookahead_m = 1.0f;     ///< feeler length and reach of the memory. unit: meter
-    float max_slope_rad = 0.6f;   ///< a feeler hit flatter than this is walkable ground
+    float lookahead_m = 1.0f;          ///< feeler length and reach of the memory. unit: meter
+    float max_slope_rad = 0.6f;        ///< a feeler hit flatter than this is walkable ground
     float max_turn_rate_radps = 1.5f;  ///< how fast the avoidance angle may change
-    int feelers = 3;              ///< feelers this frame, 0..4 (each may add a ledge ray)
+    int feelers = 3;                   ///< feelers this frame, 0..4 (each may add a ledge ray)
 };
 
 /// What a creature remembers of the obstacles its feelers found: a few surface points,
 /// held in their geometry's frame (a moving obstacle carries its points) for
-/// kMemory_s, and the side it committed to passing on. 8 slots: 140 bytes.
+/// kMemory_s, and the side it committed to passing on. 8 slots: 168 bytes.
 struct AvoidanceState {
     static constexpr int kSlots = 8;
     static constexpr float kMemory_s = 1.0f;  ///< how long a point is kept. unit: second
     vec3 point_ls[kSlots]{};  ///< surface point in its geometry's frame. unit: meter
     uint32_t geometry_id[kSlots]{};
     float age_s[kSlots]{-1.0f, -1.0f, -1.0f, -1.0f, -1.0f, -1.0f, -1.0f, -1.0f};  ///< < 0: empty
-    uint8_t moving = 0;      ///< bit k: slot k is on a moving geometry
-    uint8_t scan = 0;        ///< cursor in the feeler pattern
-    int8_t side = 0;         ///< committed passing side: +1 right, -1 left, 0 none
-    float clear_s = 0.0f;    ///< time since the path was last blocked. unit: second
+    uint8_t moving = 0;    ///< bit k: slot k is on a moving geometry
+    uint8_t scan = 0;      ///< cursor in the feeler pattern
+    int8_t side = 0;       ///< committed passing side: +1 right, -1 left, 0 none
+    float clear_s = 0.0f;  ///< time since the path was last blocked. unit: second
 };
 
 /// One frame of obstacle avoidance, before updateController: ages the memory, casts
