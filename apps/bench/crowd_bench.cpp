@@ -1,6 +1,5 @@
 #include "crowd_bench.h"
 
-#include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <map>
 #include <memory>
 
+#include "tarsus/core/memory.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/core/timer.h"
 #include "tarsus/io/creature_file.h"
@@ -20,12 +20,6 @@ namespace tarsus::bench {
 namespace {
 
 constexpr float kDt = 1.0f / 60.0f;
-
-double peakRssMb() {
-    struct rusage ru {};
-    ::getrusage(RUSAGE_SELF, &ru);
-    return double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
 
 double percentile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
@@ -215,7 +209,7 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
     r.metrics = crowd.metrics();
     r.state_bytes_per_creature = double(crowd.stateBytes()) / double(cfg.creatures);
     for (loco::CreatureId id : crowd.ids()) ++r.lod_counts[size_t(crowd.pose(id).lod)];
-    r.peak_rss_mb = peakRssMb();
+    r.peak_rss_mb = double(peakRssKb()) / 1024.0;
     r.wall_s = total_wall.elapsedS();
     return r;
 }

@@ -187,14 +187,7 @@ Status writePlots(const std::string& dir, const std::vector<BenchResult>& runs) 
 
 int main(int argc, char** argv) {
     const auto cli = parseCommandLine(argc, argv);
-    if (cli.action == apps::CliAction::kHelp) {
-        std::fputs(cli.text.c_str(), stdout);
-        return apps::kCliHelpExit;
-    }
-    if (cli.action == apps::CliAction::kError) {
-        std::fprintf(stderr, "%s\n", cli.text.c_str());  // one line
-        return apps::kCliErrorExit;
-    }
+    if (const int status = apps::finishCli(cli); status >= 0) return status;
     Options o = cli.options;
     std::vector<int>& counts = o.counts;
     std::vector<int>& threads = o.threads;

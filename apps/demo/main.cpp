@@ -12,14 +12,7 @@
 
 int main(int argc, char** argv) {
     const auto cli = tarsus::demo::parseCommandLine(argc, argv);
-    if (cli.action == tarsus::apps::CliAction::kHelp) {
-        std::fputs(cli.text.c_str(), stdout);  // --help
-        return tarsus::apps::kCliHelpExit;
-    }
-    if (cli.action == tarsus::apps::CliAction::kError) {
-        std::fprintf(stderr, "%s\n", cli.text.c_str());  // one line
-        return tarsus::apps::kCliErrorExit;
-    }
+    if (const int status = tarsus::apps::finishCli(cli); status >= 0) return status;
     const tarsus::demo::DemoOptions& o = cli.options;
 
     std::unique_ptr<tbb::global_control> threads;

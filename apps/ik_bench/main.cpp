@@ -282,15 +282,7 @@ void printRow(const Row& r) {
 
 int main(int argc, char** argv) {
     const auto cli = ik_bench::parseCommandLine(argc, argv);
-    if (cli.action == apps::CliAction::kHelp) {
-        std::fputs(cli.text.c_str(), stdout);
-        return apps::kCliHelpExit;
-    }
-    if (cli.action == apps::CliAction::kError) {
-        // One line on stderr and status 2, as every tarsus program.
-        std::fprintf(stderr, "%s\n", cli.text.c_str());
-        return apps::kCliErrorExit;
-    }
+    if (const int status = apps::finishCli(cli); status >= 0) return status;
     const bool quick = cli.options.quick;
     const std::string& json_path = cli.options.json_path;
     const uint64_t seed = cli.options.seed;

@@ -101,14 +101,7 @@ std::string fixed(double v, int digits) {
 
 int main(int argc, char** argv) {
     const auto cli = sim::parseCommandLine(argc, argv);
-    if (cli.action == apps::CliAction::kHelp) {
-        std::fputs(cli.text.c_str(), stdout);
-        return apps::kCliHelpExit;
-    }
-    if (cli.action == apps::CliAction::kError) {
-        std::fprintf(stderr, "%s\n", cli.text.c_str());  // one line
-        return apps::kCliErrorExit;
-    }
+    if (const int status = apps::finishCli(cli); status >= 0) return status;
     const sim::Options& opt = cli.options;
 
     // The assets folder is needed for the default scene and for names.

@@ -66,14 +66,7 @@ int generate(TerrainKind kind, const std::string& kind_name, uint64_t seed, floa
 int main(int argc, char** argv) {
     setLogLevel(LogLevel::kError);  // repairs are printed by `info` itself
     const auto cli = terrain_app::parseCommandLine(argc, argv);
-    if (cli.action == apps::CliAction::kHelp) {
-        std::fputs(cli.text.c_str(), stdout);
-        return apps::kCliHelpExit;
-    }
-    if (cli.action == apps::CliAction::kError) {
-        std::fprintf(stderr, "%s\n", cli.text.c_str());
-        return apps::kCliErrorExit;
-    }
+    if (const int status = apps::finishCli(cli); status >= 0) return status;
     const terrain_app::Options& o = cli.options;
     try {
         if (o.command == terrain_app::Command::kInfo) return info(o.file, o.up, o.scale);

@@ -40,6 +40,23 @@ struct CliOutcome {
 constexpr int kCliHelpExit = 0;
 constexpr int kCliErrorExit = 2;
 
+/// main()'s side of a parse: prints the help (stdout) or the one-line error (stderr) and
+/// returns the exit status to return, or -1 when the program should run.
+///   const auto cli = parseCommandLine(argc, argv);
+///   if (const int status = apps::finishCli(cli); status >= 0) return status;
+template <class Options>
+int finishCli(const CliOutcome<Options>& cli) {
+    if (cli.action == CliAction::kHelp) {
+        std::fputs(cli.text.c_str(), stdout);
+        return kCliHelpExit;
+    }
+    if (cli.action == CliAction::kError) {
+        std::fprintf(stderr, "%s\n", cli.text.c_str());  // one line
+        return kCliErrorExit;
+    }
+    return -1;
+}
+
 /// `text` with every control character (newline, tab, escape...) written as \n, \t,
 /// \xNN, so that an argument echoed in a message cannot split it over lines.
 inline std::string escapeControl(std::string_view text) {
