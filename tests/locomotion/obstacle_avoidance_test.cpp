@@ -371,3 +371,45 @@ TEST_CASE("Leg joints clear an obstacle's edge", "[locomotion][avoidance][cleara
         CHECK(m.nan_count == 0);
     }
 }
+
+// Known issue (hidden; run with the [known-issue] tag): driven by velocity past a tall
+// crate's corner (no avoidance), robot5 seed 5 plants a foot past the corner with its knee
+// through the crate (241.7 mm, release build). The ground-aware lift tries the face the
+// thigh enters (the crate's side) and fails, the leg is flagged blocked, but its early
+// step keeps failing (15 footstep failures) and the body, slowed to a crawl, keeps the
+// leg planted there for 6 s. Trying the shin's face too, or refusing a lift that leaves
+// the knee under its floor, did not change the number: the footstep planner would have
+// to refuse footprints whose knee lands in the crate (a touch-down knee estimate).
+// Goal-driven creatures do not get there: the body avoidance keeps them a corridor away.
+TEST_CASE("Leg joints clear a crate's corner", "[locomotion][.][known-issue]") {
+    const char* kNames[] = {"robot5", "harvestman", "spider", "crab"};
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        const std::string name = kNames[(seed - 1) % 4];
+        const Shipped sc = loadShipped(name);
+        const CreatureDesc& c = sc.creature;
+        Rng rng(seed * 31u + 5u);
+        float lateral = 0.0f;
+        for (const LegDesc& l : c.legs) lateral = std::max(lateral, std::abs(l.rest_foot_bs.x));
+        Footprint f;
+        f.top = 0.3f;
+        f.half = vec2(0.25f, 0.25f);
+        const float inner = rng.uniform(0.4f, 0.8f) * lateral;
+        f.center = vec2(inner + f.half.x, 0.0f);
+        auto w = flatWorld(20.0f);
+        addFootprint(*w, f);
+        w->commit();
+        CrowdSettings cs;
+        cs.seed = seed;
+        Crowd crowd(*w, cs);
+        const vec3 pd = c.limits.preferred_direction_bs;
+        const float heading = -std::atan2(pd.x, pd.z);
+        auto id = crowd.spawn(c, sc.gait, SpawnDesc{vec3(0, 0, -2.0f), heading, vec3(0, 1, 0)});
+        REQUIRE(id.ok());
+        crowd.setDesiredVelocity(*id, vec3(0, 0, 0.5f * c.limits.max_speed_mps), heading);
+        for (int k = 0; k < int(4.0f / (0.5f * c.limits.max_speed_mps) / kDt); ++k) crowd.step(kDt);
+        const Metrics m = crowd.metrics();
+        INFO(name << ", seed " << seed << ": inner " << inner << " penetration "
+                  << m.penetration_mm_max << " mm, failures " << m.footstep_failures);
+        CHECK(m.penetration_mm_max <= 5.0);
+    }
+}
