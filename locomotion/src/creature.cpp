@@ -455,6 +455,46 @@ void changeGait(Creature& c, const GaitDesc& gait) {
     c.gait_blend = 0.0f;
 }
 
+namespace {
+
+// The body never walks off the world: a move that leaves no ground under the body's
+// centre (within the creature's climb height of the ground level under it), and none
+// either side of a gap there (one body radius ahead and behind), from a place that had
+// it, is undone and the velocity stopped. That is the terrain's edge, a crevasse wider
+// than the body, a cliff: crowd separation or a goal beyond it pushed creatures over the
+// edge in the 2,000-creature soak. Gaps narrower than the body stay crossable; stairs
+// and ramps within the climb height pass. One ray a frame while moving on solid ground,
+// at every level of detail (off-screen creatures move too).
+void keepOnGround(const world::GroundQuery& ground, const CreatureModel& m, const vec3& before,
+                  float ground_offset_m, ControllerState& s, uint64_t* rays) {
+    const vec3 step = s.root_ws - before;
+    if (!(glm::dot(step, step) > 0.0f) || !isFinite(step) || !std::isfinite(ground_offset_m))
+        return;
+    const vec3 up = s.up_ws;
+    // Probes around the level of the ground under the body (the root plus the pelvis's
+    // rise over its standing height), from the climb height above it to as far below.
+    const float above = m.avoidance.climb_m + ground_offset_m;
+    const float below = m.avoidance.climb_m - ground_offset_m;
+    const vec3 dir = safeNormalize(step, vec3(0.0f));
+    const float r = m.avoidance.radius_m;
+    uint32_t cast = 0;
+    const auto hit = [&](const vec3& p) {
+        ++cast;
+        return ground.groundBelow(p, up, above, below).hit;
+    };
+    // Ground under the centre, or on both sides of a gap under it.
+    const auto supported = [&](const vec3& at) {
+        return hit(at) || (hit(at + dir * r) && hit(at - dir * r));
+    };
+    if (!supported(s.root_ws) && supported(before)) {
+        s.root_ws = before;
+        s.velocity_ws = vec3(0.0f);
+    }
+    if (rays) *rays += cast;
+}
+
+}  // namespace
+
 void stageController(Creature& c, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     ControllerLimits lim = m.controller;
@@ -476,6 +516,8 @@ void stageController(Creature& c, const StageContext& ctx) {
         updateAvoidance(*ctx.ground, av, c.path_ws, ground_ws, ctx.dt_s, c.ctrl, c.avoid);
     if (ctx.rays) *ctx.rays += rays;
     updateController(lim, c.path_ws, c.steering_ws, ctx.dt_s, c.ctrl);
+    keepOnGround(*ctx.ground, m, before, c.pelvis.height_m - m.desc.body.standing_height_m, c.ctrl,
+                 ctx.rays);
     if (ctx.metrics)
         ctx.metrics->distance_um +=
             uint64_t(std::llround(double(glm::length(c.ctrl.root_ws - before)) * 1e6));
@@ -497,10 +539,10 @@ void stageGait(Creature& c, const StageContext& ctx) {
     // The gait's stand speed is in m/s: scaled down for creatures too small (too slow)
     // to ever exceed it (a 2 mm mite tops out at 5 mm/s), or they never walk.
     const float stand_speed = std::min(g.stand_speed_mps, 0.1f * m.controller.max_speed_mps);
-    c.walking = eff_speed >= std::max(std::min(1e-4f, 0.01f * m.controller.max_speed_mps),
-                                      stand_speed) ||
-                (glm::length(c.ctrl.desired_velocity_ws) > stand_speed &&
-                 c.ctrl.mode == DriveMode::kVelocity);
+    c.walking =
+        eff_speed >= std::max(std::min(1e-4f, 0.01f * m.controller.max_speed_mps), stand_speed) ||
+        (glm::length(c.ctrl.desired_velocity_ws) > stand_speed &&
+         c.ctrl.mode == DriveMode::kVelocity);
     c.tempo_hz = c.walking ? gaitTempo(g, eff_speed) : settleTempo(g);
     c.duty = gaitDutyFactor(g, eff_speed, top);
     if (c.walking) c.phase = wrap01(c.phase + c.tempo_hz * dt);
@@ -596,8 +638,8 @@ void stageGait(Creature& c, const StageContext& ctx) {
             const float offset = blendPhase(L.offset_from[i], L.offset_to[i], blend);
             const float phi = wrap01(c.phase + offset);
             const bool due = phi >= c.duty && L.stance_cycles[i] >= 0.6f * c.duty;
-            const bool urgent = (extension > 0.9f || (f & kLegBlocked)) &&
-                                L.stance_cycles[i] >= 0.25f * c.duty;
+            const bool urgent =
+                (extension > 0.9f || (f & kLegBlocked)) && L.stance_cycles[i] >= 0.25f * c.duty;
             want = due || urgent;
             if (due)
                 swing_cycles = std::clamp(1.0f - phi, 0.6f * (1.0f - c.duty), 1.0f - c.duty);
@@ -623,7 +665,7 @@ void stageGait(Creature& c, const StageContext& ctx) {
             if (now && !after) allowed = false;
         }
         if (!allowed) {
-                f |= kLegHeld;
+            f |= kLegHeld;
             c.ctrl.speed_scale =
                 extension > 0.93f ? 0.1f : std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
             continue;
@@ -815,9 +857,9 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             // leaves the target out of reach: re-plan it.
             const LegModel& l = m.legs[i];
             const bool reachable =
-                c.walking || glm::length(L.curve[i].target_ws -
-                                         bodyPoint(L.body[l.body_segment], l.hip_bs)) <=
-                                 0.95f * l.reach_m;
+                c.walking ||
+                glm::length(L.curve[i].target_ws - bodyPoint(L.body[l.body_segment], l.hip_bs)) <=
+                    0.95f * l.reach_m;
             const bool ok =
                 reachable &&
                 swingStillValid(g, L.curve[i], u, L.target_geom[i], m.legs[i].clearance_radius_m,
@@ -922,7 +964,6 @@ float probeAbove(const LegModel& l) {
     return std::max(std::min(0.05f, 2.0f * l.reach_m), 0.5f * l.reach_m);
 }
 
-
 // Probes the ground under the interior joints of leg i (one batch) and lifts the joints
 // that are below it, three times at most (a lifted joint moves sideways, perhaps over a
 // higher surface), every frame the leg is solved (skipping frames lets the warm-started
@@ -957,8 +998,8 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             floor_m[k] = -1e30f;
             if (!hk.hit || !isFinite(hk.point_ws)) continue;
             const float ground = glm::dot(hk.point_ws, up);
-            const float margin = std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) +
-                                 0.002f * l.reach_m;
+            const float margin =
+                std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
             floor_m[k] = ground + margin;
             const float height = glm::dot(ch.joints_ws[k], up);
             lift |= height < floor_m[k];

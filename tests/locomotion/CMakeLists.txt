@@ -11,4 +11,5 @@ tarsus_test(tarsus-locomotion-tests
     crowd_live_test.cpp
     shipped_creatures_test.cpp
     obstacle_avoidance_test.cpp
+    ground_guard_test.cpp
   LIBS tarsus::locomotion tarsus::world_query tarsus::world tarsus::io)
