@@ -131,7 +131,9 @@ samples=$(grep -vc end "$out/rss.txt" || true)
 tl_rss=$(grep -o '"rss_kb": *-\?[0-9]*' "$report" | sed 's/.*: *//')
 tl_first=$(echo "$tl_rss" | head -1)
 tl_last=$(echo "$tl_rss" | tail -1)
-lost=$(grep -o '"lost": *[0-9]*' "$report" | sed 's/.*: *//' | sort -n | tail -1)
+# (timeline samples' "lost" counts; the report's "lost" list of who is lost at the end
+# starts with a bracket and is left out)
+lost=$(grep -o '"lost": *[0-9][0-9]*' "$report" | sed 's/.*: *//' | sort -n | tail -1)
 lost=${lost:-$(json_number lost_count "$report")}
 proc_warm=$rss_warm
 proc_end=$rss_end
@@ -139,6 +141,7 @@ if [[ -n "$tl_first" && "$tl_first" -gt 0 ]]; then rss_warm=$tl_first; rss_end=$
 rss_ok=$(awk -v a="$rss_warm" -v b="$rss_end" -v tol="$rss_tol" \
   'BEGIN { d = (b - a) / a * 100; if (d < 0) d = -d; print (d <= tol) ? 1 : 0 }')
 rss_pct=$(awk -v a="$rss_warm" -v b="$rss_end" 'BEGIN { printf "%+.2f", (b - a) / a * 100 }')
+rss_pct_json=$(awk -v a="$rss_warm" -v b="$rss_end" 'BEGIN { printf "%.2f", (b - a) / a * 100 }')
 
 echo "soak checks:"
 if awk -v p="$pen" -v m="$note_pen_mm" 'BEGIN { exit !(p > m) }'; then
@@ -154,7 +157,7 @@ check "none lost (report)" "$([[ "$lost" == 0 ]] && echo 1 || echo 0)" \
   "at most $lost lost at any timeline sample (bodies non-finite, outside the terrain or under it)"
 
 trace_rows=0
-outside=""
+outside="not traced"
 if [[ $trace -eq 1 ]]; then
   rc=0
   run_sampled "$out/report-trace.json" "$out/rss-trace.txt" --record "$out/trace.csv" || rc=$?
@@ -199,17 +202,20 @@ if [[ -n "$result" ]]; then
   "penetration_mm_max": $pen,
   "rss_kb_at_tenth": $rss_warm,
   "rss_kb_at_end": $rss_end,
-  "rss_change_percent": $rss_pct,
+  "rss_change_percent": $rss_pct_json,
   "rss_samples": $samples,
   "rss_kb_proc_at_tenth": $proc_warm,
   "rss_kb_proc_at_end": $proc_end,
   "lost_max_over_timeline": $lost,
   "trace_rows_checked": $trace_rows,
-  "creatures_lost": "$outside",
+  "creatures_lost_in_trace": "$outside",
+  "report": "$(basename "${result%.json}")-report.json",
   "passed": $([[ $fail -eq 0 ]] && echo true || echo false)
 }
 EOF
-  echo "soak: result written to $result"
+  # tarsus-sim's own report beside it: the timeline, and who is lost and why.
+  cp "$report" "${result%.json}-report.json"
+  echo "soak: result written to $result (tarsus-sim's report: ${result%.json}-report.json)"
 fi
 if [[ $fail -ne 0 ]]; then echo "soak: FAILED"; exit 1; fi
 echo "soak: passed"

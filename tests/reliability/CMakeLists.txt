@@ -69,7 +69,14 @@ endforeach()
 if(TARGET tarsus-sim)
   add_test(NAME tarsus-reliability:soak-short
     COMMAND bash "${TARSUS_RELIABILITY_ROOT}/scripts/soak.sh" --sim $<TARGET_FILE:tarsus-sim>
-            --creatures 48 --seconds 60 --out "${CMAKE_CURRENT_BINARY_DIR}/soak-short")
+            --creatures 48 --seconds 60 --out "${CMAKE_CURRENT_BINARY_DIR}/soak-short"
+            --result "${CMAKE_CURRENT_BINARY_DIR}/soak-short/result.json")
   set_tests_properties(tarsus-reliability:soak-short PROPERTIES TIMEOUT 600
     ENVIRONMENT "TARSUS_ASSETS=${assets}")
+  # Its result file is JSON that holds what the soak checked, and the report beside it.
+  add_test(NAME tarsus-reliability:soak-short-result
+    COMMAND ${CMAKE_COMMAND} "-DFILE=${CMAKE_CURRENT_BINARY_DIR}/soak-short/result.json"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/check_soak_result.cmake")
+  set_tests_properties(tarsus-reliability:soak-short-result PROPERTIES
+    DEPENDS tarsus-reliability:soak-short)
 endif()
