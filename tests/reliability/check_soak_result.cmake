@@ -1,10 +1,15 @@
-# Checks scripts/soak.sh's --result file: valid JSON (CMake's parser refuses what a JSON
-# reader would, e.g. "+0.01"), the checked quantities present and consistent with a pass,
-# and tarsus-sim's report beside it with its timeline and lost list.
+# Checks scripts/soak.sh's --result file: JSON that CMake reads, with no number written
+# with a leading '+' (CMake's reader takes "+0.01"; strict JSON readers refuse it), the
+# checked quantities present and consistent with a pass, and tarsus-sim's report beside
+# it with its timeline and lost list.
 if(NOT EXISTS "${FILE}")
   message(FATAL_ERROR "${FILE}: missing (did tarsus-reliability:soak-short run?)")
 endif()
 file(READ "${FILE}" text)
+string(REGEX MATCH "\"[a-z_]+\": *\\+[0-9.]*" plus "${text}")
+if(plus)
+  message(FATAL_ERROR "${FILE}: not strict JSON: ${plus}")
+endif()
 foreach(key creatures seconds_simulated frames wall_seconds nan_count penetration_mm_max
             rss_kb_at_tenth rss_kb_at_end rss_change_percent lost_max_over_timeline passed report)
   string(JSON v ERROR_VARIABLE err GET "${text}" ${key})
