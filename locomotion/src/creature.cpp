@@ -29,6 +29,14 @@ constexpr float kIkTolerance = 1e-5f;  // 0.01 mm. unit: meter
 // Quality metrics probe the joints of one leg in kPenetrationStride per frame (legs
 // staggered), so every joint is probed every kPenetrationStride frames (15 Hz at 60 Hz).
 constexpr uint32_t kPenetrationStride = 4;
+// A planted foot stays within this fraction of its leg's reach from the hip: FABRIK
+// converges slowly on a nearly straight leg (at 0.998 of the reach a foot slid 0.15 mm).
+constexpr float kReachBound = 0.985f;
+// The body rises to keep each hip above the ground under its leg's first joint, less
+// this fraction of the first segment's length (that segment can tilt up from the hip)...
+constexpr float kHipFloorLift = 0.5f;
+// ... but never so high that a planted foot ends farther than this fraction of its reach.
+constexpr float kHipRaiseReach = 0.97f;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -198,6 +206,7 @@ void LegArrays::allocate(const CreatureModel& m) {
         carve(swing_progress, n);
         carve(swing_cycles, n);
         carve(retry_cycles, n);
+        carve(hip_floor_m, n);
         carve(planted_geom, n);
         carve(target_geom, n);
         carve(flags, n);
@@ -343,6 +352,7 @@ void resetLegsToRest(Creature& c, const world::GroundQuery& g) {
         L.swing_progress[i] = 0.0f;
         L.swing_cycles[i] = 0.3f;
         L.retry_cycles[i] = 0.0f;
+        L.hip_floor_m[i] = -1e30f;
         L.planted_ws[i] = foot;
         L.planted_geom[i] = h.hit ? h.geometry_id : world::kNoGeometry;
         L.target_geom[i] = L.planted_geom[i];
@@ -951,6 +961,55 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
         in.have_ground = false;
     }
     const quat q = updatePelvis(ps, in, ctx.dt_s, c.pelvis);
+    if (!offscreen) {
+        // No hip below the ground under its leg's first joint (a boulder under one side
+        // of a low, wide body): the rays under the body's axis miss it, and with the hip
+        // under that ground no leg solve can lift the joint out. The body rises at once
+        // by the largest shortfall, from the floors of the last ground-aware solve.
+        float raise = 0.0f;
+        const float base = glm::dot(c.ctrl.root_ws, up) + c.pelvis.height_m;
+        for (size_t i = 0; i < m.legs.size(); ++i) {
+            const LegModel& l = m.legs[i];
+            if (l.body_segment != 0 || !(L.hip_floor_m[i] > -1e29f)) continue;
+            const float hip_h = base + glm::dot(q * l.hip_bs, up);
+            const float lift = kHipFloorLift * m.lengths_m[l.bone_begin];
+            raise = std::max(raise, L.hip_floor_m[i] - lift - hip_h);
+        }
+        // No higher than keeps every planted foot within reach (a stretched leg would
+        // drag its foot): a hip still short of its floor makes its leg step early.
+        for (size_t i = 0; i < m.legs.size() && raise > 0.0f; ++i) {
+            const LegModel& l = m.legs[i];
+            if ((L.flags[i] & kLegSwing) || l.body_segment != 0) continue;
+            const vec3 d = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs - L.planted_ws[i];
+            const float r = kHipRaiseReach * l.reach_m, b = glm::dot(d, up);
+            const float disc = b * b - glm::dot(d, d) + r * r;
+            raise = std::min(raise, disc > 0.0f ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f);
+        }
+        if (raise > 0.0f && std::isfinite(raise)) {
+            c.pelvis.height_m += raise;
+            c.pelvis.height_rate_mps = std::max(0.0f, c.pelvis.height_rate_mps);
+        }
+    }
+    if (!offscreen) {
+        // Planted feet bound the body: no hip of the front segment ends up farther from
+        // its planted foot than kReachBound of the leg's reach (a leg held for support
+        // while the body creeps on at the lowest speed scale, or rises up a ramp, went
+        // straight and its foot slid). Each offending leg pulls the body back toward its
+        // foot, in turn, twice over. Feet on moving geometry are left out: they lift when
+        // carried out of reach.
+        for (int pass = 0; pass < 2; ++pass)
+            for (size_t i = 0; i < m.legs.size(); ++i) {
+                const LegModel& l = m.legs[i];
+                if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0) continue;
+                const vec3 hip = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs;
+                const vec3 d = L.planted_ws[i] - hip;
+                const float len = glm::length(d), bound = kReachBound * l.reach_m;
+                if (!(len > bound) || !std::isfinite(len)) continue;
+                const vec3 pull = d * ((len - bound) / len);
+                c.ctrl.root_ws += projectOnPlane(pull, up);
+                c.pelvis.height_m += glm::dot(pull, up);
+            }
+    }
     updateBody(c, q);
     if (ctx.rays) *ctx.rays += rays;
     if (ctx.draw) drawCreature(c, *ctx.draw);
@@ -1004,6 +1063,7 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             const float height = glm::dot(ch.joints_ws[k], up);
             lift |= height < floor_m[k];
         }
+        if (round == 0) c.legs.hip_floor_m[i] = nb >= 2 ? floor_m[1] : -1e30f;
         if (!lift) break;
         vec3 keep_j[7];
         quat keep_f[6];
@@ -1104,6 +1164,7 @@ void stageIk(Creature& c, const StageContext& ctx) {
         const ik::ChainView ch = c.chain(i);
         const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
         const vec3 target = L.ik_target_ws[i];
+        if (coarse) L.hip_floor_m[i] = -1e30f;  // no ground-aware solve at this detail
         const vec3 dhip = hip - ch.joints_ws[0];
         const size_t nb = l.bone_count;
         for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] += dhip;

@@ -169,7 +169,9 @@ Run walk(const Shipped& sc, Ground g, uint64_t seed) {
     const size_t legs = crowd.pose(*id).leg_count;
     r.touchdowns.assign(legs, 0);
     std::vector<bool> swing(legs, false);
-    auto planar = [](const vec3& a, const vec3& b) { return glm::length(vec2(a.x - b.x, a.z - b.z)); };
+    auto planar = [](const vec3& a, const vec3& b) {
+        return glm::length(vec2(a.x - b.x, a.z - b.z));
+    };
     r.start_distance_m = planar(crowd.position(*id), goal);
     for (int f = 0; f < int(kSeconds / kDt); ++f) {
         crowd.step(kDt);
@@ -206,21 +208,17 @@ void check(const Shipped& sc, Ground g, uint64_t seed) {
     CHECK(r.end_distance_m <= 0.5f * r.start_distance_m);
 }
 
-// Cases that miss a bar today, with what they measured (release build).
+// Cases that miss a bar today, with what they measured (release build). None at the
+// moment: crab and beetle on boulders (seed 2, a hip under a boulder's flank: 7.4 and
+// 6.0 mm) and crab on the ramp (seed 3, a held leg stretched straight: 0.38 mm slide)
+// were fixed in stagePelvis.
 struct KnownIssue {
     const char* creature;
     Ground ground;
     uint64_t seed;
     const char* measured;
 };
-const KnownIssue kKnownIssues[] = {
-    // A knee cuts into a boulder's flank where the ground-aware lift cannot clear it
-    // with the foot where it is.
-    {"crab", Ground::kBoulders, 2, "penetration 7.4 mm"},
-    {"beetle", Ground::kBoulders, 2, "penetration 6.0 mm"},
-    // Turning on the spot to walk sideways, then up the ramp: a planted leg overextends.
-    {"crab", Ground::kRamp, 3, "slide 0.38 mm, 15 overextensions"},
-};
+const std::vector<KnownIssue> kKnownIssues = {};
 
 const KnownIssue* knownIssue(const std::string& creature, Ground g, uint64_t seed) {
     for (const KnownIssue& k : kKnownIssues)
@@ -233,7 +231,9 @@ void runGround(Ground g, bool known) {
         for (uint64_t seed = 1; seed <= kSeeds; ++seed) {
             const KnownIssue* k = knownIssue(sc.file, g, seed);
             if ((k != nullptr) != known) continue;
-            if (k) WARN(sc.file << " on " << groundName(g) << ", seed " << seed << ": " << k->measured);
+            if (k)
+                WARN(sc.file << " on " << groundName(g) << ", seed " << seed << ": "
+                             << k->measured);
             check(sc, g, seed);
         }
 }

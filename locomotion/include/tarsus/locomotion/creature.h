@@ -93,6 +93,10 @@ struct LegArrays {
     float* swing_progress = nullptr;  ///< [0, 1]
     float* swing_cycles = nullptr;    ///< swing duration in cycles
     float* retry_cycles = nullptr;    ///< wait before retrying a failed plan, in cycles
+    /// Height along up of the ground under the leg's first interior joint plus that
+    /// joint's clearance, from the last ground-aware solve (-1e30: unknown). The pelvis
+    /// keeps the hip at least this high. unit: meter
+    float* hip_floor_m = nullptr;
     uint32_t* planted_geom = nullptr;
     uint32_t* target_geom = nullptr;
     vec3* planted_ws = nullptr;      ///< planted foot (stance). unit: meter
