@@ -126,12 +126,13 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
         legConstraints(
             l, rf,
             std::span<ik::JointConstraint>(m->constraints.data() + lm.bone_begin, lm.bone_count));
+        // Rest feet are in their own segment's body space: the radius is one segment's
+        // footprint, whatever the body's length (subtracting the segment's offset along
+        // the body made a 17-segment centipede's 0.49 m).
         const vec3 f = l.rest_foot_bs;
-        const float seg_z = float(l.body_segment) * desc.body.segment_spacing_m;
-        turn += std::sqrt(double(f.x) * f.x + double(f.z) * f.z);
-        radius =
-            std::max(radius, std::sqrt(double(f.x) * f.x + double(f.z - seg_z) * (f.z - seg_z)));
-        (void)seg_z;
+        const double across = std::sqrt(double(f.x) * f.x + double(f.z) * f.z);
+        turn += across;
+        radius = std::max(radius, across);
     }
     m->leg_span_m = legSpan(desc);
     m->turn_radius_m = std::max(0.01f, float(turn / double(desc.legs.size())));

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tarsus/core/rng.h"
+#include "tarsus/locomotion/creature.h"
 #include "tarsus/locomotion/gait.h"
 #include "tarsus/world/analytic_ground.h"
 #include "test_creatures.h"
@@ -380,6 +381,32 @@ TEST_CASE("Crowd separation steering", "[locomotion][crowd][controller]") {
     CHECK(without < 0.06f);
     CHECK(with > 2.0f * without);
     CHECK(with > 0.08f);
+}
+
+TEST_CASE("buildCreatureModel radius is one segment's footprint",
+          "[locomotion][crowd][controller]") {
+    // Rest feet are in their own segment's body space: the footprint radius (crowd
+    // separation) is the farthest rest foot from its segment's origin across the up
+    // axis, whatever the number of segments and their spacing.
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        const uint32_t segments = 2 + uint32_t(rng.uniform() * 22.0f);
+        CreatureDesc c = test::centipede(segments);
+        c.body.segment_spacing_m = rng.uniform(0.01f, 0.1f);
+        INFO("seed " << seed << ": " << segments << " segments, spacing "
+                     << c.body.segment_spacing_m << " m");
+        float want = 0.0f;
+        for (const LegDesc& l : c.legs)
+            want = std::max(want, glm::length(vec2(l.rest_foot_bs.x, l.rest_foot_bs.z)));
+        auto m = buildCreatureModel(c);
+        REQUIRE(m.ok());
+        CHECK(std::abs((*m)->radius_m - std::max(0.01f, want)) <= 1e-6f);
+        // The same legs on one segment give the same radius.
+        CreatureDesc one = test::centipede(1);
+        auto m1 = buildCreatureModel(one);
+        REQUIRE(m1.ok());
+        CHECK(std::abs((*m)->radius_m - (*m1)->radius_m) <= 1e-6f);
+    }
 }
 
 TEST_CASE("Crowd standing, turning and degenerate input", "[locomotion][crowd]") {

@@ -50,9 +50,11 @@ struct CreatureModel {
     std::vector<vec3> rest_joints_bs;              ///< every joint (N+1 per leg)
     std::vector<quat> rest_frames_bs;              ///< every bone
     uint32_t joint_count = 0, bone_count = 0, segment_count = 1;
-    float leg_span_m = 0.1f;       ///< mean horizontal hip → rest foot. unit: meter
-    float turn_radius_m = 0.1f;    ///< mean horizontal body origin → rest foot. unit: meter
-    float radius_m = 0.1f;         ///< footprint radius, for separation. unit: meter
+    float leg_span_m = 0.1f;     ///< mean horizontal hip → rest foot. unit: meter
+    float turn_radius_m = 0.1f;  ///< mean horizontal body origin → rest foot. unit: meter
+    /// Footprint radius for crowd separation: the farthest rest foot from its own
+    /// segment's origin, across up (one segment's, whatever the body's length). unit: meter
+    float radius_m = 0.1f;
     float half_length_m = 0.05f;   ///< half the front segment's length. unit: meter
     float trail_spacing_m = 0.0f;  ///< distance between trail samples. unit: meter
     uint32_t trail_capacity = 0;   ///< trail samples for the segmented body
