@@ -26,9 +26,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -192,10 +194,11 @@ Status prevalidateOff(const std::string& path, const std::string& head, uint64_t
                                      tok.substr(0, 16) + "'");
             ++numbers;
         }
-        if (numbers < (magic.find('n') != std::string::npos ? 4u : 3u))
+        // Exactly the counts: the reader takes a fourth number as the first coordinate.
+        if (numbers != (magic.find('n') != std::string::npos ? 4u : 3u))
             return fileError(path,
                              "malformed OFF header: line 2 must hold the vertex, face and "
-                             "edge counts (no comment or blank line before them)");
+                             "edge counts, no more (no comment or blank line before them)");
     }
     const size_t wanted = magic.find('n') != std::string::npos ? 4 : 3;  // nOFF: dimension first
     if (binary) {
@@ -755,9 +758,52 @@ Result<uint64_t> binaryPlyDataStart(const std::string& path, const std::string& 
     return start;
 }
 
-// The data of a text OFF file: vertex lines of at least three numbers, then face lines
-// "K i1 ... iK [colour]" with K items on the line; every value a number.
-Status scanAsciiOff(const std::string& path, const HeaderInfo& info) {
+// A decimal number as libstdc++'s `>> float` reads it whole: [sign] digits [. digits]
+// [e [sign] digits], within a float's range. A hex float ("0x1p3") or "1e39" would stop
+// or fail the read part way and leave the stream failed.
+bool decimalFloatToken(const std::string& t) {
+    size_t i = 0, digits = 0;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
+    if (i < t.size() && t[i] == '.') {
+        ++i;
+        while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
+    }
+    if (digits == 0) return false;
+    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+        ++i;
+        if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+        size_t exp = 0;
+        while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++exp;
+        if (exp == 0) return false;
+    }
+    if (i != t.size()) return false;
+    const double v = std::strtod(t.c_str(), nullptr);
+    return std::isfinite(v) && std::abs(v) <= double(std::numeric_limits<float>::max());
+}
+
+// An integer as `>> unsigned int` reads it whole: [-] digits, magnitude within 32 bits
+// (a minus wraps around, as strtoul does, without failing the read).
+bool unsignedIntToken(const std::string& t, bool allow_minus) {
+    std::string_view d(t);
+    if (allow_minus && !d.empty() && d[0] == '-') d.remove_prefix(1);
+    uint64_t v = 0;
+    return parseCount(std::string(d), v) && v <= std::numeric_limits<uint32_t>::max();
+}
+
+// The data of a text OFF file, as OpenMesh's text reader takes it: it reads a vertex's
+// three coordinates (six with normals, NOFF) as floats and skips the rest of the line
+// (colours, texture coordinates); it reads a face's corner count and its corners as
+// unsigned ints, token after token, and skips the rest of the line only when the file
+// has colours (COFF). So a vertex line needs its coordinates on it; a face line holds
+// exactly its count and its corners (in COFF, then anything); every value is a number
+// the read takes whole. A read that fails leaves its stream failed and the corner count
+// stale, and the reader looped on it for ever (a fuzzer finding: a 130-digit number read
+// as a corner count after a face line with extra values).
+Status scanAsciiOff(const std::string& path, const HeaderInfo& info, const std::string& magic) {
+    const std::string prefix = magic.substr(0, magic.size() - 3);  // "ST", "C", "N"...
+    const bool normals = prefix.find('N') != std::string::npos;
+    const bool colours = prefix.find('C') != std::string::npos;
     TokenReader in(path, 3);
     std::string tok;
     const uint64_t records = info.off_vertices + info.off_faces;
@@ -766,21 +812,31 @@ Status scanAsciiOff(const std::string& path, const HeaderInfo& info) {
         if (!in.nextLine())
             return fileError(path, "the data ends after " + countText(r) + " of " +
                                        countText(records) + " vertex and face lines");
-        uint64_t values = 0, need = face ? 1 : 3;
+        const std::string at = "line " + countText(in.line()) + ": ";
+        uint64_t values = 0, need = face ? 1 : (normals ? 6 : 3);
         while (in.nextOnLine(tok)) {
             if (Status st = checkDataToken(path, in.line(), tok); !st) return st;
             if (face && values == 0) {
                 uint64_t k = 0;
-                if (!parseCount(tok, k))
-                    return fileError(path, "line " + countText(in.line()) + ": face size '" +
-                                               tok.substr(0, 16) + "' is not a whole number");
+                if (!parseCount(tok, k) || !unsignedIntToken(tok, false))
+                    return fileError(path, at + "face size '" + tok.substr(0, 16) +
+                                               "' is not a whole number below 2^32");
                 need = 1 + k;
+            } else if (face && values < need && !unsignedIntToken(tok, true)) {
+                return fileError(path, at + "corner '" + tok.substr(0, 16) +
+                                           "' is not a whole number below 2^32");
+            } else if (!face && values < need && !decimalFloatToken(tok)) {
+                return fileError(path, at + "coordinate '" + tok.substr(0, 16) +
+                                           "' is not a decimal number within a float's range");
             }
             ++values;
+            if (face && !colours && values > need)
+                return fileError(path, at + "values after the face's " + countText(need - 1) +
+                                           " corners (the reader would take them for the next "
+                                           "face; face colours need a COFF header)");
         }
         if (values < need)
-            return fileError(path, "line " + countText(in.line()) + ": " +
-                                       (face ? "a face needs " : "a vertex needs ") +
+            return fileError(path, at + (face ? "a face needs " : "a vertex needs ") +
                                        countText(need) + " values, got " + countText(values));
     }
     return {};
@@ -872,7 +928,7 @@ static Status prevalidate(const std::string& path, const MeshLoadSettings& s, He
         std::string magic;
         std::istringstream(head) >> magic;
         if (offIsBinary(head, magic)) return {};
-        return scanAsciiOff(path, info);
+        return scanAsciiOff(path, info, magic);
     }
     if (ext == ".ply") {
         if (Status st = prevalidatePly(path, head, size, info, s); !st) return st;

@@ -356,6 +356,24 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n", "face size '-3'"},
             {"OFF\n3 1 0\n0 0 0\n1 0 0\n" + std::string(40, ' ') + "\n",
              "the data ends after 2 of 4"},
+            // OpenMesh reads faces token after token: values after the corners (without
+            // COFF) would be the next face's count; a 130-digit one hung it (a fuzzer
+            // finding). Likewise a fourth count on line 2 is read as a coordinate.
+            {"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 0" + std::string(130, '6') + " 1 0\n3 0 1 2\n",
+             "line 6: values after the face's 0 corners"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n",
+             "values after the face's 3 corners (the reader would take them for the next face"},
+            {"OFF\n3 1 0 7\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+             "line 2 must hold the vertex, face and edge counts, no more"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n", "corner '1.5' is not a whole number"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n5000000000 0 1 2\n",
+             "face size '5000000000' is not a whole number below 2^32"},
+            {"OFF\n3 1 0\n0 0x1p3 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+             "coordinate '0x1p3' is not a decimal number"},
+            {"OFF\n3 1 0\n0 1e39 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+             "coordinate '1e39' is not a decimal number within a float's range"},
+            {"NOFF\n3 1 0\n0 0 0\n1 0 0 0 1 0\n0 1 0 0 1 0\n3 0 1 2\n",
+             "line 3: a vertex needs 6 values, got 3"},
         };
         for (const auto& [text, message] : off_cases) {
             const auto path = dir.write("data" + std::to_string(i++) + ".off", text);
@@ -366,6 +384,12 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
                                     "COFF\n3 1 0\n0 0 0 255 0 0 255\n\n1 0 0 0 255 0 255\n"
                                     "0 1 0 0 0 255 255\n3 0 1 2 1 1 1\n");
         CHECK(loadMesh(coff).ok());
+        // With normals, six coordinates; negative corners wrap around in the reader (no
+        // failed read) and are dropped as invalid.
+        const auto noff = dir.write("n.off",
+                                    "NOFF\n3 2 0\n0 0 0 0 1 0\n1 0 0 0 1 0\n0 1 0 0 1 0 9\n"
+                                    "3 0 1 2\n3 0 -1 2\n");
+        CHECK(loadMesh(noff).ok());
     }
     SECTION("degenerate triangles dropped and counted") {
         const auto p = dir.write(
