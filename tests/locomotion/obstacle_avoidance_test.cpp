@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "shipped.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/io/assets.h"
 #include "tarsus/io/creature_file.h"
@@ -32,21 +33,8 @@ namespace {
 
 constexpr float kDt = 1.0f / 60.0f;
 
-struct Shipped {
-    CreatureDesc creature;
-    GaitDesc gait;
-};
-
-Shipped loadShipped(const std::string& name) {
-    const std::string assets = std::string(TARSUS_SOURCE_DIR) + "/assets";
-    auto c = io::loadCreature(assets + "/creatures/" + name + ".json");
-    INFO(name << ": " << (c.ok() ? std::string() : c.error()));
-    REQUIRE(c.ok());
-    auto g = io::loadGaitRef(c->default_gait, assets, assets);
-    INFO(c->default_gait << ": " << (g.ok() ? std::string() : g.error()));
-    REQUIRE(g.ok());
-    return {*c, *g};
-}
+using test::loadShipped;
+using test::Shipped;
 
 // An obstacle's footprint in the ground plane (y up): a box or a post (disc).
 struct Footprint {
