@@ -675,11 +675,11 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
             }
         }
         if (!lists) {
-            if (e.count > 0 &&
-                (row == 0 || e.count > in.remaining() / row || !in.skip(e.count * row)))
+            // (an element without properties takes no bytes, however many it has)
+            if (row > 0 && (e.count > in.remaining() / row || !in.skip(e.count * row)))
                 return fileError(path, "binary PLY: the data ends inside element " + name + " (" +
-                                           countText(e.count) + " of " + countText(row) +
-                                           " bytes each need more than the " +
+                                           countText(e.count) + " items of " + countText(row) +
+                                           " bytes need more than the " +
                                            countText(in.remaining()) + " bytes left)");
             continue;
         }

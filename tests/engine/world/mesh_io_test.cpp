@@ -621,6 +621,24 @@ TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_
         CAPTURE(r.ok() ? std::string() : r.error());
         CHECK(r.ok());
     }
+    SECTION("elements without lists: skipped whole, a property-less one takes no bytes") {
+        const std::string head =
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            "property float y\nproperty float z\nelement nothing 5\nelement face 1\n"
+            "property list uchar int vertex_indices\nend_header\n";
+        std::string data;
+        for (const vec3& p : {vec3(0, 0, 0), vec3(1, 0, 0), vec3(0, 0, -1)}) data += bytesOf(p);
+        std::string face(1, char(3));
+        for (int32_t i : {0, 1, 2}) face += bytesOf(i);
+        const auto ok = dir.write("nothing.ply", head + data + face);
+        auto r = loadMesh(ok);
+        CAPTURE(r.ok() ? std::string() : r.error());
+        REQUIRE(r.ok());
+        CHECK(r->mesh.triangleCount() == 1);
+        const auto cut = dir.write("cutverts.ply", head + data.substr(0, 20));
+        requireFileError(loadMesh(cut), cut,
+                         "binary PLY: the data ends inside element 'vertex' (3 items of 12 bytes");
+    }
     SECTION("a list count type OpenMesh does not read, and keywords hidden in obj_info") {
         const std::string tail =
             "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
