@@ -47,6 +47,15 @@ using OmTriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
 constexpr size_t kHeadBytes = 64 * 1024;  // how much of a file the pre-validation reads
 constexpr uint64_t kUnknown = UINT64_MAX;
+// Most corners a face may have: OpenMesh's importer compares every pair of a face's
+// corners, so a face of a million corners took minutes (quadratic). Terrain meshes have
+// triangles and quads; big caps have hundreds.
+constexpr uint64_t kMaxFaceCorners = 4096;
+
+std::string tooManyCorners(uint64_t n) {
+    return "a face with " + std::to_string(n) + " corners (limit " +
+           std::to_string(kMaxFaceCorners) + ": the reader compares every pair of them)";
+}
 
 // What the pre-validation learned about the file.
 struct HeaderInfo {
@@ -513,7 +522,7 @@ Status checkObjLine(const std::string& path, size_t n, std::istringstream& ls,
                        "' is not v, v/t, v//n or v/t/n with texture and normal indices of "
                        "elements defined above it (" +
                        countText(c.vt) + " vt, " + countText(c.vn) + " vn so far)");
-        ++corners;
+        if (++corners > kMaxFaceCorners) return bad(tooManyCorners(corners) + "");
     }
     if (corners < 3) return bad("face with " + countText(corners) + " corners (needs 3 or more)");
     ++c.faces;
@@ -593,6 +602,9 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
                 if (!parseCount(tok, items))
                     return fileError(path, "line " + countText(in.line()) + ": list size '" +
                                                tok.substr(0, 16) + "' is not a whole number");
+                if (e.name == "face" && items > kMaxFaceCorners)
+                    return fileError(path,
+                                     "line " + countText(in.line()) + ": " + tooManyCorners(items));
                 for (uint64_t i = 0; i < items; ++i) {
                     if (!in.next(tok))
                         return fileError(path, "line " + countText(in.line()) + ": a list of " +
@@ -707,6 +719,9 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
                     return fileError(path, "binary PLY: element " + name + " " + countText(k) +
                                                ": negative list size " + std::to_string(count) +
                                                " at byte " + countText(at));
+                if (e.name == "face" && uint64_t(count) > kMaxFaceCorners)
+                    return fileError(path, "binary PLY: face " + countText(k) + ": " +
+                                               tooManyCorners(uint64_t(count)));
                 if (uint64_t(count) > in.remaining() / std::max<uint64_t>(item, 1) ||
                     !in.skip(uint64_t(count) * item))
                     return fileError(path, "binary PLY: element " + name + " " + countText(k) +
@@ -821,6 +836,7 @@ Status scanAsciiOff(const std::string& path, const HeaderInfo& info, const std::
                 if (!parseCount(tok, k) || !unsignedIntToken(tok, false))
                     return fileError(path, at + "face size '" + tok.substr(0, 16) +
                                                "' is not a whole number below 2^32");
+                if (k > kMaxFaceCorners) return fileError(path, at + tooManyCorners(k));
                 need = 1 + k;
             } else if (face && values < need && !unsignedIntToken(tok, true)) {
                 return fileError(path, at + "corner '" + tok.substr(0, 16) +

@@ -267,6 +267,16 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             INFO(tail);
             requireFileError(loadMesh(path), path, message);
         }
+        // OpenMesh's importer compares every pair of a face's corners: a face of more
+        // than 4096 is refused in every format (a million took minutes).
+        std::string huge = "f";
+        for (int k = 0; k < 5000; ++k) huge += " " + std::to_string(1 + k % 4);
+        const auto h = dir.write("huge.obj", quad + huge + "\n");
+        requireFileError(loadMesh(h), h, "line 5: a face with 4097 corners (limit 4096");
+        std::string off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n5000";
+        for (int k = 0; k < 5000; ++k) off += " " + std::to_string(k % 3);
+        const auto o = dir.write("huge.off", off + "\n");
+        requireFileError(loadMesh(o), o, "line 6: a face with 5000 corners (limit 4096");
         // The same faces written correctly load: relative indices, v/t, v//n, v/t/n.
         const auto ok =
             dir.write("good.obj", quad +
@@ -333,7 +343,10 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         const std::pair<std::string, const char*> ply_cases[] = {
             {ply_head + verts + "\x9a\x01v 1 2\n", "line 13: '"},
             {ply_head + verts + "3 0 1\n", "runs past the end of the file"},
-            {ply_head + verts + "4000000000 0 1 2\n", "runs past the end of the file"},
+            {ply_head + verts + "4000000000 0 1 2\n", "a face with 4000000000 corners (limit 4096"},
+            {ply_head + verts + "5000 0 1 2\n", "line 13: a face with 5000 corners"},
+            {ply_head + verts + "4000 0 1 2\n",
+             "a list of 4000 items runs past the end of the file"},
             {ply_head + verts + "-3 0 1 2\n", "list size '-3' is not a whole number"},
             {ply_head + verts + "3 0 x 2\n", "line 13: 'x' is not a number"},
             {ply_head + "0 0 0\n1 0 0\n", "the data ends inside element 'vertex' 2 of 3"},
@@ -571,12 +584,11 @@ TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_
         if (ply.count_type == "int") {
             const int32_t v = rng.below(2) ? -int32_t(1 + rng.below(1000))
                                            : int32_t(0x7fffffff - rng.below(1000));
-            if (v < 0) expected = "negative list size";
+            expected = v < 0 ? "negative list size" : "corners (limit 4096";
             bad.replace(at, 4, ordered(v, big));
         } else if (ply.count_type == "uint16") {
-            // Past the end needs more items than the file has left after this face.
             const uint16_t v = 0xffff;
-            if (bad.size() - at > 4 * size_t(v)) continue;
+            expected = "a face with 65535 corners (limit 4096";
             bad.replace(at, 2, ordered(v, big));
         } else {
             if (bad.size() - at > 4 * 255) continue;  // 255 items may still fit
