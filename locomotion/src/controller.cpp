@@ -58,7 +58,7 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
                       const vec3& steering_ws, float dt, ControllerState& s) {
     if (!(dt > 0.0f) || !std::isfinite(dt)) return;
     const vec3 up = s.up_ws;
-    const float vmax = std::max(0.0f, lim.max_speed_mps) * std::clamp(s.speed_scale, 0.1f, 1.0f);
+    const float vmax = std::max(0.0f, lim.max_speed_mps) * std::clamp(s.speed_scale, 0.0f, 1.0f);
     vec3 desired(0.0f);
     float want_heading = s.heading_rad;
     bool face_travel = false;

@@ -37,6 +37,9 @@ constexpr float kReachBound = 0.985f;
 constexpr float kHipFloorLift = 0.5f;
 // ... but never so high that a planted foot ends farther than this fraction of its reach.
 constexpr float kHipRaiseReach = 0.97f;
+// A swinging leg whose joints cannot clear the ground with the foot on the arc keeps the
+// cleared pose if its foot stays within this fraction of the reach from the arc.
+constexpr float kSwingLiftSlack = 0.25f;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -668,17 +671,24 @@ void stageGait(Creature& c, const StageContext& ctx) {
         if (!want) continue;
         // Static support: a tripod at least with 6 legs or more; otherwise the COM must
         // stay inside the remaining support polygon unless it is not inside it now either.
+        // A blocked leg (its knee held against the ground it cannot clear) skips the
+        // polygon test: a knee driven into a boulder is worse than a moment of dynamic
+        // balance, and the tripod rule still holds.
         bool allowed = true;
         if (n >= 6 && stance - 1 < 3) allowed = false;
-        if (allowed && n >= 3) {
+        if (allowed && n >= 3 && !(f & kLegBlocked)) {
             bool now = false;
             const bool after = supportedWithout(i, &now);
             if (now && !after) allowed = false;
         }
         if (!allowed) {
             f |= kLegHeld;
-            c.ctrl.speed_scale =
-                extension > 0.93f ? 0.1f : std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
+            // A held leg whose knee is already against the ground (blocked) stops the
+            // body while another leg is in the air to take over; otherwise it creeps.
+            c.ctrl.speed_scale = (f & kLegBlocked) && swinging > 0 ? 0.0f
+                                 : extension > 0.93f
+                                     ? 0.1f
+                                     : std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
             continue;
         }
         f |= kLegLiftRequest;
@@ -1024,11 +1034,13 @@ float probeAbove(const LegModel& l) {
     return std::max(std::min(0.05f, 2.0f * l.reach_m), 0.5f * l.reach_m);
 }
 
-// Probes the ground under the interior joints of leg i (one batch) and lifts the joints
-// that are below it, three times at most (a lifted joint moves sideways, perhaps over a
-// higher surface), every frame the leg is solved (skipping frames lets the warm-started
-// solve pull a knee back down unseen). Returns the end effector's distance to the target
-// afterwards.
+// Probes the ground under the interior joints of leg i (one batch) and pushes the joints
+// that are below it back out, three times at most (a pushed joint moves sideways, perhaps
+// over a higher surface), every frame the leg is solved (skipping frames lets the
+// warm-started solve pull a knee back down unseen). Each joint is kept on the outer side
+// of the ground's tangent plane under it, offset by a margin: pushing straight up on a
+// boulder's flank let the re-solved joint slide back into the slope. Returns the end
+// effector's distance to the target afterwards.
 float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target,
               const world::GroundQuery& g, float tolerance_m, uint64_t* rays) {
     const CreatureModel& m = *c.model;
@@ -1037,12 +1049,14 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
     const size_t nb = l.bone_count;
     const float above = probeAbove(l);
     const float below = 0.5f * l.reach_m;
+    const bool swinging = (c.legs.flags[i] & kLegSwing) != 0;
     float floor_m[7];
+    vec4 ground[7];
     world::Ray r[6];
     world::RayHit h[6];
     float err = glm::length(ch.joints_ws[nb] - target);
     c.legs.flags[i] &= uint8_t(~kLegBlocked);
-    for (int round = 0; round < 3; ++round) {
+    for (int round = 0; round <= 3; ++round) {
         const size_t nr = nb - 1;
         for (size_t k = 1; k < nb; ++k) {
             r[k - 1].origin_ws = ch.joints_ws[k] + up * above;
@@ -1053,19 +1067,29 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
         *rays += nr;
         bool lift = false;
         floor_m[0] = floor_m[nb] = -1e30f;
+        ground[0] = ground[nb] = vec4(up, -1e30f);
         for (size_t k = 1; k < nb; ++k) {
             const world::RayHit& hk = h[k - 1];
             floor_m[k] = -1e30f;
+            ground[k] = vec4(up, -1e30f);
             if (!hk.hit || !isFinite(hk.point_ws)) continue;
-            const float ground = glm::dot(hk.point_ws, up);
             const float margin =
                 std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
-            floor_m[k] = ground + margin;
-            const float height = glm::dot(ch.joints_ws[k], up);
-            lift |= height < floor_m[k];
+            floor_m[k] = glm::dot(hk.point_ws, up) + margin;
+            // The tangent plane, for ground that faces up at all (a ray cast down hits
+            // nothing else, but a bad normal must not turn the push sideways).
+            vec3 n = isFinite(hk.normal_ws) ? safeNormalize(hk.normal_ws, up) : up;
+            if (glm::dot(n, up) < 0.2f) n = up;
+            ground[k] = vec4(n, glm::dot(n, hk.point_ws) + margin);
+            lift |= glm::dot(ch.joints_ws[k], n) < ground[k].w - tolerance_m;
         }
         if (round == 0) c.legs.hip_floor_m[i] = nb >= 2 ? floor_m[1] : -1e30f;
         if (!lift) break;
+        if (round == 3) {
+            // Still under after three pushes: ask for an early step.
+            c.legs.flags[i] |= kLegBlocked;
+            break;
+        }
         vec3 keep_j[7];
         quat keep_f[6];
         for (size_t k = 0; k <= nb; ++k) keep_j[k] = ch.joints_ws[k];
@@ -1075,8 +1099,8 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = keep_f[k];
         };
         const float limit = std::max(err, 5.0f * tolerance_m);
-        const std::span<const float> floors(floor_m, nb + 1);
-        float e = liftLegAboveFloors(ch, target, up, floors, tolerance_m, 16);
+        const std::span<const vec4> planes_ground(ground, nb + 1);
+        float e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16);
         if (e > limit && nb >= 3) {
             // The joint cannot rise where it is (an ankle out over a higher step than the
             // foot's): stand the last segment up from the foot (straight up, then leaning
@@ -1085,7 +1109,7 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             for (float a : {0.0f, 0.5f, 0.9f}) {
                 restore();
                 const vec3 dir = safeNormalize(up * std::cos(a) + in * std::sin(a), up);
-                e = liftLegAboveFloors(ch, target, up, floors, tolerance_m, 16, &dir);
+                e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16, &dir);
                 if (e <= limit) break;
             }
         }
@@ -1095,9 +1119,9 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             // obstacle's face; keep the joint outside that face.
             vec4 planes[7];
             bool any_side = false;
-            for (size_t k = 0; k <= nb; ++k) planes[k] = vec4(up, floor_m[k]);
+            for (size_t k = 0; k <= nb; ++k) planes[k] = ground[k];
             for (size_t k = 1; k < nb; ++k) {
-                if (glm::dot(keep_j[k], up) >= floor_m[k]) continue;
+                if (glm::dot(keep_j[k], vec3(ground[k])) >= ground[k].w) continue;
                 for (const vec3& from : {keep_j[k - 1], keep_j[k + 1]}) {
                     const vec3 d = keep_j[k] - from;
                     const float dl = glm::length(d);
@@ -1121,6 +1145,12 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
                 e = liftLegOutside(ch, target, up, std::span<const vec4>(planes, nb + 1),
                                    tolerance_m, 16);
             }
+        }
+        if (e > limit && swinging && e <= kSwingLiftSlack * l.reach_m) {
+            // A swinging foot touches nothing: clearing the ground comes before following
+            // the arc exactly (a leg lifting off a flank with its knee in the slope).
+            err = e;
+            continue;
         }
         if (e > limit) {
             // The floors cannot all be met with the foot on its target (the foot is too

@@ -113,6 +113,54 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
     return true;
 }
 
+// Can a leg of total length `reach` from `hip` to `foot` keep its joints `margin` above
+// the ground? Every point of a chain of length R between A and B lies in the ellipsoid
+// |P - A| + |P - B| <= R, whose half-height over the straight line shrinks to nothing as
+// the leg straightens. Where the ground rises above the line hip -> foot by more than
+// kKneeRoom of that half-height, no bend of the knees clears it (a nearly straight leg
+// over a boulder's shoulder, a knee through a crate's corner). One ray along the line; the
+// ground under four points of it only when that ray hits something.
+constexpr float kKneeRoom = 0.6f;
+bool legLineClear(const world::GroundQuery& g, const vec3& hip, const vec3& foot, const vec3& up,
+                  float reach, float margin, uint32_t* rays) {
+    const vec3 d = foot - hip;
+    const float len = glm::length(d);
+    if (!(len > 1e-6f) || !isFinite(d)) return true;
+    world::Ray line;
+    line.origin_ws = hip;
+    line.direction_ws = d / len;
+    // Short of the foot's own ground.
+    line.t_max_m = len - std::min(0.5f * len, 2.0f * margin);
+    ++*rays;
+    if (!g.raycast(line).hit) return true;
+    const float a = 0.5f * reach, c = 0.5f * len;
+    const float b = std::sqrt(std::max(0.0f, a * a - c * c));
+    constexpr int kSamples = 4;
+    constexpr float kAt[kSamples] = {0.25f, 0.5f, 0.75f, 0.9f};
+    world::Ray down[kSamples];
+    world::RayHit hit[kSamples];
+    float room[kSamples];
+    vec3 at[kSamples];
+    for (int k = 0; k < kSamples; ++k) {
+        const float s = kAt[k];
+        const float u = (s - 0.5f) * len;
+        room[k] = b * std::sqrt(std::max(0.0f, 1.0f - u * u / (a * a)));
+        at[k] = hip + d * s;
+        down[k].origin_ws = at[k] + up * reach;
+        down[k].direction_ws = -up;
+        down[k].t_max_m = 2.0f * reach;
+    }
+    g.raycastBatch(std::span<const world::Ray>(down, kSamples),
+                   std::span<world::RayHit>(hit, kSamples));
+    *rays += kSamples;
+    for (int k = 0; k < kSamples; ++k) {
+        if (!hit[k].hit || !isFinite(hit[k].point_ws)) continue;
+        const float rise = glm::dot(hit[k].point_ws - at[k], up);
+        if (rise + margin > kKneeRoom * room[k]) return false;
+    }
+    return true;
+}
+
 }  // namespace
 
 FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepRequest& r,
@@ -250,6 +298,16 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 plan.rays += 5;
                 if (!ground.segmentClearance(a, a + dir * r.shin_length_m, r.shin_radius_m).clear) {
                     ++plan.rejected.shin;
+                    continue;
+                }
+            }
+            if (r.knee_test) {
+                const float margin = r.clearance_radius_m + 0.002f * reach;
+                if (!legLineClear(ground, r.hip_touchdown_ws, c.p_ws, up, reach, margin,
+                                  &plan.rays) ||
+                    !legLineClear(ground, r.hip_stance_end_ws, c.p_ws, up, reach, margin,
+                                  &plan.rays)) {
+                    ++plan.rejected.knee;
                     continue;
                 }
             }

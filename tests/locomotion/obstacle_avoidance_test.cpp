@@ -360,16 +360,13 @@ TEST_CASE("Leg joints clear an obstacle's edge", "[locomotion][avoidance][cleara
     }
 }
 
-// Known issue (hidden; run with the [known-issue] tag): driven by velocity past a tall
-// crate's corner (no avoidance), robot5 seed 5 plants a foot past the corner with its knee
-// through the crate (241.7 mm, release build). The ground-aware lift tries the face the
-// thigh enters (the crate's side) and fails, the leg is flagged blocked, but its early
-// step keeps failing (15 footstep failures) and the body, slowed to a crawl, keeps the
-// leg planted there for 6 s. Trying the shin's face too, or refusing a lift that leaves
-// the knee under its floor, did not change the number: the footstep planner would have
-// to refuse footprints whose knee lands in the crate (a touch-down knee estimate).
-// Goal-driven creatures do not get there: the body avoidance keeps them a corridor away.
-TEST_CASE("Leg joints clear a crate's corner", "[locomotion][.][known-issue]") {
+// Driven by velocity past a tall crate's corner (no avoidance), a foot planted past the
+// corner must not leave its knee through the crate. Before the footstep planner's knee
+// test, robot5 seed 5 kept a knee 241.7 mm inside it for 6 s: the ground-aware lift tried
+// the crate's faces and failed, and the early step kept failing. The planner now refuses
+// footprints where the crate rises between the hip and the foot higher than the knees
+// can bend over.
+TEST_CASE("Leg joints clear a crate's corner", "[locomotion]") {
     const char* kNames[] = {"robot5", "harvestman", "spider", "crab"};
     for (uint64_t seed = 1; seed <= 8; ++seed) {
         const std::string name = kNames[(seed - 1) % 4];

@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -37,7 +38,16 @@ namespace {
 
 constexpr float kDt = 1.0f / 60.0f;
 constexpr float kSeconds = 10.0f;
-constexpr int kSeeds = 3;
+// Seeds 1..N per creature and ground: 3 in ctest; TARSUS_SHIPPED_SEEDS=N runs a wider
+// sweep (README, "Tests").
+int seedCount() {
+    static const int n = [] {
+        const char* env = std::getenv("TARSUS_SHIPPED_SEEDS");
+        const int v = env ? std::atoi(env) : 0;
+        return v > 0 ? std::min(v, 1000) : 3;
+    }();
+    return n;
+}
 
 struct Shipped {
     std::string file;  // e.g. "spider"
@@ -228,7 +238,7 @@ const KnownIssue* knownIssue(const std::string& creature, Ground g, uint64_t see
 
 void runGround(Ground g, bool known) {
     for (const Shipped& sc : shipped())
-        for (uint64_t seed = 1; seed <= kSeeds; ++seed) {
+        for (uint64_t seed = 1; seed <= uint64_t(seedCount()); ++seed) {
             const KnownIssue* k = knownIssue(sc.file, g, seed);
             if ((k != nullptr) != known) continue;
             if (k)

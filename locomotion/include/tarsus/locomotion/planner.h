@@ -72,6 +72,10 @@ struct FootstepRequest {
     /// land inside an obstacle beside the footprint. 0 disables. unit: meter
     float shin_length_m = 0.0f;
     float shin_radius_m = 0.0f;             ///< radius of that capsule. unit: meter
+    /// With trajectory tests, refuse a footprint where the ground between the hip (at
+    /// touch-down and at the end of the stance) and the foot rises higher than the leg
+    /// can bend its knees over (a nearly straight leg over a boulder's shoulder).
+    bool knee_test = true;
     std::span<const OtherFoot> other_feet;  ///< every other leg's foot
     PlannerEffort effort;
     float sector_phase = 0.0f;  ///< rotation of the candidate pattern, in [0, 1) of a sector
@@ -86,7 +90,7 @@ enum class PlanOutcome : uint8_t {
 /// Why candidates were rejected (counts), for debugging and tests.
 struct RejectCounts {
     uint16_t gap = 0, forbidden = 0, steep = 0, reach = 0, foot_circle = 0, side = 0,
-             trajectory = 0, shin = 0;
+             trajectory = 0, shin = 0, knee = 0;
 };
 
 struct FootstepPlan {
