@@ -118,34 +118,51 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
 // |P - A| + |P - B| <= R, whose half-height over the straight line shrinks to nothing as
 // the leg straightens. Where the ground rises above the line hip -> foot by more than
 // kKneeRoom of that half-height, no bend of the knees clears it (a nearly straight leg
-// over a boulder's shoulder, a knee through a crate's corner). One ray along the line; the
-// ground under four points of it only when that ray hits something.
+// over a boulder's shoulder, a knee through a crate's corner). One ray along the line;
+// only when it hits, one back from the foot's end (where the line leaves the obstacle)
+// and the ground under six points of the line: a quarter, half and three quarters of the
+// way, 90 %, and just past where it enters and before it leaves the obstacle (so that a
+// thin wall is not missed, and a flat top is measured at its edges, where it rises most).
 constexpr float kKneeRoom = 0.6f;
 bool legLineClear(const world::GroundQuery& g, const vec3& hip, const vec3& foot, const vec3& up,
                   float reach, float margin, uint32_t* rays) {
     const vec3 d = foot - hip;
     const float len = glm::length(d);
     if (!(len > 1e-6f) || !isFinite(d)) return true;
+    const vec3 dir = d / len;
+    // Short of the foot's own ground.
+    const float end = len - std::min(0.5f * len, 2.0f * margin);
     world::Ray line;
     line.origin_ws = hip;
-    line.direction_ws = d / len;
-    // Short of the foot's own ground.
-    line.t_max_m = len - std::min(0.5f * len, 2.0f * margin);
+    line.direction_ws = dir;
+    line.t_max_m = end;
     ++*rays;
-    if (!g.raycast(line).hit) return true;
+    const world::RayHit in = g.raycast(line);
+    if (!in.hit || !std::isfinite(in.distance_m)) return true;
+    line.origin_ws = hip + dir * end;
+    line.direction_ws = -dir;
+    line.t_max_m = end - in.distance_m;
+    ++*rays;
+    const world::RayHit out = g.raycast(line);
+    const float exit = out.hit && std::isfinite(out.distance_m) ? end - out.distance_m : end;
     const float a = 0.5f * reach, c = 0.5f * len;
     const float b = std::sqrt(std::max(0.0f, a * a - c * c));
-    constexpr int kSamples = 4;
-    constexpr float kAt[kSamples] = {0.25f, 0.5f, 0.75f, 0.9f};
+    constexpr int kSamples = 6;
+    const float inset = std::min(0.01f * len, 0.25f * std::max(0.0f, exit - in.distance_m));
+    const float at_s[kSamples] = {0.25f,
+                                  0.5f,
+                                  0.75f,
+                                  0.9f,
+                                  std::clamp((in.distance_m + inset) / len, 0.0f, 1.0f),
+                                  std::clamp((exit - inset) / len, 0.0f, 1.0f)};
     world::Ray down[kSamples];
     world::RayHit hit[kSamples];
     float room[kSamples];
     vec3 at[kSamples];
     for (int k = 0; k < kSamples; ++k) {
-        const float s = kAt[k];
-        const float u = (s - 0.5f) * len;
+        const float u = (at_s[k] - 0.5f) * len;
         room[k] = b * std::sqrt(std::max(0.0f, 1.0f - u * u / (a * a)));
-        at[k] = hip + d * s;
+        at[k] = hip + d * at_s[k];
         down[k].origin_ws = at[k] + up * reach;
         down[k].direction_ws = -up;
         down[k].t_max_m = 2.0f * reach;

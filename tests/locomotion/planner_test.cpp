@@ -171,3 +171,88 @@ TEST_CASE("swingStillValid", "[locomotion][planner]") {
     CHECK_FALSE(
         swingStillValid(g, c, 0.2f, world::AnalyticGround::kTerrainId, 0.005f, 0.6f, false, &rays));
 }
+
+namespace {
+// Length of the shortest path from h to f (h on the near side, f on the far side of the
+// wall x in [x0, x1], as high as top, running along z without end) that stays outside the
+// wall: the upper convex hull of h, the wall's two top corners and f in the x-y plane,
+// with the z difference spread along it (the wall is a prism along z).
+float pathOverWall(const vec3& h, const vec3& f, float x0, float x1, float top) {
+    std::vector<vec2> pts = {vec2(h.x, h.y), vec2(x0, top), vec2(x1, top), vec2(f.x, f.y)};
+    std::vector<vec2> hull;
+    for (const vec2& p : pts) {
+        // Keep the hull's turns clockwise (upper hull, left to right).
+        while (hull.size() >= 2) {
+            const vec2 a = hull[hull.size() - 2], b = hull.back();
+            const float cross = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+            if (cross < 0.0f) break;
+            hull.pop_back();
+        }
+        hull.push_back(p);
+    }
+    float l2 = 0.0f;
+    for (size_t i = 1; i < hull.size(); ++i) l2 += glm::length(hull[i] - hull[i - 1]);
+    return std::sqrt(l2 * l2 + (f.z - h.z) * (f.z - h.z));
+}
+}  // namespace
+
+TEST_CASE("planFootstep knee test: the leg can reach over what rises between hip and foot",
+          "[locomotion][planner]") {
+    // A forbidden wall between the hip and the nominal footprint, along the stride, of
+    // random height around the straight hip-foot line. A footprint past the wall is only
+    // fine if a leg of the given reach could go over the wall's top (with its joint
+    // margin) from the hip at touch-down and at the end of the stance. With the knee test,
+    // none of the chosen footprints breaks that; without it, some do (so the property is
+    // not vacuous), and some footprints past the wall stay allowed (the test is not a
+    // blanket refusal).
+    Rng rng(17);
+    int beyond_with = 0, bad_with = 0, bad_without = 0, plans = 0;
+    for (int seed = 0; seed < 300; ++seed) {
+        const float x = rng.uniform(0.1f, 0.2f);
+        const float hip_h = rng.uniform(0.06f, 0.12f);
+        const vec3 nominal(x, 0.0f, 0.0f);
+        FootstepRequest r = request(nominal);
+        r.hip_touchdown_ws = vec3(0.0f, hip_h, -0.02f);
+        r.hip_stance_end_ws = vec3(0.0f, hip_h, 0.04f);
+        const float d = std::max(glm::length(nominal - r.hip_touchdown_ws),
+                                 glm::length(nominal - r.hip_stance_end_ws));
+        r.reach_m = d / rng.uniform(0.7f, 0.9f);
+        r.body_center_ws = vec3(-0.05f, hip_h, 0.0f);
+        r.sector_phase = rng.uniform();
+        const float x0 = rng.uniform(0.3f, 0.6f) * x;
+        const float x1 = x0 + rng.uniform(0.005f, 0.04f);
+        // The line's height over the wall's far edge, plus -1..8 cm.
+        const float line_h = hip_h * (1.0f - x1 / x);
+        const float top = std::max(0.005f, line_h + rng.uniform(-0.01f, 0.08f));
+        world::AnalyticGround g = world::AnalyticGround::plane();
+        g.addBox(vec3(x0, 0.0f, -1.0f), vec3(x1, top, 1.0f), world::SurfaceTag::kForbidden);
+        const float margin = r.clearance_radius_m;
+        for (bool knee : {true, false}) {
+            r.knee_test = knee;
+            const FootstepPlan p = planFootstep(g, r);
+            if (p.outcome == PlanOutcome::kFailed) continue;
+            const vec3 f = p.footprint_ws;
+            if (knee) ++plans;
+            if (f.x <= x1) continue;  // on the hip's side
+            const bool fits =
+                pathOverWall(r.hip_touchdown_ws, f, x0, x1, top + margin) <= r.reach_m &&
+                pathOverWall(r.hip_stance_end_ws, f, x0, x1, top + margin) <= r.reach_m;
+            INFO("seed " << seed << ": wall " << x0 << ".." << x1 << " top " << top
+                         << ", footprint " << f.x << " " << f.y << " " << f.z << ", reach "
+                         << r.reach_m << ", knee rejections " << p.rejected.knee);
+            if (knee) {
+                ++beyond_with;
+                CHECK(fits);
+                bad_with += fits ? 0 : 1;
+            } else {
+                bad_without += fits ? 0 : 1;
+            }
+        }
+    }
+    INFO(plans << " plans, " << beyond_with << " past the wall with the knee test, "
+               << bad_without << " unreachable ones without it");
+    CHECK(bad_with == 0);
+    CHECK(bad_without >= 20);
+    CHECK(beyond_with > 50);
+    CHECK(plans > 100);
+}
