@@ -40,6 +40,9 @@ constexpr float kHipRaiseReach = 0.97f;
 // A swinging leg whose joints cannot clear the ground with the foot on the arc keeps the
 // cleared pose if its foot stays within this fraction of the reach from the arc.
 constexpr float kSwingLiftSlack = 0.25f;
+// A swing target on moving geometry carried farther than this many reaches from the hip
+// is re-planned.
+constexpr float kCarriedAwayReach = 1.2f;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -719,6 +722,15 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             carried += now - L.planted_ws[i];
             ++on_moving;
             L.planted_ws[i] = now;
+            // Carried out of reach: the foot lifts this frame (the gait stage would lift
+            // it next frame, after a frame of dragging), whatever a failed plan's wait.
+            const LegModel& l = m.legs[i];
+            if (!(L.flags[i] & kLegLiftRequest) &&
+                glm::length(now - bodyPoint(L.body[l.body_segment], l.hip_bs)) > l.reach_m) {
+                L.flags[i] |= kLegLiftRequest;
+                L.swing_cycles[i] = std::max(0.05f, 0.8f * (1.0f - c.duty));
+                L.retry_cycles[i] = 0.0f;
+            }
         }
         if ((L.flags[i] & kLegTargetMoving) && (L.flags[i] & kLegSwing))
             L.curve[i].target_ws =
@@ -789,6 +801,12 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         r.step_height_m = gp.step_height_m;
         r.shin_length_m = m.lengths_m[l.bone_begin + l.bone_count - 1];
         r.shin_radius_m = l.clearance_radius_m;
+        {
+            const uint32_t foot = l.joint_begin + l.bone_count;
+            r.shin_rest_dir_ws = safeNormalize(
+                td.orientation_ws * (m.rest_joints_bs[foot - 1] - m.rest_joints_bs[foot]),
+                vec3(0.0f));
+        }
         r.other_feet = std::span<const OtherFoot>(others.data(), k);
         r.effort = effort;
         if (relaxed) {
@@ -824,43 +842,46 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         L.swing_cycles[i] = swing_cycles;
     };
 
+    // A plan that failed for a leg about to overextend (extension of its planted foot or
+    // swing target over its reach): a relaxed plan (full search, no foot circles, a little
+    // more reach) is better than a dragged foot; out of reach with nowhere valid to step,
+    // the foot swings to the ground below its rest foot. Either counts as a failure.
+    auto rescue = [&](size_t i, const vec3& start, float swing_cycles, float extension,
+                      FootstepPlan& p) {
+        const LegModel& l = m.legs[i];
+        if (p.outcome == PlanOutcome::kFailed && extension > 0.93f) {
+            p = plan(i, start, swing_cycles, true);
+            if (p.outcome != PlanOutcome::kFailed) {
+                ++c.failures;
+                if (ctx.metrics) ++ctx.metrics->failures;
+            }
+        }
+        if (p.outcome == PlanOutcome::kFailed && extension > 1.0f) {
+            const BodyTransform& t = L.body[l.body_segment];
+            const vec3 rest = restFoot(l, t, gp.feet_spacing);
+            const world::RayHit h = g.groundBelow(rest, up, l.reach_m, l.reach_m);
+            ++rays;
+            if (h.hit && isFinite(h.point_ws) && h.tag != world::SurfaceTag::kForbidden) {
+                p.outcome = PlanOutcome::kWidened;
+                p.curve = makeSwingCurve(start, h.point_ws, up, gp.step_height_m, vec3(0.0f));
+                p.footprint_ws = h.point_ws;
+                p.normal_ws = h.normal_ws;
+                p.geometry_id = h.geometry_id;
+                ++c.failures;
+                if (ctx.metrics) ++ctx.metrics->failures;
+            }
+        }
+    };
+
     for (size_t i = 0; i < n; ++i) {
         uint8_t& f = L.flags[i];
+        const LegModel& l = m.legs[i];
+        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
         if (f & kLegLiftRequest) {
             f &= uint8_t(~kLegLiftRequest);
             FootstepPlan p = plan(i, L.planted_ws[i], L.swing_cycles[i], false);
-            const LegModel& l = m.legs[i];
-            const float extension =
-                glm::length(L.planted_ws[i] - bodyPoint(L.body[l.body_segment], l.hip_bs)) /
-                l.reach_m;
-            if (p.outcome == PlanOutcome::kFailed && extension > 0.93f) {
-                // About to overextend: a relaxed plan (full search, no foot circles, a
-                // little more reach) is better than a dragged foot; it still counts as a
-                // failure.
-                p = plan(i, L.planted_ws[i], L.swing_cycles[i], true);
-                if (p.outcome != PlanOutcome::kFailed) {
-                    ++c.failures;
-                    if (ctx.metrics) ++ctx.metrics->failures;
-                }
-            }
-            if (p.outcome == PlanOutcome::kFailed && extension > 1.0f) {
-                // Out of reach and nowhere valid to step: swing to the rest foot on the
-                // ground below it rather than drag the foot along (still a failure).
-                const BodyTransform& t = L.body[l.body_segment];
-                const vec3 rest = restFoot(l, t, gp.feet_spacing);
-                const world::RayHit h = g.groundBelow(rest, up, l.reach_m, l.reach_m);
-                ++rays;
-                if (h.hit && isFinite(h.point_ws) && h.tag != world::SurfaceTag::kForbidden) {
-                    p.outcome = PlanOutcome::kWidened;
-                    p.curve = makeSwingCurve(L.planted_ws[i], h.point_ws, up, gp.step_height_m,
-                                             vec3(0.0f));
-                    p.footprint_ws = h.point_ws;
-                    p.normal_ws = h.normal_ws;
-                    p.geometry_id = h.geometry_id;
-                    ++c.failures;
-                    if (ctx.metrics) ++ctx.metrics->failures;
-                }
-            }
+            const float extension = glm::length(L.planted_ws[i] - hip) / l.reach_m;
+            rescue(i, L.planted_ws[i], L.swing_cycles[i], extension, p);
             if (p.outcome == PlanOutcome::kFailed) {
                 ++c.failures;
                 if (ctx.metrics) ++ctx.metrics->failures;
@@ -869,27 +890,33 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             } else {
                 accept(i, p, L.swing_cycles[i]);
             }
-        } else if ((f & kLegSwing) && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {
-            const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
-                                   ((c.frame + uint32_t(i)) & 7u) == 0;
-            uint32_t r = 0;
+        } else if (f & kLegSwing) {
+            // A target carried off by its moving platform (one faster than the creature
+            // walks) is re-planned at any progress and detail: the foot followed it for
+            // 0.4 m and touched down 7 reaches from its hip. The bound leaves room for a
+            // front foot planned ahead of where the hip is now.
+            const float target_ext = glm::length(L.curve[i].target_ws - hip) / l.reach_m;
+            const bool carried_away = (f & kLegTargetMoving) && target_ext > kCarriedAwayReach;
             const float u = smoothstep01(L.swing_progress[i]);
-            // A body that stopped short of where the step was planned for (it arrived)
-            // leaves the target out of reach: re-plan it.
-            const LegModel& l = m.legs[i];
-            const bool reachable =
-                c.walking ||
-                glm::length(L.curve[i].target_ws - bodyPoint(L.body[l.body_segment], l.hip_bs)) <=
-                    0.95f * l.reach_m;
-            const bool ok =
-                reachable &&
-                swingStillValid(g, L.curve[i], u, L.target_geom[i], m.legs[i].clearance_radius_m,
-                                m.desc.limits.max_slope_rad, test_path, &r);
-            rays += r;
+            bool ok = !carried_away;
+            if (ok && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {
+                const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
+                                       ((c.frame + uint32_t(i)) & 7u) == 0;
+                uint32_t r = 0;
+                // A body that stopped short of where the step was planned for (it arrived)
+                // leaves the target out of reach: re-plan it.
+                const bool reachable = c.walking || target_ext <= 0.95f;
+                ok = reachable &&
+                     swingStillValid(g, L.curve[i], u, L.target_geom[i], l.clearance_radius_m,
+                                     m.desc.limits.max_slope_rad, test_path, &r);
+                rays += r;
+            }
             if (!ok) {
                 const float remaining = std::max(0.3f * L.swing_cycles[i],
                                                  (1.0f - L.swing_progress[i]) * L.swing_cycles[i]);
-                const FootstepPlan p = plan(i, L.curve[i].at(u), remaining, false);
+                const vec3 from = L.curve[i].at(u);
+                FootstepPlan p = plan(i, from, remaining, false);
+                if (carried_away) rescue(i, from, remaining, target_ext, p);
                 if (p.outcome != PlanOutcome::kFailed) {
                     accept(i, p, remaining);
                 } else {

@@ -202,7 +202,8 @@ float liftLegOutside(const ik::ChainView& chain, const vec3& target_ws, const ve
     if (frames)
         for (size_t i = 0; i < nc; ++i) {
             const vec3 d = safeNormalize(j[i + 1] - j[i], dir_old[i]);
-            chain.frames_ws[i] = glm::normalize(rotationBetween(dir_old[i], d) * chain.frames_ws[i]);
+            chain.frames_ws[i] =
+                glm::normalize(rotationBetween(dir_old[i], d) * chain.frames_ws[i]);
         }
     return err;
 }
@@ -212,12 +213,11 @@ float liftLegAboveFloors(const ik::ChainView& chain, const vec3& target_ws, cons
                          const vec3* last_dir) {
     constexpr size_t kMax = 8;
     const size_t nc = chain.boneCount();
-    if (nc > kMax || floor_m.size() != nc + 1)
-        return glm::length(chain.joints_ws[nc] - target_ws);
+    if (nc > kMax || floor_m.size() != nc + 1) return glm::length(chain.joints_ws[nc] - target_ws);
     vec4 planes[kMax + 1];
     for (size_t k = 0; k <= nc; ++k) planes[k] = vec4(up, floor_m[k]);
-    return liftLegOutside(chain, target_ws, up, std::span<const vec4>(planes, nc + 1),
-                          tolerance_m, iterations, last_dir);
+    return liftLegOutside(chain, target_ws, up, std::span<const vec4>(planes, nc + 1), tolerance_m,
+                          iterations, last_dir);
 }
 
 }  // namespace tarsus::loco

@@ -153,9 +153,9 @@ Status validateCreature(const CreatureDesc& desc) {
     for (const LegDesc& leg : desc.legs)
         reachable = std::max(reachable, legReach(leg) - leg.hip_bs.y);
     if (b.standing_height_m > reachable)
-        return fieldError("body.standing_height_m",
-                          num(b.standing_height_m) + " is beyond the legs' reach (" +
-                              num(reachable) + " m)");
+        return fieldError(
+            "body.standing_height_m",
+            num(b.standing_height_m) + " is beyond the legs' reach (" + num(reachable) + " m)");
     const MotionLimits& m = desc.limits;
     if (Status s = checkPositive("limits.max_speed_mps", m.max_speed_mps); !s) return s;
     if (Status s = checkPositive("limits.max_accel_mps2", m.max_accel_mps2); !s) return s;

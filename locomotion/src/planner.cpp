@@ -295,8 +295,13 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
         static constexpr float kHeights[3] = {1.0f, 1.75f, 2.5f};
         float best = 1e30f;
         bool found = false;
-        const int tested = std::min(nv, std::max(1, e.footprints_tested));
-        for (int i = 0; i < tested; ++i) {
+        // The shin and knee tests are cheap filters: footprints they refuse do not count
+        // toward the footprints whose trajectories are tested (near a wall they refused
+        // all of the best four and the step failed), up to kMaxFiltered of them.
+        constexpr int kMaxFiltered = 12;
+        const int tested = std::max(1, e.footprints_tested);
+        int trajectories = 0, filtered = 0;
+        for (int i = 0; i < nv && trajectories < tested && filtered < kMaxFiltered; ++i) {
             const Candidate& c = valid[i];
             if (c.cost >= best) break;  // costs only grow from here
             if (!e.trajectory_tests) {
@@ -313,8 +318,17 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 const vec3 a =
                     c.p_ws + up * (2.0f * r.shin_radius_m + std::min(0.005f, 0.05f * span));
                 plan.rays += 5;
-                if (!ground.segmentClearance(a, a + dir * r.shin_length_m, r.shin_radius_m).clear) {
+                bool clear =
+                    ground.segmentClearance(a, a + dir * r.shin_length_m, r.shin_radius_m).clear;
+                const vec3 rest = safeNormalize(r.shin_rest_dir_ws, vec3(0.0f));
+                if (clear && glm::dot(rest, rest) > 0.5f && glm::dot(rest, dir) < 0.98f) {
+                    plan.rays += 5;
+                    clear = ground.segmentClearance(a, a + rest * r.shin_length_m, r.shin_radius_m)
+                                .clear;
+                }
+                if (!clear) {
                     ++plan.rejected.shin;
+                    ++filtered;
                     continue;
                 }
             }
@@ -325,9 +339,11 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     !legLineClear(ground, r.hip_stance_end_ws, c.p_ws, up, reach, margin,
                                   &plan.rays)) {
                     ++plan.rejected.knee;
+                    ++filtered;
                     continue;
                 }
             }
+            ++trajectories;
             const vec3 stride = projectOnPlane(c.p_ws - r.start_ws, up);
             const vec3 lateral = safeNormalize(glm::cross(up, stride), e1);
             const int detours = e.detours ? 3 : 1;

@@ -249,8 +249,8 @@ TEST_CASE("planFootstep knee test: the leg can reach over what rises between hip
             }
         }
     }
-    INFO(plans << " plans, " << beyond_with << " past the wall with the knee test, "
-               << bad_without << " unreachable ones without it");
+    INFO(plans << " plans, " << beyond_with << " past the wall with the knee test, " << bad_without
+               << " unreachable ones without it");
     CHECK(bad_with == 0);
     CHECK(bad_without >= 20);
     CHECK(beyond_with > 50);

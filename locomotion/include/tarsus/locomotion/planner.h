@@ -71,7 +71,11 @@ struct FootstepRequest {
     /// from the footprint toward the hip (and up) must be clear, so that the shin does not
     /// land inside an obstacle beside the footprint. 0 disables. unit: meter
     float shin_length_m = 0.0f;
-    float shin_radius_m = 0.0f;             ///< radius of that capsule. unit: meter
+    float shin_radius_m = 0.0f;  ///< radius of that capsule. unit: meter
+    /// The last segment's direction from the foot in the rest pose at touch-down (unit;
+    /// zero for none). When set, the shin capsule is also tested along it: a spider's
+    /// ankle stands outward of its foot, so a foot against a wall's base puts it in the wall.
+    vec3 shin_rest_dir_ws{0.0f};
     /// With trajectory tests, refuse a footprint where the ground between the hip (at
     /// touch-down and at the end of the stance) and the foot rises higher than the leg
     /// can bend its knees over (a nearly straight leg over a boulder's shoulder).
