@@ -712,9 +712,29 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
 
     // Carry planted feet and moving targets with their geometry; when most planted feet
     // ride a moving platform, the body rides along.
+    const std::span<const world::MovingHazard> hazards = g.movingHazards();
+    const float tempo_now = std::max(c.tempo_hz, c.gait_to.tempo_min_hz);
     vec3 carried(0.0f);
     int on_moving = 0, planted = 0;
+    // About to be run over (a roller, a sweeping bar, a platform's edge coming in from the
+    // side): within the first part of a swing from now, when the foot could not get up in
+    // time otherwise.
+    auto threatened = [&](size_t i) {
+        if (hazards.empty()) return false;
+        const float swing_s = std::max(0.05f, 0.8f * (1.0f - c.duty)) / tempo_now;
+        uint32_t r = 0;
+        const bool hit = hazardRunsOver(g, hazards, L.planted_ws[i], up, m.legs[i].foot_radius_m,
+                                        0.6f * swing_s + 2.0f * ctx.dt_s, L.planted_geom[i], &r);
+        rays += r;
+        return hit;
+    };
     for (size_t i = 0; i < n; ++i) {
+        if (!(L.flags[i] & (kLegSwing | kLegLiftRequest)) && threatened(i)) {
+            // The foot lifts now, whatever the support or a failed plan's wait.
+            L.flags[i] |= kLegLiftRequest;
+            L.swing_cycles[i] = std::max(0.05f, 0.8f * (1.0f - c.duty));
+            L.retry_cycles[i] = 0.0f;
+        }
         if (!(L.flags[i] & kLegSwing)) ++planted;
         if ((L.flags[i] & kLegPlantedMoving) && !(L.flags[i] & kLegSwing)) {
             const vec3 now =
@@ -736,12 +756,25 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             L.curve[i].target_ws =
                 transformPoint(g.geometryTransform(L.target_geom[i]), L.target_ls[i]);
     }
+    c.riding = false;
     if (on_moving > 0 && 2 * on_moving >= planted) {
         const vec3 d = projectOnPlane(carried / float(on_moving), up);
         if (isFinite(d)) {
             c.ctrl.root_ws += d;
             for (uint32_t k = 0; k < m.segment_count; ++k) L.body[k].position_ws += d;
             for (uint32_t k = 0; k < c.trail_count; ++k) L.trail_ws[k] += d;
+            c.riding = glm::dot(d, d) > 0.0f;
+        }
+        // Feet off the platform that the ride took out of reach lift now.
+        for (size_t i = 0; i < n && c.riding; ++i) {
+            const LegModel& l = m.legs[i];
+            if ((L.flags[i] & (kLegSwing | kLegLiftRequest | kLegPlantedMoving)) ||
+                glm::length(L.planted_ws[i] - bodyPoint(L.body[l.body_segment], l.hip_bs)) <=
+                    l.reach_m)
+                continue;
+            L.flags[i] |= kLegLiftRequest;
+            L.swing_cycles[i] = std::max(0.05f, 0.8f * (1.0f - c.duty));
+            L.retry_cycles[i] = 0.0f;
         }
     }
 
@@ -808,6 +841,8 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                 vec3(0.0f));
         }
         r.other_feet = std::span<const OtherFoot>(others.data(), k);
+        r.hazards = hazards;
+        r.hazard_horizon_s = t_sw + t_st;
         r.effort = effort;
         if (relaxed) {
             r.effort = plannerEffortFull();
@@ -879,9 +914,16 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
         if (f & kLegLiftRequest) {
             f &= uint8_t(~kLegLiftRequest);
-            FootstepPlan p = plan(i, L.planted_ws[i], L.swing_cycles[i], false);
+            // A foot planted out of reach (carried off, or left behind by a ride) lifts
+            // from where the leg really holds it, not from the point it could not reach.
             const float extension = glm::length(L.planted_ws[i] - hip) / l.reach_m;
-            rescue(i, L.planted_ws[i], L.swing_cycles[i], extension, p);
+            const vec3 start =
+                extension > 1.0f ? L.joints_ws[l.joint_begin + l.bone_count] : L.planted_ws[i];
+            FootstepPlan p = plan(i, start, L.swing_cycles[i], false);
+            // A foot about to be run over takes any step it can, as one out of reach does.
+            const bool run_over = p.outcome == PlanOutcome::kFailed && threatened(i);
+            rescue(i, start, L.swing_cycles[i], run_over ? std::max(extension, 1.01f) : extension,
+                   p);
             if (p.outcome == PlanOutcome::kFailed) {
                 ++c.failures;
                 if (ctx.metrics) ++ctx.metrics->failures;
@@ -892,13 +934,24 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             }
         } else if (f & kLegSwing) {
             // A target carried off by its moving platform (one faster than the creature
-            // walks) is re-planned at any progress and detail: the foot followed it for
-            // 0.4 m and touched down 7 reaches from its hip. The bound leaves room for a
-            // front foot planned ahead of where the hip is now.
+            // walks), or left behind by a body riding one, is re-planned at any progress
+            // and detail: the foot followed it for 0.4 m and touched down 7 reaches from
+            // its hip. The bound leaves room for a front foot planned ahead of where the
+            // hip is now.
             const float target_ext = glm::length(L.curve[i].target_ws - hip) / l.reach_m;
-            const bool carried_away = (f & kLegTargetMoving) && target_ext > kCarriedAwayReach;
+            const bool carried_away =
+                ((f & kLegTargetMoving) || c.riding) && target_ext > kCarriedAwayReach;
             const float u = smoothstep01(L.swing_progress[i]);
             bool ok = !carried_away;
+            if (ok && !hazards.empty()) {
+                // A target something moving will run over before this foot has stood on
+                // it for half a stance is re-planned too.
+                const float left_s = (1.0f - L.swing_progress[i]) * L.swing_cycles[i] / tempo_now;
+                uint32_t r = 0;
+                ok = !hazardRunsOver(g, hazards, L.curve[i].target_ws, up, l.foot_radius_m,
+                                     left_s + 0.5f * c.duty / tempo_now, L.target_geom[i], &r);
+                rays += r;
+            }
             if (ok && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {
                 const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
                                        ((c.frame + uint32_t(i)) & 7u) == 0;
@@ -914,7 +967,11 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             if (!ok) {
                 const float remaining = std::max(0.3f * L.swing_cycles[i],
                                                  (1.0f - L.swing_progress[i]) * L.swing_cycles[i]);
-                const vec3 from = L.curve[i].at(u);
+                // From where the foot is on the arc, or where the leg holds it when that
+                // point is out of reach.
+                vec3 from = L.curve[i].at(u);
+                if (glm::length(from - hip) > l.reach_m)
+                    from = L.joints_ws[l.joint_begin + l.bone_count];
                 FootstepPlan p = plan(i, from, remaining, false);
                 if (carried_away) rescue(i, from, remaining, target_ext, p);
                 if (p.outcome != PlanOutcome::kFailed) {
@@ -1034,8 +1091,10 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
         // while the body creeps on at the lowest speed scale, or rises up a ramp, went
         // straight and its foot slid). Each offending leg pulls the body back toward its
         // foot, in turn, twice over. Feet on moving geometry are left out: they lift when
-        // carried out of reach.
-        for (int pass = 0; pass < 2; ++pass)
+        // carried out of reach. A body riding a platform is not pulled back toward feet
+        // on the ground beside it either: those lift (the pull made a beetle on the
+        // playground's platform jump 5 cm back in a frame, out of its riding feet's reach).
+        for (int pass = 0; pass < 2 && !c.riding; ++pass)
             for (size_t i = 0; i < m.legs.size(); ++i) {
                 const LegModel& l = m.legs[i];
                 if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0) continue;
@@ -1059,6 +1118,23 @@ namespace {
 // uses the same). unit: meter
 float probeAbove(const LegModel& l) {
     return std::max(std::min(0.05f, 2.0f * l.reach_m), 0.5f * l.reach_m);
+}
+
+// A joint with a surface `depth_m` straight above it (found by a ray cast down from higher
+// up) is either inside solid ground, whose top that surface is, or under an overhang (the
+// playground's roller over a robot's foot): then the ray cast up from the joint meets the
+// overhang's underside first, below that surface. Only the first is a penetration, and
+// only there does lifting the joint out make sense (lifting it onto the roller's top did
+// not). One ray.
+bool underOverhang(const world::GroundQuery& g, const vec3& joint, const vec3& up, float depth_m,
+                   uint64_t* rays) {
+    world::Ray ray;
+    ray.origin_ws = joint;
+    ray.direction_ws = up;
+    ray.t_max_m = depth_m;
+    ++*rays;
+    const world::RayHit h = g.raycast(ray);
+    return h.hit && h.distance_m < depth_m - std::max(1e-4f, 0.05f * depth_m);
 }
 
 // Probes the ground under the interior joints of leg i (one batch) and pushes the joints
@@ -1100,6 +1176,8 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             floor_m[k] = -1e30f;
             ground[k] = vec4(up, -1e30f);
             if (!hk.hit || !isFinite(hk.point_ws)) continue;
+            const float depth = glm::dot(hk.point_ws - ch.joints_ws[k], up);
+            if (depth > 0.0f && underOverhang(g, ch.joints_ws[k], up, depth, rays)) continue;
             const float margin =
                 std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
             floor_m[k] = glm::dot(hk.point_ws, up) + margin;
@@ -1352,9 +1430,13 @@ void stageIk(Creature& c, const StageContext& ctx) {
         g.raycastBatch(std::span<const world::Ray>(probe_rays, probes),
                        std::span<world::RayHit>(hits, probes));
         rays += probes;
-        for (size_t k = 0; k < probes; ++k)
-            if (hits[k].hit && hits[k].distance_m < probe_above[k])
-                ctx.metrics->penetration(double(probe_above[k] - hits[k].distance_m) * 1e3);
+        for (size_t k = 0; k < probes; ++k) {
+            if (!hits[k].hit || !(hits[k].distance_m < probe_above[k])) continue;
+            const float depth = probe_above[k] - hits[k].distance_m;
+            const vec3 joint = probe_rays[k].origin_ws - up * probe_above[k];
+            if (!underOverhang(g, joint, up, depth, &rays))
+                ctx.metrics->penetration(double(depth) * 1e3);
+        }
     }
     if (ctx.rays) *ctx.rays += rays;
 }

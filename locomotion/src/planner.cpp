@@ -271,6 +271,12 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 reject(plan.rejected.side);
                 continue;
             }
+            if (!r.hazards.empty() &&
+                hazardRunsOver(ground, r.hazards, h.point_ws, up, r.foot_radius_m,
+                               r.hazard_horizon_s, h.geometry_id, &plan.rays)) {
+                reject(plan.rejected.hazard);
+                continue;
+            }
             if (draw) draw->point(h.point_ws, 5.0f, kValid);
             Candidate c;
             c.p_ws = h.point_ws;
@@ -395,6 +401,32 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
         }
     }
     return plan;
+}
+
+bool hazardRunsOver(const world::GroundQuery& ground, std::span<const world::MovingHazard> hazards,
+                    const vec3& p, const vec3& up, float radius, float horizon_s,
+                    uint32_t carried_by, uint32_t* rays) {
+    if (!(horizon_s > 0.0f)) return false;
+    for (const world::MovingHazard& h : hazards) {
+        if (h.geometry_id == carried_by) continue;
+        const vec3 v = h.pointVelocity(p);
+        const float speed = glm::length(v);
+        if (!(speed > 1e-4f) || !std::isfinite(speed)) continue;
+        const float travel = speed * horizon_s + radius;
+        if (glm::length(p - h.center_ws) - h.radius_m > travel) continue;
+        // Where the hazard will be relative to p is where p is relative to it, moved back
+        // along its motion: a ray from p (lifted off its own ground by the foot's radius)
+        // against the motion finds it (a straight-line reading of a rotation, good for
+        // the short horizon).
+        world::Ray ray;
+        ray.origin_ws = p + up * radius;
+        ray.direction_ws = -v / speed;
+        ray.t_max_m = travel;
+        if (rays) ++*rays;
+        const world::RayHit hit = ground.raycast(ray);
+        if (hit.hit && hit.geometry_id == h.geometry_id) return true;
+    }
+    return false;
 }
 
 bool swingStillValid(const world::GroundQuery& ground, const SwingCurve& curve, float u,

@@ -173,6 +173,8 @@ struct World::Impl {
         mat4 pose0{1.0f};
         TriangleMesh local;  // box or mesh, local coordinates
         float radius_m = 0.0f, half_height_m = 0.0f;
+        vec3 bound_center_ls{0.0f};  // bounding sphere in local coordinates
+        float bound_radius_ls = 0.0f;
         uint32_t first_vertex = 0, first_sphere = 0, first_curve_vertex = 0;  // in mover buffers
         bool dirty = true;
     };
@@ -388,6 +390,26 @@ Result<uint32_t> World::addObstacle(const ObstacleDesc& d) {
     const auto id = uint32_t(xfm_.size());
     if (o.dynamic) {
         impl_->layout_dirty = true;
+        switch (o.shape) {
+            case ObstacleShape::kBox: o.bound_radius_ls = glm::length(d.half_extents_m); break;
+            case ObstacleShape::kSphere: o.bound_radius_ls = o.radius_m; break;
+            case ObstacleShape::kCapsule: o.bound_radius_ls = o.radius_m + o.half_height_m; break;
+            case ObstacleShape::kMesh: {
+                vec3 lo(1e30f), hi(-1e30f);
+                for (const vec3& v : o.local.positions) {
+                    lo = glm::min(lo, v);
+                    hi = glm::max(hi, v);
+                }
+                o.bound_center_ls = 0.5f * (lo + hi);
+                o.bound_radius_ls = 0.5f * glm::length(hi - lo);
+                break;
+            }
+        }
+        MovingHazard h;
+        h.geometry_id = id;
+        h.tag = d.tag;
+        hazards_.push_back(h);
+        hazard_last_xfm_.push_back(d.pose_ws);
     } else {
         // Baked in world space into the static scene: one Embree geometry per obstacle.
         RTCGeometry g = nullptr;
@@ -449,6 +471,28 @@ Status World::setTransform(uint32_t id, const mat4& pose_ws) {
     return {};
 }
 
+namespace {
+
+// The rotation part of an affine pose, orthonormalised (Gram-Schmidt).
+mat3 rotationPart(const mat4& m) {
+    const vec3 x = safeNormalize(vec3(m[0]), vec3(1, 0, 0));
+    vec3 y = vec3(m[1]) - x * glm::dot(x, vec3(m[1]));
+    y = safeNormalize(y, anyPerpendicular(x));
+    return mat3(x, y, glm::cross(x, y));
+}
+
+// Angular velocity of the rotation from pose a to pose b over dt. unit: radian/second
+vec3 angularVelocity(const mat4& a, const mat4& b, float dt) {
+    quat q = glm::normalize(glm::quat_cast(rotationPart(b) * glm::transpose(rotationPart(a))));
+    if (q.w < 0.0f) q = -q;
+    const vec3 v(q.x, q.y, q.z);
+    const float s = glm::length(v);
+    if (!(s > 1e-9f) || !(dt > 0.0f)) return vec3(0.0f);
+    return v / s * (2.0f * std::atan2(s, q.w) / dt);
+}
+
+}  // namespace
+
 void World::update(float t_s) {
     for (uint32_t id = 1; id < xfm_.size(); ++id) {
         Impl::Obstacle& o = impl_->obstacles[id - 1];
@@ -456,10 +500,46 @@ void World::update(float t_s) {
         xfm_[id] = motionPose(o.pose0, o.motion, t_s);
         o.dirty = true;
     }
+    // Velocities: scripted motions by a central difference at t_s, hand-moved ones between
+    // this update and the last.
+    constexpr float kH = 1e-3f;  // unit: second
+    const float since = updated_ ? t_s - last_update_s_ : 0.0f;
+    for (size_t k = 0; k < hazards_.size(); ++k) {
+        MovingHazard& h = hazards_[k];
+        const Impl::Obstacle& o = impl_->obstacles[h.geometry_id - 1];
+        const vec3 c = o.bound_center_ls;
+        mat4 a = hazard_last_xfm_[k], b = xfm_[h.geometry_id];
+        float dt = since;
+        if (o.motion.kind != MotionKind::kUser) {
+            a = motionPose(o.pose0, o.motion, t_s - kH);
+            b = motionPose(o.pose0, o.motion, t_s + kH);
+            dt = 2.0f * kH;
+        }
+        h.velocity_ws = vec3(0.0f);
+        h.angular_velocity_ws = vec3(0.0f);
+        if (dt > 0.0f && std::isfinite(dt)) {
+            const vec3 v = (vec3(b * vec4(c, 1.0f)) - vec3(a * vec4(c, 1.0f))) / dt;
+            const vec3 w = angularVelocity(a, b, dt);
+            if (isFinite(v) && isFinite(w)) {
+                h.velocity_ws = v;
+                h.angular_velocity_ws = w;
+            }
+        }
+        hazard_last_xfm_[k] = xfm_[h.geometry_id];
+    }
+    last_update_s_ = t_s;
+    updated_ = true;
 }
 
 void World::commit() {
     Impl& im = *impl_;
+    for (MovingHazard& h : hazards_) {
+        const Impl::Obstacle& o = im.obstacles[h.geometry_id - 1];
+        const mat4& x = xfm_[h.geometry_id];
+        h.center_ws = vec3(x * vec4(o.bound_center_ls, 1.0f));
+        h.radius_m = o.bound_radius_ls * std::max({glm::length(vec3(x[0])), glm::length(vec3(x[1])),
+                                                   glm::length(vec3(x[2]))});
+    }
     RTCDevice dev = device();
     if (!im.top || !dev) return;
     bool changed = im.scene_dirty;

@@ -130,6 +130,7 @@ struct Creature {
     float tempo_hz = 0.0f;
     float duty = 0.65f;
     bool walking = false;
+    bool riding = false;  ///< the body was carried by a moving platform this frame
     PelvisState pelvis;
     LodLevel lod = LodLevel::kFull;
     uint32_t frame = 0;

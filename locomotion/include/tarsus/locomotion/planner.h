@@ -81,6 +81,10 @@ struct FootstepRequest {
     /// can bend its knees over (a nearly straight leg over a boulder's shoulder).
     bool knee_test = true;
     std::span<const OtherFoot> other_feet;  ///< every other leg's foot
+    /// Moving geometry (GroundQuery::movingHazards): a footprint one of them would run
+    /// over within hazard_horizon_s (the swing and the stance after it) is refused.
+    std::span<const world::MovingHazard> hazards;
+    float hazard_horizon_s = 0.0f;  ///< unit: second
     PlannerEffort effort;
     float sector_phase = 0.0f;  ///< rotation of the candidate pattern, in [0, 1) of a sector
 };
@@ -94,7 +98,7 @@ enum class PlanOutcome : uint8_t {
 /// Why candidates were rejected (counts), for debugging and tests.
 struct RejectCounts {
     uint16_t gap = 0, forbidden = 0, steep = 0, reach = 0, foot_circle = 0, side = 0,
-             trajectory = 0, shin = 0, knee = 0;
+             trajectory = 0, shin = 0, knee = 0, hazard = 0;
 };
 
 struct FootstepPlan {
@@ -112,6 +116,14 @@ struct FootstepPlan {
 /// chosen footprint and its trajectory.
 FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepRequest& request,
                           DebugDraw* draw = nullptr);
+
+/// Will one of the moving hazards run over the point p (a foot of `radius_m` standing on
+/// the ground there) within horizon_s? Hazards far from p for their speed cost nothing;
+/// a near one costs one ray from p against its motion. A hazard whose id is
+/// `carried_by` (the platform the foot stands on) is skipped.
+bool hazardRunsOver(const world::GroundQuery& ground, std::span<const world::MovingHazard> hazards,
+                    const vec3& p_ws, const vec3& up_ws, float radius_m, float horizon_s,
+                    uint32_t carried_by, uint32_t* rays);
 
 /// Is the remaining part of a swing still valid? Casts one ray at the target (it must
 /// still land on walkable ground of the same geometry, within 2 cm) and, when

@@ -34,17 +34,17 @@ struct Ray {
 
 struct RayHit {
     bool hit = false;
-    vec3 point_ws{0.0f};                    ///< hit point. unit: meter
-    vec3 normal_ws{0.0f};                   ///< unit geometric normal, facing the ray's origin
-    float distance_m = 0.0f;                ///< along the ray. unit: meter
+    vec3 point_ws{0.0f};      ///< hit point. unit: meter
+    vec3 normal_ws{0.0f};     ///< unit geometric normal, facing the ray's origin
+    float distance_m = 0.0f;  ///< along the ray. unit: meter
     SurfaceTag tag = SurfaceTag::kWalkable;
-    uint32_t geometry_id = kNoGeometry;     ///< stable id of the terrain or obstacle hit
+    uint32_t geometry_id = kNoGeometry;  ///< stable id of the terrain or obstacle hit
 };
 
 /// Result of a swept-sphere (capsule) test along a segment.
 struct Clearance {
     bool clear = true;
-    float hit_fraction = 1.0f;              ///< in [0,1]: where along the segment it is blocked
+    float hit_fraction = 1.0f;  ///< in [0,1]: where along the segment it is blocked
     SurfaceTag tag = SurfaceTag::kWalkable;
     uint32_t geometry_id = kNoGeometry;
 };
@@ -65,6 +65,21 @@ inline void capsuleRays(const vec3& a_ws, const vec3& b_ws, float radius_m, Ray 
         out[i].t_max_m = len;
     }
 }
+
+/// A moving geometry as creatures see it coming: its bounding sphere now and its rigid
+/// motion (the velocity of any point p is velocity + angular_velocity x (p - center)).
+/// Creatures lift a planted foot, and refuse a footprint, that it would run over soon.
+struct MovingHazard {
+    uint32_t geometry_id = kNoGeometry;
+    SurfaceTag tag = SurfaceTag::kWalkable;
+    vec3 center_ws{0.0f};            ///< bounding sphere centre now. unit: meter
+    float radius_m = 0.0f;           ///< bounding sphere radius. unit: meter
+    vec3 velocity_ws{0.0f};          ///< of the centre. unit: meter/second
+    vec3 angular_velocity_ws{0.0f};  ///< unit: radian/second
+    vec3 pointVelocity(const vec3& p_ws) const {
+        return velocity_ws + glm::cross(angular_velocity_ws, p_ws - center_ws);
+    }
+};
 
 class GroundQuery {
 public:
@@ -95,6 +110,8 @@ public:
         (void)geometry_id;
         return false;
     }
+    /// Every geometry that can move, with its motion now (empty for a static world).
+    virtual std::span<const MovingHazard> movingHazards() const { return {}; }
 
     /// The ground under `p_ws` along the given up vector: a ray from p + up*above_m
     /// toward -up, up to above_m + below_m.

@@ -99,6 +99,10 @@ public:
     Clearance segmentClearance(const vec3& a_ws, const vec3& b_ws, float radius_m) const override;
     mat4 geometryTransform(uint32_t geometry_id) const override;
     bool geometryMoves(uint32_t geometry_id) const override;
+    /// Bounding spheres from the committed transforms; velocities from the last update():
+    /// scripted motions are differentiated at its time, kUser obstacles between the
+    /// transforms of two updates (zero before the second).
+    std::span<const MovingHazard> movingHazards() const override { return hazards_; }
 
 private:
     struct Impl;
@@ -113,6 +117,12 @@ private:
     std::vector<mat4> xfm_;  // local -> world now
     std::vector<SurfaceTag> tag_;
     std::vector<uint8_t> moves_;
+    // One per moving obstacle, in geometry id order; the transform each had at the last
+    // update (for kUser velocities) and that update's time.
+    std::vector<MovingHazard> hazards_;
+    std::vector<mat4> hazard_last_xfm_;
+    float last_update_s_ = 0.0f;
+    bool updated_ = false;
 };
 
 }  // namespace tarsus::world
