@@ -43,6 +43,10 @@ constexpr float kSwingLiftSlack = 0.25f;
 // A swing target on moving geometry carried farther than this many reaches from the hip
 // is re-planned.
 constexpr float kCarriedAwayReach = 1.2f;
+// A planted foot lifts when a moving obstacle will reach it (or its last segment) within
+// this many of its swing durations: it rises slowly at first (ease-in), so a foot that
+// lifted with 0.6 of a swing to spare still had its shin hit.
+constexpr float kHazardLead = 1.0f;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -719,12 +723,22 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
     // About to be run over (a roller, a sweeping bar, a platform's edge coming in from the
     // side): within the first part of a swing from now, when the foot could not get up in
     // time otherwise.
+    // The foot and its last segment are tested (a slanted shin crosses the path of a
+    // roller that passes beside the foot): the foot, and a quarter, half and three
+    // quarters of the way up the segment.
     auto threatened = [&](size_t i) {
         if (hazards.empty()) return false;
+        const LegModel& l = m.legs[i];
         const float swing_s = std::max(0.05f, 0.8f * (1.0f - c.duty)) / tempo_now;
+        const float horizon = kHazardLead * swing_s + 2.0f * ctx.dt_s;
+        const vec3 ankle = L.joints_ws[l.joint_begin + l.bone_count - 1];
+        const vec3 foot = L.planted_ws[i];
         uint32_t r = 0;
-        const bool hit = hazardRunsOver(g, hazards, L.planted_ws[i], up, m.legs[i].foot_radius_m,
-                                        0.6f * swing_s + 2.0f * ctx.dt_s, L.planted_geom[i], &r);
+        bool hit =
+            hazardRunsOver(g, hazards, foot, up, l.foot_radius_m, horizon, L.planted_geom[i], &r);
+        for (float t = 0.25f; t < 1.0f && !hit; t += 0.25f)
+            hit = hazardRunsOver(g, hazards, foot + (ankle - foot) * t, up, l.clearance_radius_m,
+                                 horizon, L.planted_geom[i], &r);
         rays += r;
         return hit;
     };

@@ -12,4 +12,5 @@ tarsus_test(tarsus-locomotion-tests
     shipped_creatures_test.cpp
     obstacle_avoidance_test.cpp
     ground_guard_test.cpp
+    moving_hazard_test.cpp
   LIBS tarsus::locomotion tarsus::world_query tarsus::world tarsus::io)

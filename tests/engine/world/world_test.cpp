@@ -607,3 +607,91 @@ TEST_CASE("World and AnalyticGround agree on rays in any direction", "[world][ra
         CHECK(hits > 1000);
     }
 }
+
+TEST_CASE("World::movingHazards: every moving obstacle, with its motion", "[world][dynamic]") {
+    // The velocity of a point fixed on an obstacle, as reported (linear + angular x (p - c)),
+    // against the point's own motion between two nearby times, for random obstacles of
+    // every motion kind; static obstacles are not listed.
+    Rng rng(41);
+    for (int seed = 0; seed < 40; ++seed) {
+        World w;
+        REQUIRE(w.setTerrain(makeTerrain(TerrainKind::kFlat, 1).mesh()).ok());
+        ObstacleDesc still;
+        still.pose_ws = glm::translate(mat4(1.0f), vec3(5, 1, 5));
+        REQUIRE(w.addObstacle(still).ok());
+        ObstacleDesc d;
+        const int shape = int(rng.uniform(0.0f, 3.0f));
+        d.shape = shape == 0   ? ObstacleShape::kBox
+                  : shape == 1 ? ObstacleShape::kSphere
+                               : ObstacleShape::kCapsule;
+        d.half_extents_m =
+            vec3(rng.uniform(0.05f, 0.5f), rng.uniform(0.05f, 0.5f), rng.uniform(0.05f, 0.5f));
+        d.radius_m = rng.uniform(0.05f, 0.4f);
+        d.half_height_m = rng.uniform(0.0f, 0.4f);
+        d.pose_ws = glm::translate(mat4(1.0f), vec3(rng.uniform(-3, 3), 1, rng.uniform(-3, 3)));
+        const int kind = seed % 3;
+        if (kind == 0) {
+            d.motion.kind = MotionKind::kBackAndForth;
+            d.motion.amplitude_ws = vec3(rng.uniform(-2, 2), 0.0f, rng.uniform(-2, 2));
+            d.motion.period_s = rng.uniform(1.0f, 8.0f);
+        } else if (kind == 1) {
+            d.motion.kind = MotionKind::kRotation;
+            d.motion.axis_ws = glm::normalize(vec3(rng.uniform(-0.3f, 0.3f), 1.0f, 0.0f));
+            d.motion.angular_speed_rad_s = rng.uniform(-2.0f, 2.0f);
+        } else {
+            d.motion.kind = MotionKind::kUser;
+        }
+        const auto id = w.addObstacle(d);
+        REQUIRE(id.ok());
+        // A point inside the obstacle, in its local frame.
+        const float inner =
+            d.shape == ObstacleShape::kBox
+                ? std::min({d.half_extents_m.x, d.half_extents_m.y, d.half_extents_m.z})
+                : d.radius_m;
+        const vec3 p_ls =
+            glm::normalize(vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) +
+                           vec3(1e-3f)) *
+            rng.uniform(0.0f, inner);
+        const float t = rng.uniform(0.0f, 10.0f), dt = 1.0f / 60.0f;
+        auto pointAt = [&](float when) {
+            w.update(when);
+            w.commit();
+            return vec3(w.geometryTransform(*id) * vec4(p_ls, 1.0f));
+        };
+        // The point's own velocity at t: a central difference of scripted motions; a
+        // hand-moved obstacle moves between two updates along a random velocity.
+        vec3 expected(0.0f);
+        if (kind == 2) {
+            const vec3 user_v(rng.uniform(-1, 1), 0.0f, rng.uniform(-1, 1));
+            const vec3 before = pointAt(t - dt);
+            REQUIRE(w.setTransform(*id, glm::translate(mat4(1.0f), user_v * dt) * d.pose_ws).ok());
+            expected = (pointAt(t) - before) / dt;
+            CHECK(glm::length(expected - user_v) < 1e-3f);
+        } else {
+            expected = (pointAt(t + dt) - pointAt(t - dt)) / (2.0f * dt);
+            (void)pointAt(t);
+        }
+        const std::span<const MovingHazard> hz = w.movingHazards();
+        INFO("seed " << seed << ", motion kind " << kind << ", shape " << shape);
+        REQUIRE(hz.size() == 1);
+        CHECK(hz[0].geometry_id == *id);
+        const vec3 now = vec3(w.geometryTransform(*id) * vec4(p_ls, 1.0f));
+        // The bounding sphere holds the point.
+        CHECK(glm::length(now - hz[0].center_ws) <= hz[0].radius_m + 1e-4f);
+        const vec3 v = hz[0].pointVelocity(now);
+        CHECK(glm::length(v - expected) <= 0.01f * glm::length(expected) + 2e-3f);
+        if (kind == 1)
+            CHECK(glm::length(hz[0].angular_velocity_ws -
+                              d.motion.axis_ws * d.motion.angular_speed_rad_s) < 1e-2f);
+    }
+}
+
+TEST_CASE("World::movingHazards: a static world has none", "[world][dynamic]") {
+    World w;
+    REQUIRE(w.setTerrain(makeTerrain(TerrainKind::kFlat, 1).mesh()).ok());
+    ObstacleDesc still;
+    REQUIRE(w.addObstacle(still).ok());
+    w.update(1.0f);
+    w.commit();
+    CHECK(w.movingHazards().empty());
+}
