@@ -958,12 +958,13 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             const float u = smoothstep01(L.swing_progress[i]);
             bool ok = !carried_away;
             if (ok && !hazards.empty()) {
-                // A target something moving will run over before this foot has stood on
-                // it for half a stance is re-planned too.
+                // A target a forbidden moving obstacle will run over before this foot has
+                // stood on it for half a stance is re-planned too.
                 const float left_s = (1.0f - L.swing_progress[i]) * L.swing_cycles[i] / tempo_now;
                 uint32_t r = 0;
-                ok = !hazardRunsOver(g, hazards, L.curve[i].target_ws, up, l.foot_radius_m,
-                                     left_s + 0.5f * c.duty / tempo_now, L.target_geom[i], &r);
+                ok =
+                    !hazardRunsOver(g, hazards, L.curve[i].target_ws, up, l.foot_radius_m,
+                                    left_s + 0.5f * c.duty / tempo_now, L.target_geom[i], &r, true);
                 rays += r;
             }
             if (ok && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {

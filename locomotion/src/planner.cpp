@@ -273,7 +273,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
             }
             if (!r.hazards.empty() &&
                 hazardRunsOver(ground, r.hazards, h.point_ws, up, r.foot_radius_m,
-                               r.hazard_horizon_s, h.geometry_id, &plan.rays)) {
+                               r.hazard_horizon_s, h.geometry_id, &plan.rays, true)) {
                 reject(plan.rejected.hazard);
                 continue;
             }
@@ -405,10 +405,11 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
 
 bool hazardRunsOver(const world::GroundQuery& ground, std::span<const world::MovingHazard> hazards,
                     const vec3& p, const vec3& up, float radius, float horizon_s,
-                    uint32_t carried_by, uint32_t* rays) {
+                    uint32_t carried_by, uint32_t* rays, bool forbidden_only) {
     if (!(horizon_s > 0.0f)) return false;
     for (const world::MovingHazard& h : hazards) {
         if (h.geometry_id == carried_by) continue;
+        if (forbidden_only && h.tag != world::SurfaceTag::kForbidden) continue;
         const vec3 v = h.pointVelocity(p);
         const float speed = glm::length(v);
         if (!(speed > 1e-4f) || !std::isfinite(speed)) continue;

@@ -81,8 +81,10 @@ struct FootstepRequest {
     /// can bend its knees over (a nearly straight leg over a boulder's shoulder).
     bool knee_test = true;
     std::span<const OtherFoot> other_feet;  ///< every other leg's foot
-    /// Moving geometry (GroundQuery::movingHazards): a footprint one of them would run
-    /// over within hazard_horizon_s (the swing and the stance after it) is refused.
+    /// Moving geometry (GroundQuery::movingHazards): a footprint a forbidden one would run
+    /// over within hazard_horizon_s (the swing and the stance after it) is refused. (Ground
+    /// in a walkable platform's path stays allowed: a foot there lifts when it comes, and
+    /// refusing it left creatures in a platform's sweep nowhere to step.)
     std::span<const world::MovingHazard> hazards;
     float hazard_horizon_s = 0.0f;  ///< unit: second
     PlannerEffort effort;
@@ -120,10 +122,11 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
 /// Will one of the moving hazards run over the point p (a foot of `radius_m` standing on
 /// the ground there) within horizon_s? Hazards far from p for their speed cost nothing;
 /// a near one costs one ray from p against its motion. A hazard whose id is
-/// `carried_by` (the platform the foot stands on) is skipped.
+/// `carried_by` (the platform the foot stands on) is skipped, and with `forbidden_only`
+/// so is every walkable one (a platform coming in is something to step onto).
 bool hazardRunsOver(const world::GroundQuery& ground, std::span<const world::MovingHazard> hazards,
                     const vec3& p_ws, const vec3& up_ws, float radius_m, float horizon_s,
-                    uint32_t carried_by, uint32_t* rays);
+                    uint32_t carried_by, uint32_t* rays, bool forbidden_only = false);
 
 /// Is the remaining part of a swing still valid? Casts one ray at the target (it must
 /// still land on walkable ground of the same geometry, within 2 cm) and, when
