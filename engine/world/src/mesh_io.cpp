@@ -65,6 +65,7 @@ struct HeaderInfo {
         bool list = false;
         std::string type;        // the scalar's type, or the list's item type
         std::string count_type;  // a list's count type
+        std::string name;
     };
     struct PlyElement {
         std::string name;
@@ -260,6 +261,17 @@ uint64_t plyTypeSize(const std::string& t) {
     return 0;
 }
 
+// The list count types OpenMesh's PLY reader reads (text and binary); it refuses a file
+// with any other.
+bool plyCountTypeRead(const std::string& t) {
+    return t == "uchar" || t == "uint8" || t == "uint16" || t == "int";
+}
+
+std::string unreadCountType(const std::string& t) {
+    return "list count type '" + t.substr(0, 24) +
+           "' is not supported (uchar, uint8, uint16 or int)";
+}
+
 // Where the PLY header ends: the start of the first line whose first token is
 // "end_header", or npos. OpenMesh reads the header token by token until that keyword;
 // a header without it (say "comment end_header", or "end_heade" glued to garbage) made
@@ -377,7 +389,8 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                                                ": unknown property type '" + t->substr(0, 24) +
                                                "'");
             ++current_props;
-            info.ply.back().props.push_back({list, list ? b : type, list ? a : std::string()});
+            info.ply.back().props.push_back(
+                {list, list ? b : type, list ? a : std::string(), list ? c : a});
         } else if (key == "obj_info") {
             // OpenMesh reads an obj_info line word by word as keywords: an "element" or a
             // "property" in it would declare one.
@@ -584,36 +597,160 @@ Status checkDataToken(const std::string& path, size_t line, const std::string& t
     return {};
 }
 
+// A decimal number as libstdc++'s `>> float` reads it whole: [sign] digits [. digits]
+// [e [sign] digits], within a float's range (or `limit`: a double's, for `>> double`). A
+// hex float ("0x1p3") or "1e39" would stop or fail the read part way and leave the stream
+// failed.
+bool decimalFloatToken(const std::string& t,
+                       double limit = double(std::numeric_limits<float>::max())) {
+    size_t i = 0, digits = 0;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
+    if (i < t.size() && t[i] == '.') {
+        ++i;
+        while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
+    }
+    if (digits == 0) return false;
+    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+        ++i;
+        if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+        size_t exp = 0;
+        while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++exp;
+        if (exp == 0) return false;
+    }
+    if (i != t.size()) return false;
+    const double v = std::strtod(t.c_str(), nullptr);
+    return std::isfinite(v) && std::abs(v) <= limit;
+}
+
+// A decimal integer, [sign] digits (at most 18 of them, so it fits an int64), as `>>`
+// into an integer reads it whole; nothing when the token is anything else ("1.5", "1e3",
+// "0x10", "nan", a word).
+std::optional<int64_t> decimalIntToken(std::string_view t) {
+    const bool minus = !t.empty() && t[0] == '-';
+    if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.remove_prefix(1);
+    uint64_t v = 0;
+    if (t.size() > 18 || !parseCount(std::string(t), v)) return std::nullopt;
+    return minus ? -int64_t(v) : int64_t(v);
+}
+
+// An integer as `>> unsigned int` reads it whole: [-] digits, magnitude within 32 bits
+// (a minus wraps around, as strtoul does, without failing the read).
+bool unsignedIntToken(const std::string& t, bool allow_minus) {
+    const std::optional<int64_t> v = decimalIntToken(t);
+    return v && t[0] != '+' && (allow_minus || t[0] != '-') &&
+           uint64_t(std::abs(*v)) <= std::numeric_limits<uint32_t>::max();
+}
+
+// The range of a PLY integer type ("uchar": 0..255, "int16": -32768..32767); false for
+// float and double.
+bool plyIntRange(const std::string& type, int64_t& lo, int64_t& hi) {
+    if (type.rfind("float", 0) == 0 || type == "double") return false;
+    const uint64_t bits = 8 * plyTypeSize(type);
+    if (type[0] == 'u') {
+        lo = 0;
+        hi = int64_t((uint64_t(1) << bits) - 1);
+    } else {
+        lo = -int64_t(uint64_t(1) << (bits - 1));
+        hi = int64_t((uint64_t(1) << (bits - 1)) - 1);
+    }
+    return true;
+}
+
+// Why a text PLY token is not a value of its property's type (empty if it is one).
+// OpenMesh reads positions, normals, texture coordinates and colours into floats, whatever
+// their declared type, so a double there must also fit a float.
+std::string plyTokenProblem(const std::string& tok, const std::string& type,
+                            const std::string& name) {
+    int64_t lo = 0, hi = 0;
+    if (plyIntRange(type, lo, hi)) {
+        const std::optional<int64_t> v = decimalIntToken(tok);
+        if (v && *v >= lo && *v <= hi) return {};
+        return "'" + tok.substr(0, 24) + "' is not a whole number from " + std::to_string(lo) +
+               " to " + std::to_string(hi);
+    }
+    constexpr std::string_view kReadAsFloat =
+        " x y z nx ny nz u v s t red green blue alpha diffuse_red diffuse_green diffuse_blue "
+        "diffuse_alpha ";
+    const bool as_float = type != "double" && type != "float64";
+    const bool read_as_float = kReadAsFloat.find(" " + name + " ") != std::string_view::npos;
+    if (decimalFloatToken(tok, as_float || read_as_float ? double(std::numeric_limits<float>::max())
+                                                         : std::numeric_limits<double>::max()))
+        return {};
+    return "'" + tok.substr(0, 24) + "' is not a finite decimal number within a " +
+           (as_float        ? "float's range"
+            : read_as_float ? "float's range (the reader reads it as a float)"
+                            : "double's range");
+}
+
 // Walks the data of an ASCII PLY file element by element, property by property, as the
-// reader will: every value a number, every list count a whole number whose items follow.
+// reader will, and checks every token against its property's type. OpenMesh's text reader
+// does not check its stream: a word where a list size belongs left the size unset and it
+// looped for ever (a fuzzer finding); a hex float or "1e39" failed the read part way and
+// every value after it was read as 0; "1.5" in an int list was read as 1 and then ".5".
+// It reads a face's vertex indices as a list but every other list as one token, and it
+// drops (with a warning only) a face whose index names no vertex read before it.
 Status scanAsciiPly(const std::string& path, size_t data_from_line, const HeaderInfo& info) {
     TokenReader in(path, data_from_line);
     std::string tok;
+    uint64_t vertices = 0;  // read before the current element
     for (const HeaderInfo::PlyElement& e : info.ply) {
+        const std::string name = "'" + e.name.substr(0, 24) + "'";
+        for (const HeaderInfo::PlyProperty& p : e.props)
+            if (p.list && !plyCountTypeRead(p.count_type))
+                return fileError(path, "element " + name + ": " + unreadCountType(p.count_type));
         for (uint64_t k = 0; k < e.count; ++k) {
             for (const HeaderInfo::PlyProperty& prop : e.props) {
-                const bool list = prop.list;
                 if (!in.next(tok))
-                    return fileError(path, "the data ends inside element '" + e.name.substr(0, 24) +
-                                               "' " + countText(k) + " of " + countText(e.count));
-                if (Status st = checkDataToken(path, in.line(), tok); !st) return st;
-                if (!list) continue;
-                uint64_t items = 0;
-                if (!parseCount(tok, items))
-                    return fileError(path, "line " + countText(in.line()) + ": list size '" +
-                                               tok.substr(0, 16) + "' is not a whole number");
-                if (e.name == "face" && items > kMaxFaceCorners)
-                    return fileError(path,
-                                     "line " + countText(in.line()) + ": " + tooManyCorners(items));
+                    return fileError(path, "the data ends inside element " + name + " " +
+                                               countText(k) + " of " + countText(e.count) +
+                                               " (at property '" + prop.name.substr(0, 24) + "')");
+                const auto at = [&] {
+                    return "line " + countText(in.line()) + ": element " + name + " " +
+                           countText(k) + ", property '" + prop.name.substr(0, 24) + "'";
+                };
+                if (!prop.list) {
+                    const std::string problem = plyTokenProblem(tok, prop.type, prop.name);
+                    if (!problem.empty())
+                        return fileError(path, at() + " (" + prop.type + "): " + problem);
+                    continue;
+                }
+                const std::optional<int64_t> size = decimalIntToken(tok);
+                if (e.name == "face" && size && *size > int64_t(kMaxFaceCorners))
+                    return fileError(path, at() + ": " + tooManyCorners(uint64_t(*size)));
+                int64_t lo = 0, hi = 0;
+                plyIntRange(prop.count_type, lo, hi);
+                if (!size || *size < 0 || *size > hi)
+                    return fileError(path, at() + ": list size '" + tok.substr(0, 24) +
+                                               "' is not a whole number from 0 to " +
+                                               std::to_string(hi) + " (" + prop.count_type + ")");
+                const uint64_t items = uint64_t(*size);
+                const bool indices = e.name == "face" &&
+                                     (prop.name == "vertex_indices" || prop.name == "vertex_index");
+                if (!indices && items > 0)
+                    return fileError(path, at() + ": a list of " + countText(items) +
+                                               " items (OpenMesh's text reader reads only a "
+                                               "face's vertex_indices as a list: it would read "
+                                               "these items as the next values)");
                 for (uint64_t i = 0; i < items; ++i) {
                     if (!in.next(tok))
-                        return fileError(path, "line " + countText(in.line()) + ": a list of " +
-                                                   countText(items) +
+                        return fileError(path, at() + ": a list of " + countText(items) +
                                                    " items runs past the end of the file");
-                    if (Status st = checkDataToken(path, in.line(), tok); !st) return st;
+                    const std::string item = at() + " item " + countText(i);
+                    const std::string problem = plyTokenProblem(tok, prop.type, prop.name);
+                    if (!problem.empty())
+                        return fileError(path, item + " (" + prop.type + "): " + problem);
+                    // The reader reads an index as an unsigned int, whatever the item type.
+                    uint64_t v = 0;
+                    if (!parseCount(tok, v) || v >= vertices)
+                        return fileError(path, item + ": vertex index '" + tok.substr(0, 24) +
+                                                   "' is not a whole number below " +
+                                                   countText(vertices) +
+                                                   " (the vertices before the faces)");
                 }
             }
         }
+        if (e.name == "vertex") vertices += e.count;
     }
     return {};
 }
@@ -677,11 +814,9 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
         for (const HeaderInfo::PlyProperty& p : e.props) {
             if (p.list) {
                 lists = true;
-                if (p.count_type != "uchar" && p.count_type != "uint8" &&
-                    p.count_type != "uint16" && p.count_type != "int")
-                    return fileError(path, "binary PLY: element " + name + ": list count type '" +
-                                               p.count_type.substr(0, 24) +
-                                               "' is not supported (uchar, uint8, uint16 or int)");
+                if (!plyCountTypeRead(p.count_type))
+                    return fileError(
+                        path, "binary PLY: element " + name + ": " + unreadCountType(p.count_type));
             } else {
                 row += plyTypeSize(p.type);
             }
@@ -771,39 +906,6 @@ Result<uint64_t> binaryPlyDataStart(const std::string& path, const std::string& 
                          "malformed binary PLY header: a comment line right before 'end_header' "
                          "(OpenMesh then reads the data from the wrong byte; move the comment up)");
     return start;
-}
-
-// A decimal number as libstdc++'s `>> float` reads it whole: [sign] digits [. digits]
-// [e [sign] digits], within a float's range. A hex float ("0x1p3") or "1e39" would stop
-// or fail the read part way and leave the stream failed.
-bool decimalFloatToken(const std::string& t) {
-    size_t i = 0, digits = 0;
-    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
-    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
-    if (i < t.size() && t[i] == '.') {
-        ++i;
-        while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
-    }
-    if (digits == 0) return false;
-    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
-        ++i;
-        if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
-        size_t exp = 0;
-        while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++exp;
-        if (exp == 0) return false;
-    }
-    if (i != t.size()) return false;
-    const double v = std::strtod(t.c_str(), nullptr);
-    return std::isfinite(v) && std::abs(v) <= double(std::numeric_limits<float>::max());
-}
-
-// An integer as `>> unsigned int` reads it whole: [-] digits, magnitude within 32 bits
-// (a minus wraps around, as strtoul does, without failing the read).
-bool unsignedIntToken(const std::string& t, bool allow_minus) {
-    std::string_view d(t);
-    if (allow_minus && !d.empty() && d[0] == '-') d.remove_prefix(1);
-    uint64_t v = 0;
-    return parseCount(std::string(d), v) && v <= std::numeric_limits<uint32_t>::max();
 }
 
 // The data of a text OFF file, as OpenMesh's text reader takes it: it reads a vertex's

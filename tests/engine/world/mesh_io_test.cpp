@@ -270,11 +270,11 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
         // OpenMesh's importer compares every pair of a face's corners: a face of more
         // than 4096 is refused in every format (a million took minutes).
         std::string huge = "f";
-        for (int k = 0; k < 5000; ++k) huge += " " + std::to_string(1 + k % 4);
+        for (int k = 0; k < 5000; ++k) huge.append(1, ' ').append(std::to_string(1 + k % 4));
         const auto h = dir.write("huge.obj", quad + huge + "\n");
         requireFileError(loadMesh(h), h, "line 5: a face with 4097 corners (limit 4096");
         std::string off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n5000";
-        for (int k = 0; k < 5000; ++k) off += " " + std::to_string(k % 3);
+        for (int k = 0; k < 5000; ++k) off.append(1, ' ').append(std::to_string(k % 3));
         const auto o = dir.write("huge.off", off + "\n");
         requireFileError(loadMesh(o), o, "line 6: a face with 5000 corners (limit 4096");
         // The same faces written correctly load: relative indices, v/t, v//n, v/t/n.
@@ -340,18 +340,29 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
             "end_header\n";
         const std::string verts = "0 0 0\n1 0 0\n0 0 -1\n";
+        std::string int_list_head = ply_head;
+        int_list_head.replace(int_list_head.find("uchar"), 5, "int");
         const std::pair<std::string, const char*> ply_cases[] = {
-            {ply_head + verts + "\x9a\x01v 1 2\n", "line 13: '"},
+            {ply_head + verts + "\x9a\x01v 1 2\n",
+             "line 13: element 'face' 0, property 'vertex_indices': list size '"},
             {ply_head + verts + "3 0 1\n", "runs past the end of the file"},
             {ply_head + verts + "4000000000 0 1 2\n", "a face with 4000000000 corners (limit 4096"},
-            {ply_head + verts + "5000 0 1 2\n", "line 13: a face with 5000 corners"},
+            {ply_head + verts + "5000 0 1 2\n",
+             "line 13: element 'face' 0, property 'vertex_indices': a face with 5000 corners"},
+            // (OpenMesh reads any list size as an unsigned int: 4000 items in a uchar list
+            // would be read.)
             {ply_head + verts + "4000 0 1 2\n",
+             "list size '4000' is not a whole number from 0 to 255"},
+            {int_list_head + verts + "4000 0 1 2\n",
              "a list of 4000 items runs past the end of the file"},
             {ply_head + verts + "-3 0 1 2\n", "list size '-3' is not a whole number"},
-            {ply_head + verts + "3 0 x 2\n", "line 13: 'x' is not a number"},
+            {ply_head + verts + "3 0 x 2\n",
+             "line 13: element 'face' 0, property 'vertex_indices' item 1 (int): 'x' is not a "
+             "whole number"},
             {ply_head + "0 0 0\n1 0 0\n", "the data ends inside element 'vertex' 2 of 3"},
             {ply_head + "0 0 0\n1 inf 0\n0 0 -1\n3 0 1 2\n",
-             "line 11: non-finite coordinate 'inf'"},
+             "line 11: element 'vertex' 1, property 'y' (float): 'inf' is not a finite decimal "
+             "number"},
         };
         int i = 0;
         for (const auto& [text, message] : ply_cases) {
@@ -718,5 +729,154 @@ TEST_CASE("saveMesh round trip through OBJ and PLY", "[world][mesh_io]") {
         std::ifstream f(p);
         std::string contents((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
         CHECK(contents == "old");
+    }
+}
+
+TEST_CASE("text PLY values are checked against their property's type", "[world][mesh_io][ply]") {
+    // OpenMesh's text PLY reader does not check its stream: a hex float failed the read part
+    // way and every value after it was read as 0; "1.5" in an int list was read as 1, then
+    // ".5" as the next index. Each token must be a value of its property's declared type.
+    TempDir dir;
+    const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\n";
+    const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+    const std::string faces =
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    const std::string verts = "0 0 0\n1 0 0\n0 0 -1\n";
+    struct Case {
+        const char* file;
+        std::string text;
+        const char* needle;
+    };
+    const Case cases[] = {
+        // integer properties: decimal integers in their type's range only
+        {"float_in_int.ply",
+         head + "property int x\nproperty float y\nproperty float z\n" + faces +
+             "1.5 0 0\n1 0 0\n0 0 -1\n3 0 1 2\n",
+         "element 'vertex' 0, property 'x' (int): '1.5' is not a whole number from -2147483648 "
+         "to 2147483647"},
+        {"exp_in_short.ply",
+         head + xyz + "property short q\n" + faces + "0 0 0 1e3\n1 0 0 0\n0 0 -1 0\n3 0 1 2\n",
+         "element 'vertex' 0, property 'q' (short): '1e3' is not a whole number"},
+        {"hex_in_uchar.ply",
+         head + xyz + "property uchar red\n" + faces + "0 0 0 7\n1 0 0 0x10\n0 0 -1 0\n3 0 1 2\n",
+         "element 'vertex' 1, property 'red' (uchar): '0x10' is not a whole number from 0 to 255"},
+        {"nan_in_int32.ply",
+         head + xyz + "property int32 q\n" + faces + "0 0 0 1\n1 0 0 2\n0 0 -1 nan\n3 0 1 2\n",
+         "element 'vertex' 2, property 'q' (int32): 'nan' is not a whole number"},
+        {"word_in_ushort.ply",
+         head + xyz + "property ushort q\n" + faces + "0 0 0 one\n1 0 0 2\n0 0 -1 3\n3 0 1 2\n",
+         "element 'vertex' 0, property 'q' (ushort): 'one' is not a whole number from 0 to 65535"},
+        {"over_uchar.ply",
+         head + xyz + "property uchar q\n" + faces + "0 0 0 256\n1 0 0 2\n0 0 -1 3\n3 0 1 2\n",
+         "property 'q' (uchar): '256' is not a whole number from 0 to 255"},
+        {"negative_uint.ply",
+         head + xyz + "property uint q\n" + faces + "0 0 0 1\n1 0 0 -1\n0 0 -1 3\n3 0 1 2\n",
+         "property 'q' (uint): '-1' is not a whole number from 0 to 4294967295"},
+        {"under_int8.ply",
+         head + xyz + "property int8 q\n" + faces + "0 0 0 1\n1 0 0 -129\n0 0 -1 3\n3 0 1 2\n",
+         "property 'q' (int8): '-129' is not a whole number from -128 to 127"},
+        // float properties: finite decimal numbers in range
+        {"hex_float.ply", head + xyz + faces + "0 0x1p3 0\n1 0 0\n0 0 -1\n3 0 1 2\n",
+         "element 'vertex' 0, property 'y' (float): '0x1p3' is not a finite decimal number "
+         "within a float's range"},
+        {"nan_float.ply", head + xyz + faces + "0 0 0\nnan 0 0\n0 0 -1\n3 0 1 2\n",
+         "element 'vertex' 1, property 'x' (float): 'nan' is not a finite decimal number"},
+        {"beyond_float.ply", head + xyz + faces + "0 0 0\n1 0 0\n0 0 1e39\n3 0 1 2\n",
+         "element 'vertex' 2, property 'z' (float): '1e39' is not a finite decimal number "
+         "within a float's range"},
+        {"double_x_beyond_float.ply",
+         head + "property double x\nproperty double y\nproperty double z\n" + faces +
+             "0 0 0\n1e300 0 0\n0 0 -1\n3 0 1 2\n",
+         "property 'x' (double): '1e300' is not a finite decimal number within a float's range "
+         "(the reader reads it as a float)"},
+        {"beyond_double.ply",
+         head + xyz + "property float64 quality\n" + faces +
+             "0 0 0 1\n1 0 0 1e400\n0 0 -1 1\n3 0 1 2\n",
+         "property 'quality' (float64): '1e400' is not a finite decimal number within a "
+         "double's range"},
+        // list sizes: whole numbers in the size type's range
+        {"negative_size.ply",
+         head + xyz + "element face 1\nproperty list int int vertex_indices\nend_header\n" + verts +
+             "-1 0 1 2\n",
+         "element 'face' 0, property 'vertex_indices': list size '-1' is not a whole number "
+         "from 0 to 2147483647 (int)"},
+        {"float_size.ply", head + xyz + faces + verts + "3.0 0 1 2\n",
+         "element 'face' 0, property 'vertex_indices': list size '3.0' is not a whole number "
+         "from 0 to 255 (uchar)"},
+        {"over_uint8_size.ply",
+         head + xyz + "element face 1\nproperty list uint8 int vertex_indices\nend_header\n" +
+             verts + "256 0 1 2\n",
+         "list size '256' is not a whole number from 0 to 255 (uint8)"},
+        // (OpenMesh refuses a file with any other list count type: named here)
+        {"uint_size_type.ply",
+         head + xyz + "element face 1\nproperty list uint int vertex_indices\nend_header\n" +
+             verts + "3 0 1 2\n",
+         "element 'face': list count type 'uint' is not supported (uchar, uint8, uint16 or int)"},
+        // list items: of the item type, and vertex indices of vertices read before
+        {"float_index.ply", head + xyz + faces + verts + "3 0 1.5 2\n",
+         "element 'face' 0, property 'vertex_indices' item 1 (int): '1.5' is not a whole number"},
+        {"short_index.ply",
+         head + xyz + "element face 1\nproperty list uchar short vertex_indices\nend_header\n" +
+             verts + "3 0 1 40000\n",
+         "property 'vertex_indices' item 2 (short): '40000' is not a whole number from -32768 "
+         "to 32767"},
+        {"index_out_of_range.ply", head + xyz + faces + verts + "3 0 1 3\n",
+         "element 'face' 0, property 'vertex_indices' item 2: vertex index '3' is not a whole "
+         "number below 3"},
+        {"negative_index.ply", head + xyz + faces + verts + "3 -1 1 2\n",
+         "property 'vertex_indices' item 0: vertex index '-1' is not a whole number below 3"},
+        {"float_typed_index.ply",
+         head + xyz + "element face 1\nproperty list uchar float vertex_indices\nend_header\n" +
+             verts + "3 0 1 2.0\n",
+         "property 'vertex_indices' item 2: vertex index '2.0' is not a whole number below 3"},
+        {"faces_first.ply",
+         "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\n"
+         "element vertex 3\n" +
+             xyz + "end_header\n3 0 1 2\n" + verts,
+         "element 'face' 0, property 'vertex_indices' item 0: vertex index '0' is not a whole "
+         "number below 0"},
+        // a list OpenMesh's text reader reads as one token
+        {"texcoord_list.ply",
+         head + xyz +
+             "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar float "
+             "texcoord\nend_header\n" +
+             verts + "3 0 1 2 6 0 0 1 0 0 1\n",
+         "element 'face' 0, property 'texcoord': a list of 6 items (OpenMesh's text reader reads "
+         "only a face's vertex_indices as a list"},
+    };
+    for (const Case& c : cases) {
+        const auto path = dir.write(c.file, c.text);
+        INFO(c.text);
+        requireFileError(loadMesh(path), path, c.needle);
+    }
+    SECTION("what the reader reads right still loads") {
+        const std::pair<const char*, std::string> fine[] = {
+            // integers with a sign, leading zeros; a float property holding an integer
+            {"signs.ply", head + xyz + "property int q\nproperty uchar r\n" + faces +
+                              "0 0 0 +5 007\n1 0 0 -0 255\n0 0 -1 -2147483648 0\n3 0 1 2\n"},
+            // a double that only a double holds, in a property the reader skips
+            {"double.ply", head + xyz + "property double quality\n" + faces +
+                               "0 0 0 1e300\n1 0 0 -2.5e-300\n0 0 -1 0\n3 0 1 2\n"},
+            // an empty extra list is one token, which is how the reader reads it
+            {"empty_list.ply",
+             head + xyz +
+                 "element face 1\nproperty list uchar int vertex_index\nproperty list uchar "
+                 "float texcoord\nend_header\n" +
+                 verts + "3 0 1 2 0\n"},
+            // a uint16 size type; indices in a uint list
+            {"uint_list.ply",
+             head + xyz + "element face 1\nproperty list uint16 uint vertex_indices\nend_header\n" +
+                 verts + "3 0 1 2\n"},
+        };
+        for (const auto& [file, text] : fine) {
+            const auto path = dir.write(file, text);
+            INFO(text);
+            auto r = loadMesh(path);
+            CAPTURE(r.ok() ? std::string() : r.error());
+            REQUIRE(r.ok());
+            CHECK(r->report.file_vertices == 3);
+            CHECK(r->report.file_faces == 1);
+            CHECK_FALSE(r->report.repaired());
+        }
     }
 }
