@@ -741,8 +741,8 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
                     if (!problem.empty())
                         return fileError(path, item + " (" + prop.type + "): " + problem);
                     // The reader reads an index as an unsigned int, whatever the item type.
-                    uint64_t v = 0;
-                    if (!parseCount(tok, v) || v >= vertices)
+                    const std::optional<int64_t> v = decimalIntToken(tok);
+                    if (!v || *v < 0 || uint64_t(*v) >= vertices)
                         return fileError(path, item + ": vertex index '" + tok.substr(0, 24) +
                                                    "' is not a whole number below " +
                                                    countText(vertices) +

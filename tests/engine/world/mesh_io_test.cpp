@@ -880,3 +880,247 @@ TEST_CASE("text PLY values are checked against their property's type", "[world][
         }
     }
 }
+
+namespace {
+
+// PLY integer types and their ranges, and the float types.
+struct IntType {
+    const char* name;
+    int64_t lo, hi;
+};
+constexpr IntType kIntTypes[] = {{"char", -128, 127},
+                                 {"uchar", 0, 255},
+                                 {"short", -32768, 32767},
+                                 {"ushort", 0, 65535},
+                                 {"int", INT32_MIN, INT32_MAX},
+                                 {"uint", 0, UINT32_MAX},
+                                 {"int8", -128, 127},
+                                 {"uint8", 0, 255},
+                                 {"int16", -32768, 32767},
+                                 {"uint16", 0, 65535},
+                                 {"int32", INT32_MIN, INT32_MAX},
+                                 {"uint32", 0, UINT32_MAX}};
+const char* const kFloatTypes[] = {"float", "double", "float32", "float64"};
+const char* const kCountTypes[] = {"uchar", "uint8", "uint16", "int"};  // those OpenMesh reads
+
+const IntType* intType(const std::string& t) {
+    for (const IntType& i : kIntTypes)
+        if (t == i.name) return &i;
+    return nullptr;
+}
+
+// One value of a random text PLY, with what it belongs to.
+struct PlyToken {
+    enum Kind { kScalar, kSize, kIndex };
+    std::string text;
+    std::string element;
+    uint64_t item = 0;
+    std::string property;
+    std::string type;  // the value's type; a list size's count type
+    Kind kind = kScalar;
+    bool read_as_float = false;  // x, y, z: OpenMesh reads them into floats
+};
+
+// A random text PLY grid of n x n vertices, as quads or triangle pairs: coordinates and
+// extra properties of random integer and float types, a random list count type and index
+// type, an empty extra list, an extra element; tokens split over lines at random.
+struct RandomTextPly {
+    std::string header;
+    std::vector<PlyToken> tokens;
+    std::vector<std::string> separators;  // after each token
+    size_t vertices = 0, faces = 0, triangles = 0;
+    std::string text() const {
+        std::string s = header;
+        for (size_t i = 0; i < tokens.size(); ++i) s += tokens[i].text + separators[i];
+        return s;
+    }
+};
+
+// prefix + number (GCC 12 warns falsely, -Wrestrict, on `"q" + std::to_string(k)`)
+std::string prefixed(const char* prefix, int64_t v) {
+    std::string s(prefix);
+    s.append(std::to_string(v));
+    return s;
+}
+
+std::string randomType(Rng& rng) {
+    const uint32_t k = rng.below(16);
+    return k < 12 ? kIntTypes[k].name : kFloatTypes[k - 12];
+}
+
+// A valid token of `type` near `v` (integers: v itself, or anything in range when v < 0).
+std::string randomValue(Rng& rng, const std::string& type, double v, bool read_as_float) {
+    if (const IntType* t = intType(type)) {
+        if (v >= 0) return std::to_string(int64_t(v));
+        switch (rng.below(4)) {
+            case 0: return std::to_string(t->lo);
+            case 1: return std::to_string(t->hi);
+            case 2: return prefixed("+", t->hi);
+            default:
+                return std::to_string(t->lo + int64_t(rng.below(uint32_t(
+                                                  std::min<int64_t>(t->hi - t->lo, 1000000)))));
+        }
+    }
+    if (v < 0) {  // anything: big, small, with exponents and signs
+        const bool dbl = (type == "double" || type == "float64") && !read_as_float;
+        const char* any[] = {"-3.4e38", "1e-40", "+.5", "7.", "-0", "2E+5", "1e300", "-1e-300"};
+        const std::string s = any[rng.below(dbl ? 8 : 6)];
+        return s;
+    }
+    char buf[64];
+    switch (rng.below(3)) {
+        case 0: std::snprintf(buf, sizeof buf, "%.9g", v); break;
+        case 1: std::snprintf(buf, sizeof buf, "%.6e", v); break;
+        default: std::snprintf(buf, sizeof buf, "%.3f", v); break;
+    }
+    return buf;
+}
+
+RandomTextPly randomTextPly(Rng& rng) {
+    RandomTextPly out;
+    const int n = 2 + int(rng.below(5));
+    const bool quads = rng.below(2) == 1;
+    const std::string xyz_types[3] = {randomType(rng), randomType(rng), randomType(rng)};
+    const uint32_t vertex_extras = rng.below(3);
+    std::vector<std::string> vertex_extra_types;
+    for (uint32_t k = 0; k < vertex_extras; ++k) vertex_extra_types.push_back(randomType(rng));
+    const std::string count_type = kCountTypes[rng.below(4)];
+    // Index types that hold every index (n * n <= 36).
+    const std::string index_type = randomType(rng);
+    const bool face_flags = rng.below(2) == 1;
+    const std::string flags_type = randomType(rng);
+    const bool face_list = rng.below(2) == 1;  // an empty extra list
+    const std::string texcoord_count = kCountTypes[rng.below(4)];
+    const uint32_t materials = rng.below(3);
+    const std::string material_type = randomType(rng);
+
+    out.vertices = size_t(n * n);
+    out.faces = size_t((n - 1) * (n - 1) * (quads ? 1 : 2));
+    out.triangles = size_t(2 * (n - 1) * (n - 1));
+    std::string& h = out.header;
+    h = "ply\nformat ascii 1.0\ncomment random grid\nelement vertex " +
+        std::to_string(out.vertices) + "\n";
+    const char* xyz[3] = {"x", "y", "z"};
+    for (int c = 0; c < 3; ++c) h += "property " + xyz_types[c] + " " + xyz[c] + "\n";
+    for (uint32_t k = 0; k < vertex_extras; ++k)
+        h += "property " + vertex_extra_types[k] + " q" + std::to_string(k) + "\n";
+    h += "element face " + std::to_string(out.faces) + "\nproperty list " + count_type + " " +
+         index_type + " vertex_indices\n";
+    if (face_flags) h += "property " + flags_type + " flags\n";
+    if (face_list) h += "property list " + texcoord_count + " float texcoord\n";
+    h += "element material " + std::to_string(materials) + "\nproperty " + material_type +
+         " shine\nend_header\n";
+
+    auto add = [&](PlyToken t) {
+        out.tokens.push_back(std::move(t));
+        const uint32_t s = rng.below(10);
+        out.separators.push_back(s == 0 ? "\n" : s == 1 ? "\t" : s == 2 ? "   " : " ");
+    };
+    auto endRow = [&] { out.separators.back() = rng.below(4) ? "\n" : " \r\n"; };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const uint64_t item = uint64_t(j * n + i);
+            const double v[3] = {intType(xyz_types[0]) ? i : i + 0.25 * rng.uniform(),
+                                 intType(xyz_types[1]) ? double(rng.below(2)) : 0.1 * rng.uniform(),
+                                 intType(xyz_types[2]) ? j : j + 0.25 * rng.uniform()};
+            for (int c = 0; c < 3; ++c)
+                add({randomValue(rng, xyz_types[c], v[c], true), "vertex", item, xyz[c],
+                     xyz_types[c], PlyToken::kScalar, true});
+            for (uint32_t k = 0; k < vertex_extras; ++k)
+                add({randomValue(rng, vertex_extra_types[k], -1, false), "vertex", item,
+                     prefixed("q", k), vertex_extra_types[k]});
+            endRow();
+        }
+    uint64_t face = 0;
+    auto addFace = [&](std::vector<int> corners) {
+        add({std::to_string(corners.size()), "face", face, "vertex_indices", count_type,
+             PlyToken::kSize});
+        for (int c : corners)
+            add({rng.below(8) ? std::to_string(c) : prefixed("+", c), "face", face,
+                 "vertex_indices", index_type, PlyToken::kIndex});
+        if (face_flags)
+            add({randomValue(rng, flags_type, -1, false), "face", face, "flags", flags_type});
+        if (face_list) add({"0", "face", face, "texcoord", texcoord_count, PlyToken::kSize});
+        endRow();
+        ++face;
+    };
+    for (int j = 0; j + 1 < n; ++j)
+        for (int i = 0; i + 1 < n; ++i) {
+            const int v = j * n + i;
+            if (quads) {
+                addFace({v, v + n, v + n + 1, v + 1});
+            } else {
+                addFace({v, v + n, v + 1});
+                addFace({v + 1, v + n, v + n + 1});
+            }
+        }
+    for (uint32_t k = 0; k < materials; ++k) {
+        add({randomValue(rng, material_type, -1, false), "material", k, "shine", material_type});
+        endRow();
+    }
+    return out;
+}
+
+// A token of the kind `t` must refuse.
+std::string badToken(Rng& rng, const PlyToken& t, size_t vertices) {
+    const IntType* it = intType(t.type);
+    if (t.kind == PlyToken::kIndex && rng.below(3) == 0) {
+        // a value of the item type that names no vertex
+        if (it) return rng.below(2) && it->lo < 0 ? "-1" : std::to_string(vertices + rng.below(5));
+        return rng.below(2) ? "2.5" : std::to_string(vertices) + ".0";
+    }
+    if (t.kind == PlyToken::kSize) {
+        const char* bad[] = {"-1", "1.5", "word", "0x3", "3e0", "nan"};
+        if (rng.below(3) == 0) return std::to_string(it->hi + 1);
+        return bad[rng.below(6)];
+    }
+    if (it) {
+        const char* bad[] = {"1.5", "1e3", "0x10", "nan", "word", "-inf", "3.", "1_000"};
+        switch (rng.below(3)) {
+            case 0: return std::to_string(it->hi + 1);
+            case 1: return std::to_string(it->lo - 1);
+            default: return bad[rng.below(8)];
+        }
+    }
+    const bool dbl = (t.type == "double" || t.type == "float64") && !t.read_as_float;
+    const char* bad[] = {"0x1p3", "nan", "inf", "-inf", "word", "1.5.2", "1e", "--1", "0x10"};
+    if (rng.below(3) == 0) return dbl ? (rng.below(2) ? "1e400" : "-1e309") : "3.5e38";
+    return bad[rng.below(9)];
+}
+
+}  // namespace
+
+TEST_CASE("random text PLY files load, and any one bad token is refused by name",
+          "[world][mesh_io][ply]") {
+    TempDir dir;
+    for (uint64_t seed = 1; seed <= 300; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        const RandomTextPly ply = randomTextPly(rng);
+        const auto good = dir.write("good" + std::to_string(seed) + ".ply", ply.text());
+        INFO(ply.header);
+        auto r = loadMesh(good);
+        CAPTURE(r.ok() ? std::string() : r.error());
+        REQUIRE(r.ok());
+        CHECK(r->report.file_vertices == ply.vertices);
+        CHECK(r->report.file_faces == ply.faces);
+        CHECK(r->mesh.triangleCount() == ply.triangles);
+        CHECK_FALSE(r->report.repaired());
+
+        RandomTextPly bad = ply;
+        PlyToken& t = bad.tokens[rng.below(uint32_t(bad.tokens.size()))];
+        t.text = badToken(rng, t, ply.vertices);
+        INFO("token " << t.text << " in " << t.element << " " << t.item << ", " << t.property
+                      << " (" << t.type << ")");
+        const auto path = dir.write("bad" + std::to_string(seed) + ".ply", bad.text());
+        auto rb = loadMesh(path);
+        REQUIRE_FALSE(rb.ok());
+        INFO(rb.error());
+        CHECK(rb.error().rfind(path + ": ", 0) == 0);
+        CHECK(rb.error().find('\n') == std::string::npos);
+        CHECK(rb.error().find("element '" + t.element + "' " + std::to_string(t.item) + ",") !=
+              std::string::npos);
+        CHECK(rb.error().find("property '" + t.property + "'") != std::string::npos);
+        CHECK(rb.error().find(t.text) != std::string::npos);
+    }
+}
