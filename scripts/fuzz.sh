@@ -37,7 +37,10 @@ out="${FUZZ_OUT:-$build/runs}"
 jobs="${JOBS:-2}"
 san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 
-mkdir -p "$build"
+mkdir -p "$build" "$out"
+# Absolute: the targets run from inside their scratch folders.
+build="$(cd "$build" && pwd)"
+out="$(cd "$out" && pwd)"
 if ! cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DTARSUS_FUZZ=ON \
     -DTARSUS_BUILD_APPS=OFF -DTARSUS_BUILD_TESTS=ON -DTARSUS_BUILD_BENCHMARKS=OFF \
