@@ -657,30 +657,46 @@ bool plyIntRange(const std::string& type, int64_t& lo, int64_t& hi) {
     return true;
 }
 
-// Why a text PLY token is not a value of its property's type (empty if it is one).
-// OpenMesh reads positions, normals, texture coordinates and colours into floats, whatever
-// their declared type, so a double there must also fit a float.
-std::string plyTokenProblem(const std::string& tok, const std::string& type,
-                            const std::string& name) {
+// What the tokens of a text PLY property must be: whole numbers in [lo, hi] (integer
+// types), or decimal numbers within +-limit. OpenMesh reads positions, normals, texture
+// coordinates and colours into floats, whatever their declared type, so a double there
+// must also fit a float.
+struct PlyValueRule {
+    bool integer = false;
     int64_t lo = 0, hi = 0;
-    if (plyIntRange(type, lo, hi)) {
-        const std::optional<int64_t> v = decimalIntToken(tok);
-        if (v && *v >= lo && *v <= hi) return {};
-        return "'" + tok.substr(0, 24) + "' is not a whole number from " + std::to_string(lo) +
-               " to " + std::to_string(hi);
+    double limit = 0;
+    const char* range = "";  // how a float's range is named in messages
+};
+
+PlyValueRule plyValueRule(const std::string& type, const std::string& name) {
+    PlyValueRule r;
+    if (plyIntRange(type, r.lo, r.hi)) {
+        r.integer = true;
+        return r;
     }
     constexpr std::string_view kReadAsFloat =
         " x y z nx ny nz u v s t red green blue alpha diffuse_red diffuse_green diffuse_blue "
         "diffuse_alpha ";
     const bool as_float = type != "double" && type != "float64";
     const bool read_as_float = kReadAsFloat.find(" " + name + " ") != std::string_view::npos;
-    if (decimalFloatToken(tok, as_float || read_as_float ? double(std::numeric_limits<float>::max())
-                                                         : std::numeric_limits<double>::max()))
-        return {};
-    return "'" + tok.substr(0, 24) + "' is not a finite decimal number within a " +
-           (as_float        ? "float's range"
-            : read_as_float ? "float's range (the reader reads it as a float)"
-                            : "double's range");
+    r.limit = as_float || read_as_float ? double(std::numeric_limits<float>::max())
+                                        : std::numeric_limits<double>::max();
+    r.range = as_float        ? "float's range"
+              : read_as_float ? "float's range (the reader reads it as a float)"
+                              : "double's range";
+    return r;
+}
+
+// Why a text PLY token breaks its property's rule (empty if it does not).
+std::string plyTokenProblem(const std::string& tok, const PlyValueRule& r) {
+    if (r.integer) {
+        const std::optional<int64_t> v = decimalIntToken(tok);
+        if (v && *v >= r.lo && *v <= r.hi) return {};
+        return "'" + tok.substr(0, 24) + "' is not a whole number from " + std::to_string(r.lo) +
+               " to " + std::to_string(r.hi);
+    }
+    if (decimalFloatToken(tok, r.limit)) return {};
+    return "'" + tok.substr(0, 24) + "' is not a finite decimal number within a " + r.range;
 }
 
 // Walks the data of an ASCII PLY file element by element, property by property, as the
@@ -696,11 +712,15 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
     uint64_t vertices = 0;  // read before the current element
     for (const HeaderInfo::PlyElement& e : info.ply) {
         const std::string name = "'" + e.name.substr(0, 24) + "'";
-        for (const HeaderInfo::PlyProperty& p : e.props)
+        std::vector<PlyValueRule> rules;
+        for (const HeaderInfo::PlyProperty& p : e.props) {
             if (p.list && !plyCountTypeRead(p.count_type))
                 return fileError(path, "element " + name + ": " + unreadCountType(p.count_type));
+            rules.push_back(plyValueRule(p.type, p.name));
+        }
         for (uint64_t k = 0; k < e.count; ++k) {
-            for (const HeaderInfo::PlyProperty& prop : e.props) {
+            for (size_t pi = 0; pi < e.props.size(); ++pi) {
+                const HeaderInfo::PlyProperty& prop = e.props[pi];
                 if (!in.next(tok))
                     return fileError(path, "the data ends inside element " + name + " " +
                                                countText(k) + " of " + countText(e.count) +
@@ -710,7 +730,7 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
                            countText(k) + ", property '" + prop.name.substr(0, 24) + "'";
                 };
                 if (!prop.list) {
-                    const std::string problem = plyTokenProblem(tok, prop.type, prop.name);
+                    const std::string problem = plyTokenProblem(tok, rules[pi]);
                     if (!problem.empty())
                         return fileError(path, at() + " (" + prop.type + "): " + problem);
                     continue;
@@ -737,7 +757,7 @@ Status scanAsciiPly(const std::string& path, size_t data_from_line, const Header
                         return fileError(path, at() + ": a list of " + countText(items) +
                                                    " items runs past the end of the file");
                     const std::string item = at() + " item " + countText(i);
-                    const std::string problem = plyTokenProblem(tok, prop.type, prop.name);
+                    const std::string problem = plyTokenProblem(tok, rules[pi]);
                     if (!problem.empty())
                         return fileError(path, item + " (" + prop.type + "): " + problem);
                     // The reader reads an index as an unsigned int, whatever the item type.
