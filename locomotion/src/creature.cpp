@@ -910,15 +910,25 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             const vec3 rest = restFoot(l, t, gp.feet_spacing);
             const world::RayHit h = g.groundBelow(rest, up, l.reach_m, l.reach_m);
             ++rays;
+            p.outcome = PlanOutcome::kWidened;
             if (h.hit && isFinite(h.point_ws) && h.tag != world::SurfaceTag::kForbidden) {
-                p.outcome = PlanOutcome::kWidened;
                 p.curve = makeSwingCurve(start, h.point_ws, up, gp.step_height_m, vec3(0.0f));
                 p.footprint_ws = h.point_ws;
                 p.normal_ws = h.normal_ws;
                 p.geometry_id = h.geometry_id;
-                ++c.failures;
-                if (ctx.metrics) ++ctx.metrics->failures;
+            } else {
+                // No walkable ground there either (a forbidden crate under the rest foot):
+                // the leg is held up over its rest foot, off the ground, rather than left
+                // stretched toward a foothold it lost (a centipede beside the playground's
+                // red crate kept a foot 8 reaches away for a minute, retrying).
+                const vec3 held = rest + up * gp.step_height_m;
+                p.curve = makeSwingCurve(start, held, up, gp.step_height_m, vec3(0.0f));
+                p.footprint_ws = held;
+                p.normal_ws = up;
+                p.geometry_id = world::kNoGeometry;
             }
+            ++c.failures;
+            if (ctx.metrics) ++ctx.metrics->failures;
         }
     };
 
@@ -967,7 +977,9 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                                     left_s + 0.5f * c.duty / tempo_now, L.target_geom[i], &r, true);
                 rays += r;
             }
-            if (ok && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f) {
+            // (A leg held up off the ground has no target to re-check.)
+            if (ok && c.lod <= LodLevel::kReduced && L.swing_progress[i] < 0.8f &&
+                L.target_geom[i] != world::kNoGeometry) {
                 const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
                                        ((c.frame + uint32_t(i)) & 7u) == 0;
                 uint32_t r = 0;

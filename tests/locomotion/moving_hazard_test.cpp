@@ -15,6 +15,7 @@
 #include "tarsus/core/rng.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
+#include "tarsus/locomotion/morphology.h"
 #include "tarsus/locomotion/planner.h"
 #include "tarsus/world/analytic_ground.h"
 #include "tarsus/world/terrain.h"
@@ -259,5 +260,75 @@ TEST_CASE("A foot under an overhang is neither lifted onto it nor counted as bur
                      << " mm, closest joint " << lowest_above * 1e3f << " mm from the ball");
         CHECK(m.penetration_mm_max <= 1.0);
         CHECK(lowest_above > -0.002f);
+    }
+}
+
+TEST_CASE("A foot whose foothold is carried off over forbidden ground is held up",
+          "[locomotion][hazard]") {
+    // A spider stands with one foot on a small walkable pad and the others on a thin
+    // forbidden slab. The pad then slides away, faster than the leg can follow, in a random
+    // direction. Nowhere is valid to step (all the ground is forbidden), so the leg must be
+    // held up off the ground within its reach, rather than left stretched toward its
+    // lost foothold; and no foot may land on the slab.
+    const Shipped sc = loadShipped("spider");
+    const CreatureDesc& c = sc.creature;
+    Rng rng(13);
+    for (int seed = 1; seed <= 6; ++seed) {
+        world::AnalyticGround g = world::AnalyticGround::plane();
+        constexpr float kSlab = 0.002f;
+        (void)g.addBox(vec3(-2.0f, 0.0f, -2.0f), vec3(2.0f, kSlab, 2.0f),
+                       world::SurfaceTag::kForbidden);
+        CrowdSettings cs;
+        cs.seed = uint64_t(seed);
+        const size_t leg = size_t(rng.uniform(0.0f, float(c.legs.size()) - 0.01f));
+        // Where that foot stands: spawn once without the pad.
+        vec3 foot(0.0f);
+        {
+            Crowd probe(g, cs);
+            auto id = probe.spawn(c, sc.gait, SpawnDesc{vec3(0.0f), 0.0f, vec3(0, 1, 0)});
+            REQUIRE(id.ok());
+            foot = probe.pose(*id).leg(leg).target_ws;
+        }
+        const uint32_t pad = g.addBox(vec3(foot.x - 0.02f, 0.0f, foot.z - 0.02f),
+                                      vec3(foot.x + 0.02f, 2.0f * kSlab, foot.z + 0.02f),
+                                      world::SurfaceTag::kWalkable);
+        Crowd crowd(g, cs);
+        auto id = crowd.spawn(c, sc.gait, SpawnDesc{vec3(0.0f), 0.0f, vec3(0, 1, 0)});
+        REQUIRE(id.ok());
+        const float a = rng.uniform(0.0f, kTwoPi);
+        const vec3 dir(std::cos(a), 0.0f, std::sin(a));
+        const float reach = legReach(c.legs[leg]);
+        int stretched_run = 0, longest_stretched = 0, slab_landings = 0;
+        bool was_swing = false;
+        for (int f = 1; f <= 180; ++f) {
+            // 3 leg reaches a second, for half a second, then it stays away.
+            g.setBoxOffset(pad, dir * (3.0f * reach * std::min(0.5f, float(f) * kDt)));
+            crowd.step(kDt);
+            const PoseView p = crowd.pose(*id);
+            for (size_t i = 0; i < p.leg_count; ++i) {
+                const LegPoseView l = p.leg(i);
+                if (i == leg) {
+                    const bool stretched =
+                        l.in_stance && glm::length(l.target_ws - l.joints_ws[0]) > 1.02f * reach;
+                    stretched_run = stretched ? stretched_run + 1 : 0;
+                    longest_stretched = std::max(longest_stretched, stretched_run);
+                    if (was_swing && l.in_stance)
+                        slab_landings += l.target_ws.y <= kSlab + 1e-4f &&
+                                         glm::length(vec2(l.target_ws.x, l.target_ws.z)) < 1.9f;
+                    was_swing = !l.in_stance;
+                }
+            }
+        }
+        const PoseView p = crowd.pose(*id);
+        const LegPoseView l = p.leg(leg);
+        INFO("seed " << seed << ", leg " << leg << ": longest stretched run " << longest_stretched
+                     << " frames, foot at the end " << l.target_ws.x << " " << l.target_ws.y << " "
+                     << l.target_ws.z << ", " << glm::length(l.target_ws - l.joints_ws[0]) / reach
+                     << " reaches from the hip");
+        CHECK(longest_stretched <= 3);
+        CHECK(slab_landings == 0);
+        CHECK(glm::length(l.target_ws - l.joints_ws[0]) <= reach);
+        CHECK(l.target_ws.y > kSlab);
+        CHECK(crowd.metrics().nan_count == 0);
     }
 }
