@@ -23,6 +23,7 @@
 
 using namespace tarsus;
 using namespace tarsus::loco;
+using test::flatWorld;
 using test::loadShipped;
 using test::Shipped;
 
@@ -48,18 +49,6 @@ public:
 private:
     const world::GroundQuery& g_;
 };
-
-std::unique_ptr<world::World> flatWorld(float size) {
-    world::TerrainSettings s;
-    s.kind = world::TerrainKind::kFlat;
-    s.size_m = size;
-    s.cells = 8;
-    auto t = world::Terrain::generate(s);
-    REQUIRE(t.ok());
-    auto w = std::make_unique<world::World>();
-    REQUIRE(w->setTerrain(t->mesh()).ok());
-    return w;
-}
 
 // Distance from p to the segment a-b.
 float segmentDistance(const vec3& p, const vec3& a, const vec3& b) {

@@ -33,6 +33,7 @@ namespace {
 
 constexpr float kDt = 1.0f / 60.0f;
 
+using test::flatWorld;
 using test::loadShipped;
 using test::Shipped;
 
@@ -51,18 +52,6 @@ struct Footprint {
         return glm::length(d);
     }
 };
-
-std::unique_ptr<world::World> flatWorld(float size_m) {
-    world::TerrainSettings ts;
-    ts.kind = world::TerrainKind::kFlat;
-    ts.size_m = size_m;
-    ts.cells = 8;
-    auto terrain = world::Terrain::generate(ts);
-    REQUIRE(terrain.ok());
-    auto w = std::make_unique<world::World>();
-    REQUIRE(w->setTerrain(terrain->mesh()).ok());
-    return w;
-}
 
 uint32_t addFootprint(world::World& w, const Footprint& f) {
     world::ObstacleDesc d;

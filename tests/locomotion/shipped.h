@@ -1,15 +1,18 @@
 #pragma once
 // A shipped creature (assets/creatures/NAME.json) with its default gait, loaded through
-// tarsus::io, for the locomotion tests that walk real creatures.
+// tarsus::io, and a flat Embree world, for the locomotion tests that walk real creatures.
 
 #include <catch2/catch.hpp>
 
+#include <memory>
 #include <string>
 
 #include "tarsus/io/assets.h"
 #include "tarsus/io/creature_file.h"
 #include "tarsus/locomotion/gait_desc.h"
 #include "tarsus/locomotion/morphology.h"
+#include "tarsus/world/terrain.h"
+#include "tarsus/world/world.h"
 
 namespace tarsus::loco::test {
 
@@ -27,6 +30,19 @@ inline Shipped loadShipped(const std::string& name) {
     INFO(c->default_gait << ": " << (g.ok() ? std::string() : g.error()));
     REQUIRE(g.ok());
     return {*c, *g};
+}
+
+// A flat terrain of size_m x size_m in an uncommitted World (add obstacles, then commit).
+inline std::unique_ptr<world::World> flatWorld(float size_m) {
+    world::TerrainSettings ts;
+    ts.kind = world::TerrainKind::kFlat;
+    ts.size_m = size_m;
+    ts.cells = 8;
+    auto terrain = world::Terrain::generate(ts);
+    REQUIRE(terrain.ok());
+    auto w = std::make_unique<world::World>();
+    REQUIRE(w->setTerrain(terrain->mesh()).ok());
+    return w;
 }
 
 }  // namespace tarsus::loco::test
