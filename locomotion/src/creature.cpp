@@ -47,6 +47,8 @@ constexpr float kCarriedAwayReach = 1.2f;
 // this many of its swing durations: it rises slowly at first (ease-in), so a foot that
 // lifted with 0.6 of a swing to spare still had its shin hit.
 constexpr float kHazardLead = 1.0f;
+// Gait cycles after which a leg held down for static support lifts anyway.
+constexpr float kMaxHeldCycles = 1.5f;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -678,12 +680,15 @@ void stageGait(Creature& c, const StageContext& ctx) {
         if (!want) continue;
         // Static support: a tripod at least with 6 legs or more; otherwise the COM must
         // stay inside the remaining support polygon unless it is not inside it now either.
-        // A blocked leg (its knee held against the ground it cannot clear) skips the
-        // polygon test: a knee driven into a boulder is worse than a moment of dynamic
-        // balance, and the tripod rule still holds.
+        // A blocked leg (its knee held against the ground it cannot clear), or one held
+        // down for kMaxHeldCycles already, skips the polygon test: a knee driven into a
+        // boulder, or a creature stalled for good, is worse than a moment of dynamic
+        // balance, and the tripod rule still holds. (An ant up a ramp kept its last rear
+        // foot at the bottom for 3 cycles: lifting it would have left the centre of mass
+        // outside the other five, and that foot held the body back.)
         bool allowed = true;
         if (n >= 6 && stance - 1 < 3) allowed = false;
-        if (allowed && n >= 3 && !(f & kLegBlocked)) {
+        if (allowed && n >= 3 && !(f & kLegBlocked) && L.stance_cycles[i] < kMaxHeldCycles) {
             bool now = false;
             const bool after = supportedWithout(i, &now);
             if (now && !after) allowed = false;
