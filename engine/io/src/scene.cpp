@@ -519,11 +519,29 @@ bool connectedGround(const world::GroundQuery& ground, const vec3& from, const v
     return true;
 }
 
+// Is the ground around a spot (16 samples on a circle of `radius`) nowhere higher than
+// the spot's own ground by more than `max_rise`? A spot beside a steep wall put a robot5's
+// legs 0.2 m into the hillside from its first frame, for good. (A wall's face gets no
+// closer than 0.98 of the radius unseen, a right-angled corner 0.78.)
+bool clearFooting(const world::GroundQuery& ground, const vec3& at, float radius, float max_rise) {
+    const vec3 up(0.0f, 1.0f, 0.0f);
+    const world::RayHit c = ground.groundBelow(at, up, 1000.0f, 1000.0f);
+    if (!c.hit) return false;
+    for (int k = 0; k < 16; ++k) {
+        const float a = kTwoPi * float(k) / 16.0f;
+        const vec3 q = at + vec3(std::cos(a), 0.0f, std::sin(a)) * radius;
+        const world::RayHit h = ground.groundBelow(q, up, 1000.0f, 1000.0f);
+        if (h.hit && h.point_ws.y - c.point_ws.y > max_rise) return false;
+    }
+    return true;
+}
+
 // A group's spots, relative to its position: the rows x cols block around it first (in
 // order), then, for any block spot whose ground is not connected to the centre's
-// (connectedGround), the nearest free lattice spot outside the block that is. When too
-// few spots qualify within three times the block's width, the rest keep their block
-// spot (as placed before this check existed).
+// (connectedGround) or has a wall beside it (clearFooting: ground higher by half a leg
+// within a third of the spacing), the nearest free lattice spot outside the block that
+// is fine. When too few spots qualify within three times the block's width, the rest keep
+// their block spot (as placed before these checks existed).
 std::vector<vec3> groupOffsets(const world::GroundQuery& ground, const vec3& centre, int count,
                                float spacing, float max_rise, bool check) {
     const int cols = int(std::ceil(std::sqrt(double(count))));
@@ -536,9 +554,13 @@ std::vector<vec3> groupOffsets(const world::GroundQuery& ground, const vec3& cen
     out.reserve(size_t(count));
     for (int k = 0; k < count; ++k) out.push_back(at(k % cols, k / cols));
     if (!check || !ground.groundBelow(centre, vec3(0, 1, 0), 1000.0f, 1000.0f).hit) return out;
+    const auto fine = [&](const vec3& offset) {
+        return connectedGround(ground, centre, centre + offset, max_rise) &&
+               clearFooting(ground, centre + offset, spacing / 3.0f, 0.5f * max_rise);
+    };
     std::vector<int> bad;
     for (int k = 0; k < count; ++k)
-        if (!connectedGround(ground, centre, centre + out[size_t(k)], max_rise)) bad.push_back(k);
+        if (!fine(out[size_t(k)])) bad.push_back(k);
     if (bad.empty()) return out;
     // Candidates outside the block, nearest first (ties in lattice order).
     std::vector<std::pair<float, vec3>> extra;
@@ -553,9 +575,7 @@ std::vector<vec3> groupOffsets(const world::GroundQuery& ground, const vec3& cen
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     size_t next = 0;
     for (const int k : bad) {
-        while (next < extra.size() &&
-               !connectedGround(ground, centre, centre + extra[next].second, max_rise))
-            ++next;
+        while (next < extra.size() && !fine(extra[next].second)) ++next;
         if (next == extra.size()) break;
         out[size_t(k)] = extra[next++].second;
     }

@@ -367,6 +367,56 @@ TEST_CASE("buildWorld and spawnScene", "[io][scene][world]") {
     }
 }
 
+TEST_CASE("spawnScene keeps a group off the foot of a wall beside it", "[io][scene][spawn]") {
+    // A tall walkable block (1 m, far more than half a spider's leg) beside a group: no
+    // member is placed within (about) a third of the spacing of its walls, where its legs
+    // would start inside them; none on its top (not connected); every member once.
+    auto spider = loadCreatureRef("spider", ".", kAssets);
+    REQUIRE(spider.ok());
+    const float diameter = footprintDiameter(*spider);
+    int moved = 0;
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        Rng rng(seed * 7u + 1u);
+        INFO("seed " << seed);
+        world::AnalyticGround ground = world::AnalyticGround::plane();
+        const float x0 = rng.uniform(-1.0f, 1.0f), w = rng.uniform(1.0f, 3.0f);
+        ground.addBox(vec3(x0, 0, -2), vec3(x0 + w, 1.0f, 2), world::SurfaceTag::kWalkable);
+        SceneDesc scene;
+        SceneSpawn sp;
+        sp.creature = "spider";
+        sp.count = 9 + int(rng.below(40));
+        const float spacing = 1.5f * diameter;
+        // The group's centre on the ground, at most a row or two from the block.
+        sp.position_ws = vec3(x0 - rng.uniform(0.4f, 2.0f) * spacing, 0, rng.uniform(-1, 1));
+        scene.spawns.push_back(sp);
+        loco::Crowd crowd(ground, loco::CrowdSettings{});
+        auto ids = spawnScene(scene, crowd, ground, kAssets);
+        CAPTURE(ids.ok() ? std::string() : ids.error());
+        REQUIRE(ids.ok());
+        REQUIRE(crowd.size() == size_t(sp.count));
+        // The spot's ring of 16 samples keeps a wall's corner at 0.78 of its radius at
+        // least (a face at 0.98).
+        const float clear = 0.78f * spacing / 3.0f;
+        for (size_t a = 0; a < ids->size(); ++a) {
+            const vec3 p = crowd.position((*ids)[a]);
+            CAPTURE(p.x, p.y, p.z);
+            REQUIRE(p.y < 0.5f);  // on the ground, not the block's top
+            // Horizontal distance to the block.
+            const float dx = std::max({x0 - p.x, 0.0f, p.x - (x0 + w)});
+            const float dz = std::max({-2.0f - p.z, 0.0f, p.z - 2.0f});
+            CHECK(std::hypot(dx, dz) >= clear);
+            for (size_t b = 0; b < a; ++b) {
+                const vec3 q = crowd.position((*ids)[b]);
+                REQUIRE(glm::length(vec2(p.x - q.x, p.z - q.z)) > 0.5f * spacing);
+            }
+        }
+        // The block is in the way of the plain grid (the property is not vacuous).
+        const int cols = int(std::ceil(std::sqrt(double(sp.count))));
+        moved += sp.position_ws.x + 0.5f * spacing * float(cols - 1) > x0 - clear;
+    }
+    CHECK(moved >= 6);
+}
+
 TEST_CASE("spawnScene keeps a group out of a pit beside it", "[io][scene][spawn]") {
     // A plateau at height 0 over a floor at -3, cut by a crevasse across x: a group whose
     // grid would reach into the crevasse has no member down there, every member is
