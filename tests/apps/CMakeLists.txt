@@ -26,7 +26,8 @@ if(TARGET tarsus-demo)
   add_test(NAME tarsus-demo:smoke-png
            COMMAND tarsus-png-check ${shot} --size 960x540 --nonuniform
                    --color ff00ff --tolerance 30 --min-pixels 20)
-  set_tests_properties(tarsus-demo:smoke-run PROPERTIES TIMEOUT 300 FIXTURES_SETUP demo_png)
+  set_tests_properties(tarsus-demo:smoke-run PROPERTIES TIMEOUT 300 FIXTURES_SETUP demo_png
+                                                   RESOURCE_LOCK xvfb)
   if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
     # Mesa's unloaded driver leaks unattributable bytes: see tests/engine/render/CMakeLists.txt.
     set_tests_properties(tarsus-demo:smoke-run PROPERTIES

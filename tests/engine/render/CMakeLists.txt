@@ -6,7 +6,9 @@ tarsus_test(tarsus-render-tests
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME tarsus-render-tests:gl
          COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" $<TARGET_FILE:tarsus-render-tests> "[gl]")
-set_tests_properties(tarsus-render-tests:gl PROPERTIES TIMEOUT 300)
+# xvfb-run -a picks the first display without a lock file: two started at once can pick
+# the same one, so the tests that start a virtual X server never run together.
+set_tests_properties(tarsus-render-tests:gl PROPERTIES TIMEOUT 300 RESOURCE_LOCK xvfb)
 # Under AddressSanitizer, Mesa's software driver is unloaded before LeakSanitizer runs,
 # so its small allocations (2 × 56 bytes per window) show as "<unknown module>" and no
 # suppression can name them: leak detection is off for the window tests only (ASan's
