@@ -49,9 +49,29 @@ bool fitPlane(std::span<const vec3> pts, const vec3& up, const vec3& center, flo
                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
         x[k] = dk / det;
     }
+    // Nearly collinear feet (a strip narrower than kMinAspect of its length) do not fix a
+    // plane either: its tilt across the strip is noise, and extrapolated to the body's
+    // centre it threw a beetle's pelvis 0.7 m down in a frame (feet on a platform 2 cm
+    // above the ground and one beside it).
+    const double n_pts = s[0][0];
+    const double mu = s[0][1] / n_pts, mv = s[0][2] / n_pts;
+    const double cuu = s[1][1] / n_pts - mu * mu, cvv = s[2][2] / n_pts - mv * mv,
+                 cuv = s[1][2] / n_pts - mu * mv;
+    const double half_tr = 0.5 * (cuu + cvv);
+    const double root = std::sqrt(std::max(0.0, half_tr * half_tr - (cuu * cvv - cuv * cuv)));
+    constexpr double kMinAspect = 0.1;
+    if (!(half_tr - root >= kMinAspect * kMinAspect * (half_tr + root))) return false;
     const vec3 n = safeNormalize(up - e1 * float(x[1]) - e2 * float(x[2]), up);
     if (!isFinite(n) || !std::isfinite(x[0])) return false;
-    *h_out = float(x[0]);
+    // Beyond the feet's hull the plane is extrapolated: its height there stays within the
+    // feet's own range of heights, widened by that range on each side.
+    double lo = 1e300, hi = -1e300;
+    for (const vec3& p : pts) {
+        const double hp = glm::dot(p - center, up);
+        lo = std::min(lo, hp);
+        hi = std::max(hi, hp);
+    }
+    *h_out = float(std::clamp(x[0], 2.0 * lo - hi, 2.0 * hi - lo));
     *n_out = n;
     return true;
 }

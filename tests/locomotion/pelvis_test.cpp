@@ -40,6 +40,48 @@ TEST_CASE("fitPlane", "[locomotion][pelvis]") {
         CHECK_FALSE(fitPlane(line, vec3(0, 1, 0), vec3(0), &h, &n));
         CHECK(h == 7.0f);
     }
+    SECTION("nearly collinear feet fix no plane; the height stays near the feet's") {
+        // Three or four feet in a strip, some on a platform a little above the others (a
+        // beetle stepping off a moving platform): a plane through them, extrapolated to a
+        // centre off the strip, put the body far below its feet.
+        int refused = 0, fitted_n = 0;
+        for (int seed = 0; seed < 400; ++seed) {
+            const vec3 up = rng.unitVector();
+            const vec3 a = anyPerpendicular(up), b = glm::cross(up, a);
+            const float len = rng.uniform(0.05f, 1.0f);
+            const float width = len * rng.uniform(0.0f, 0.3f);
+            const vec3 center =
+                a * rng.uniform(-1.0f, 1.0f) * len + b * rng.uniform(0.5f, 2.0f) * len;
+            std::vector<vec3> pts;
+            const int count = 3 + int(rng.uniform(0.0f, 2.0f));
+            float lo = 1e30f, hi = -1e30f;
+            for (int i = 0; i < count; ++i) {
+                const float lift = rng.uniform(0.0f, 1.0f) < 0.5f ? 0.02f * len : 0.0f;
+                pts.push_back(a * rng.uniform(-0.5f, 0.5f) * len +
+                              b * rng.uniform(-0.5f, 0.5f) * width + up * lift);
+                lo = std::min(lo, lift);
+                hi = std::max(hi, lift);
+            }
+            float h = 0.0f;
+            vec3 n(0.0f);
+            if (!fitPlane(pts, up, center, &h, &n)) {
+                ++refused;
+                continue;
+            }
+            ++fitted_n;
+            INFO("seed " << seed << ": width/length " << width / len << ", h " << h);
+            CHECK(h >= lo - (hi - lo) - 1e-5f * len);
+            CHECK(h <= hi + (hi - lo) + 1e-5f * len);
+            CHECK(glm::dot(n, up) > 0.0f);
+        }
+        // Strips narrower than a tenth of their length are refused; wider ones fit.
+        CHECK(refused > 50);
+        CHECK(fitted_n > 50);
+        const std::vector<vec3> strip = {vec3(0, 0, 0), vec3(1, 0.02f, 0.01f), vec3(2, 0, -0.01f)};
+        float h = 7.0f;
+        vec3 n(0.0f);
+        CHECK_FALSE(fitPlane(strip, vec3(0, 1, 0), vec3(1, 0, 1), &h, &n));
+    }
 }
 
 TEST_CASE("updatePelvis", "[locomotion][pelvis]") {

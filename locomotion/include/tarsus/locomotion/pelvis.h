@@ -22,7 +22,9 @@ struct PelvisSettings {
 
 /// Least-squares plane through points (height along up as a linear function of the two
 /// in-plane coordinates). Returns false (and leaves outputs) with fewer than 3 points or
-/// collinear ones. The normal is unit and on up's side.
+/// nearly collinear ones (spread across less than a tenth of their spread along). The
+/// normal is unit and on up's side; the height at the centre stays within the points'
+/// range of heights widened by that range on each side (a centre far off their hull).
 bool fitPlane(std::span<const vec3> points_ws, const vec3& up_ws, const vec3& center_ws,
               float* height_at_center_m, vec3* normal_ws);
 
