@@ -49,6 +49,12 @@ constexpr float kCarriedAwayReach = 1.2f;
 constexpr float kHazardLead = 1.0f;
 // Gait cycles after which a leg held down for static support lifts anyway.
 constexpr float kMaxHeldCycles = 1.5f;
+// A joint of a planted leg pressed against the ground (within 1% of the reach of its
+// floor) whose two sub-chains, hip to joint and joint to foot, span more than this
+// fraction of the reach has no room left to rise: the body stops carrying the hip away
+// from the foot (an ant's knee on a boulder's shoulder, pushed out each frame until the
+// leg ran out of bend, then left 17 mm inside).
+constexpr float kPinRoom = 0.97f;
 
 vec3 transformPoint(const mat4& m, const vec3& p) { return vec3(m * vec4(p, 1.0f)); }
 
@@ -211,6 +217,8 @@ void LegArrays::allocate(const CreatureModel& m) {
         carve(ik_target_ws, n);
         carve(prev_hip_ws, n);
         carve(prev_target_ws, n);
+        carve(clear_hip_ws, n);
+        carve(pin_hip_ws, n);
         carve(trail_ws, nt);
         carve(trail_up_ws, nt);
         carve(offset_from, n);
@@ -366,6 +374,7 @@ void resetLegsToRest(Creature& c, const world::GroundQuery& g) {
         L.swing_cycles[i] = 0.3f;
         L.retry_cycles[i] = 0.0f;
         L.hip_floor_m[i] = -1e30f;
+        L.clear_hip_ws[i] = L.pin_hip_ws[i] = vec3(1e30f);
         L.planted_ws[i] = foot;
         L.planted_geom[i] = h.hit ? h.geometry_id : world::kNoGeometry;
         L.target_geom[i] = L.planted_geom[i];
@@ -608,6 +617,22 @@ void stageGait(Creature& c, const StageContext& ctx) {
     if (max_ext > 0.85f)
         c.ctrl.speed_scale =
             std::min(c.ctrl.speed_scale, std::clamp((0.97f - max_ext) / 0.12f, 0.1f, 1.0f));
+    // So do swing targets the body would leave nearly out of reach at touch-down, at its
+    // present velocity: it was planned for the body's velocity at lift-off, and a body
+    // that sped up again after a stop left a crab's foot at 0.98 of its reach, its knee
+    // inside the boulder it stepped on.
+    float max_td = 0.0f;
+    for (size_t i = 0; i < n; ++i) {
+        if (!(L.flags[i] & kLegSwing) || L.curve[i].target_ws.x > 1e29f) continue;
+        const LegModel& l = m.legs[i];
+        const float left_s =
+            (1.0f - L.swing_progress[i]) * L.swing_cycles[i] / std::max(c.tempo_hz, g.tempo_min_hz);
+        const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs) + c.ctrl.velocity_ws * left_s;
+        max_td = std::max(max_td, glm::length(L.curve[i].target_ws - hip) / l.reach_m);
+    }
+    if (max_td > 0.93f && std::isfinite(max_td))
+        c.ctrl.speed_scale =
+            std::min(c.ctrl.speed_scale, std::clamp((0.99f - max_td) / 0.06f, 0.1f, 1.0f));
 
     const int max_settle = std::max(1, int(n) / 3);
     for (size_t i = 0; i < n; ++i) {
@@ -657,12 +682,15 @@ void stageGait(Creature& c, const StageContext& ctx) {
         }
         bool want = false;
         float swing_cycles = 1.0f - c.duty;
+        // Blocked, or pinned (a knee on the ground with no room left: the body waits for it).
+        const bool stuck = (f & kLegBlocked) || L.pin_hip_ws[i].x < 1e29f;
         if (c.walking) {
             const float offset = blendPhase(L.offset_from[i], L.offset_to[i], blend);
             const float phi = wrap01(c.phase + offset);
             const bool due = phi >= c.duty && L.stance_cycles[i] >= 0.6f * c.duty;
-            const bool urgent =
-                (extension > 0.9f || (f & kLegBlocked)) && L.stance_cycles[i] >= 0.25f * c.duty;
+            // (A leg that touched down blocked steps again at once.)
+            const bool urgent = (extension > 0.9f || stuck) &&
+                                (L.stance_cycles[i] >= 0.25f * c.duty || (f & kLegBlocked));
             want = due || urgent;
             if (due)
                 swing_cycles = std::clamp(1.0f - phi, 0.6f * (1.0f - c.duty), 1.0f - c.duty);
@@ -673,7 +701,7 @@ void stageGait(Creature& c, const StageContext& ctx) {
             const float err = glm::length(projectOnPlane(L.planted_ws[i] - rest, up));
             // A leg planted out of reach (the body stopped short of where the step was
             // planned for) re-steps at once.
-            want = (err > 0.12f * m.leg_span_m || extension > 0.9f || (f & kLegBlocked)) &&
+            want = (err > 0.12f * m.leg_span_m || extension > 0.9f || stuck) &&
                    (L.stance_cycles[i] >= 0.3f || extension > 0.97f) && swinging < max_settle;
             swing_cycles = 1.0f - g.duty_slow;
         }
@@ -695,9 +723,10 @@ void stageGait(Creature& c, const StageContext& ctx) {
         }
         if (!allowed) {
             f |= kLegHeld;
-            // A held leg whose knee is already against the ground (blocked) stops the
-            // body while another leg is in the air to take over; otherwise it creeps.
-            c.ctrl.speed_scale = (f & kLegBlocked) && swinging > 0 ? 0.0f
+            // A held leg whose knee is already against the ground (blocked or pinned)
+            // stops the body while another leg is in the air to take over; otherwise it
+            // creeps.
+            c.ctrl.speed_scale = stuck && swinging > 0 ? 0.0f
                                  : extension > 0.93f
                                      ? 0.1f
                                      : std::max(0.3f, c.ctrl.speed_scale - 3.0f * dt);
@@ -841,6 +870,7 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
         r.start_ws = start;
         r.nominal_ws = restFoot(l, mid, gp.feet_spacing);
         r.hip_touchdown_ws = bodyPoint(td, l.hip_bs);
+        r.hip_liftoff_ws = bodyPoint(now, l.hip_bs);
         r.hip_stance_end_ws = bodyPoint(end, l.hip_bs);
         r.body_center_ws = td.position_ws;
         r.body_right_ws = td.orientation_ws * vec3(1, 0, 0);
@@ -1126,6 +1156,19 @@ void stagePelvis(Creature& c, const StageContext& ctx) {
         // carried out of reach. A body riding a platform is not pulled back toward feet
         // on the ground beside it either: those lift (the pull made a beetle on the
         // playground's platform jump 5 cm back in a frame, out of its riding feet's reach).
+        // A leg pinned by its knee on the ground (pinLeg) holds its hip where it was, when
+        // that is close; the reach bound below still applies.
+        for (size_t i = 0; i < m.legs.size() && !c.riding; ++i) {
+            const LegModel& l = m.legs[i];
+            if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0 ||
+                !(L.pin_hip_ws[i].x < 1e29f))
+                continue;
+            const vec3 hip = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs;
+            const vec3 back = L.pin_hip_ws[i] - hip;
+            if (!isFinite(back) || glm::length(back) > 0.1f * l.reach_m) continue;
+            c.ctrl.root_ws += projectOnPlane(back, up);
+            c.pelvis.height_m += glm::dot(back, up);
+        }
         for (int pass = 0; pass < 2 && !c.riding; ++pass)
             for (size_t i = 0; i < m.legs.size(); ++i) {
                 const LegModel& l = m.legs[i];
@@ -1169,6 +1212,35 @@ bool underOverhang(const world::GroundQuery& g, const vec3& joint, const vec3& u
     return h.hit && h.distance_m < depth_m - std::max(1e-4f, 0.05f * depth_m);
 }
 
+// After the ground-aware solve of leg i (`ground`: the tangent plane under each joint,
+// w < -1e29 where none): may the body carry the hip farther from the planted foot? Not
+// when a joint pressed against the ground has no room left to rise (kPinRoom), nor when
+// the leg is blocked: then the body holds the hip where the last stance solve that kept
+// every joint out had it (stagePelvis moves it back), and the leg steps early.
+void pinLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec4* ground) {
+    LegArrays& L = c.legs;
+    const LegModel& l = c.model->legs[i];
+    if (L.flags[i] & kLegSwing) {
+        L.clear_hip_ws[i] = L.pin_hip_ws[i] = vec3(1e30f);
+        return;
+    }
+    if (L.flags[i] & kLegBlocked) {
+        L.pin_hip_ws[i] = L.clear_hip_ws[i];
+        return;
+    }
+    const size_t nb = l.bone_count;
+    const float near = 0.01f * l.reach_m;
+    float span = 0.0f;
+    for (size_t k = 1; k < nb; ++k) {
+        const vec3 n(ground[k]);
+        if (!(ground[k].w > -1e29f) || glm::dot(ch.joints_ws[k], n) > ground[k].w + near) continue;
+        span = std::max(span, glm::length(ch.joints_ws[k] - ch.joints_ws[0]) +
+                                  glm::length(ch.joints_ws[nb] - ch.joints_ws[k]));
+    }
+    L.clear_hip_ws[i] = ch.joints_ws[0];
+    L.pin_hip_ws[i] = span > kPinRoom * l.reach_m ? ch.joints_ws[0] : vec3(1e30f);
+}
+
 // Probes the ground under the interior joints of leg i (one batch) and pushes the joints
 // that are below it back out, three times at most (a pushed joint moves sideways, perhaps
 // over a higher surface), every frame the leg is solved (skipping frames lets the
@@ -1191,6 +1263,19 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
     world::RayHit h[6];
     float err = glm::length(ch.joints_ws[nb] - target);
     c.legs.flags[i] &= uint8_t(~kLegBlocked);
+    // The least buried pose probed so far (deepest joint below the ground straight above
+    // it): a push can move a joint sideways under higher ground (a crab's coxa pushed
+    // along a boulder's flank ended 14 mm deeper), and a leg that stays blocked keeps the
+    // best of its rounds, not the last.
+    vec3 best_j[7];
+    quat best_f[6];
+    float best_depth = 1e30f, depth_now = 0.0f;
+    auto keepBest = [&] {
+        if (!(best_depth < depth_now)) return;
+        for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = best_j[k];
+        for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = best_f[k];
+        err = glm::length(ch.joints_ws[nb] - target);
+    };
     for (int round = 0; round <= 3; ++round) {
         const size_t nr = nb - 1;
         for (size_t k = 1; k < nb; ++k) {
@@ -1201,6 +1286,7 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
         g.raycastBatch(std::span<const world::Ray>(r, nr), std::span<world::RayHit>(h, nr));
         *rays += nr;
         bool lift = false;
+        depth_now = 0.0f;
         floor_m[0] = floor_m[nb] = -1e30f;
         ground[0] = ground[nb] = vec4(up, -1e30f);
         for (size_t k = 1; k < nb; ++k) {
@@ -1210,6 +1296,7 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             if (!hk.hit || !isFinite(hk.point_ws)) continue;
             const float depth = glm::dot(hk.point_ws - ch.joints_ws[k], up);
             if (depth > 0.0f && underOverhang(g, ch.joints_ws[k], up, depth, rays)) continue;
+            depth_now = std::max(depth_now, depth);
             const float margin =
                 std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
             floor_m[k] = glm::dot(hk.point_ws, up) + margin;
@@ -1221,10 +1308,16 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             lift |= glm::dot(ch.joints_ws[k], n) < ground[k].w - tolerance_m;
         }
         if (round == 0) c.legs.hip_floor_m[i] = nb >= 2 ? floor_m[1] : -1e30f;
+        if (depth_now < best_depth) {
+            best_depth = depth_now;
+            for (size_t k = 0; k <= nb; ++k) best_j[k] = ch.joints_ws[k];
+            for (size_t k = 0; k < nb; ++k) best_f[k] = ch.frames_ws[k];
+        }
         if (!lift) break;
         if (round == 3) {
             // Still under after three pushes: ask for an early step.
             c.legs.flags[i] |= kLegBlocked;
+            keepBest();
             break;
         }
         vec3 keep_j[7];
@@ -1237,8 +1330,31 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
         };
         const float limit = std::max(err, 5.0f * tolerance_m);
         const std::span<const vec4> planes_ground(ground, nb + 1);
+        // A solve can end on its target with a joint still inside (a bone along the
+        // plane's normal turns about its neighbours without leaving the half-space): that
+        // is a failure too.
+        const float under_tol = std::max(tolerance_m, 0.002f * l.reach_m);
+        auto under = [&](std::span<const vec4> pl) {
+            for (size_t k = 1; k < nb; ++k)
+                if (glm::dot(ch.joints_ws[k], vec3(pl[k])) < pl[k].w - under_tol) return true;
+            return false;
+        };
+        // The first solve on its target, inside or not: taken when no other clears (the
+        // planes are only the ground's tangents under where the joints were, and the next
+        // round's probe judges it).
+        vec3 first_j[7];
+        quat first_f[6];
+        float first_e = -1.0f;
+        auto note = [&](float e) {
+            if (first_e >= 0.0f || e > limit) return;
+            first_e = e;
+            for (size_t k = 0; k <= nb; ++k) first_j[k] = ch.joints_ws[k];
+            for (size_t k = 0; k < nb; ++k) first_f[k] = ch.frames_ws[k];
+        };
         float e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16);
-        if (e > limit && nb >= 3) {
+        bool inside = under(planes_ground);
+        note(e);
+        if ((e > limit || inside) && nb >= 3) {
             // The joint cannot rise where it is (an ankle out over a higher step than the
             // foot's): stand the last segment up from the foot (straight up, then leaning
             // toward the hip) and lift the rest.
@@ -1247,10 +1363,12 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
                 restore();
                 const vec3 dir = safeNormalize(up * std::cos(a) + in * std::sin(a), up);
                 e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16, &dir);
-                if (e <= limit) break;
+                inside = under(planes_ground);
+                note(e);
+                if (e <= limit && !inside) break;
             }
         }
-        if (e > limit) {
+        if (e > limit || inside) {
             // Not over it, then: out of its side (a post, a crate's wall). For each buried
             // joint, the bone coming from the hip side (or from the foot) meets the
             // obstacle's face; keep the joint outside that face.
@@ -1279,26 +1397,53 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             }
             if (any_side) {
                 restore();
-                e = liftLegOutside(ch, target, up, std::span<const vec4>(planes, nb + 1),
-                                   tolerance_m, 16);
+                const std::span<const vec4> pl(planes, nb + 1);
+                e = liftLegOutside(ch, target, up, pl, tolerance_m, 16);
+                inside = under(pl);
+                note(e);
             }
         }
-        if (e > limit && swinging && e <= kSwingLiftSlack * l.reach_m) {
+        if (swinging && inside) {
+            // A swinging foot touches nothing: it may rise off its arc until the leg
+            // clears the ground (a crab's ankle stayed in a boulder's flank just after
+            // lift-off, its shin along the slope's normal).
+            for (float rise : {0.1f, 0.2f}) {
+                restore();
+                const vec3 t = target + up * (rise * l.reach_m);
+                if (liftLegOutside(ch, t, up, planes_ground, tolerance_m, 16) <= limit &&
+                    !under(planes_ground)) {
+                    e = glm::length(ch.joints_ws[nb] - target);
+                    inside = false;
+                    break;
+                }
+            }
+        }
+        if (inside && first_e >= 0.0f) {
+            for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = first_j[k];
+            for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = first_f[k];
+            e = first_e;
+            inside = false;
+        }
+        if (e > limit && !inside && swinging && e <= kSwingLiftSlack * l.reach_m) {
             // A swinging foot touches nothing: clearing the ground comes before following
             // the arc exactly (a leg lifting off a flank with its knee in the slope).
             err = e;
             continue;
         }
+        if (inside) e = std::max(e, 2.0f * limit + tolerance_m);
         if (e > limit) {
             // The floors cannot all be met with the foot on its target (the foot is too
             // far from the hip past an edge, or the hip itself is too low): keep the solved
             // pose rather than drag the foot, and ask for an early step.
             restore();
+            keepBest();
             c.legs.flags[i] |= kLegBlocked;
+            pinLeg(c, i, ch, ground);
             return err;
         }
         err = e;
     }
+    pinLeg(c, i, ch, ground);
     return err;
 }
 
@@ -1332,7 +1477,11 @@ void stageIk(Creature& c, const StageContext& ctx) {
         const ik::ChainView ch = c.chain(i);
         const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs);
         const vec3 target = L.ik_target_ws[i];
-        if (coarse) L.hip_floor_m[i] = -1e30f;  // no ground-aware solve at this detail
+        if (coarse) {
+            // No ground-aware solve at this detail.
+            L.hip_floor_m[i] = -1e30f;
+            L.clear_hip_ws[i] = L.pin_hip_ws[i] = vec3(1e30f);
+        }
         const vec3 dhip = hip - ch.joints_ws[0];
         const size_t nb = l.bone_count;
         for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] += dhip;

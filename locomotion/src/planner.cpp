@@ -27,6 +27,12 @@ namespace {
 
 constexpr int kMaxCandidates = 1 + 4 * 12 + 16;  // rings x sectors cap, plus fallback
 constexpr int kCurveSamples = 8;
+// An arc may take the foot up to this fraction of the reach from the moving hip.
+constexpr float kArcReach = 0.98f;
+// What an arc beyond that adds to its couple's cost (a footprint's costs are distances to
+// nominal and margins in units of the span and the reach; a trajectory's own 0.25 a height
+// step and 0.35 a detour).
+constexpr float kArcOverCost = 1.0f;
 
 const Color kValid = rgba(60, 220, 60);
 const Color kRejected = rgba(220, 60, 60);
@@ -88,6 +94,20 @@ SwingCurve makeSwingCurve(const vec3& start, const vec3& target, const vec3& up,
 }
 
 namespace {
+
+// Does the foot stay within kArcReach of the hip all along the arc? The hip moves
+// linearly in time from `hip0` to `hip1`; the foot follows the arc eased in time (the
+// swing's own timing). No rays.
+bool arcInReach(const SwingCurve& c, const vec3& hip0, const vec3& hip1, float reach) {
+    if (!(hip0.x < 1e29f) || !isFinite(hip0)) return true;
+    const float bound = kArcReach * reach;
+    for (int i = 1; i < 2 * kCurveSamples; ++i) {
+        const float t = float(i) / float(2 * kCurveSamples);
+        const vec3 hip = hip0 + (hip1 - hip0) * t;
+        if (glm::length(c.at(smoothstep01(t)) - hip) > bound) return false;
+    }
+    return true;
+}
 
 // The arc as a polyline lifted off its end points, for the capsule test.
 bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, float radius,
@@ -359,9 +379,15 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     const float side = di == 0 ? 0.0f : di == 1 ? 1.0f : -1.0f;
                     const float h = r.step_height_m * kHeights[hi];
                     const vec3 detour = lateral * (side * 0.35f * span);
-                    const float traj_cost = 0.25f * float(hi) + 0.35f * std::abs(side);
+                    float traj_cost = 0.25f * float(hi) + 0.35f * std::abs(side);
                     if (c.cost + traj_cost >= best) continue;
                     const SwingCurve curve = makeSwingCurve(r.start_ws, c.p_ws, up, h, detour);
+                    // An arc the leg cannot follow bent costs more than any other choice
+                    // of height or detour (a crab's leading legs often have no other).
+                    if (!arcInReach(curve, r.hip_liftoff_ws, r.hip_touchdown_ws, reach)) {
+                        traj_cost += kArcOverCost;
+                        if (c.cost + traj_cost >= best) continue;
+                    }
                     if (!curveClear(ground, curve, 0.0f, r.clearance_radius_m, &plan.rays)) {
                         ++plan.rejected.trajectory;
                         continue;

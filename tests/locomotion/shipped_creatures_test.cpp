@@ -38,13 +38,13 @@ namespace {
 
 constexpr float kDt = 1.0f / 60.0f;
 constexpr float kSeconds = 10.0f;
-// Seeds 1..N per creature and ground: 3 in ctest; TARSUS_SHIPPED_SEEDS=N runs a wider
+// Seeds 1..N per creature and ground: 6 in ctest; TARSUS_SHIPPED_SEEDS=N runs a wider
 // sweep (README, "Tests").
 int seedCount() {
     static const int n = [] {
         const char* env = std::getenv("TARSUS_SHIPPED_SEEDS");
         const int v = env ? std::atoi(env) : 0;
-        return v > 0 ? std::min(v, 1000) : 3;
+        return v > 0 ? std::min(v, 1000) : 6;
     }();
     return n;
 }

@@ -113,6 +113,13 @@ struct LegArrays {
     BodyTransform* body = nullptr;   ///< one per body segment
     vec3* trail_ws = nullptr;        ///< past front-segment positions (ring)
     vec3* trail_up_ws = nullptr;     ///< their body up
+    /// Hip at the last stance solve that kept every joint out of the ground (x = 1e30:
+    /// none this stance). unit: meter
+    vec3* clear_hip_ws = nullptr;
+    /// Where the body must hold this planted leg's hip (x = 1e30: free): set when a joint
+    /// pressed against the ground has no room left to rise (the sub-chains on both sides
+    /// of it straight), or the leg is blocked. unit: meter
+    vec3* pin_hip_ws = nullptr;
     size_t bytes = 0;
     std::unique_ptr<std::byte[]> storage;
 
