@@ -262,9 +262,10 @@ int main(int argc, char** argv) {
         fixed(wall_s > 0 ? report.seconds_simulated / wall_s : 0.0, 1).c_str(), thread_count,
         fixed(setup_s, 2).c_str());
     std::printf("  pose_hash %s\n", hash);
-    std::printf("  stance slide max %s mm, mean %s mm; penetration max %s mm\n",
-                fixed(m.stance_slide_mm_max, 3).c_str(), fixed(m.stance_slide_mm_mean, 4).c_str(),
-                fixed(m.penetration_mm_max, 2).c_str());
+    std::printf(
+        "  stance slide max %s mm, mean %s mm; penetration max %s mm (%s mm straight down)\n",
+        fixed(m.stance_slide_mm_max, 3).c_str(), fixed(m.stance_slide_mm_mean, 4).c_str(),
+        fixed(m.penetration_mm_max, 2).c_str(), fixed(m.penetration_vertical_mm_max, 2).c_str());
     std::printf("  IK error p99 %s mm, max %s mm; overextensions %llu\n",
                 fixed(m.ik_error_mm_p99, 3).c_str(), fixed(m.ik_error_mm_max, 3).c_str(),
                 static_cast<unsigned long long>(m.overextension_count));

@@ -466,6 +466,9 @@ void setCreatureLod(Creature& c, LodLevel level, const world::GroundQuery& g) {
     if (level == c.lod) return;
     const bool wake = c.lod == LodLevel::kOffscreen;
     c.lod = level;
+    if (level >= LodLevel::kCoarse)  // no ground-aware solve there: no pins
+        for (size_t i = 0; i < c.model->legs.size(); ++i)
+            c.legs.clear_hip_ws[i] = c.legs.pin_hip_ws[i] = vec3(1e30f);
     if (wake) {
         updateBody(c, c.legs.body[0].orientation_ws);
         resetLegsToRest(c, g);
@@ -688,7 +691,8 @@ void stageGait(Creature& c, const StageContext& ctx) {
             const float offset = blendPhase(L.offset_from[i], L.offset_to[i], blend);
             const float phi = wrap01(c.phase + offset);
             const bool due = phi >= c.duty && L.stance_cycles[i] >= 0.6f * c.duty;
-            // (A leg that touched down blocked steps again at once.)
+            // (A blocked leg steps without waiting out the stance minimum: one that
+            // touched down blocked steps again at once.)
             const bool urgent = (extension > 0.9f || stuck) &&
                                 (L.stance_cycles[i] >= 0.25f * c.duty || (f & kLegBlocked));
             want = due || urgent;
@@ -947,7 +951,18 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             ++rays;
             p.outcome = PlanOutcome::kWidened;
             if (h.hit && isFinite(h.point_ws) && h.tag != world::SurfaceTag::kForbidden) {
-                p.curve = makeSwingCurve(start, h.point_ws, up, gp.step_height_m, vec3(0.0f));
+                // Over whatever lies between (a stair's riser just in front of the foot):
+                // the lowest arc of one, two or three step heights that clears, else the
+                // highest.
+                for (float k : {1.0f, 2.0f, 3.0f}) {
+                    p.curve =
+                        makeSwingCurve(start, h.point_ws, up, k * gp.step_height_m, vec3(0.0f));
+                    uint32_t r = 0;
+                    const bool clear = swingStillValid(g, p.curve, 0.0f, h.geometry_id,
+                                                       l.clearance_radius_m, kPi, true, &r);
+                    rays += r;
+                    if (clear) break;
+                }
                 p.footprint_ws = h.point_ws;
                 p.normal_ws = h.normal_ws;
                 p.geometry_id = h.geometry_id;
@@ -980,9 +995,14 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                 extension > 1.0f ? L.joints_ws[l.joint_begin + l.bone_count] : L.planted_ws[i];
             FootstepPlan p = plan(i, start, L.swing_cycles[i], false);
             // A foot about to be run over takes any step it can, as one out of reach does.
+            // So does a blocked or pinned one (a joint in the ground it stands on, or on it
+            // with no room left, with the body held for it): an ant's front knee stayed
+            // 22 mm inside a stair's riser for four cycles while every plan for it failed.
             const bool run_over = p.outcome == PlanOutcome::kFailed && threatened(i);
-            rescue(i, start, L.swing_cycles[i], run_over ? std::max(extension, 1.01f) : extension,
-                   p);
+            const bool blocked = p.outcome == PlanOutcome::kFailed &&
+                                 ((f & kLegBlocked) || L.pin_hip_ws[i].x < 1e29f);
+            rescue(i, start, L.swing_cycles[i],
+                   run_over || blocked ? std::max(extension, 1.01f) : extension, p);
             if (p.outcome == PlanOutcome::kFailed) {
                 ++c.failures;
                 if (ctx.metrics) ++ctx.metrics->failures;
@@ -1220,7 +1240,9 @@ bool underOverhang(const world::GroundQuery& g, const vec3& joint, const vec3& u
 void pinLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec4* ground) {
     LegArrays& L = c.legs;
     const LegModel& l = c.model->legs[i];
-    if (L.flags[i] & kLegSwing) {
+    // (Only planted legs of the front segment on static ground, of a body not riding a
+    // platform: the pelvis holds no other hip.)
+    if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0 || c.riding) {
         L.clear_hip_ws[i] = L.pin_hip_ws[i] = vec3(1e30f);
         return;
     }
@@ -1239,6 +1261,29 @@ void pinLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec4* ground) 
     }
     L.clear_hip_ws[i] = ch.joints_ws[0];
     L.pin_hip_ws[i] = span > kPinRoom * l.reach_m ? ch.joints_ws[0] : vec3(1e30f);
+}
+
+// How deep a joint `depth_m` below the surface straight above it is inside the solid: the
+// way out can be shorter sideways (a knee just behind a stair's riser is not as deep as
+// the step is high above it). Four rays along the plane perpendicular to up, as far as
+// `depth_m`, one batch; returns the shortest way out found.
+float depthInside(const world::GroundQuery& g, const vec3& joint, const vec3& up, float depth_m,
+                  uint64_t* rays) {
+    const vec3 a = anyPerpendicular(up), b = glm::cross(up, a);
+    const vec3 dirs[4] = {a, -a, b, -b};
+    world::Ray r[4];
+    world::RayHit h[4];
+    for (int k = 0; k < 4; ++k) {
+        r[k].origin_ws = joint;
+        r[k].direction_ws = dirs[k];
+        r[k].t_max_m = depth_m;
+    }
+    g.raycastBatch(std::span<const world::Ray>(r, 4), std::span<world::RayHit>(h, 4));
+    *rays += 4;
+    float d = depth_m;
+    for (const world::RayHit& hk : h)
+        if (hk.hit && std::isfinite(hk.distance_m)) d = std::min(d, hk.distance_m);
+    return d;
 }
 
 // Probes the ground under the interior joints of leg i (one batch) and pushes the joints
@@ -1418,7 +1463,8 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
                 }
             }
         }
-        if (inside && first_e >= 0.0f) {
+        const bool slack_ok = e > limit && !inside && swinging && e <= kSwingLiftSlack * l.reach_m;
+        if ((inside || (e > limit && !slack_ok)) && first_e >= 0.0f) {
             for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] = first_j[k];
             for (size_t k = 0; k < nb; ++k) ch.frames_ws[k] = first_f[k];
             e = first_e;
@@ -1616,7 +1662,8 @@ void stageIk(Creature& c, const StageContext& ctx) {
             const float depth = probe_above[k] - hits[k].distance_m;
             const vec3 joint = probe_rays[k].origin_ws - up * probe_above[k];
             if (!underOverhang(g, joint, up, depth, &rays))
-                ctx.metrics->penetration(double(depth) * 1e3);
+                ctx.metrics->penetration(double(depthInside(g, joint, up, depth, &rays)) * 1e3,
+                                         double(depth) * 1e3);
         }
     }
     if (ctx.rays) *ctx.rays += rays;

@@ -29,7 +29,10 @@ void MetricsBlock::stanceSlide(double mm) {
     ++slide_count;
 }
 
-void MetricsBlock::penetration(double mm) { pen_max_nm = std::max(pen_max_nm, toNm(mm)); }
+void MetricsBlock::penetration(double mm, double vertical_mm) {
+    pen_max_nm = std::max(pen_max_nm, toNm(mm));
+    pen_vertical_max_nm = std::max(pen_vertical_max_nm, toNm(vertical_mm));
+}
 
 void MetricsBlock::ikError(double mm) {
     const uint64_t nm = toNm(mm);
@@ -50,6 +53,7 @@ void MetricsAccumulator::merge(const MetricsBlock& b) {
     slide_sum_nm_.fetch_add(b.slide_sum_nm, r);
     slide_count_.fetch_add(b.slide_count, r);
     atomicMax(pen_max_nm_, b.pen_max_nm);
+    atomicMax(pen_vertical_max_nm_, b.pen_vertical_max_nm);
     atomicMax(ik_max_nm_, b.ik_max_nm);
     if (b.any_ik)
         for (int i = 0; i < MetricsBlock::kBins; ++i)
@@ -67,6 +71,7 @@ Metrics MetricsAccumulator::snapshot() const {
     const uint64_t n = slide_count_.load();
     m.stance_slide_mm_mean = n ? double(slide_sum_nm_.load()) * 1e-6 / double(n) : 0.0;
     m.penetration_mm_max = double(pen_max_nm_.load()) * 1e-6;
+    m.penetration_vertical_mm_max = double(pen_vertical_max_nm_.load()) * 1e-6;
     m.ik_error_mm_max = double(ik_max_nm_.load()) * 1e-6;
     uint64_t total = 0;
     for (const auto& b : ik_bins_) total += b.load();
@@ -96,6 +101,7 @@ void MetricsAccumulator::reset() {
     slide_sum_nm_ = 0;
     slide_count_ = 0;
     pen_max_nm_ = 0;
+    pen_vertical_max_nm_ = 0;
     ik_max_nm_ = 0;
     for (auto& b : ik_bins_) b = 0;
     overext_ = 0;

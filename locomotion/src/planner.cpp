@@ -383,8 +383,12 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     if (c.cost + traj_cost >= best) continue;
                     const SwingCurve curve = makeSwingCurve(r.start_ws, c.p_ws, up, h, detour);
                     // An arc the leg cannot follow bent costs more than any other choice
-                    // of height or detour (a crab's leading legs often have no other).
-                    if (!arcInReach(curve, r.hip_liftoff_ws, r.hip_touchdown_ws, reach)) {
+                    // of height or detour (a crab's leading legs often have no other): one
+                    // that clears is kept while the rest of this footprint's arcs are
+                    // tried.
+                    const bool in_reach =
+                        arcInReach(curve, r.hip_liftoff_ws, r.hip_touchdown_ws, reach);
+                    if (!in_reach) {
                         traj_cost += kArcOverCost;
                         if (c.cost + traj_cost >= best) continue;
                     }
@@ -399,7 +403,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     plan.geometry_id = c.geom;
                     plan.score = best;
                     found = true;
-                    done = true;
+                    done = in_reach;
                 }
         }
         return found;

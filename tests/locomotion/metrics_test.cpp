@@ -26,7 +26,8 @@ TEST_CASE("MetricsAccumulator", "[locomotion][metrics]") {
             for (int i = 0; i < 50; ++i) {
                 b.stanceSlide(rng.uniform(0.0f, 0.1f));
                 b.ikError(rng.uniform(0.0f, 2.0f));
-                b.penetration(rng.uniform(0.0f, 3.0f));
+                const float vertical = rng.uniform(0.0f, 3.0f);
+                b.penetration(vertical * rng.uniform(0.0f, 1.0f), vertical);
                 ++b.steps;
             }
         MetricsAccumulator a, c;
@@ -37,6 +38,9 @@ TEST_CASE("MetricsAccumulator", "[locomotion][metrics]") {
         CHECK(ma.stance_slide_mm_max == mc.stance_slide_mm_max);
         CHECK(ma.ik_error_mm_p99 == mc.ik_error_mm_p99);
         CHECK(ma.penetration_mm_max == mc.penetration_mm_max);
+        CHECK(ma.penetration_vertical_mm_max == mc.penetration_vertical_mm_max);
+        CHECK(ma.penetration_mm_max <= ma.penetration_vertical_mm_max);
+        CHECK(ma.penetration_vertical_mm_max > 2.5);
         CHECK(ma.steps_taken == 300);
         CHECK(ma.stance_slide_mm_mean > 0.0);
         CHECK(ma.stance_slide_mm_mean < ma.stance_slide_mm_max);

@@ -81,6 +81,12 @@ TEST_CASE("fitPlane", "[locomotion][pelvis]") {
         float h = 7.0f;
         vec3 n(0.0f);
         CHECK_FALSE(fitPlane(strip, vec3(0, 1, 0), vec3(1, 0, 1), &h, &n));
+        CHECK(h == 7.0f);
+        // A well-spread fit with its centre among the feet is not biased by the bound.
+        const std::vector<vec3> square = {vec3(-1, -0.1f, -1), vec3(1, 0.1f, -1), vec3(1, 0.1f, 1),
+                                          vec3(-1, -0.1f, 1)};
+        REQUIRE(fitPlane(square, vec3(0, 1, 0), vec3(0.5f, 0, 0.25f), &h, &n));
+        CHECK(h == Approx(0.05f).margin(1e-5));
     }
 }
 

@@ -29,6 +29,7 @@ std::string reportToJson(const SimReport& r) {
     mj["stance_slide_mm_max"] = m.stance_slide_mm_max;
     mj["stance_slide_mm_mean"] = m.stance_slide_mm_mean;
     mj["penetration_mm_max"] = m.penetration_mm_max;
+    mj["penetration_vertical_mm_max"] = m.penetration_vertical_mm_max;
     mj["ik_error_mm_p99"] = m.ik_error_mm_p99;
     mj["ik_error_mm_max"] = m.ik_error_mm_max;
     mj["overextension_count"] = m.overextension_count;

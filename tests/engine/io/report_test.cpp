@@ -85,10 +85,10 @@ TEST_CASE("reportToJson", "[io][report]") {
             REQUIRE(hex.size() == 16);
             REQUIRE(std::stoull(hex, nullptr, 16) == r.pose_hash);
             const auto& m = j["metrics"];
-            for (const char* key :
-                 {"stance_slide_mm_max", "stance_slide_mm_mean", "penetration_mm_max",
-                  "ik_error_mm_p99", "ik_error_mm_max", "overextension_count", "footstep_failures",
-                  "steps_taken", "distance_m", "nan_count"})
+            for (const char* key : {"stance_slide_mm_max", "stance_slide_mm_mean",
+                                    "penetration_mm_max", "penetration_vertical_mm_max",
+                                    "ik_error_mm_p99", "ik_error_mm_max", "overextension_count",
+                                    "footstep_failures", "steps_taken", "distance_m", "nan_count"})
                 REQUIRE(m.contains(key));
             REQUIRE(m["stance_slide_mm_max"].get<double>() == r.metrics.stance_slide_mm_max);
             REQUIRE(m["ik_error_mm_p99"].get<double>() == r.metrics.ik_error_mm_p99);

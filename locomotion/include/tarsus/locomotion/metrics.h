@@ -14,10 +14,17 @@ struct Metrics {
     double stance_slide_mm_max = 0;   ///< largest distance of a planted foot from its touch-down
                                       ///< point (relative to its platform). unit: mm
     double stance_slide_mm_mean = 0;  ///< mean of that distance over stance leg-frames. unit: mm
-    /// Deepest foot or joint below the surface. Sampled: each frame the joints of one leg
-    /// in four are probed (legs staggered), so every joint of a creature at full or reduced
-    /// detail is probed every 4th frame; coarse creatures are not probed. unit: mm
+    /// Deepest foot or joint inside the ground or an obstacle: how far it is below the
+    /// surface straight above it, or the shorter way out sideways where there is one (a
+    /// joint 1 mm behind a stair's riser is 1 mm inside, not the step's height). Sampled:
+    /// each frame the joints of one leg in four are probed (legs staggered), so every joint
+    /// of a creature at full or reduced detail is probed every 4th frame; coarse creatures
+    /// are not probed. unit: mm
     double penetration_mm_max = 0;
+    /// The same joints' deepest distance below the surface straight above them, whatever
+    /// the way out sideways (the measure before session 5; it counts a joint just behind a
+    /// vertical face as deep as the face is high above it). unit: mm
+    double penetration_vertical_mm_max = 0;
     double ik_error_mm_p99 =
         0;  ///< 99th percentile of foot-to-target distance after the solve. unit: mm
     double ik_error_mm_max = 0;        ///< largest foot-to-target distance. unit: mm
@@ -45,13 +52,14 @@ struct StageTimes {
 struct MetricsBlock {
     static constexpr int kBins = 256;  ///< log2 bins of the IK error, 8 per octave of nm
     uint64_t slide_max_nm = 0, slide_sum_nm = 0, slide_count = 0;
-    uint64_t pen_max_nm = 0, ik_max_nm = 0;
+    uint64_t pen_max_nm = 0, pen_vertical_max_nm = 0, ik_max_nm = 0;
     uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
     uint32_t ik_bins[kBins] = {};
     bool any_ik = false;
 
     void stanceSlide(double mm);
-    void penetration(double mm);
+    /// A joint `mm` inside (shortest way out) and `vertical_mm` below the surface above it.
+    void penetration(double mm, double vertical_mm);
     void ikError(double mm);
     static int binOf(uint64_t nm);
     /// Upper edge of a bin. unit: nanometre
@@ -69,7 +77,7 @@ public:
 private:
     static void atomicMax(std::atomic<uint64_t>& a, uint64_t v);
     std::atomic<uint64_t> slide_max_nm_{0}, slide_sum_nm_{0}, slide_count_{0};
-    std::atomic<uint64_t> pen_max_nm_{0};
+    std::atomic<uint64_t> pen_max_nm_{0}, pen_vertical_max_nm_{0};
     std::atomic<uint64_t> ik_max_nm_{0};
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
     std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
