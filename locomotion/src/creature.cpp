@@ -620,10 +620,11 @@ void stageGait(Creature& c, const StageContext& ctx) {
     if (max_ext > 0.85f)
         c.ctrl.speed_scale =
             std::min(c.ctrl.speed_scale, std::clamp((0.97f - max_ext) / 0.12f, 0.1f, 1.0f));
-    // So do swing targets the body would leave nearly out of reach at touch-down, at its
-    // present velocity: it was planned for the body's velocity at lift-off, and a body
-    // that sped up again after a stop left a crab's foot at 0.98 of its reach, its knee
-    // inside the boulder it stepped on.
+    // So do swing targets the body would leave behind nearly out of reach at touch-down,
+    // at its present velocity: it was planned for the body's velocity at lift-off, and a
+    // body that sped up again after a stop left a crab's foot at 0.98 of its reach, its
+    // knee inside the boulder it stepped on. (Only targets behind the hip's path: slowing
+    // down takes a target ahead farther away; the planner re-plans those.)
     float max_td = 0.0f;
     for (size_t i = 0; i < n; ++i) {
         if (!(L.flags[i] & kLegSwing) || L.curve[i].target_ws.x > 1e29f) continue;
@@ -631,6 +632,7 @@ void stageGait(Creature& c, const StageContext& ctx) {
         const float left_s =
             (1.0f - L.swing_progress[i]) * L.swing_cycles[i] / std::max(c.tempo_hz, g.tempo_min_hz);
         const vec3 hip = bodyPoint(L.body[l.body_segment], l.hip_bs) + c.ctrl.velocity_ws * left_s;
+        if (glm::dot(hip - L.curve[i].target_ws, c.ctrl.velocity_ws) <= 0.0f) continue;
         max_td = std::max(max_td, glm::length(L.curve[i].target_ws - hip) / l.reach_m);
     }
     if (max_td > 0.93f && std::isfinite(max_td))
@@ -1038,9 +1040,16 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                 const bool test_path = c.lod == LodLevel::kFull && ctx.settings->trajectory_tests &&
                                        ((c.frame + uint32_t(i)) & 7u) == 0;
                 uint32_t r = 0;
-                // A body that stopped short of where the step was planned for (it arrived)
-                // leaves the target out of reach: re-plan it.
-                const bool reachable = c.walking || target_ext <= 0.95f;
+                // A body that stopped short of where the step was planned for (it arrived,
+                // or a leg held it) leaves the target out of reach: re-plan it. Walking, the
+                // hip is taken where it will be at touch-down at the present velocity (a
+                // crab's leading foot, planned for a moving body, touched down at 1.1 of
+                // its reach from a stopped one, and the body was pulled 22 mm after it).
+                const float left_s = (1.0f - L.swing_progress[i]) * L.swing_cycles[i] / tempo_now;
+                const float td_ext =
+                    glm::length(L.curve[i].target_ws - (hip + c.ctrl.velocity_ws * left_s)) /
+                    l.reach_m;
+                const bool reachable = c.walking ? td_ext <= 0.98f : target_ext <= 0.95f;
                 ok = reachable &&
                      swingStillValid(g, L.curve[i], u, L.target_geom[i], l.clearance_radius_m,
                                      m.desc.limits.max_slope_rad, test_path, &r);
@@ -1452,9 +1461,14 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
             // A swinging foot touches nothing: it may rise off its arc until the leg
             // clears the ground (a crab's ankle stayed in a boulder's flank just after
             // lift-off, its shin along the slope's normal).
+            // A straight leg cannot bend its knee out at all: the foot comes in toward
+            // the hip too (a beetle's arc over a boulder passed 1.03 of its reach).
+            const vec3 hip = keep_j[0];
             for (float rise : {0.1f, 0.2f}) {
                 restore();
-                const vec3 t = target + up * (rise * l.reach_m);
+                vec3 t = target + up * (rise * l.reach_m);
+                const float d = glm::length(t - hip), bound = 0.95f * l.reach_m;
+                if (d > bound) t = hip + (t - hip) * (bound / d);
                 if (liftLegOutside(ch, t, up, planes_ground, tolerance_m, 16) <= limit &&
                     !under(planes_ground)) {
                     e = glm::length(ch.joints_ws[nb] - target);
