@@ -936,8 +936,11 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
     // swing target over its reach): a relaxed plan (full search, no foot circles, a little
     // more reach) is better than a dragged foot; out of reach with nowhere valid to step,
     // the foot swings to the ground below its rest foot. Either counts as a failure.
+    // `only_clear`: a leg that could stay (blocked or pinned, not out of reach nor about to
+    // be run over) takes the rescue step only over an arc that clears; otherwise it waits
+    // (an arc through a boulder put a harvestman's foot 0.23 m inside it).
     auto rescue = [&](size_t i, const vec3& start, float swing_cycles, float extension,
-                      FootstepPlan& p) {
+                      FootstepPlan& p, bool only_clear = false) {
         const LegModel& l = m.legs[i];
         if (p.outcome == PlanOutcome::kFailed && extension > 0.93f) {
             p = plan(i, start, swing_cycles, true);
@@ -956,18 +959,44 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
                 // Over whatever lies between (a stair's riser just in front of the foot):
                 // the lowest arc of one, two or three step heights that clears, else the
                 // highest.
+                bool clear = false;
                 for (float k : {1.0f, 2.0f, 3.0f}) {
                     p.curve =
                         makeSwingCurve(start, h.point_ws, up, k * gp.step_height_m, vec3(0.0f));
                     uint32_t r = 0;
-                    const bool clear = swingStillValid(g, p.curve, 0.0f, h.geometry_id,
-                                                       l.clearance_radius_m, kPi, true, &r);
+                    clear = swingStillValid(g, p.curve, 0.0f, h.geometry_id, l.clearance_radius_m,
+                                            kPi, true, &r);
                     rays += r;
                     if (clear) break;
                 }
                 p.footprint_ws = h.point_ws;
                 p.normal_ws = h.normal_ws;
                 p.geometry_id = h.geometry_id;
+                if (!clear && only_clear) {
+                    // Up off the ground instead, two step heights over its rest foot, if
+                    // nothing is there (beetles' front knees stayed in a stair's riser,
+                    // every arc onto the step blocked by the riser they were against).
+                    const vec3 held = rest + up * (2.0f * gp.step_height_m);
+                    world::Ray above_held;
+                    above_held.origin_ws = held + up * l.reach_m;
+                    above_held.direction_ws = -up;
+                    above_held.t_max_m = l.reach_m;
+                    ++rays;
+                    clear = !g.raycast(above_held).hit;
+                    if (clear) {
+                        p.curve = makeSwingCurve(start, held, up, gp.step_height_m, vec3(0.0f));
+                        p.footprint_ws = held;
+                        p.normal_ws = up;
+                        p.geometry_id = world::kNoGeometry;
+                    }
+                    if (!clear) {
+                        p.outcome = PlanOutcome::kFailed;
+                        return;
+                    }
+                }
+            } else if (only_clear) {
+                p.outcome = PlanOutcome::kFailed;
+                return;
             } else {
                 // No walkable ground there either (a forbidden crate under the rest foot):
                 // the leg is held up over its rest foot, off the ground, rather than left
@@ -1004,7 +1033,8 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             const bool blocked = p.outcome == PlanOutcome::kFailed &&
                                  ((f & kLegBlocked) || L.pin_hip_ws[i].x < 1e29f);
             rescue(i, start, L.swing_cycles[i],
-                   run_over || blocked ? std::max(extension, 1.01f) : extension, p);
+                   run_over || blocked ? std::max(extension, 1.01f) : extension, p,
+                   blocked && !run_over && extension <= 1.0f);
             if (p.outcome == PlanOutcome::kFailed) {
                 ++c.failures;
                 if (ctx.metrics) ++ctx.metrics->failures;
@@ -1469,6 +1499,21 @@ float liftLeg(Creature& c, size_t i, const ik::ChainView& ch, const vec3& target
                 vec3 t = target + up * (rise * l.reach_m);
                 const float d = glm::length(t - hip), bound = 0.95f * l.reach_m;
                 if (d > bound) t = hip + (t - hip) * (bound / d);
+                // The foot itself must not end up inside anything: no surface straight
+                // above it, nor between where it is and there (a harvestman's foot, pulled
+                // in toward a hip below it, went 0.23 m into a boulder's flank).
+                world::Ray to[2];
+                to[0].origin_ws = keep_j[nb];
+                to[0].direction_ws = safeNormalize(t - keep_j[nb], up);
+                to[0].t_max_m = glm::length(t - keep_j[nb]) + m.radii_m[l.bone_begin + nb - 1];
+                to[1].origin_ws = t + up * above;
+                to[1].direction_ws = -up;
+                to[1].t_max_m = above;
+                world::RayHit hit_to[2];
+                g.raycastBatch(std::span<const world::Ray>(to, 2),
+                               std::span<world::RayHit>(hit_to, 2));
+                *rays += 2;
+                if (hit_to[0].hit || hit_to[1].hit) continue;
                 if (liftLegOutside(ch, t, up, planes_ground, tolerance_m, 16) <= limit &&
                     !under(planes_ground)) {
                     e = glm::length(ch.joints_ws[nb] - target);

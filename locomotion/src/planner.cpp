@@ -456,6 +456,28 @@ bool hazardRunsOver(const world::GroundQuery& ground, std::span<const world::Mov
         if (rays) ++*rays;
         const world::RayHit hit = ground.raycast(ray);
         if (hit.hit && hit.geometry_id == h.geometry_id) return true;
+        // Already inside it (a foot on the ground that the playground's platform, a slab
+        // sliding along the ground, has run over: its trailing face is farther than the
+        // horizon): its top is above p with no face of it in between, where a roller
+        // passing over a foot has its underside in between. A ray down onto its top,
+        // then one up from p to there.
+        const float span = 2.0f * h.radius_m;
+        ray.origin_ws = p + up * (radius + span);
+        ray.direction_ws = -up;
+        ray.t_max_m = span;
+        if (rays) ++*rays;
+        const world::RayHit top = ground.raycast(ray);
+        if (top.hit && top.geometry_id == h.geometry_id && std::isfinite(top.distance_m)) {
+            const float rise = span - top.distance_m;  // its top above p + up * radius
+            ray.origin_ws = p + up * radius;
+            ray.direction_ws = up;
+            ray.t_max_m = rise;
+            if (rays) ++*rays;
+            const world::RayHit below = ground.raycast(ray);
+            const bool face_between = below.hit && below.geometry_id == h.geometry_id &&
+                                      below.distance_m < rise - std::max(1e-5f, 0.05f * rise);
+            if (!face_between) return true;
+        }
     }
     return false;
 }

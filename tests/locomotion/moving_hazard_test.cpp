@@ -203,6 +203,45 @@ TEST_CASE("hazardRunsOver: a point a moving box will reach within the horizon",
     CHECK(cleared > 50);
 }
 
+TEST_CASE("hazardRunsOver: a point already inside a moving box, not one under it",
+          "[locomotion][hazard]") {
+    // A slab sliding along the ground that has already run over a foot (its trailing face
+    // farther than the horizon) is a threat; the same slab raised clear over the foot,
+    // moving along, is not.
+    Rng rng(77);
+    int inside = 0, under = 0;
+    for (int k = 0; k < 300; ++k) {
+        world::AnalyticGround g = world::AnalyticGround::plane();
+        const float half = rng.uniform(0.3f, 1.0f), thick = rng.uniform(0.01f, 0.05f);
+        const bool raised = k % 2 == 1;
+        const float bottom = raised ? rng.uniform(0.02f, 0.1f) : 0.0f;
+        const uint32_t id = g.addBox(vec3(-half, bottom, -half), vec3(half, bottom + thick, half),
+                                     world::SurfaceTag::kWalkable);
+        world::MovingHazard h;
+        h.geometry_id = id;
+        h.tag = world::SurfaceTag::kWalkable;
+        h.center_ws = vec3(0.0f, bottom + 0.5f * thick, 0.0f);
+        h.radius_m = glm::length(vec3(half, 0.5f * thick, half));
+        // Moving along x at 0.1..1.5 m/s either way; the point well inside the footprint,
+        // so that no face comes within the short horizon.
+        const float speed =
+            rng.uniform(0.1f, 1.5f) * (rng.uniform(0.0f, 1.0f) < 0.5f ? -1.0f : 1.0f);
+        h.velocity_ws = vec3(speed, 0.0f, 0.0f);
+        const float horizon = rng.uniform(0.02f, 0.1f), radius = 0.004f;
+        const vec3 p(rng.uniform(-0.5f, 0.5f) * half, 0.0f, rng.uniform(-0.5f, 0.5f) * half);
+        if (half - std::abs(p.x) < std::abs(speed) * horizon + radius + 0.01f) continue;
+        const bool got =
+            hazardRunsOver(g, std::span<const world::MovingHazard>(&h, 1), p, vec3(0, 1, 0), radius,
+                           horizon, world::kNoGeometry, nullptr);
+        INFO("case " << k << (raised ? ": slab raised " : ": slab on the ground ") << bottom
+                     << " m, speed " << speed << ", horizon " << horizon);
+        CHECK(got == !raised);
+        (raised ? under : inside) += 1;
+    }
+    CHECK(inside > 50);
+    CHECK(under > 50);
+}
+
 TEST_CASE("A foot under an overhang is neither lifted onto it nor counted as buried",
           "[locomotion][hazard]") {
     // A static ball hanging just above a spider's foot, clear of it: the ground-aware legs

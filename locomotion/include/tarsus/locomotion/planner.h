@@ -126,10 +126,12 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                           DebugDraw* draw = nullptr);
 
 /// Will one of the moving hazards run over the point p (a foot of `radius_m` standing on
-/// the ground there) within horizon_s? Hazards far from p for their speed cost nothing;
-/// a near one costs one ray from p against its motion. A hazard whose id is
-/// `carried_by` (the platform the foot stands on) is skipped, and with `forbidden_only`
-/// so is every walkable one (a platform coming in is something to step onto).
+/// the ground there) within horizon_s, or has it already (p inside it)? Hazards far from p
+/// for their speed cost nothing; a near one costs one ray from p against its motion and,
+/// when that misses, one down onto the hazard's top and one up from p to it. A hazard
+/// whose id is `carried_by` (the platform the foot stands on) is skipped, and with
+/// `forbidden_only` so is every walkable one (a platform coming in is something to step
+/// onto).
 bool hazardRunsOver(const world::GroundQuery& ground, std::span<const world::MovingHazard> hazards,
                     const vec3& p_ws, const vec3& up_ws, float radius_m, float horizon_s,
                     uint32_t carried_by, uint32_t* rays, bool forbidden_only = false);
