@@ -66,6 +66,7 @@ nlohmann::json toJson(const BenchResult& r) {
          {{"stance_slide_mm_max", m.stance_slide_mm_max},
           {"stance_slide_mm_mean", m.stance_slide_mm_mean},
           {"penetration_mm_max", m.penetration_mm_max},
+          {"penetration_vertical_mm_max", m.penetration_vertical_mm_max},
           {"ik_error_mm_p99", m.ik_error_mm_p99},
           {"ik_error_mm_max", m.ik_error_mm_max},
           {"overextension_count", m.overextension_count},
