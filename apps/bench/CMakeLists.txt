@@ -7,6 +7,6 @@ if(TARSUS_BUILD_APPS)
   find_package(TBB REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
   tarsus_app(tarsus-bench SOURCES main.cpp crowd_bench.cpp)
-  target_link_libraries(tarsus-bench PRIVATE tarsus_bench_cli tarsus::io tarsus::world
+  target_link_libraries(tarsus-bench PRIVATE tarsus_bench_cli tarsus::scene tarsus::world
                         tarsus::locomotion TBB::tbb nlohmann_json::nlohmann_json)
 endif()

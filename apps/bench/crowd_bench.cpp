@@ -11,8 +11,8 @@
 #include "tarsus/core/memory.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/core/timer.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 #include "tarsus/world/terrain.h"
 #include "tarsus/world/world.h"
 
@@ -37,9 +37,9 @@ struct Species {
 };
 
 Result<Species> loadSpecies(const std::string& assets, const std::string& name) {
-    auto c = io::loadCreature(assets + "/creatures/" + name + ".json");
+    auto c = scene::loadCreature(assets + "/creatures/" + name + ".json");
     if (!c) return Error{c.error()};
-    auto g = io::loadGait(assets + "/gaits/" + c->default_gait + ".json");
+    auto g = scene::loadGait(assets + "/gaits/" + c->default_gait + ".json");
     if (!g) return Error{g.error()};
     Species s{std::move(c).value(), std::move(g).value(), 0.1f};
     for (const auto& leg : s.creature.legs)

@@ -17,7 +17,7 @@
 #include "crowd_bench.h"
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/timer.h"
-#include "tarsus/io/assets.h"
+#include "tarsus/scene/assets.h"
 
 using namespace tarsus;
 using namespace tarsus::bench;
@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
     const std::string& json_path = o.json_path;
     const std::string& csv_path = o.csv_path;
     const std::string& plot_dir = o.plot_dir;
-    auto assets = io::findAssetsDir(o.assets_dir);
+    auto assets = scene::findAssetsDir(o.assets_dir);
     if (!assets) {
         std::fprintf(stderr, "tarsus-bench: %s\n", assets.error().c_str());
         return 2;

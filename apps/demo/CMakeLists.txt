@@ -7,6 +7,6 @@ tarsus_warnings(tarsus_demo_cli)
 if(TARSUS_BUILD_APPS)
   find_package(TBB REQUIRED)
   tarsus_app(tarsus-demo SOURCES main.cpp demo_app.cpp demo_ui.cpp demo_scene.cpp)
-  target_link_libraries(tarsus-demo PRIVATE tarsus_demo_cli tarsus::render tarsus::io
+  target_link_libraries(tarsus-demo PRIVATE tarsus_demo_cli tarsus::render tarsus::scene
                         tarsus::world tarsus::locomotion TBB::tbb)
 endif()

@@ -14,8 +14,8 @@
 #include "tarsus/core/log.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/core/timer.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 #include "tarsus/render/screenshot.h"
 #include "tarsus/world/mesh_io.h"
 

@@ -7,8 +7,8 @@
 #include <array>
 
 #include "demo_app.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 
 namespace tarsus::demo {
 namespace {
@@ -226,12 +226,12 @@ void DemoApp::uiGait() {
     if (creature_path.empty()) creature_path = sp.creature_path;
     ImGui::InputText("gait file", &gait_path);
     if (ImGui::Button("save gait")) {
-        Status st = io::saveGait(g, gait_path);
+        Status st = scene::saveGait(g, gait_path);
         status_line_ = st ? "saved " + gait_path : st.error();
     }
     ImGui::SameLine();
     if (ImGui::Button("load gait")) {
-        auto lg = io::loadGait(gait_path);
+        auto lg = scene::loadGait(gait_path);
         if (lg) {
             g = *lg;
             Status st = crowd_->setGait(selected_, g);
@@ -245,7 +245,7 @@ void DemoApp::uiGait() {
     }
     ImGui::InputText("creature file", &creature_path);
     if (ImGui::Button("save creature")) {
-        Status st = io::saveCreature(sp.creature, creature_path);
+        Status st = scene::saveCreature(sp.creature, creature_path);
         status_line_ = st ? "saved " + creature_path : st.error();
     }
     ImGui::End();

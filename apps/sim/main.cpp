@@ -12,7 +12,7 @@
 // (and drops the scene's obstacles, which were placed for the old one) and puts the
 // groups at the mesh's centre. Bad files or arguments exit with status 2 and one line
 // on stderr. The report's timeline samples the resident memory, the creatures lost
-// (io::countLostCreatures) and the NaN count every --sample-every simulated seconds
+// (sim::countLostCreatures) and the NaN count every --sample-every simulated seconds
 // (default: a tenth of the run), and at the end. The command line is parsed by
 // sim_cli.cpp (no I/O there; fuzzed by fuzz-cli).
 
@@ -33,10 +33,10 @@
 #include "tarsus/core/log.h"
 #include "tarsus/core/memory.h"
 #include "tarsus/core/timer.h"
-#include "tarsus/io/assets.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/report.h"
-#include "tarsus/io/scene.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
+#include "report.h"
+#include "tarsus/scene/scene.h"
 #include "tarsus/locomotion/crowd.h"
 
 namespace {
@@ -56,29 +56,29 @@ int fail(const std::string& message) {
 
 // A command-line file reference is relative to the working folder, not to the scene.
 std::string fromWorkingDir(const std::string& ref) {
-    if (!io::isFileReference(ref)) return ref;
+    if (!scene::isFileReference(ref)) return ref;
     return fs::absolute(ref).lexically_normal().string();
 }
 
 // Replaces the scene's spawns with side-by-side groups of the given creatures, standing
 // at `anchor` and walking to `goal` (or along `path`).
-Status layoutGroups(io::SceneDesc& scene, const std::vector<std::string>& creatures, int count,
+Status layoutGroups(scene::SceneDesc& desc, const std::vector<std::string>& creatures, int count,
                     const std::string& assets_dir, const vec3& anchor,
                     const std::optional<vec3>& goal, const std::vector<vec3>& path) {
     std::vector<float> widths;
     float total = 0.0f;
     for (const std::string& ref : creatures) {
-        auto c = io::loadCreatureRef(ref, ".", assets_dir);
+        auto c = scene::loadCreatureRef(ref, ".", assets_dir);
         if (!c.ok()) return Error{"--creature " + ref + ": " + c.error()};
-        const float d = io::footprintDiameter(*c);
+        const float d = scene::footprintDiameter(*c);
         const int cols = int(std::ceil(std::sqrt(double(count))));
         widths.push_back(1.5f * d * float(cols) + d);
         total += widths.back();
     }
-    scene.spawns.clear();
+    desc.spawns.clear();
     float x = -0.5f * total;
     for (size_t i = 0; i < creatures.size(); ++i) {
-        io::SceneSpawn sp;
+        scene::SceneSpawn sp;
         sp.creature = creatures[i];
         sp.count = count;
         const vec3 offset(x + 0.5f * widths[i], 0.0f, 0.0f);
@@ -86,7 +86,7 @@ Status layoutGroups(io::SceneDesc& scene, const std::vector<std::string>& creatu
         if (goal) sp.goal_ws = *goal + offset;
         for (const vec3& p : path) sp.path_ws.push_back(p + offset);
         x += widths[i];
-        scene.spawns.push_back(std::move(sp));
+        desc.spawns.push_back(std::move(sp));
     }
     return {};
 }
@@ -105,20 +105,20 @@ int main(int argc, char** argv) {
     const sim::Options& opt = cli.options;
 
     // The assets folder is needed for the default scene and for names.
-    auto assets = io::findAssetsDir(opt.assets);
+    auto assets = scene::findAssetsDir(opt.assets);
     const std::string assets_dir = assets.ok() ? *assets : std::string();
     if (!assets.ok() && (opt.scene.empty() || !opt.assets.empty())) return fail(assets.error());
 
     if (!opt.gait.empty()) {
-        auto g = io::loadGaitRef(fromWorkingDir(opt.gait), ".", assets_dir);
+        auto g = scene::loadGaitRef(fromWorkingDir(opt.gait), ".", assets_dir);
         if (!g.ok()) return fail("--gait " + opt.gait + ": " + g.error());
     }
 
     const std::string scene_path =
         opt.scene.empty() ? (fs::path(assets_dir) / "scenes" / "playground.json").string()
                           : opt.scene;
-    auto scene = io::loadScene(scene_path);
-    if (!scene.ok()) return fail(scene.error());
+    auto desc = scene::loadScene(scene_path);
+    if (!desc.ok()) return fail(desc.error());
 
     // Command-line groups: where the scene's first group stood, walking to its goal.
     std::vector<std::string> creatures;
@@ -126,9 +126,9 @@ int main(int argc, char** argv) {
     const bool relayout = !creatures.empty() || !opt.terrain.empty();
     if (creatures.empty() && relayout) {
         std::set<std::string> seen;
-        for (const io::SceneSpawn& sp : scene->spawns) {
-            const std::string ref = io::isFileReference(sp.creature)
-                                        ? io::resolvePath(scene->base_dir, sp.creature)
+        for (const scene::SceneSpawn& sp : desc->spawns) {
+            const std::string ref = scene::isFileReference(sp.creature)
+                                        ? scene::resolvePath(desc->base_dir, sp.creature)
                                         : sp.creature;
             if (seen.insert(ref).second) creatures.push_back(ref);
         }
@@ -137,24 +137,24 @@ int main(int argc, char** argv) {
     vec3 anchor(0.0f);
     std::optional<vec3> goal = vec3(0.0f, 0.0f, 10.0f);
     std::vector<vec3> path;
-    if (!scene->spawns.empty()) {
-        anchor = scene->spawns.front().position_ws;
-        goal = scene->spawns.front().goal_ws;
-        path = scene->spawns.front().path_ws;
+    if (!desc->spawns.empty()) {
+        anchor = desc->spawns.front().position_ws;
+        goal = desc->spawns.front().goal_ws;
+        path = desc->spawns.front().path_ws;
     }
     if (!opt.terrain.empty()) {
-        scene->terrain = io::SceneTerrain{};
-        scene->terrain.mesh_path = fs::absolute(opt.terrain).lexically_normal().string();
-        scene->terrain.up = opt.up == "z" ? world::UpAxis::kZ : world::UpAxis::kY;
-        scene->terrain.scale = opt.scale;
-        scene->obstacles.clear();
+        desc->terrain = scene::SceneTerrain{};
+        desc->terrain.mesh_path = fs::absolute(opt.terrain).lexically_normal().string();
+        desc->terrain.up = opt.up == "z" ? world::UpAxis::kZ : world::UpAxis::kY;
+        desc->terrain.scale = opt.scale;
+        desc->obstacles.clear();
     } else if (!opt.creatures.empty()) {
-        if (Status st = layoutGroups(*scene, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
+        if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
                                      anchor, goal, path);
             !st)
             return fail(st.error());
     } else if (opt.count > 0) {
-        for (io::SceneSpawn& sp : scene->spawns) sp.count = opt.count;
+        for (scene::SceneSpawn& sp : desc->spawns) sp.count = opt.count;
     }
 
     // At most --threads workers for the crowd (and Embree's builds) from here on.
@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
         int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 
     Stopwatch setup;
-    auto built = io::buildWorld(*scene);
+    auto built = scene::buildWorld(*desc);
     if (!built.ok()) return fail(built.error());
     world::World& world = *built->world;
     if (!opt.terrain.empty()) {
@@ -177,17 +177,17 @@ int main(int argc, char** argv) {
         const vec3 walk = extent.x >= extent.z ? vec3(extent.x / 3.0f, 0.0f, 0.0f)
                                                : vec3(0.0f, 0.0f, extent.z / 3.0f);
         const vec3 start = vec3(centre.x, b.max_ws.y, centre.z) - 0.5f * walk;
-        if (Status st = layoutGroups(*scene, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
+        if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
                                      start, start + walk, {});
             !st)
             return fail(st.error());
     }
 
     loco::CrowdSettings settings;
-    settings.seed = opt.seed ? *opt.seed : scene->seed;
+    settings.seed = opt.seed ? *opt.seed : desc->seed;
     loco::Crowd crowd(world, settings);
-    crowd.setCamera(scene->camera.position_ws);
-    auto ids = io::spawnScene(*scene, crowd, world, assets_dir, fromWorkingDir(opt.gait));
+    crowd.setCamera(desc->camera.position_ws);
+    auto ids = scene::spawnScene(*desc, crowd, world, assets_dir, fromWorkingDir(opt.gait));
     if (!ids.ok()) return fail(ids.error());
     const double setup_s = setup.elapsedS();
     // Which creature each id is, for the report's lost list (spawnScene spawns group by
@@ -195,27 +195,27 @@ int main(int argc, char** argv) {
     std::unordered_map<loco::CreatureId, std::string> names;
     {
         size_t k = 0;
-        for (const io::SceneSpawn& sp : scene->spawns)
+        for (const scene::SceneSpawn& sp : desc->spawns)
             for (int i = 0; i < sp.count && k < ids->size(); ++i) names[(*ids)[k++]] = sp.creature;
     }
 
     const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
-    io::FootTrace trace;
+    sim::FootTrace trace;
     const bool recording = !opt.record.empty();
     if (recording) trace.addFrame(0, 0.0, crowd);
     // Timeline: every `sample_frames` frames and after the last one.
     const double period = opt.sample_every > 0.0 ? opt.sample_every : opt.seconds / 10.0;
     const uint64_t sample_frames =
         std::max<uint64_t>(1, uint64_t(std::llround(std::max(period, opt.dt) / opt.dt)));
-    std::vector<io::SimSample> timeline;
-    std::vector<io::LostCreature> lost;  // at the last sample
+    std::vector<sim::SimSample> timeline;
+    std::vector<sim::LostCreature> lost;  // at the last sample
     Stopwatch wall;
     auto sample = [&](uint64_t frame) {
-        io::SimSample s;
+        sim::SimSample s;
         s.t_s = double(frame) * opt.dt;
         s.wall_s = wall.elapsedS();
         s.rss_kb = currentRssKb();
-        lost = io::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
+        lost = sim::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
         s.lost = lost.size();
         s.nan_count = crowd.metrics().nan_count;
         timeline.push_back(s);
@@ -231,8 +231,8 @@ int main(int argc, char** argv) {
     const double wall_s = wall.elapsedS();
     sample(frames);
 
-    io::SimReport report;
-    report.scene = scene->name;
+    sim::SimReport report;
+    report.scene = desc->name;
     report.creatures = crowd.size();
     report.frames = frames;
     report.seconds_simulated = double(frames) * opt.dt;
@@ -245,7 +245,7 @@ int main(int argc, char** argv) {
     report.stage_times = crowd.totalStageTimes();
     report.timeline = std::move(timeline);
     report.peak_rss_kb = peakRssKb();
-    for (const io::LostCreature& l : lost) {
+    for (const sim::LostCreature& l : lost) {
         const auto it = names.find(l.id);
         report.lost.push_back({l, it == names.end() ? std::string() : it->second});
     }
@@ -273,22 +273,22 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(m.steps_taken),
                 static_cast<unsigned long long>(m.footstep_failures),
                 fixed(m.distance_m, 2).c_str(), static_cast<unsigned long long>(m.nan_count));
-    const io::SimSample& first = report.timeline.front();
-    const io::SimSample& last = report.timeline.back();
+    const sim::SimSample& first = report.timeline.front();
+    const sim::SimSample& last = report.timeline.back();
     std::printf("  lost %zu creatures; RSS %lld kB at %s s, %lld kB at the end, peak %lld kB\n",
                 last.lost, static_cast<long long>(first.rss_kb), fixed(first.t_s, 1).c_str(),
                 static_cast<long long>(last.rss_kb), static_cast<long long>(report.peak_rss_kb));
     for (size_t i = 0; i < report.lost.size() && i < 5; ++i) {
-        const io::SimReport::Lost& l = report.lost[i];
+        const sim::SimReport::Lost& l = report.lost[i];
         const vec3& p = l.creature.position_ws;
         std::printf("    lost: creature %u (%s), %s, at (%s, %s, %s)\n", unsigned(l.creature.id),
-                    l.name.c_str(), io::lostReasonName(l.creature.reason), fixed(p.x, 2).c_str(),
+                    l.name.c_str(), sim::lostReasonName(l.creature.reason), fixed(p.x, 2).c_str(),
                     fixed(p.y, 2).c_str(), fixed(p.z, 2).c_str());
     }
     if (report.lost.size() > 5) std::printf("    ... (all in the report)\n");
 
     if (!opt.json.empty()) {
-        if (Status st = io::writeReport(report, opt.json); !st) return fail(st.error());
+        if (Status st = sim::writeReport(report, opt.json); !st) return fail(st.error());
         std::printf("  report: %s\n", opt.json.c_str());
     }
     if (recording) {

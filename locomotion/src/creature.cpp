@@ -16,7 +16,7 @@
 // FABRIK (ik/) from the last frame's pose, shifted with the hip, every frame as the level
 // of detail allows; coarse creatures solve every other frame and interpolate between.
 
-#include "tarsus/locomotion/creature.h"
+#include "creature.h"
 
 #include <algorithm>
 #include <cmath>

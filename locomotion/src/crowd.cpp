@@ -32,7 +32,7 @@
 
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
-#include "tarsus/locomotion/creature.h"
+#include "creature.h"
 
 namespace tarsus::loco {
 namespace {
@@ -80,7 +80,7 @@ quat LegPoseView::localRotation(size_t bone) const {
 
 LegPoseView PoseView::leg(size_t i) const {
     LegPoseView v;
-    const auto* c = static_cast<const Creature*>(creature_);
+    const Creature* c = creature_;
     if (!c || i >= c->legCount()) return v;
     const LegModel& l = c->model->legs[i];
     const LegArrays& L = c->legs;

@@ -62,3 +62,20 @@ if(TARGET tarsus-bench)
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:tarsus-bench> "-DARGS=--lod|maybe"
                    -DEXPECTED=2 -DREGEX=maybe -P ${PROJECT_SOURCE_DIR}/tests/cmake/expect_exit.cmake)
 endif()
+
+if(TARGET tarsus-sim)
+  # The report and foot trace, written and read back.
+  tarsus_test(tarsus-sim-report-tests
+    SOURCES sim_report_test.cpp
+    LIBS tarsus_sim_report tarsus::scene)
+  target_include_directories(tarsus-sim-report-tests PRIVATE "${PROJECT_SOURCE_DIR}/tests/scene")
+  # Smoke tests of tarsus-sim (plain add_test: they run the program).
+  foreach(mode report bad threads)
+    add_test(NAME tarsus-sim:${mode}
+      COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:tarsus-sim> -DMODE=${mode}
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sim-${mode}
+              -DBAD=${CMAKE_CURRENT_SOURCE_DIR}/data/bad_creature.json
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/sim_check.cmake)
+    set_tests_properties(tarsus-sim:${mode} PROPERTIES TIMEOUT 300)
+  endforeach()
+endif()

@@ -45,10 +45,10 @@ function(tarsus_fuzz_target name source)
   set(TARSUS_FUZZ_TARGETS ${TARSUS_FUZZ_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
 
-tarsus_fuzz_target(fuzz-mesh fuzz_mesh.cpp tarsus::io tarsus::world)
-tarsus_fuzz_target(fuzz-creature fuzz_creature.cpp tarsus::io)
-tarsus_fuzz_target(fuzz-gait fuzz_gait.cpp tarsus::io)
-tarsus_fuzz_target(fuzz-scene fuzz_scene.cpp tarsus::io)
+tarsus_fuzz_target(fuzz-mesh fuzz_mesh.cpp tarsus::scene tarsus::world)
+tarsus_fuzz_target(fuzz-creature fuzz_creature.cpp tarsus::scene)
+tarsus_fuzz_target(fuzz-gait fuzz_gait.cpp tarsus::scene)
+tarsus_fuzz_target(fuzz-scene fuzz_scene.cpp tarsus::scene)
 
 # The command-line parsers are libraries of apps/ (tarsus_<app>_cli); the fuzz build has
 # TARSUS_BUILD_APPS=OFF, so add that folder here for those libraries only.

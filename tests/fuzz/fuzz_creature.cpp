@@ -1,4 +1,4 @@
-// Fuzz target: io::parseCreature on any bytes, checked by fuzz::checkCreatureText (oracles.h).
+// Fuzz target: scene::parseCreature on any bytes, checked by fuzz::checkCreatureText (oracles.h).
 #include "fuzz_main.h"
 #include "oracles.h"
 

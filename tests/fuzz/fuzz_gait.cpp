@@ -1,4 +1,4 @@
-// Fuzz target: io::parseGait on any bytes, checked by fuzz::checkGaitText (oracles.h).
+// Fuzz target: scene::parseGait on any bytes, checked by fuzz::checkGaitText (oracles.h).
 #include "fuzz_main.h"
 #include "oracles.h"
 

@@ -1,4 +1,4 @@
-// Fuzz target: io::parseScene on any bytes, checked by fuzz::checkSceneText (oracles.h).
+// Fuzz target: scene::parseScene on any bytes, checked by fuzz::checkSceneText (oracles.h).
 #include "fuzz_main.h"
 #include "oracles.h"
 

@@ -23,10 +23,10 @@
 #include <string_view>
 
 #include "message_line.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
-#include "tarsus/io/json_file.h"
-#include "tarsus/io/scene.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
+#include "tarsus/scene/json_file.h"
+#include "tarsus/scene/scene.h"
 #include "tarsus/world/mesh_io.h"
 
 namespace tarsus::fuzz {
@@ -35,13 +35,13 @@ namespace tarsus::fuzz {
 template <class Parse, class ToJson, class Same>
 std::string checkJsonLoader(std::string_view text, const std::string& label, Parse parse,
                             ToJson to_json, Same same) {
-    io::Warnings warnings;
+    scene::Warnings warnings;
     auto parsed = parse(text, label, &warnings);
     if (!parsed.ok()) return checkMessageLine(parsed.error(), label);
     for (const std::string& w : warnings)
         if (std::string bad = checkMessageLine(w, label); !bad.empty()) return "warning: " + bad;
     const std::string saved = to_json(*parsed);
-    io::Warnings again_warnings;
+    scene::Warnings again_warnings;
     auto again = parse(saved, label, &again_warnings);
     if (!again.ok()) return "the saved text does not load again: " + again.error();
     if (!same(*parsed, *again)) return "load(save(x)) differs from x";
@@ -53,29 +53,29 @@ std::string checkJsonLoader(std::string_view text, const std::string& label, Par
 inline std::string checkCreatureText(std::string_view text, const std::string& label) {
     return checkJsonLoader(
         text, label,
-        [](std::string_view t, const std::string& l, io::Warnings* w) {
-            return io::parseCreature(t, l, w);
+        [](std::string_view t, const std::string& l, scene::Warnings* w) {
+            return scene::parseCreature(t, l, w);
         },
-        io::creatureToJson, io::sameCreature);
+        scene::creatureToJson, scene::sameCreature);
 }
 
 inline std::string checkGaitText(std::string_view text, const std::string& label) {
     return checkJsonLoader(
         text, label,
-        [](std::string_view t, const std::string& l, io::Warnings* w) {
-            return io::parseGait(t, l, w);
+        [](std::string_view t, const std::string& l, scene::Warnings* w) {
+            return scene::parseGait(t, l, w);
         },
-        io::gaitToJson, io::sameGait);
+        scene::gaitToJson, scene::sameGait);
 }
 
 /// Only the file is parsed: buildWorld would generate terrains as large as it asks for.
 inline std::string checkSceneText(std::string_view text, const std::string& label) {
     return checkJsonLoader(
         text, label,
-        [](std::string_view t, const std::string& l, io::Warnings* w) {
-            return io::parseScene(t, l, w);
+        [](std::string_view t, const std::string& l, scene::Warnings* w) {
+            return scene::parseScene(t, l, w);
         },
-        io::sceneToJson, io::sameScene);
+        scene::sceneToJson, scene::sameScene);
 }
 
 inline bool finite3(const vec3& v) {

@@ -13,9 +13,9 @@
 
 #include "shipped.h"
 #include "tarsus/core/rng.h"
-#include "tarsus/io/assets.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/scene.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/scene.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/world/analytic_ground.h"
 
@@ -45,7 +45,7 @@ TEST_CASE("a creature stops at a cliff's edge instead of walking off it",
     for (uint64_t seed = 1; seed <= 14; ++seed) {
         Rng rng(seed);
         const Shipped s = loadShipped(kNames[seed % 7]);
-        const float d = io::footprintDiameter(s.creature);
+        const float d = scene::footprintDiameter(s.creature);
         INFO("seed " << seed << ", " << s.creature.name << ", footprint " << d << " m");
         Crowd crowd(ground, CrowdSettings{});
         const vec3 start(-rng.uniform(1.0f, 3.0f) * d, 0.0f, rng.uniform(-2.0f, 2.0f));
@@ -77,7 +77,7 @@ TEST_CASE("a crowd at a goal on a cliff's edge pushes nobody over it",
     for (uint64_t seed = 1; seed <= 4; ++seed) {
         Rng rng(100 + seed);
         const Shipped s = loadShipped(seed % 2 ? "spider" : "harvestman");
-        const float d = io::footprintDiameter(s.creature);
+        const float d = scene::footprintDiameter(s.creature);
         INFO("seed " << seed << ", " << s.creature.name);
         Crowd crowd(ground, CrowdSettings{});
         std::vector<CreatureId> ids;
@@ -105,7 +105,7 @@ TEST_CASE("a gap narrower than the body stays crossable", "[locomotion][crowd][g
     for (uint64_t seed = 1; seed <= 4; ++seed) {
         Rng rng(200 + seed);
         const Shipped s = loadShipped(seed % 2 ? "spider" : "beetle");
-        const float d = io::footprintDiameter(s.creature);
+        const float d = scene::footprintDiameter(s.creature);
         const float w = rng.uniform(0.05f, 0.15f) * d;  // the gap's width
         INFO("seed " << seed << ", " << s.creature.name << ", gap " << w << " m");
         const world::AnalyticGround ground(

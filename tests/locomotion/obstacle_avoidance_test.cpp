@@ -1,5 +1,5 @@
 // Obstacle avoidance and leg clearance around obstacles (issue 5), with shipped creatures
-// (assets/creatures, loaded through tarsus::io) in an Embree World: a flat terrain and
+// (assets/creatures, loaded through tarsus::scene) in an Embree World: a flat terrain and
 // forbidden boxes and posts.
 //
 // Bars: the body routes around an obstacle too tall to step over and reaches its goal;
@@ -18,8 +18,8 @@
 
 #include "shipped.h"
 #include "tarsus/core/rng.h"
-#include "tarsus/io/assets.h"
-#include "tarsus/io/creature_file.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
 #include "tarsus/locomotion/controller.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"

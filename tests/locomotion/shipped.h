@@ -1,14 +1,14 @@
 #pragma once
 // A shipped creature (assets/creatures/NAME.json) with its default gait, loaded through
-// tarsus::io, and a flat Embree world, for the locomotion tests that walk real creatures.
+// tarsus::scene, and a flat Embree world, for the locomotion tests that walk real creatures.
 
 #include <catch2/catch.hpp>
 
 #include <memory>
 #include <string>
 
-#include "tarsus/io/assets.h"
-#include "tarsus/io/creature_file.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
 #include "tarsus/locomotion/gait_desc.h"
 #include "tarsus/locomotion/morphology.h"
 #include "tarsus/world/terrain.h"
@@ -23,10 +23,10 @@ struct Shipped {
 
 inline Shipped loadShipped(const std::string& name) {
     const std::string assets = std::string(TARSUS_SOURCE_DIR) + "/assets";
-    auto c = io::loadCreature(assets + "/creatures/" + name + ".json");
+    auto c = scene::loadCreature(assets + "/creatures/" + name + ".json");
     INFO(name << ": " << (c.ok() ? std::string() : c.error()));
     REQUIRE(c.ok());
-    auto g = io::loadGaitRef(c->default_gait, assets, assets);
+    auto g = scene::loadGaitRef(c->default_gait, assets, assets);
     INFO(c->default_gait << ": " << (g.ok() ? std::string() : g.error()));
     REQUIRE(g.ok());
     return {*c, *g};

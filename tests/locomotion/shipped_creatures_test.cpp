@@ -1,4 +1,4 @@
-// Every shipped creature (assets/creatures/*.json, loaded through tarsus::io) walking
+// Every shipped creature (assets/creatures/*.json, loaded through tarsus::scene) walking
 // toward a goal over several seeds on flat ground, a ramp at 80% of its slope limit,
 // stairs, boulders and random rolling hills (Terrain::generate in an Embree World),
 // checked against the quality bars of issue 5: stance slide <= 0.1 mm on static ground,
@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "tarsus/core/rng.h"
-#include "tarsus/io/assets.h"
-#include "tarsus/io/creature_file.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
 #include "tarsus/world/terrain.h"
@@ -69,10 +69,10 @@ const std::vector<Shipped>& shipped() {
         std::sort(files.begin(), files.end());
         std::vector<Shipped> out;
         for (const std::string& f : files) {
-            auto c = io::loadCreature(f);
+            auto c = scene::loadCreature(f);
             INFO(f << ": " << (c.ok() ? std::string() : c.error()));
             REQUIRE(c.ok());
-            auto g = io::loadGaitRef(c->default_gait, assetsDir(), assetsDir());
+            auto g = scene::loadGaitRef(c->default_gait, assetsDir(), assetsDir());
             INFO(c->default_gait << ": " << (g.ok() ? std::string() : g.error()));
             REQUIRE(g.ok());
             out.push_back({std::filesystem::path(f).stem().string(), *c, *g});

@@ -11,7 +11,7 @@ get_filename_component(TARSUS_RELIABILITY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.
 
 tarsus_test(tarsus-reliability-tests
   SOURCES extreme_params_test.cpp fuzz_replay_test.cpp
-  LIBS tarsus::io tarsus::world tarsus::locomotion TBB::tbb nlohmann_json::nlohmann_json)
+  LIBS tarsus::scene tarsus::world tarsus::locomotion TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(tarsus-reliability-tests PRIVATE "${TARSUS_RELIABILITY_ROOT}/tests/fuzz")
 
 # Bad command lines: exit status 2, one line on stderr naming the flag or file. Each

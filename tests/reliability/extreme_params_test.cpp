@@ -1,6 +1,6 @@
 // The extreme-parameter catalogue (issue 8): creature and gait files with one field at
 // an extreme (zero, enormous, NaN written as a string, 1e999, a wrong type) go through
-// io::parseCreature / io::parseGait. Each must either be refused with a one-line message
+// scene::parseCreature / scene::parseGait. Each must either be refused with a one-line message
 // naming the file and the field, or be accepted and then walk for two simulated seconds
 // through loco::Crowd without producing a NaN (Metrics::nan_count == 0, every body
 // transform and joint finite, the body near the ground it stands on).
@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "tarsus/core/log.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/world/analytic_ground.h"
 #include "tarsus/world/terrain.h"
@@ -414,14 +414,14 @@ void runCase(const Case& c, const std::string& gait_text, const std::string& cre
     std::optional<loco::GaitDesc> gait;
     std::optional<loco::CreatureDesc> creature;
     if (c.gait) {
-        auto g = io::parseGait(text, label);
+        auto g = scene::parseGait(text, label);
         if (g.ok())
             gait = *g;
         else
             refusal = g.error();
         creature = base_creature;
     } else {
-        auto cr = io::parseCreature(text, label);
+        auto cr = scene::parseCreature(text, label);
         if (cr.ok())
             creature = *cr;
         else
@@ -464,11 +464,11 @@ struct Files {
 
 }  // namespace
 
-TEST_CASE("io::parse* then loco::Crowd at extreme parameters", "[reliability][extreme]") {
+TEST_CASE("scene::parse* then loco::Crowd at extreme parameters", "[reliability][extreme]") {
     setLogLevel(LogLevel::kError);
     const Files f;
-    const auto base_gait = io::parseGait(f.gait_text, "tripod.json");
-    const auto base_creature = io::parseCreature(f.creature_text, "spider.json");
+    const auto base_gait = scene::parseGait(f.gait_text, "tripod.json");
+    const auto base_creature = scene::parseCreature(f.creature_text, "spider.json");
     REQUIRE(base_gait.ok());
     REQUIRE(base_creature.ok());
     for (const Case& c : catalogue()) {
@@ -483,8 +483,8 @@ TEST_CASE("io::parse* then loco::Crowd at extreme parameters", "[reliability][ex
 TEST_CASE("extreme parameters: known issues", "[.][known-issue]") {
     setLogLevel(LogLevel::kError);
     const Files f;
-    const auto base_gait = io::parseGait(f.gait_text, "tripod.json");
-    const auto base_creature = io::parseCreature(f.creature_text, "spider.json");
+    const auto base_gait = scene::parseGait(f.gait_text, "tripod.json");
+    const auto base_creature = scene::parseCreature(f.creature_text, "spider.json");
     REQUIRE(base_gait.ok());
     REQUIRE(base_creature.ok());
     for (const Case& c : catalogue()) {

@@ -73,15 +73,15 @@ TEST_CASE("the seed corpus holds inputs the loaders accept", "[reliability][fuzz
     tarsus::setLogLevel(tarsus::LogLevel::kOff);
     int accepted = 0;
     for (const fs::path& p : inputs("corpus", "fuzz-creature"))
-        accepted += tarsus::io::parseCreature(readBytes(p), p.string()).ok();
+        accepted += tarsus::scene::parseCreature(readBytes(p), p.string()).ok();
     CHECK(accepted >= 8);
     accepted = 0;
     for (const fs::path& p : inputs("corpus", "fuzz-gait"))
-        accepted += tarsus::io::parseGait(readBytes(p), p.string()).ok();
+        accepted += tarsus::scene::parseGait(readBytes(p), p.string()).ok();
     CHECK(accepted >= 6);
     accepted = 0;
     for (const fs::path& p : inputs("corpus", "fuzz-scene"))
-        accepted += tarsus::io::parseScene(readBytes(p), p.string()).ok();
+        accepted += tarsus::scene::parseScene(readBytes(p), p.string()).ok();
     CHECK(accepted >= 4);
 }
 
@@ -93,26 +93,26 @@ TEST_CASE("control characters in keys and strings keep messages on one line",
     tarsus::setLogLevel(tarsus::LogLevel::kOff);
     using tarsus::fuzz::checkMessageLine;
     SECTION("an unknown key with a newline: one-line warning") {
-        tarsus::io::Warnings w;
-        const auto g = tarsus::io::parseGait(R"({"pattern": "tripod", "a\nb": 1})", "g.json", &w);
+        tarsus::scene::Warnings w;
+        const auto g = tarsus::scene::parseGait(R"({"pattern": "tripod", "a\nb": 1})", "g.json", &w);
         REQUIRE(g.ok());
         REQUIRE(w.size() == 1);
         CHECK(checkMessageLine(w[0], "g.json") == "");
         CHECK(w[0].find("a\\nb") != std::string::npos);
     }
     SECTION("a syntax error after a key with a carriage return: one line") {
-        const auto g = tarsus::io::parseGait(R"({"pat\rtern" "tripod"})", "g.json");
+        const auto g = tarsus::scene::parseGait(R"({"pat\rtern" "tripod"})", "g.json");
         REQUIRE(!g.ok());
         CHECK(checkMessageLine(g.error(), "g.json") == "");
     }
     SECTION("a name with a newline is refused, naming the field") {
-        const auto g = tarsus::io::parseGait(R"({"pattern": "tripod", "name": "a\nb"})", "g.json");
+        const auto g = tarsus::scene::parseGait(R"({"pattern": "tripod", "name": "a\nb"})", "g.json");
         REQUIRE(!g.ok());
         CHECK(checkMessageLine(g.error(), "g.json") == "");
         CHECK(g.error().find("name: must not contain control characters") != std::string::npos);
     }
     SECTION("a scene's mesh path with a tab is refused, naming the field") {
-        const auto s = tarsus::io::parseScene(R"({"terrain": {"mesh": "a\tb.obj"}})", "s.json");
+        const auto s = tarsus::scene::parseScene(R"({"terrain": {"mesh": "a\tb.obj"}})", "s.json");
         REQUIRE(!s.ok());
         CHECK(checkMessageLine(s.error(), "s.json") == "");
         CHECK(s.error().find("terrain.mesh") != std::string::npos);
@@ -125,7 +125,7 @@ TEST_CASE("control characters in keys and strings keep messages on one line",
         const size_t at = text.find("\"mirror\": true");
         REQUIRE(at != std::string::npos);
         text.replace(at, 14, "\"mirror\": \"L\\n1\"");
-        const auto c = tarsus::io::parseCreature(text, "c.json");
+        const auto c = tarsus::scene::parseCreature(text, "c.json");
         REQUIRE(!c.ok());
         CHECK(checkMessageLine(c.error(), "c.json") == "");
         CHECK(c.error().find("legs[0].mirror") != std::string::npos);

@@ -31,6 +31,8 @@
 
 namespace tarsus::loco {
 
+struct Creature;  // internal: one creature's state (locomotion/src)
+
 /// Stable creature handle; never reused within one Crowd.
 using CreatureId = uint32_t;
 inline constexpr CreatureId kNoCreature = 0xFFFFFFFFu;
@@ -104,8 +106,8 @@ struct PoseView {
     vec3 velocity_ws{0.0f};          ///< body velocity. unit: m/s
     LegPoseView leg(size_t i) const;
 
-    // Internal: where leg data lives.
-    const void* creature_ = nullptr;
+    // Internal: the creature whose legs leg() reads (null for an unknown id).
+    const Creature* creature_ = nullptr;
 };
 
 class Crowd {

@@ -1,4 +1,4 @@
-#include "tarsus/io/report.h"
+#include "report.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -11,13 +11,14 @@
 
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/rng.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 #include "tarsus/world/analytic_ground.h"
 #include "test_util.h"
 
 using namespace tarsus;
-using namespace tarsus::io;
+using namespace tarsus::scene;
+using namespace tarsus::sim;
 namespace fs = std::filesystem;
 
 TEST_CASE("reportToJson", "[io][report]") {
@@ -98,7 +99,7 @@ TEST_CASE("reportToJson", "[io][report]") {
         }
     }
     SECTION("writeReport saves atomically and reports failures") {
-        const fs::path dir = io::test::scratchDir("report");
+        const fs::path dir = scene::test::scratchDir("report");
         SimReport r;
         r.pose_hash = 0xABCull;
         REQUIRE(writeReport(r, (dir / "r.json").string()).ok());
@@ -113,9 +114,9 @@ TEST_CASE("FootTrace", "[io][report][trace]") {
     SECTION("one row per foot per frame, each the foot's world position") {
         const world::AnalyticGround ground = world::AnalyticGround::plane();
         loco::Crowd crowd(ground, loco::CrowdSettings{});
-        auto spider = loadCreature(io::test::sourcePath("assets/creatures/spider.json"));
-        auto ant = loadCreature(io::test::sourcePath("assets/creatures/ant.json"));
-        auto gait = loadGait(io::test::sourcePath("assets/gaits/tripod.json"));
+        auto spider = loadCreature(scene::test::sourcePath("assets/creatures/spider.json"));
+        auto ant = loadCreature(scene::test::sourcePath("assets/creatures/ant.json"));
+        auto gait = loadGait(scene::test::sourcePath("assets/gaits/tripod.json"));
         REQUIRE((spider.ok() && ant.ok() && gait.ok()));
         REQUIRE(crowd.spawn(*spider, *gait, {vec3(0), 0.0f, vec3(0, 1, 0)}).ok());
         REQUIRE(crowd.spawn(*ant, *gait, {vec3(2, 0, 0), 0.0f, vec3(0, 1, 0)}).ok());
@@ -154,8 +155,8 @@ TEST_CASE("FootTrace", "[io][report][trace]") {
 }
 
 TEST_CASE("countLostCreatures", "[io][report][lost]") {
-    auto spider = loadCreature(io::test::sourcePath("assets/creatures/spider.json"));
-    auto gait = loadGait(io::test::sourcePath("assets/gaits/tripod.json"));
+    auto spider = loadCreature(scene::test::sourcePath("assets/creatures/spider.json"));
+    auto gait = loadGait(scene::test::sourcePath("assets/gaits/tripod.json"));
     REQUIRE((spider.ok() && gait.ok()));
     const world::Bounds square{vec3(-20, -1, -20), vec3(20, 1, 20)};
     for (uint64_t seed = 1; seed <= 20; ++seed) {

@@ -17,10 +17,10 @@
 #include <string_view>
 
 #include "tarsus/core/result.h"
-#include "tarsus/io/json_file.h"
+#include "tarsus/scene/json_file.h"
 #include "tarsus/locomotion/morphology.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 
 /// Parses creature JSON text. `label` names the source in messages (usually the file
 /// path); when the file has no "name", the label's stem is used. Unknown keys and
@@ -46,4 +46,4 @@ std::string mirroredLegName(const std::string& name);
 bool sameLeg(const loco::LegDesc& a, const loco::LegDesc& b);
 bool sameCreature(const loco::CreatureDesc& a, const loco::CreatureDesc& b);
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

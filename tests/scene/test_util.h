@@ -8,7 +8,7 @@
 
 #include "tarsus/core/rng.h"
 
-namespace tarsus::io::test {
+namespace tarsus::scene::test {
 
 inline std::filesystem::path scratchDir(const std::string& tag) {
     auto dir = std::filesystem::temp_directory_path() /
@@ -26,4 +26,4 @@ inline bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
 }
 
-}  // namespace tarsus::io::test
+}  // namespace tarsus::scene::test

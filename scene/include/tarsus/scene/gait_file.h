@@ -8,10 +8,10 @@
 #include <string_view>
 
 #include "tarsus/core/result.h"
-#include "tarsus/io/json_file.h"
+#include "tarsus/scene/json_file.h"
 #include "tarsus/locomotion/gait_desc.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 
 /// Parses gait JSON text; `label` names the source in messages, and its stem is the
 /// name when the file has none.
@@ -28,4 +28,4 @@ Status saveGait(const loco::GaitDesc& desc, const std::string& path);
 /// Field-by-field equality (floats compared with ==).
 bool sameGait(const loco::GaitDesc& a, const loco::GaitDesc& b);
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

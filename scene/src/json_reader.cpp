@@ -18,7 +18,7 @@
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/log.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 
 void emitWarning(Warnings* warnings, std::string line) {
     if (warnings) {
@@ -43,9 +43,9 @@ std::string fileStem(const std::string& file) {
     return std::filesystem::path(file).stem().string();
 }
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene
 
-namespace tarsus::io::detail {
+namespace tarsus::scene::detail {
 
 void fail(const std::string& path, const std::string& what) {
     throw FieldError{path.empty() ? what : path + ": " + what};
@@ -525,11 +525,15 @@ void print(const Json& j, int indent, size_t used, std::string& out) {
 
 }  // namespace
 
+}  // namespace tarsus::scene::detail
+
+namespace tarsus::scene {
+
 std::string prettyJson(const Json& j) {
     std::string out;
-    print(j, 0, 0, out);
+    detail::print(j, 0, 0, out);
     out += "\n";
     return out;
 }
 
-}  // namespace tarsus::io::detail
+}  // namespace tarsus::scene

@@ -1,4 +1,4 @@
-#include "tarsus/io/creature_file.h"
+#include "tarsus/scene/creature_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 #include "json_reader.h"
 #include "tarsus/core/atomic_file.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 namespace {
 
 using detail::encodeDegrees;
@@ -443,7 +443,7 @@ std::string creatureToJson(const loco::CreatureDesc& c) {
         if (pair) ++i;
     }
     o["legs"] = std::move(legs);
-    return detail::prettyJson(o);
+    return prettyJson(o);
 }
 
 Status saveCreature(const loco::CreatureDesc& desc, const std::string& path) {
@@ -502,4 +502,4 @@ bool sameCreature(const loco::CreatureDesc& a, const loco::CreatureDesc& b) {
     return true;
 }
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

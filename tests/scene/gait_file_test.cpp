@@ -1,4 +1,4 @@
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/gait_file.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -10,8 +10,8 @@
 #include "test_util.h"
 
 using namespace tarsus;
-using namespace tarsus::io;
-using tarsus::io::test::contains;
+using namespace tarsus::scene;
+using tarsus::scene::test::contains;
 using Json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
@@ -58,7 +58,7 @@ TEST_CASE("parseGait reads the file form", "[io][gait]") {
 TEST_CASE("gaitToJson and parseGait round trip", "[io][gait][property]") {
     SECTION("load(save(x)) == x for random valid gaits") {
         for (uint64_t seed = 1; seed <= 500; ++seed) {
-            const loco::GaitDesc g = io::test::randomGait(seed);
+            const loco::GaitDesc g = scene::test::randomGait(seed);
             Status valid = loco::validateGait(g);
             CAPTURE(seed, valid.ok() ? std::string() : valid.error());
             REQUIRE(valid.ok());
@@ -73,9 +73,9 @@ TEST_CASE("gaitToJson and parseGait round trip", "[io][gait][property]") {
         }
     }
     SECTION("through a file, and a refused save keeps the old one") {
-        const fs::path dir = io::test::scratchDir("gait");
+        const fs::path dir = scene::test::scratchDir("gait");
         const std::string path = (dir / "g.json").string();
-        const loco::GaitDesc g = io::test::randomGait(7);
+        const loco::GaitDesc g = scene::test::randomGait(7);
         REQUIRE(saveGait(g, path).ok());
         REQUIRE(sameGait(*loadGait(path), g));
         loco::GaitDesc bad = g;
@@ -131,7 +131,7 @@ TEST_CASE("parseGait rejects bad input with one-line errors", "[io][gait][errors
         }
     }
     SECTION("a directory") {
-        const fs::path dir = io::test::scratchDir("gait-dir");
+        const fs::path dir = scene::test::scratchDir("gait-dir");
         auto r = loadGait(dir.string());
         REQUIRE_FALSE(r.ok());
         REQUIRE(contains(r.error(), "is a directory"));

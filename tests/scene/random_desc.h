@@ -6,11 +6,11 @@
 #include <string>
 
 #include "tarsus/core/rng.h"
-#include "tarsus/io/creature_file.h"
+#include "tarsus/scene/creature_file.h"
 #include "tarsus/locomotion/gait_desc.h"
 #include "tarsus/locomotion/morphology.h"
 
-namespace tarsus::io::test {
+namespace tarsus::scene::test {
 
 inline loco::JointDesc randomJoint(Rng& rng) {
     loco::JointDesc j;
@@ -151,4 +151,4 @@ inline loco::GaitDesc randomGait(uint64_t seed) {
     return g;
 }
 
-}  // namespace tarsus::io::test
+}  // namespace tarsus::scene::test

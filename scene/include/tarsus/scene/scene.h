@@ -7,13 +7,13 @@
 //
 // Paths inside a scene (a terrain mesh, a creature or gait given as a file) resolve
 // relative to the scene file; creature and gait *names* resolve in the assets folder
-// (assets/creatures/NAME.json, assets/gaits/NAME.json), see tarsus/io/assets.h.
+// (assets/creatures/NAME.json, assets/gaits/NAME.json), see tarsus/scene/assets.h.
 //
 // Usage:
-//   auto scene = io::loadScene("assets/scenes/playground.json");
-//   auto world = io::buildWorld(*scene);
+//   auto scene = scene::loadScene("assets/scenes/playground.json");
+//   auto world = scene::buildWorld(*scene);
 //   loco::Crowd crowd(**world, settings);
-//   auto ids = io::spawnScene(*scene, crowd, **world, assets_dir);
+//   auto ids = scene::spawnScene(*scene, crowd, **world, assets_dir);
 
 #include <memory>
 #include <optional>
@@ -23,13 +23,13 @@
 
 #include "tarsus/core/math.h"
 #include "tarsus/core/result.h"
-#include "tarsus/io/json_file.h"
+#include "tarsus/scene/json_file.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/world/mesh_io.h"
 #include "tarsus/world/terrain.h"
 #include "tarsus/world/world.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 
 /// The ground: a procedural terrain, or a mesh file.
 struct SceneTerrain {
@@ -141,4 +141,4 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
                                                  const std::string& assets_dir,
                                                  const std::string& gait_override = {});
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

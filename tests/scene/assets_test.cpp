@@ -8,26 +8,26 @@
 #include <set>
 
 #include "tarsus/core/atomic_file.h"
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 #include "test_util.h"
 
 using namespace tarsus;
-using namespace tarsus::io;
+using namespace tarsus::scene;
 namespace fs = std::filesystem;
 
 namespace {
 
 std::vector<std::string> jsonFiles(const std::string& folder) {
     std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(io::test::sourcePath(folder)))
+    for (const auto& e : fs::directory_iterator(scene::test::sourcePath(folder)))
         if (e.path().extension() == ".json") out.push_back(e.path().string());
     std::sort(out.begin(), out.end());
     return out;
 }
 
 loco::CreatureDesc shipped(const std::string& name) {
-    auto c = loadCreature(io::test::sourcePath("assets/creatures/" + name + ".json"));
+    auto c = loadCreature(scene::test::sourcePath("assets/creatures/" + name + ".json"));
     INFO(name);
     REQUIRE(c.ok());
     return *c;
@@ -51,7 +51,7 @@ TEST_CASE("loadCreature on every shipped creature", "[io][assets]") {
             // demo changes only what the user changed.
             REQUIRE(creatureToJson(*c) == *readFile(file));
             // Its default gait is shipped.
-            REQUIRE(fs::exists(io::test::sourcePath("assets/gaits/" + c->default_gait + ".json")));
+            REQUIRE(fs::exists(scene::test::sourcePath("assets/gaits/" + c->default_gait + ".json")));
             const float h = c->body.standing_height_m;
             for (const loco::LegDesc& leg : c->legs) {
                 CAPTURE(leg.name);
@@ -173,7 +173,7 @@ TEST_CASE("loadGait on every shipped gait", "[io][assets]") {
             REQUIRE(patterns.count(p) == 1);
     }
     SECTION("the explicit example fits the five-legged robot") {
-        auto g = loadGait(io::test::sourcePath("assets/gaits/pentapod.json"));
+        auto g = loadGait(scene::test::sourcePath("assets/gaits/pentapod.json"));
         REQUIRE(g.ok());
         REQUIRE(loco::validateGait(*g, shipped("robot5").legs.size()).ok());
     }

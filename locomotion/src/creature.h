@@ -1,5 +1,5 @@
 #pragma once
-// A creature: its immutable model (shared by every creature of the same description)
+// Internal. A creature: its immutable model (shared by every creature of the same description)
 // and its per-frame state, with leg data in contiguous per-field arrays (SoA) carved
 // from one allocation. The stage functions run the frame of DESIGN.md on one creature;
 // Crowd calls them over blocks of creatures, stage by stage.

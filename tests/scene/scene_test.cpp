@@ -1,4 +1,4 @@
-#include "tarsus/io/scene.h"
+#include "tarsus/scene/scene.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -9,19 +9,19 @@
 
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/rng.h"
-#include "tarsus/io/assets.h"
+#include "tarsus/scene/assets.h"
 #include "tarsus/world/analytic_ground.h"
 #include "test_util.h"
 
 using namespace tarsus;
-using namespace tarsus::io;
-using tarsus::io::test::contains;
+using namespace tarsus::scene;
+using tarsus::scene::test::contains;
 using Json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kAssets = io::test::sourcePath("assets");
+const std::string kAssets = scene::test::sourcePath("assets");
 
 SceneDesc randomScene(uint64_t seed) {
     Rng rng(seed);
@@ -126,7 +126,7 @@ TEST_CASE("sceneToJson and parseScene round trip", "[io][scene][property]") {
         }
     }
     SECTION("saving through a file; a refused save keeps the old file") {
-        const fs::path dir = io::test::scratchDir("scene-rt");
+        const fs::path dir = scene::test::scratchDir("scene-rt");
         const std::string path = (dir / "s.json").string();
         const SceneDesc s = randomScene(5);
         REQUIRE(saveScene(s, path).ok());
@@ -292,7 +292,7 @@ TEST_CASE("buildWorld and spawnScene", "[io][scene][world]") {
         for (loco::CreatureId id : *ids) REQUIRE(crowd.position(id).z > 0.0f);
     }
     SECTION("a mesh terrain resolves relative to the scene file, with up axis and scale") {
-        const fs::path dir = io::test::scratchDir("scene-mesh");
+        const fs::path dir = scene::test::scratchDir("scene-mesh");
         fs::create_directories(dir / "meshes");
         {
             // A 20 m square at file z = 0.5 (z up).
@@ -485,10 +485,10 @@ TEST_CASE("spawnScene keeps a group out of a pit beside it", "[io][scene][spawn]
 
 TEST_CASE("loadScene on every shipped scene", "[io][scene][assets]") {
     std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(io::test::sourcePath("assets/scenes")))
+    for (const auto& e : fs::directory_iterator(scene::test::sourcePath("assets/scenes")))
         if (e.path().extension() == ".json") files.push_back(e.path().string());
     REQUIRE(files.size() >= 3);
-    REQUIRE(fs::exists(io::test::sourcePath("assets/scenes/playground.json")));
+    REQUIRE(fs::exists(scene::test::sourcePath("assets/scenes/playground.json")));
     for (const std::string& file : files) {
         SECTION(fs::path(file).stem().string()) {
             Warnings warnings;
@@ -510,10 +510,10 @@ TEST_CASE("loadScene on every shipped scene", "[io][scene][assets]") {
         }
     }
     SECTION("the playground has every shipped creature, crates of both tags and a mover") {
-        auto s = loadScene(io::test::sourcePath("assets/scenes/playground.json"));
+        auto s = loadScene(scene::test::sourcePath("assets/scenes/playground.json"));
         REQUIRE(s.ok());
         REQUIRE(s->terrain.procedural.kind == world::TerrainKind::kPlayground);
-        for (const auto& e : fs::directory_iterator(io::test::sourcePath("assets/creatures"))) {
+        for (const auto& e : fs::directory_iterator(scene::test::sourcePath("assets/creatures"))) {
             const std::string name = e.path().stem().string();
             CAPTURE(name);
             REQUIRE(std::any_of(s->spawns.begin(), s->spawns.end(),
@@ -534,7 +534,7 @@ TEST_CASE("loadScene on every shipped scene", "[io][scene][assets]") {
 TEST_CASE("findAssetsDir and creature references", "[io][assets]") {
     SECTION("an explicit folder wins; a folder without creatures/ is refused") {
         REQUIRE(*findAssetsDir(kAssets) == fs::path(kAssets).lexically_normal().string());
-        const fs::path dir = io::test::scratchDir("no-assets");
+        const fs::path dir = scene::test::scratchDir("no-assets");
         auto r = findAssetsDir(dir.string());
         REQUIRE_FALSE(r.ok());
         REQUIRE(contains(r.error(), "not an assets folder"));

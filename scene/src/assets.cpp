@@ -1,4 +1,4 @@
-#include "tarsus/io/assets.h"
+#include "tarsus/scene/assets.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -6,10 +6,10 @@
 #include <system_error>
 #include <vector>
 
-#include "tarsus/io/creature_file.h"
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/creature_file.h"
+#include "tarsus/scene/gait_file.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 namespace fs = std::filesystem;
 
 namespace {
@@ -112,4 +112,4 @@ Result<loco::GaitDesc> loadGaitRef(const std::string& ref, const std::string& ba
                    [&](const std::string& p) { return loadGait(p, warnings); });
 }
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

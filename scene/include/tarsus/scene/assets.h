@@ -8,11 +8,11 @@
 #include <string>
 
 #include "tarsus/core/result.h"
-#include "tarsus/io/json_file.h"
+#include "tarsus/scene/json_file.h"
 #include "tarsus/locomotion/gait_desc.h"
 #include "tarsus/locomotion/morphology.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 
 /// The assets folder, or an error listing where it looked.
 Result<std::string> findAssetsDir(const std::string& explicit_dir = {});
@@ -35,4 +35,4 @@ Result<loco::CreatureDesc> loadCreatureRef(const std::string& ref, const std::st
 Result<loco::GaitDesc> loadGaitRef(const std::string& ref, const std::string& base_dir,
                                    const std::string& assets_dir, Warnings* warnings = nullptr);
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

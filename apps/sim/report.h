@@ -13,7 +13,7 @@
 #include "tarsus/world/ground_query.h"
 #include "tarsus/world/triangle_mesh.h"
 
-namespace tarsus::io {
+namespace tarsus::sim {
 
 /// One point of a run's timeline (tarsus-sim --sample-every).
 struct SimSample {
@@ -106,4 +106,4 @@ private:
     uint64_t rows_ = 0;
 };
 
-}  // namespace tarsus::io
+}  // namespace tarsus::sim

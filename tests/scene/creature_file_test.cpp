@@ -1,4 +1,4 @@
-#include "tarsus/io/creature_file.h"
+#include "tarsus/scene/creature_file.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -14,8 +14,8 @@
 #include "test_util.h"
 
 using namespace tarsus;
-using namespace tarsus::io;
-using tarsus::io::test::contains;
+using namespace tarsus::scene;
+using tarsus::scene::test::contains;
 using Json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
@@ -133,7 +133,7 @@ TEST_CASE("creatureToJson and parseCreature round trip", "[io][creature][propert
     SECTION("load(save(x)) == x for random valid descriptions, mirrored pairs kept compact") {
         for (uint64_t seed = 1; seed <= 300; ++seed) {
             int pairs = 0;
-            const loco::CreatureDesc c = io::test::randomCreature(seed, &pairs);
+            const loco::CreatureDesc c = scene::test::randomCreature(seed, &pairs);
             Status valid = loco::validateCreature(c);
             CAPTURE(seed, valid.ok() ? std::string() : valid.error());
             REQUIRE(valid.ok());
@@ -155,10 +155,10 @@ TEST_CASE("creatureToJson and parseCreature round trip", "[io][creature][propert
         }
     }
     SECTION("saving to disk and loading back, over an existing file") {
-        const fs::path dir = io::test::scratchDir("creature-rt");
+        const fs::path dir = scene::test::scratchDir("creature-rt");
         const std::string path = (dir / "c.json").string();
         for (uint64_t seed = 1000; seed < 1030; ++seed) {
-            const loco::CreatureDesc c = io::test::randomCreature(seed);
+            const loco::CreatureDesc c = scene::test::randomCreature(seed);
             REQUIRE(saveCreature(c, path).ok());
             auto back = loadCreature(path);
             REQUIRE(back.ok());
@@ -316,7 +316,7 @@ TEST_CASE("parseCreature rejects bad input with one-line errors", "[io][creature
 }
 
 TEST_CASE("loadCreature reports file system problems", "[io][creature][errors]") {
-    const fs::path dir = io::test::scratchDir("creature-fs");
+    const fs::path dir = scene::test::scratchDir("creature-fs");
     SECTION("a missing file") {
         auto r = loadCreature((dir / "nope.json").string());
         REQUIRE_FALSE(r.ok());
@@ -343,7 +343,7 @@ TEST_CASE("loadCreature reports file system problems", "[io][creature][errors]")
 }
 
 TEST_CASE("saveCreature never loses the old file", "[io][creature][save]") {
-    const fs::path dir = io::test::scratchDir("creature-save");
+    const fs::path dir = scene::test::scratchDir("creature-save");
     const std::string path = (dir / "keep.json").string();
     const loco::CreatureDesc good = *parseCreature(kBase, "t.json");
     REQUIRE(saveCreature(good, path).ok());

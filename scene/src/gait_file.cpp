@@ -1,9 +1,9 @@
-#include "tarsus/io/gait_file.h"
+#include "tarsus/scene/gait_file.h"
 
 #include "json_reader.h"
 #include "tarsus/core/atomic_file.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 namespace {
 
 using detail::encodeNumber;
@@ -94,7 +94,7 @@ std::string gaitToJson(const loco::GaitDesc& g) {
     o["tempo_max_hz"] = encodeNumber(g.tempo_max_hz);
     o["feet_spacing_scale"] = encodeNumber(g.feet_spacing_scale);
     o["stand_speed_mps"] = encodeNumber(g.stand_speed_mps);
-    return detail::prettyJson(o);
+    return prettyJson(o);
 }
 
 Status saveGait(const loco::GaitDesc& desc, const std::string& path) {
@@ -113,4 +113,4 @@ bool sameGait(const loco::GaitDesc& a, const loco::GaitDesc& b) {
            a.feet_spacing_scale == b.feet_spacing_scale && a.stand_speed_mps == b.stand_speed_mps;
 }
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

@@ -3,11 +3,20 @@
 // Every loader reports errors in one line, "FILE: json.path: expected what, got what",
 // and non-fatal findings (unknown keys, repaired values) as warnings in the same form.
 
+#include <nlohmann/json.hpp>
+
 #include <cstddef>
 #include <string>
 #include <vector>
 
-namespace tarsus::io {
+namespace tarsus::scene {
+
+/// The JSON document type of every file tarsus reads and writes (keys keep their order).
+using Json = nlohmann::ordered_json;
+
+/// Pretty JSON: two-space indentation; arrays of scalars, and objects holding only
+/// scalars and such arrays, on one line when it fits in 100 columns; final newline.
+std::string prettyJson(const Json& j);
 
 /// Non-fatal findings of a load, one line each ("FILE: body.colour: unknown key, ignored").
 using Warnings = std::vector<std::string>;
@@ -28,4 +37,4 @@ std::string resolvePath(const std::string& base_dir, const std::string& path);
 /// File name without folder and extension: "assets/creatures/ant.json" → "ant".
 std::string fileStem(const std::string& file);
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene

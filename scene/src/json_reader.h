@@ -4,7 +4,7 @@
 // overflow is reported at its JSON path), typed field readers whose errors carry that
 // path, and a writer that keeps short arrays of numbers on one line.
 //
-// Field readers throw FieldError, which never leaves engine/io: every public load
+// Field readers throw FieldError, which never leaves the scene library: every public load
 // function catches it and returns Error{"FILE: " + message}.
 
 #include <nlohmann/json.hpp>
@@ -17,11 +17,11 @@
 
 #include "tarsus/core/math.h"
 #include "tarsus/core/result.h"
-#include "tarsus/io/json_file.h"
+#include "tarsus/scene/json_file.h"
 
-namespace tarsus::io::detail {
+namespace tarsus::scene::detail {
 
-using Json = nlohmann::ordered_json;
+using Json = scene::Json;
 
 /// A bad value at a JSON path. message: "path: expected what, got what".
 struct FieldError {
@@ -118,8 +118,4 @@ Json encodeVec2(const vec2& v);
 /// Degrees → radians as the loaders do it (exactly inverted by encodeDegrees).
 float radiansFromDegrees(double degrees);
 
-/// Pretty JSON: two-space indentation; arrays of scalars, and objects holding only
-/// scalars and such arrays, on one line when it fits in 100 columns; final newline.
-std::string prettyJson(const Json& j);
-
-}  // namespace tarsus::io::detail
+}  // namespace tarsus::scene::detail

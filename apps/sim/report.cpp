@@ -1,17 +1,17 @@
-#include "tarsus/io/report.h"
+#include "report.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "json_reader.h"
+#include "tarsus/scene/json_file.h"
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/hash.h"
 
-namespace tarsus::io {
+namespace tarsus::sim {
 
 std::string reportToJson(const SimReport& r) {
-    using detail::Json;
+    using scene::Json;
     Json o = Json::object();
     o["scene"] = r.scene;
     o["creatures"] = r.creatures;
@@ -76,7 +76,7 @@ std::string reportToJson(const SimReport& r) {
         tl.push_back(std::move(e));
     }
     o["timeline"] = std::move(tl);
-    return detail::prettyJson(o);
+    return scene::prettyJson(o);
 }
 
 const char* lostReasonName(LostReason reason) {
@@ -171,4 +171,4 @@ void FootTrace::addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd
 
 Status FootTrace::save(const std::string& path) const { return writeFileAtomic(path, text_); }
 
-}  // namespace tarsus::io
+}  // namespace tarsus::sim

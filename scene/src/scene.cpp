@@ -1,4 +1,4 @@
-#include "tarsus/io/scene.h"
+#include "tarsus/scene/scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +11,9 @@
 
 #include "json_reader.h"
 #include "tarsus/core/atomic_file.h"
-#include "tarsus/io/assets.h"
+#include "tarsus/scene/assets.h"
 
-namespace tarsus::io {
+namespace tarsus::scene {
 namespace {
 
 using detail::encodeDegrees;
@@ -347,7 +347,7 @@ std::string sceneToJson(const SceneDesc& s) {
     cam["position"] = encodeVec3(s.camera.position_ws);
     cam["target"] = encodeVec3(s.camera.target_ws);
     o["camera"] = std::move(cam);
-    return detail::prettyJson(o);
+    return prettyJson(o);
 }
 
 Status saveScene(const SceneDesc& scene, const std::string& path) {
@@ -662,4 +662,4 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
     return ids;
 }
 
-}  // namespace tarsus::io
+}  // namespace tarsus::scene
