@@ -414,7 +414,7 @@ void initCreature(Creature& c, const GaitDesc& gait, const SpawnDesc& at,
     gaitPhaseOffsets(gait.pattern, m.desc.legs, gait.phase_offsets, offsets);
     for (size_t i = 0; i < m.legs.size(); ++i)
         c.legs.offset_from[i] = c.legs.offset_to[i] = offsets[i];
-    c.phase = c.rng.uniform();
+    c.phase = Rng(c.seed).uniform();
     c.duty = c.gait_to.duty_slow;
     c.tempo_hz = c.gait_to.tempo_min_hz;
     // Pelvis on the ground under the spawn point.
@@ -839,6 +839,10 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
     if (!ctx.settings->trajectory_tests) effort.trajectory_tests = false;
 
     thread_local std::vector<OtherFoot> others;
+    // Each leg's random choices come from its own stream for this frame, so that they
+    // do not depend on the order in which legs and stages draw them.
+    Rng leg_rng(0);
+    size_t rng_leg = ~size_t(0);
     auto plan = [&](size_t i, const vec3& start, float swing_cycles, bool relaxed) -> FootstepPlan {
         const LegModel& l = m.legs[i];
         const float tempo = std::max(c.tempo_hz, gp.tempo_min_hz);
@@ -905,7 +909,12 @@ void stagePlanner(Creature& c, const StageContext& ctx) {
             r.other_feet = {};
             r.max_reach_fraction = 0.96f;
         }
-        r.sector_phase = c.rng.uniform();
+        if (rng_leg != i) {
+            leg_rng = Rng(c.seed + uint64_t(c.frame) * 0xA24BAED4963EE407ull +
+                          uint64_t(i) * 0x9FB21C651E98DF25ull);
+            rng_leg = i;
+        }
+        r.sector_phase = leg_rng.uniform();
         FootstepPlan p = planFootstep(g, r, ctx.draw);
         if (p.outcome == PlanOutcome::kFailed && c.lod == LodLevel::kCoarse) {
             // Coarse creatures fall back to the reduced search before giving up.

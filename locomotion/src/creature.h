@@ -141,7 +141,7 @@ struct Creature {
     PelvisState pelvis;
     LodLevel lod = LodLevel::kFull;
     uint32_t frame = 0;
-    Rng rng{1};
+    uint64_t seed = 1;  ///< this creature's random choices derive from it
     uint32_t trail_head = 0, trail_count = 0;
     vec3 steering_ws{0.0f};
     AvoidanceState avoid;
@@ -162,7 +162,7 @@ struct StageContext {
     DebugDraw* draw = nullptr;  ///< null unless debug drawing is on (serial steps only)
 };
 
-/// Places a new creature standing at rest. `c.model`, `c.id` and `c.rng` must be set.
+/// Places a new creature standing at rest. `c.model`, `c.id` and `c.seed` must be set.
 void initCreature(Creature& c, const GaitDesc& gait, const SpawnDesc& at,
                   const world::GroundQuery& ground);
 /// Applies a new level of detail; leaving off-screen re-plants every foot at rest.

@@ -282,8 +282,7 @@ Result<CreatureId> Crowd::spawn(const CreatureDesc& creature, const GaitDesc& ga
     Creature c;
     c.model = it->second;
     c.id = id;
-    c.rng =
-        Rng(im.settings.seed * 0x9E3779B97F4A7C15ull + uint64_t(id) * 0xD1B54A32D192ED03ull + 1);
+    c.seed = im.settings.seed * 0x9E3779B97F4A7C15ull + uint64_t(id) * 0xD1B54A32D192ED03ull + 1;
     initCreature(c, gait, at, im.ground);
     im.index_of.push_back(uint32_t(im.creatures.size()));
     im.creatures.push_back(std::move(c));
