@@ -13,7 +13,22 @@ tarsus_library(locomotion SOURCES
   src/leg_ik.cpp
   src/lod.cpp
   src/metrics.cpp
-  src/creature.cpp
+  src/model.cpp
+  src/tables.cpp
+  src/body.cpp
+  src/footstep.cpp
+  src/stage_controller.cpp
+  src/stage_gait.cpp
+  src/stage_support.cpp
+  src/stage_hazards.cpp
+  src/stage_planner.cpp
+  src/stage_swing.cpp
+  src/stage_pelvis.cpp
+  src/stage_legs.cpp
+  src/stage_recovery.cpp
+  src/stage_ground.cpp
+  src/stage_metrics.cpp
+  src/debug_draw.cpp
   src/crowd.cpp
 )
 target_link_libraries(tarsus_locomotion PUBLIC tarsus::core tarsus::world_query tarsus::ik TBB::tbb)

@@ -192,6 +192,10 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
         sum.pelvis_ns += st.pelvis_ns;
         sum.ik_ns += st.ik_ns;
         sum.rays += st.rays;
+        for (size_t k = 0; k < loco::kFrameStageCount; ++k) {
+            sum.stage_ns[k] += st.stage_ns[k];
+            sum.stage_rays[k] += st.stage_rays[k];
+        }
     }
     const int measured = int(ms.size());
 
@@ -206,6 +210,10 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
     r.stages_us = {double(sum.controller_ns) / n, double(sum.gait_ns) / n,
                    double(sum.planner_ns) / n, double(sum.pelvis_ns) / n, double(sum.ik_ns) / n};
     r.rays_per_step = double(sum.rays) / double(measured);
+    for (size_t k = 0; k < loco::kFrameStageCount; ++k) {
+        r.frame_stage_us[k] = double(sum.stage_ns[k]) / n;
+        r.frame_stage_rays[k] = double(sum.stage_rays[k]) / double(measured);
+    }
     r.metrics = crowd.metrics();
     r.state_bytes_per_creature = double(crowd.stateBytes()) / double(cfg.creatures);
     for (loco::CreatureId id : crowd.ids()) ++r.lod_counts[size_t(crowd.pose(id).lod)];

@@ -5,6 +5,7 @@
 // warm-up; each step is timed, and the crowd's stage timers, ray counter and quality
 // metrics are read.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,8 @@ struct BenchResult {
     double step_ms_median = 0, step_ms_p95 = 0;  ///< wall time per step. unit: ms
     double us_per_creature = 0;                  ///< median step / creatures. unit: µs
     StageUs stages_us;                           ///< CPU time per step, summed over threads
+    /// Each stage of the frame (loco::frameStageName): CPU time and rays per step.
+    std::array<double, loco::kFrameStageCount> frame_stage_us{}, frame_stage_rays{};
     double rays_per_step = 0;
     loco::Metrics metrics;
     double peak_rss_mb = 0;               ///< process peak resident set so far. unit: MiB

@@ -37,6 +37,12 @@ std::string machineDescription() {
 
 nlohmann::json toJson(const BenchResult& r) {
     const loco::Metrics& m = r.metrics;
+    nlohmann::json stages = nlohmann::json::object(), recovery = nlohmann::json::object();
+    for (size_t k = 0; k < loco::kFrameStageCount; ++k)
+        stages[loco::frameStageName(k)] = {{"us", r.frame_stage_us[k]},
+                                           {"rays", r.frame_stage_rays[k]}};
+    for (size_t k = 0; k < loco::kRecoveryRungs; ++k)
+        recovery[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery[k];
     return {
         {"creatures", r.config.creatures},
         {"threads", r.config.threads},
@@ -56,6 +62,7 @@ nlohmann::json toJson(const BenchResult& r) {
           {"planner", r.stages_us.planner},
           {"pelvis", r.stages_us.pelvis},
           {"ik", r.stages_us.ik}}},
+        {"frame_stages", stages},
         {"rays_per_step", r.rays_per_step},
         {"lod_counts",
          {{"full", r.lod_counts[0]},
@@ -73,7 +80,8 @@ nlohmann::json toJson(const BenchResult& r) {
           {"footstep_failures", m.footstep_failures},
           {"steps_taken", m.steps_taken},
           {"distance_m", m.distance_m},
-          {"nan_count", m.nan_count}}},
+          {"nan_count", m.nan_count},
+          {"recovery", recovery}}},
         {"state_bytes_per_creature", r.state_bytes_per_creature},
         {"peak_rss_mb", r.peak_rss_mb},
     };

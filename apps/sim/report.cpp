@@ -37,6 +37,10 @@ std::string reportToJson(const SimReport& r) {
     mj["steps_taken"] = m.steps_taken;
     mj["distance_m"] = m.distance_m;
     mj["nan_count"] = m.nan_count;
+    Json rj = Json::object();
+    for (size_t k = 0; k < loco::kRecoveryRungs; ++k)
+        rj[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery[k];
+    mj["recovery"] = std::move(rj);
     o["metrics"] = std::move(mj);
     const loco::StageTimes& t = r.stage_times;
     Json sj = Json::object();
@@ -47,6 +51,11 @@ std::string reportToJson(const SimReport& r) {
     sj["ik_ms"] = double(t.ik_ns) * 1e-6;
     sj["step_ms"] = double(t.step_ns) * 1e-6;
     sj["rays"] = t.rays;
+    Json fj = Json::object();
+    for (size_t k = 0; k < loco::kFrameStageCount; ++k)
+        fj[loco::frameStageName(k)] = Json{{"ms", double(t.stage_ns[k]) * 1e-6},
+                                           {"rays", t.stage_rays[k]}};
+    sj["frame"] = std::move(fj);
     o["stages"] = std::move(sj);
     o["lost_count"] = r.timeline.empty() ? size_t(0) : r.timeline.back().lost;
     Json lost = Json::array();

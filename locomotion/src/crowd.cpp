@@ -1,24 +1,23 @@
 // Crowd: the frame for many creatures.
 //
 // Design note. Abdul Karim et al. 2013 animated dozens of creatures with level of detail;
-// tarsus aims at tens of thousands on two cores. Creatures are independent within a
-// frame except for separation steering, which reads a snapshot of every position taken
-// before the parallel part (a sorted uniform grid, its cells found by hashing), so a
-// creature's update depends only on its own state, the read-only world and that
-// snapshot: poses are bitwise identical whatever the number of threads or the block
-// size. The parallel part is a
-// tbb::parallel_for over blocks of creatures; inside a block the stages run one after
-// the other over all its creatures (controller, gait, planner, pelvis, IK), which keeps
-// the per-stage timers cheap (five clock reads per block) and the data of one stage hot.
-// Metrics are accumulated per block in plain integers and merged with atomics, so they
-// too are independent of the split. Blocks hold at most block_size creatures and are
-// smaller for small crowds, so that both workers get several. Nothing allocates per frame
-// after warm-up: leg data lives in one block per creature, the grid vectors keep their
-// capacity, and the planner's scratch is thread_local.
+// tarsus aims at tens of thousands on two cores. Creatures live in crowd-wide tables
+// (frame.h): one array of creature state and one array per leg field over every leg.
+// Creatures are independent within a frame except for separation steering, which reads a
+// snapshot of every position taken before the parallel part (a sorted uniform grid, its
+// cells found by hashing), so a creature's update depends only on its own rows, the
+// read-only world and that snapshot: poses are bitwise identical whatever the number of
+// threads or the block size. The parallel part is a tbb::parallel_for over blocks of
+// creatures; inside a block the frame's stages (kFrameStages) run one after the other,
+// each over all the block's creatures, with one clock read per stage. Metrics are
+// accumulated per block in plain integers and merged with atomics, so they too are
+// independent of the split. Nothing allocates per frame after warm-up: the tables and
+// grid vectors keep their capacity, and each worker has its own scratch.
 
 #include "tarsus/locomotion/crowd.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -30,9 +29,9 @@
 #include <unordered_map>
 #include <vector>
 
+#include "frame.h"
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
-#include "creature.h"
 
 namespace tarsus::loco {
 namespace {
@@ -72,6 +71,10 @@ uint64_t cellKey(int x, int y, int z) {
 
 }  // namespace
 
+const char* frameStageName(size_t index) {
+    return index < kFrameStageCount ? kFrameStages[index].name : "unknown";
+}
+
 quat LegPoseView::localRotation(size_t bone) const {
     if (bone >= frames_ws.size()) return quat(1, 0, 0, 0);
     const quat parent = bone == 0 ? root_frame_ws : frames_ws[bone - 1];
@@ -81,12 +84,12 @@ quat LegPoseView::localRotation(size_t bone) const {
 LegPoseView PoseView::leg(size_t i) const {
     LegPoseView v;
     const Creature* c = creature_;
-    if (!c || i >= c->legCount()) return v;
+    if (!c || !tables_ || i >= c->legCount()) return v;
     const LegModel& l = c->model->legs[i];
-    const LegArrays& L = c->legs;
+    const LegArrays L = tables_->legs(*c);
     v.joints_ws = std::span<const vec3>(L.joints_ws + l.joint_begin, l.bone_count + 1);
     v.frames_ws = std::span<const quat>(L.frames_ws + l.bone_begin, l.bone_count);
-    v.root_frame_ws = c->chain(i).root_frame_ws;
+    v.root_frame_ws = legChain(*c, L, i).root_frame_ws;
     v.target_ws = L.ik_target_ws[i];
     v.in_stance = !(L.flags[i] & kLegSwing);
     const float blend = smoothstep01(c->gait_blend);
@@ -98,7 +101,9 @@ LegPoseView PoseView::leg(size_t i) const {
 struct Crowd::Impl {
     const world::GroundQuery& ground;
     CrowdSettings settings;
-    std::vector<Creature> creatures;
+    CrowdTables tables;
+    std::vector<Creature>& creatures = tables.creatures;
+    tbb::enumerable_thread_specific<FrameScratch> scratch;
     std::vector<CreatureId> ids;
     std::vector<uint32_t> index_of;  // by id; kNone when removed
     std::unordered_map<uint64_t, std::shared_ptr<const CreatureModel>> models;
@@ -215,46 +220,41 @@ struct Crowd::Impl {
 
     void runBlock(size_t begin, size_t end, DebugDraw* dd) {
         MetricsBlock mb;
-        uint64_t rays = 0;
+        std::array<uint64_t, kFrameStageCount> rays{};
         StageContext ctx;
         ctx.ground = &ground;
         ctx.settings = &settings;
         ctx.dt_s = dt;
         ctx.metrics = &mb;
-        ctx.rays = &rays;
         ctx.draw = dd;
-        int64_t t[5] = {};
-        Stopwatch w;
+        ctx.scratch = &scratch.local();
         for (size_t i = begin; i < end; ++i) {
             Creature& c = creatures[i];
-            const float dist = glm::length(c.legs.body[0].position_ws - camera_ws);
-            setCreatureLod(c, selectLod(settings.lod, c.lod, dist), ground);
+            const LegArrays L = tables.legs(c);
+            const float dist = glm::length(L.body[0].position_ws - camera_ws);
+            setCreatureLod(c, L, selectLod(settings.lod, c.lod, dist), ground);
             c.steering_ws = settings.separation_gain > 0.0f && creatures.size() > 1 ? separation(i)
                                                                                     : vec3(0.0f);
-            stageController(c, ctx);
         }
-        t[0] = w.elapsedNs();
-        w.reset();
-        for (size_t i = begin; i < end; ++i) stageGait(creatures[i], ctx);
-        t[1] = w.elapsedNs();
-        w.reset();
-        for (size_t i = begin; i < end; ++i) stagePlanner(creatures[i], ctx);
-        t[2] = w.elapsedNs();
-        w.reset();
-        for (size_t i = begin; i < end; ++i) stagePelvis(creatures[i], ctx);
-        t[3] = w.elapsedNs();
-        w.reset();
-        for (size_t i = begin; i < end; ++i) stageIk(creatures[i], ctx);
-        t[4] = w.elapsedNs();
+        const Block block{&tables, uint32_t(begin), uint32_t(end)};
+        std::array<int64_t, kFrameStageCount> t{};
+        for (size_t s = 0; s < kFrameStageCount; ++s) {
+            Stopwatch w;
+            ctx.rays = &rays[s];
+            kFrameStages[s].run(block, ctx);
+            t[s] = w.elapsedNs();
+        }
         metrics.merge(mb);
-        for (int k = 0; k < 5; ++k) stage_ns[k].fetch_add(t[k], std::memory_order_relaxed);
-        stage_rays.fetch_add(rays, std::memory_order_relaxed);
+        for (size_t s = 0; s < kFrameStageCount; ++s) {
+            stage_ns[s].fetch_add(t[s], std::memory_order_relaxed);
+            stage_rays[s].fetch_add(rays[s], std::memory_order_relaxed);
+        }
     }
 
     float dt = 0.0f;
     // Merged once per block; on their own cache line, away from the read-mostly fields.
-    alignas(64) std::atomic<int64_t> stage_ns[5] = {};
-    std::atomic<uint64_t> stage_rays{0};
+    alignas(64) std::array<std::atomic<int64_t>, kFrameStageCount> stage_ns{};
+    std::array<std::atomic<uint64_t>, kFrameStageCount> stage_rays{};
 };
 
 Crowd::Crowd(const world::GroundQuery& ground, const CrowdSettings& settings)
@@ -279,13 +279,15 @@ Result<CreatureId> Crowd::spawn(const CreatureDesc& creature, const GaitDesc& ga
         it = im.models.emplace(key, std::move(model.value())).first;
     }
     const CreatureId id = CreatureId(im.index_of.size());
-    Creature c;
+    if (im.creatures.size() == im.creatures.capacity())  // grows by a quarter, as the tables
+        im.creatures.reserve(im.creatures.size() + im.creatures.size() / 4 + 1);
+    Creature& c = im.creatures.emplace_back();
     c.model = it->second;
     c.id = id;
     c.seed = im.settings.seed * 0x9E3779B97F4A7C15ull + uint64_t(id) * 0xD1B54A32D192ED03ull + 1;
-    initCreature(c, gait, at, im.ground);
-    im.index_of.push_back(uint32_t(im.creatures.size()));
-    im.creatures.push_back(std::move(c));
+    im.tables.append(c);
+    initCreature(c, im.tables.legs(c), gait, at, im.ground);
+    im.index_of.push_back(uint32_t(im.creatures.size() - 1));
     im.ids.push_back(id);
     return id;
 }
@@ -295,12 +297,11 @@ void Crowd::remove(CreatureId id) {
     if (!im.find(id)) return;
     const uint32_t idx = im.index_of[id];
     const uint32_t last = uint32_t(im.creatures.size() - 1);
+    im.tables.remove(idx);
     if (idx != last) {
-        im.creatures[idx] = std::move(im.creatures[last]);
         im.ids[idx] = im.ids[last];
         im.index_of[im.ids[idx]] = idx;
     }
-    im.creatures.pop_back();
     im.ids.pop_back();
     im.index_of[id] = Impl::kNone;
 }
@@ -343,7 +344,7 @@ Status Crowd::setGait(CreatureId id, const GaitDesc& gait) {
     Creature* c = impl_->find(id);
     if (!c) return Error{"setGait: unknown creature id " + std::to_string(id)};
     if (Status s = validateGait(gait, c->legCount()); !s) return Error{"gait: " + s.error()};
-    changeGait(*c, gait);
+    changeGait(*c, impl_->tables.legs(*c), gait);
     return {};
 }
 
@@ -354,7 +355,8 @@ void Crowd::setCamera(const vec3& camera_ws) {
 void Crowd::setDebugDraw(DebugDraw* draw) { impl_->draw = draw; }
 
 void Crowd::drawDebug(DebugDraw& draw, const DebugDrawOptions& options) const {
-    for (const Creature& c : impl_->creatures) drawCreature(c, draw, options);
+    for (const Creature& c : impl_->creatures)
+        drawCreature(c, impl_->tables.legs(c), draw, options);
 }
 
 Status Crowd::setCreature(CreatureId id, const CreatureDesc& creature) {
@@ -408,7 +410,9 @@ void Crowd::step(float dt_s) {
     Stopwatch wall;
     im.dt = std::isfinite(dt_s) ? std::clamp(dt_s, 1e-5f, 0.1f) : 1.0f / 60.0f;
     for (auto& s : im.stage_ns) s.store(0);
-    im.stage_rays.store(0);
+    for (auto& s : im.stage_rays) s.store(0);
+    // Rows of removed creatures go once they are a fifth of the tables.
+    if (5 * im.tables.dead_legs > im.tables.flags.size()) im.tables.compact();
     if (im.settings.separation_gain > 0.0f && im.creatures.size() > 1) im.buildGrid();
     const size_t n = im.creatures.size();
     // Blocks of block_size creatures, smaller for small crowds so that every worker gets
@@ -426,15 +430,27 @@ void Crowd::step(float dt_s) {
             [&](const tbb::blocked_range<size_t>& r) { im.runBlock(r.begin(), r.end(), nullptr); },
             tbb::simple_partitioner());
     }
-    StageTimes& l = im.last;
-    l.controller_ns = im.stage_ns[0].load();
-    l.gait_ns = im.stage_ns[1].load();
-    l.planner_ns = im.stage_ns[2].load();
-    l.pelvis_ns = im.stage_ns[3].load();
-    l.ik_ns = im.stage_ns[4].load();
-    l.rays = im.stage_rays.load();
+    StageTimes l;
+    for (size_t s = 0; s < kFrameStageCount; ++s) {
+        l.stage_ns[s] = im.stage_ns[s].load();
+        l.stage_rays[s] = im.stage_rays[s].load();
+        l.rays += l.stage_rays[s];
+    }
+    auto sum = [&](std::initializer_list<const char*> names) {
+        int64_t ns = 0;
+        for (size_t s = 0; s < kFrameStageCount; ++s)
+            for (const char* name : names)
+                if (std::string_view(kFrameStages[s].name) == name) ns += l.stage_ns[s];
+        return ns;
+    };
+    l.controller_ns = sum({"controller"});
+    l.gait_ns = sum({"gait", "support"});
+    l.planner_ns = sum({"hazards", "planner", "swing"});
+    l.pelvis_ns = sum({"pelvis"});
+    l.ik_ns = sum({"legs", "recovery", "ground", "metrics"});
     l.step_ns = wall.elapsedNs();
     l.steps = 1;
+    im.last = l;
     StageTimes& t = im.total;
     t.controller_ns += l.controller_ns;
     t.gait_ns += l.gait_ns;
@@ -444,6 +460,10 @@ void Crowd::step(float dt_s) {
     t.rays += l.rays;
     t.step_ns += l.step_ns;
     t.steps += 1;
+    for (size_t s = 0; s < kFrameStageCount; ++s) {
+        t.stage_ns[s] += l.stage_ns[s];
+        t.stage_rays[s] += l.stage_rays[s];
+    }
 }
 
 size_t Crowd::size() const { return impl_->creatures.size(); }
@@ -454,19 +474,20 @@ PoseView Crowd::pose(CreatureId id) const {
     PoseView v;
     const Creature* c = impl_->find(id);
     if (!c) return v;
-    v.body = std::span<const BodyTransform>(c->legs.body, c->model->segment_count);
+    v.body = std::span<const BodyTransform>(impl_->tables.legs(*c).body, c->model->segment_count);
     v.leg_count = c->legCount();
     v.lod = c->lod;
     v.duty_factor = c->duty;
     v.tempo_hz = c->tempo_hz;
     v.velocity_ws = c->ctrl.velocity_ws;
     v.creature_ = c;
+    v.tables_ = &impl_->tables;
     return v;
 }
 
 vec3 Crowd::position(CreatureId id) const {
     const Creature* c = impl_->find(id);
-    return c ? c->legs.body[0].position_ws : vec3(0.0f);
+    return c ? impl_->tables.legs(*c).body[0].position_ws : vec3(0.0f);
 }
 
 float Crowd::heading(CreatureId id) const {
@@ -491,17 +512,16 @@ uint64_t Crowd::poseHash() const {
     std::sort(order.begin(), order.end(),
               [&](size_t a, size_t b) { return im.creatures[a].id < im.creatures[b].id; });
     Hasher h;
-    for (size_t i : order) hashCreature(im.creatures[i], h);
+    for (size_t i : order) hashCreature(im.creatures[i], im.tables.legs(im.creatures[i]), h);
     return h.digest();
 }
 
 size_t Crowd::stateBytes() const {
     const Impl& im = *impl_;
-    size_t b = sizeof(Impl) + im.creatures.capacity() * sizeof(Creature) +
-               im.ids.capacity() * sizeof(CreatureId) + im.index_of.capacity() * sizeof(uint32_t) +
-               im.grid.capacity() * sizeof(im.grid[0]) + im.positions.capacity() * sizeof(vec3) +
+    size_t b = sizeof(Impl) + im.tables.bytes() + im.ids.capacity() * sizeof(CreatureId) +
+               im.index_of.capacity() * sizeof(uint32_t) + im.grid.capacity() * sizeof(im.grid[0]) +
+               im.positions.capacity() * sizeof(vec3) +
                im.cells.capacity() * sizeof(Impl::CellRange);
-    for (const Creature& c : im.creatures) b += c.legs.bytes + c.path_ws.capacity() * sizeof(vec3);
     for (const auto& [key, m] : im.models) b += m->bytes();
     return b;
 }

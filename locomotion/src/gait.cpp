@@ -163,9 +163,9 @@ float blendPhase(float from, float to, float t) {
 
 bool staticallySupported(std::span<const vec2> feet, const vec2& com, float margin_m) {
     if (feet.size() < 3) return false;
-    // Convex hull (monotone chain) into a fixed buffer; then the point's distance to
-    // every hull edge. Beyond 64 feet only the first 64 are used (still conservative).
-    constexpr size_t kMax = 64;
+    // Convex hull (monotone chain) into a fixed buffer sized for the most feet a creature
+    // may have; then the point's distance to every hull edge.
+    constexpr size_t kMax = kMaxLegsPerCreature;
     vec2 pts[kMax];
     const size_t n = std::min(feet.size(), kMax);
     for (size_t i = 0; i < n; ++i) pts[i] = feet[i];

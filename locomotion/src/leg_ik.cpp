@@ -105,6 +105,17 @@ void legConstraints(const LegDesc& leg, std::span<const quat> rest_frames,
     }
 }
 
+ik::SolveResult solveLegOnce(LegSolve kind, const ik::FabrikSettings& s, const ik::ChainView& chain,
+                             const vec3& target) {
+    if (kind == LegSolve::kTwoBone && chain.boneCount() == 2)
+        return ik::solveTwoBone(chain, target);
+    if (kind == LegSolve::kConstrained && !chain.constraints.empty())
+        return ik::solveFabrik(s, chain, target);
+    ik::ChainView free = chain;
+    free.constraints = {};
+    return ik::solveFabrik(s, free, target);
+}
+
 ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& s, const ik::ChainView& chain,
                          const vec3& target, bool* fell_back) {
     if (fell_back) *fell_back = false;

@@ -4,6 +4,23 @@
 #include <cmath>
 
 namespace tarsus::loco {
+
+const char* recoveryRungName(RecoveryRung rung) {
+    switch (rung) {
+        case RecoveryRung::kFreeFallback: return "free_fallback";
+        case RecoveryRung::kColdRestart: return "cold_restart";
+        case RecoveryRung::kLongStance: return "long_stance";
+        case RecoveryRung::kLiftOver: return "lift_over";
+        case RecoveryRung::kStandShin: return "stand_shin";
+        case RecoveryRung::kSidePlanes: return "side_planes";
+        case RecoveryRung::kSwingRise: return "swing_rise";
+        case RecoveryRung::kFirstOnTarget: return "first_on_target";
+        case RecoveryRung::kBlocked: return "blocked";
+        case RecoveryRung::kNanRepair: return "nan_repair";
+    }
+    return "unknown";
+}
+
 namespace {
 uint64_t toNm(double mm) {
     if (!(mm > 0.0)) return 0;
@@ -63,6 +80,8 @@ void MetricsAccumulator::merge(const MetricsBlock& b) {
     steps_.fetch_add(b.steps, r);
     distance_um_.fetch_add(b.distance_um, r);
     nan_.fetch_add(b.nan, r);
+    for (size_t k = 0; k < kRecoveryRungs; ++k)
+        if (b.recovery[k]) recovery_[k].fetch_add(b.recovery[k], r);
 }
 
 Metrics MetricsAccumulator::snapshot() const {
@@ -93,6 +112,7 @@ Metrics MetricsAccumulator::snapshot() const {
     m.steps_taken = steps_.load();
     m.distance_m = double(distance_um_.load()) * 1e-6;
     m.nan_count = nan_.load();
+    for (size_t k = 0; k < kRecoveryRungs; ++k) m.recovery[k] = recovery_[k].load();
     return m;
 }
 
@@ -109,6 +129,7 @@ void MetricsAccumulator::reset() {
     steps_ = 0;
     distance_um_ = 0;
     nan_ = 0;
+    for (auto& a : recovery_) a = 0;
 }
 
 }  // namespace tarsus::loco

@@ -79,7 +79,7 @@ Status checkJoint(const std::string& p, const JointDesc& j) {
 Status validateCreature(const CreatureDesc& desc) {
     if (desc.name.empty()) return fieldError("name", "must not be empty");
     const BodyDesc& b = desc.body;
-    if (b.segment_count < 1 || b.segment_count > 256)
+    if (b.segment_count < 1 || b.segment_count > kMaxBodySegments)
         return fieldError("body.segment_count",
                           "must be in [1, 256], got " + std::to_string(b.segment_count));
     if (b.segment_count > 1) {
@@ -100,9 +100,9 @@ Status validateCreature(const CreatureDesc& desc) {
                                                        std::to_string(part.body_segment));
     }
     if (desc.legs.empty()) return fieldError("legs", "must hold at least one leg, got none");
-    if (desc.legs.size() > 1024)
-        return fieldError("legs",
-                          "must hold at most 1024 legs, got " + std::to_string(desc.legs.size()));
+    if (desc.legs.size() > kMaxLegsPerCreature)
+        return fieldError("legs", "must hold at most " + std::to_string(kMaxLegsPerCreature) +
+                                      " legs, got " + std::to_string(desc.legs.size()));
     std::set<std::string> names;
     for (size_t i = 0; i < desc.legs.size(); ++i) {
         const std::string p = "legs[" + std::to_string(i) + "]";
@@ -122,8 +122,10 @@ Status validateCreature(const CreatureDesc& desc) {
         if (!(glm::length(leg.bend_hint_bs) > 1e-6f))
             return fieldError(p + ".bend_hint_bs", "must not be the zero vector");
         if (Status s = checkPositive(p + ".foot_radius_m", leg.foot_radius_m); !s) return s;
-        if (leg.segments.size() < 2 || leg.segments.size() > 6)
-            return fieldError(p + ".segments", "must hold 2 to 6 segments, got " +
+        if (leg.segments.size() < kMinSegmentsPerLeg || leg.segments.size() > kMaxSegmentsPerLeg)
+            return fieldError(p + ".segments", "must hold " + std::to_string(kMinSegmentsPerLeg) +
+                                                   " to " + std::to_string(kMaxSegmentsPerLeg) +
+                                                   " segments, got " +
                                                    std::to_string(leg.segments.size()));
         for (size_t k = 0; k < leg.segments.size(); ++k) {
             const std::string q = p + ".segments[" + std::to_string(k) + "]";

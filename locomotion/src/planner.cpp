@@ -99,7 +99,7 @@ namespace {
 // linearly in time from `hip0` to `hip1`; the foot follows the arc eased in time (the
 // swing's own timing). No rays.
 bool arcInReach(const SwingCurve& c, const vec3& hip0, const vec3& hip1, float reach) {
-    if (!(hip0.x < 1e29f) || !isFinite(hip0)) return true;
+    if (!isFinite(hip0)) return true;
     const float bound = kArcReach * reach;
     for (int i = 1; i < 2 * kCurveSamples; ++i) {
         const float t = float(i) / float(2 * kCurveSamples);
@@ -387,6 +387,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     // that clears is kept while the rest of this footprint's arcs are
                     // tried.
                     const bool in_reach =
+                        !r.has_hip_liftoff ||
                         arcInReach(curve, r.hip_liftoff_ws, r.hip_touchdown_ws, reach);
                     if (!in_reach) {
                         traj_cost += kArcOverCost;

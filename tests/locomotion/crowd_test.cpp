@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "tarsus/core/rng.h"
-#include "creature.h"
+#include "frame.h"
 #include "tarsus/locomotion/gait.h"
 #include "tarsus/world/analytic_ground.h"
 #include "test_creatures.h"

@@ -31,7 +31,8 @@
 
 namespace tarsus::loco {
 
-struct Creature;  // internal: one creature's state (locomotion/src)
+struct Creature;     // internal: one creature's state (locomotion/src/frame.h)
+struct CrowdTables;  // internal: every creature's rows
 
 /// Stable creature handle; never reused within one Crowd.
 using CreatureId = uint32_t;
@@ -68,6 +69,13 @@ struct CrowdSettings {
     float separation_gain = 1.0f;
     /// Creatures per parallel block, >= 1. Results never depend on it. default 64
     int block_size = 64;
+    /// Recovery ladder budgets (docs/architecture.md): after a leg's solve misses its
+    /// target, at most this many of the ladder's solve rungs (unconstrained fallback, cold
+    /// restart, long stance solve) run for that leg in one frame, >= 0. default 3
+    int recovery_rungs_per_leg = 3;
+    /// ... and at most this many for all the legs of one creature in one frame, >= 0.
+    /// default 256
+    int recovery_rungs_per_creature = 256;
 };
 
 /// What Crowd::drawDebug draws (the demo's toggles).
@@ -106,8 +114,10 @@ struct PoseView {
     vec3 velocity_ws{0.0f};          ///< body velocity. unit: m/s
     LegPoseView leg(size_t i) const;
 
-    // Internal: the creature whose legs leg() reads (null for an unknown id).
+    // Internal: the creature whose legs leg() reads (null for an unknown id), and the
+    // tables holding its rows.
     const Creature* creature_ = nullptr;
+    const CrowdTables* tables_ = nullptr;
 };
 
 class Crowd {

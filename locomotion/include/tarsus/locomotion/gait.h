@@ -2,7 +2,8 @@
 // GaitManager: the cycle of Abdul Karim et al. 2013, section 4 — a global phase advanced
 // by a tempo, a phase offset per leg, a duty factor, and the rules that decide when a
 // leg may lift (static support) and how a gait change is blended. Plain functions over
-// plain data; the per-creature state machine that uses them is in creature.cpp.
+// plain data; the frame stages that use them are in locomotion/src (stage_gait.cpp,
+// stage_support.cpp).
 
 #include <cstdint>
 #include <span>

@@ -36,6 +36,11 @@ ik::SolveResult solveLeg(LegSolve kind, const ik::FabrikSettings& settings,
                          const ik::ChainView& chain, const vec3& target_ws,
                          bool* fell_back = nullptr);
 
+/// One solve of the given kind and nothing else: two-bone for two-bone legs (FABRIK
+/// without limits for others), FABRIK with or without the chain's limits.
+ik::SolveResult solveLegOnce(LegSolve kind, const ik::FabrikSettings& settings,
+                             const ik::ChainView& chain, const vec3& target_ws);
+
 /// Ground-aware correction of a solved leg: FABRIK passes (root and end effector pinned
 /// to the hip and `target_ws`) in which every interior joint k (1..N-1) whose height
 /// along `up_ws` is below `floor_m[k]` is pushed back up to it along up. `floor_m` has

@@ -9,6 +9,24 @@
 
 namespace tarsus::loco {
 
+/// The rungs of the leg solve's recovery ladder, in the order they are tried after the
+/// constrained solve (docs/architecture.md). Metrics::recovery counts how often each ran.
+enum class RecoveryRung : uint8_t {
+    kFreeFallback,   ///< the unconstrained solve from the warm start
+    kColdRestart,    ///< a solve from the rest pose
+    kLongStance,     ///< a longer unconstrained solve for a planted foot off its target
+    kLiftOver,       ///< joints lifted over the ground's tangent planes
+    kStandShin,      ///< the last segment stood up from the foot, the rest lifted
+    kSidePlanes,     ///< joints kept out of an obstacle's side faces
+    kSwingRise,      ///< a swinging foot raised off its arc until the leg clears
+    kFirstOnTarget,  ///< the first on-target solve kept when nothing clears
+    kBlocked,        ///< nothing cleared: the least buried pose kept, the leg steps early
+    kNanRepair,      ///< a non-finite pose reset to rest
+};
+inline constexpr size_t kRecoveryRungs = 10;
+/// Snake-case name of a rung, as in the reports ("free_fallback", ...).
+const char* recoveryRungName(RecoveryRung rung);
+
 /// The `metrics` object of tarsus-sim's report.
 struct Metrics {
     double stance_slide_mm_max = 0;   ///< largest distance of a planted foot from its touch-down
@@ -33,18 +51,30 @@ struct Metrics {
     uint64_t steps_taken = 0;          ///< completed swings (touch-downs)
     double distance_m = 0;             ///< distance travelled by all creatures' bodies. unit: meter
     uint64_t nan_count = 0;            ///< non-finite values found in poses (repaired)
+    /// Leg-frames in which each rung of the recovery ladder ran, by RecoveryRung.
+    std::array<uint64_t, kRecoveryRungs> recovery{};
 };
 
-/// Per-stage wall time, summed over worker threads (CPU time), and rays cast.
+/// The stages of the frame, in order (docs/architecture.md).
+inline constexpr size_t kFrameStageCount = 12;
+/// Name of stage `index` of the frame: "controller", "gait", "support", "hazards",
+/// "planner", "swing", "pelvis", "legs", "recovery", "ground", "metrics", "debug".
+const char* frameStageName(size_t index);
+
+/// Per-stage wall time, summed over worker threads (CPU time), and rays cast. The five
+/// named totals group the frame's stages as the demo and the reports show them.
 struct StageTimes {
-    int64_t controller_ns = 0;  ///< unit: nanosecond
-    int64_t gait_ns = 0;        ///< unit: nanosecond
-    int64_t planner_ns = 0;     ///< unit: nanosecond
-    int64_t pelvis_ns = 0;      ///< unit: nanosecond
-    int64_t ik_ns = 0;          ///< unit: nanosecond
+    int64_t controller_ns = 0;  ///< controller. unit: nanosecond
+    int64_t gait_ns = 0;        ///< gait and support. unit: nanosecond
+    int64_t planner_ns = 0;     ///< hazards, planner requests and swing. unit: nanosecond
+    int64_t pelvis_ns = 0;      ///< pelvis. unit: nanosecond
+    int64_t ik_ns = 0;          ///< legs, recovery, ground contact, metrics. unit: nanosecond
     uint64_t rays = 0;          ///< rays cast (single, batched and clearance rays)
     int64_t step_ns = 0;        ///< wall time of whole steps. unit: nanosecond
     uint64_t steps = 0;         ///< number of crowd steps covered
+    /// Each stage of the frame on its own (frameStageName). unit: nanosecond
+    std::array<int64_t, kFrameStageCount> stage_ns{};
+    std::array<uint64_t, kFrameStageCount> stage_rays{};  ///< rays cast by each stage
 };
 
 /// Plain, single-threaded metrics of one block of creatures within one step; merged
@@ -55,6 +85,7 @@ struct MetricsBlock {
     uint64_t pen_max_nm = 0, pen_vertical_max_nm = 0, ik_max_nm = 0;
     uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
     uint32_t ik_bins[kBins] = {};
+    uint64_t recovery[kRecoveryRungs] = {};
     bool any_ik = false;
 
     void stanceSlide(double mm);
@@ -81,6 +112,7 @@ private:
     std::atomic<uint64_t> ik_max_nm_{0};
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
     std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
+    std::array<std::atomic<uint64_t>, kRecoveryRungs> recovery_{};
 };
 
 }  // namespace tarsus::loco

@@ -6,6 +6,7 @@
 //   right-handed (x × y = z). unit: meter, radian, second unless stated.
 // A description is validated by validateCreature() before a Creature is built.
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -14,6 +15,13 @@
 #include "tarsus/core/result.h"
 
 namespace tarsus::loco {
+
+/// Bounds every creature file must keep (validateCreature checks them; the frame's
+/// per-leg and per-creature scratch is sized by them, so nothing is silently cut off).
+inline constexpr size_t kMinSegmentsPerLeg = 2;
+inline constexpr size_t kMaxSegmentsPerLeg = 6;
+inline constexpr size_t kMaxLegsPerCreature = 1024;
+inline constexpr size_t kMaxBodySegments = 256;
 
 enum class JointKind : uint8_t {
     kFree,   ///< no limit

@@ -76,12 +76,13 @@ struct FootstepRequest {
     /// zero for none). When set, the shin capsule is also tested along it: a spider's
     /// ankle stands outward of its foot, so a foot against a wall's base puts it in the wall.
     vec3 shin_rest_dir_ws{0.0f};
-    /// The hip now, at lift-off (x >= 1e29: unknown). When known, an arc that takes the
-    /// foot farther than 0.98 of the reach from the hip (moving linearly to its touch-down
+    /// The hip now, at lift-off (used when has_hip_liftoff). An arc that takes the foot
+    /// farther than 0.98 of the reach from the hip (moving linearly to its touch-down
     /// point while the foot follows the eased arc) costs more than any other: the leg
     /// would be straight and its knee cut through what the arc clears (a beetle's swing
     /// over a boulder). unit: meter
-    vec3 hip_liftoff_ws{1e30f};
+    vec3 hip_liftoff_ws{0.0f};
+    bool has_hip_liftoff = false;  ///< hip_liftoff_ws is known. default false
     /// With trajectory tests, refuse a footprint where the ground between the hip (at
     /// touch-down and at the end of the stance) and the foot rises higher than the leg
     /// can bend its knees over (a nearly straight leg over a boulder's shoulder).

@@ -1,0 +1,398 @@
+// Stage 10, ground contact: the interior joints of every solved leg are kept out of the
+// ground. The ground under them is probed (one batch per leg) and joints below it are
+// pushed back out over its tangent planes, three rounds at most, every frame the leg is
+// solved (skipping frames lets the warm-started solve pull a knee back down unseen). The
+// rungs of the ladder that need the probes live here: lift over the tangent planes; stand
+// the last segment up from the foot; keep out of an obstacle's side faces; raise a
+// swinging foot off its arc; keep the first on-target solve; and, when nothing clears,
+// keep the least buried pose and ask the leg to step early (blocked). A joint pressed on
+// the ground with no room left to rise pins its hip for the pelvis. Finally every leg's
+// pose is checked for non-finite values (reset to rest, counted).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "frame.h"
+
+namespace tarsus::loco {
+namespace {
+
+// A swinging leg whose joints cannot clear the ground with the foot on the arc keeps the
+// cleared pose if its foot stays within this fraction of the reach from the arc.
+constexpr float kSwingLiftSlack = 0.25f;
+// A joint of a planted leg pressed against the ground (within 1% of the reach of its
+// floor) whose two sub-chains, hip to joint and joint to foot, span more than this
+// fraction of the reach has no room left to rise: the body stops carrying the hip away
+// from the foot (an ant's knee on a boulder's shoulder, pushed out each frame until the
+// leg ran out of bend, then left 17 mm inside).
+constexpr float kPinRoom = 0.97f;
+// No floor under a joint: a half-space every point is in.
+constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
+
+// After the ground-aware solve of leg i (`ground`: the tangent plane under each joint,
+// w = kNoFloor where none): may the body carry the hip farther from the planted foot? Not
+// when a joint pressed against the ground has no room left to rise (kPinRoom), nor when
+// the leg is blocked: then the body holds the hip where the last stance solve that kept
+// every joint out had it (stagePelvis moves it back), and the leg steps early.
+void pinLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
+            const vec4* ground) {
+    const LegModel& l = c.model->legs[i];
+    // (Only planted legs of the front segment on static ground, of a body not riding a
+    // platform: the pelvis holds no other hip.)
+    if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0 || c.riding) {
+        L.flags[i] &= ~(kLegHasClearHip | kLegPinned);
+        return;
+    }
+    if (L.flags[i] & kLegBlocked) {
+        // Held where the last clear solve had it (free when there was none this stance).
+        L.pin_hip_ws[i] = L.clear_hip_ws[i];
+        if (L.flags[i] & kLegHasClearHip)
+            L.flags[i] |= kLegPinned;
+        else
+            L.flags[i] &= ~kLegPinned;
+        return;
+    }
+    const size_t nb = l.bone_count;
+    const float near = 0.01f * l.reach_m;
+    float span = 0.0f;
+    for (size_t k = 1; k < nb; ++k) {
+        const vec3 n(ground[k]);
+        if (!(ground[k].w > kNoFloor) || glm::dot(ch.joints_ws[k], n) > ground[k].w + near)
+            continue;
+        span = std::max(span, glm::length(ch.joints_ws[k] - ch.joints_ws[0]) +
+                                  glm::length(ch.joints_ws[nb] - ch.joints_ws[k]));
+    }
+    L.clear_hip_ws[i] = ch.joints_ws[0];
+    L.flags[i] |= kLegHasClearHip;
+    if (span > kPinRoom * l.reach_m) {
+        L.pin_hip_ws[i] = ch.joints_ws[0];
+        L.flags[i] |= kLegPinned;
+    } else {
+        L.flags[i] &= ~kLegPinned;
+    }
+}
+
+// Probes the ground under the interior joints of leg i (one batch) and pushes the joints
+// that are below it back out, three times at most (a pushed joint moves sideways, perhaps
+// over a higher surface), every frame the leg is solved (skipping frames lets the
+// warm-started solve pull a knee back down unseen). Each joint is kept on the outer side
+// of the ground's tangent plane under it, offset by a margin: pushing straight up on a
+// boulder's flank let the re-solved joint slide back into the slope. Returns the end
+// effector's distance to the target afterwards.
+float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
+              const vec3& target, const world::GroundQuery& g, float tolerance_m, uint64_t* rays,
+              const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    const LegModel& l = m.legs[i];
+    const vec3 up = c.ctrl.up_ws;
+    const size_t nb = l.bone_count;
+    const float above = probeAbove(l);
+    const float below = 0.5f * l.reach_m;
+    const bool swinging = (L.flags[i] & kLegSwing) != 0;
+    float floor_m[7];
+    vec4 ground[7];
+    world::Ray r[6];
+    world::RayHit h[6];
+    float err = glm::length(ch.joints_ws[nb] - target);
+    L.flags[i] &= ~kLegBlocked;
+    // The least buried pose probed so far (deepest joint below the ground straight above
+    // it): a push can move a joint sideways under higher ground (a crab's coxa pushed
+    // along a boulder's flank ended 14 mm deeper), and a leg that stays blocked keeps the
+    // best of its rounds, not the last.
+    LegPose best;
+    float best_depth = std::numeric_limits<float>::infinity(), depth_now = 0.0f;
+    auto keepBest = [&] {
+        if (!(best_depth < depth_now)) return;
+        best.restore(ch);
+        err = glm::length(ch.joints_ws[nb] - target);
+    };
+    for (int round = 0; round <= 3; ++round) {
+        const size_t nr = nb - 1;
+        for (size_t k = 1; k < nb; ++k) {
+            r[k - 1].origin_ws = ch.joints_ws[k] + up * above;
+            r[k - 1].direction_ws = -up;
+            r[k - 1].t_max_m = above + below;
+        }
+        g.raycastBatch(std::span<const world::Ray>(r, nr), std::span<world::RayHit>(h, nr));
+        *rays += nr;
+        bool lift = false;
+        depth_now = 0.0f;
+        floor_m[0] = floor_m[nb] = kNoFloor;
+        ground[0] = ground[nb] = vec4(up, kNoFloor);
+        for (size_t k = 1; k < nb; ++k) {
+            const world::RayHit& hk = h[k - 1];
+            floor_m[k] = kNoFloor;
+            ground[k] = vec4(up, kNoFloor);
+            if (!hk.hit || !isFinite(hk.point_ws)) continue;
+            const float depth = glm::dot(hk.point_ws - ch.joints_ws[k], up);
+            if (depth > 0.0f && underOverhang(g, ch.joints_ws[k], up, depth, rays)) continue;
+            depth_now = std::max(depth_now, depth);
+            const float margin =
+                std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
+            floor_m[k] = glm::dot(hk.point_ws, up) + margin;
+            // The tangent plane, for ground that faces up at all (a ray cast down hits
+            // nothing else, but a bad normal must not turn the push sideways).
+            vec3 n = isFinite(hk.normal_ws) ? safeNormalize(hk.normal_ws, up) : up;
+            if (glm::dot(n, up) < 0.2f) n = up;
+            ground[k] = vec4(n, glm::dot(n, hk.point_ws) + margin);
+            lift |= glm::dot(ch.joints_ws[k], n) < ground[k].w - tolerance_m;
+        }
+        if (round == 0) {
+            L.hip_floor_m[i] = floor_m[1];
+            if (floor_m[1] > kNoFloor)
+                L.flags[i] |= kLegHasHipFloor;
+            else
+                L.flags[i] &= ~kLegHasHipFloor;
+        }
+        if (depth_now < best_depth) {
+            best_depth = depth_now;
+            best.save(ch);
+        }
+        if (!lift) break;
+        if (round == 3) {
+            // Still under after three pushes: ask for an early step.
+            L.flags[i] |= kLegBlocked;
+            ctx.count(Rung::kBlocked);
+            keepBest();
+            break;
+        }
+        LegPose keep;
+        keep.save(ch);
+        const auto& keep_j = keep.joints;
+        auto restore = [&] { keep.restore(ch); };
+        const float limit = std::max(err, 5.0f * tolerance_m);
+        const std::span<const vec4> planes_ground(ground, nb + 1);
+        // A solve can end on its target with a joint still inside (a bone along the
+        // plane's normal turns about its neighbours without leaving the half-space): that
+        // is a failure too.
+        const float under_tol = std::max(tolerance_m, 0.002f * l.reach_m);
+        auto under = [&](std::span<const vec4> pl) {
+            for (size_t k = 1; k < nb; ++k)
+                if (glm::dot(ch.joints_ws[k], vec3(pl[k])) < pl[k].w - under_tol) return true;
+            return false;
+        };
+        // The first solve on its target, inside or not: taken when no other clears (the
+        // planes are only the ground's tangents under where the joints were, and the next
+        // round's probe judges it).
+        LegPose first;
+        float first_e = -1.0f;
+        auto note = [&](float e) {
+            if (first_e >= 0.0f || e > limit) return;
+            first_e = e;
+            first.save(ch);
+        };
+        ctx.count(Rung::kLiftOver);
+        float e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16);
+        bool inside = under(planes_ground);
+        note(e);
+        if ((e > limit || inside) && nb >= 3) {
+            // The joint cannot rise where it is (an ankle out over a higher step than the
+            // foot's): stand the last segment up from the foot (straight up, then leaning
+            // toward the hip) and lift the rest.
+            ctx.count(Rung::kStandShin);
+            const vec3 in = safeNormalize(projectOnPlane(keep_j[0] - target, up), vec3(0.0f));
+            for (float a : {0.0f, 0.5f, 0.9f}) {
+                restore();
+                const vec3 dir = safeNormalize(up * std::cos(a) + in * std::sin(a), up);
+                e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16, &dir);
+                inside = under(planes_ground);
+                note(e);
+                if (e <= limit && !inside) break;
+            }
+        }
+        if (e > limit || inside) {
+            // Not over it, then: out of its side (a post, a crate's wall). For each buried
+            // joint, the bone coming from the hip side (or from the foot) meets the
+            // obstacle's face; keep the joint outside that face.
+            vec4 planes[7];
+            bool any_side = false;
+            for (size_t k = 0; k <= nb; ++k) planes[k] = ground[k];
+            for (size_t k = 1; k < nb; ++k) {
+                if (glm::dot(keep_j[k], vec3(ground[k])) >= ground[k].w) continue;
+                for (const vec3& from : {keep_j[k - 1], keep_j[k + 1]}) {
+                    const vec3 d = keep_j[k] - from;
+                    const float dl = glm::length(d);
+                    if (!(dl > 1e-9f)) continue;
+                    world::Ray ray;
+                    ray.origin_ws = from;
+                    ray.direction_ws = d / dl;
+                    ray.t_max_m = dl;
+                    const world::RayHit hk = g.raycast(ray);
+                    ++*rays;
+                    if (!hk.hit || !isFinite(hk.point_ws) || !isFinite(hk.normal_ws)) continue;
+                    const vec3 nrm = safeNormalize(hk.normal_ws, up);
+                    const float margin = floor_m[k] - glm::dot(h[k - 1].point_ws, up);
+                    planes[k] = vec4(nrm, glm::dot(nrm, hk.point_ws) + margin);
+                    any_side = true;
+                    break;
+                }
+            }
+            if (any_side) {
+                ctx.count(Rung::kSidePlanes);
+                restore();
+                const std::span<const vec4> pl(planes, nb + 1);
+                e = liftLegOutside(ch, target, up, pl, tolerance_m, 16);
+                inside = under(pl);
+                note(e);
+            }
+        }
+        if (swinging && inside) {
+            // A swinging foot touches nothing: it may rise off its arc until the leg
+            // clears the ground (a crab's ankle stayed in a boulder's flank just after
+            // lift-off, its shin along the slope's normal).
+            // A straight leg cannot bend its knee out at all: the foot comes in toward
+            // the hip too (a beetle's arc over a boulder passed 1.03 of its reach).
+            ctx.count(Rung::kSwingRise);
+            const vec3 hip = keep_j[0];
+            for (float rise : {0.1f, 0.2f}) {
+                restore();
+                vec3 t = target + up * (rise * l.reach_m);
+                const float d = glm::length(t - hip), bound = 0.95f * l.reach_m;
+                if (d > bound) t = hip + (t - hip) * (bound / d);
+                // The foot itself must not end up inside anything: no surface straight
+                // above it, nor between where it is and there (a harvestman's foot, pulled
+                // in toward a hip below it, went 0.23 m into a boulder's flank).
+                world::Ray to[2];
+                to[0].origin_ws = keep_j[nb];
+                to[0].direction_ws = safeNormalize(t - keep_j[nb], up);
+                to[0].t_max_m = glm::length(t - keep_j[nb]) + m.radii_m[l.bone_begin + nb - 1];
+                to[1].origin_ws = t + up * above;
+                to[1].direction_ws = -up;
+                to[1].t_max_m = above;
+                world::RayHit hit_to[2];
+                g.raycastBatch(std::span<const world::Ray>(to, 2),
+                               std::span<world::RayHit>(hit_to, 2));
+                *rays += 2;
+                if (hit_to[0].hit || hit_to[1].hit) continue;
+                if (liftLegOutside(ch, t, up, planes_ground, tolerance_m, 16) <= limit &&
+                    !under(planes_ground)) {
+                    e = glm::length(ch.joints_ws[nb] - target);
+                    inside = false;
+                    break;
+                }
+            }
+        }
+        const bool slack_ok = e > limit && !inside && swinging && e <= kSwingLiftSlack * l.reach_m;
+        if ((inside || (e > limit && !slack_ok)) && first_e >= 0.0f) {
+            first.restore(ch);
+            ctx.count(Rung::kFirstOnTarget);
+            e = first_e;
+            inside = false;
+        }
+        if (e > limit && !inside && swinging && e <= kSwingLiftSlack * l.reach_m) {
+            // A swinging foot touches nothing: clearing the ground comes before following
+            // the arc exactly (a leg lifting off a flank with its knee in the slope).
+            err = e;
+            continue;
+        }
+        if (inside) e = std::max(e, 2.0f * limit + tolerance_m);
+        if (e > limit) {
+            // The floors cannot all be met with the foot on its target (the foot is too
+            // far from the hip past an edge, or the hip itself is too low): keep the solved
+            // pose rather than drag the foot, and ask for an early step.
+            restore();
+            keepBest();
+            L.flags[i] |= kLegBlocked;
+            ctx.count(Rung::kBlocked);
+            pinLeg(c, L, i, ch, ground);
+            return err;
+        }
+        err = e;
+    }
+    pinLeg(c, L, i, ch, ground);
+    return err;
+}
+
+void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    const LodProfile& lod = lodProfile(c.lod);
+    if (!lod.legs) return;
+    uint64_t rays = 0;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        uint32_t& f = L.flags[i];
+        const LegModel& l = m.legs[i];
+        const ik::ChainView ch = legChain(c, L, i);
+        if (f & kLegSolveDue) {
+            if (lod.ground_contact) {
+                const float tol = (f & kLegSwing) ? 10.0f * kIkTolerance : kIkTolerance;
+                const float err =
+                    liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays, ctx);
+                if (err > tol) f &= ~kLegReached;
+            }
+            if (f & kLegReached)
+                f |= kLegIkConverged;
+            else
+                f &= ~kLegIkConverged;
+        }
+        // Non-finite joints (never expected) go back to the rest pose.
+        bool bad = false;
+        for (const vec3& j : ch.joints_ws) bad |= !isFinite(j);
+        for (const quat& q : ch.frames_ws) bad |= !isFinite(q);
+        if (!bad) continue;
+        const BodyTransform& t = L.body[l.body_segment];
+        for (size_t k = 0; k <= l.bone_count; ++k)
+            ch.joints_ws[k] = bodyPoint(t, m.rest_joints_bs[l.joint_begin + k]);
+        for (size_t k = 0; k < l.bone_count; ++k)
+            ch.frames_ws[k] = glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
+        ctx.count(Rung::kNanRepair);
+        if (ctx.metrics) ++ctx.metrics->nan;
+    }
+    ctx.countRays(rays);
+}
+
+}  // namespace
+
+// Height above a joint from which the ground under it is probed (the penetration metric
+// uses the same). unit: meter
+float probeAbove(const LegModel& l) {
+    return std::max(std::min(0.05f, 2.0f * l.reach_m), 0.5f * l.reach_m);
+}
+
+// A joint with a surface `depth_m` straight above it (found by a ray cast down from higher
+// up) is either inside solid ground, whose top that surface is, or under an overhang (the
+// playground's roller over a robot's foot): then the ray cast up from the joint meets the
+// overhang's underside first, below that surface. Only the first is a penetration, and
+// only there does lifting the joint out make sense (lifting it onto the roller's top did
+// not). One ray.
+bool underOverhang(const world::GroundQuery& g, const vec3& joint, const vec3& up, float depth_m,
+                   uint64_t* rays) {
+    world::Ray ray;
+    ray.origin_ws = joint;
+    ray.direction_ws = up;
+    ray.t_max_m = depth_m;
+    ++*rays;
+    const world::RayHit h = g.raycast(ray);
+    return h.hit && h.distance_m < depth_m - std::max(1e-4f, 0.05f * depth_m);
+}
+
+// How deep a joint `depth_m` below the surface straight above it is inside the solid: the
+// way out can be shorter sideways (a knee just behind a stair's riser is not as deep as
+// the step is high above it). Four rays along the plane perpendicular to up, as far as
+// `depth_m`, one batch; returns the shortest way out found.
+float depthInside(const world::GroundQuery& g, const vec3& joint, const vec3& up, float depth_m,
+                  uint64_t* rays) {
+    const vec3 a = anyPerpendicular(up), b = glm::cross(up, a);
+    const vec3 dirs[4] = {a, -a, b, -b};
+    world::Ray r[4];
+    world::RayHit h[4];
+    for (int k = 0; k < 4; ++k) {
+        r[k].origin_ws = joint;
+        r[k].direction_ws = dirs[k];
+        r[k].t_max_m = depth_m;
+    }
+    g.raycastBatch(std::span<const world::Ray>(r, 4), std::span<world::RayHit>(h, 4));
+    *rays += 4;
+    float d = depth_m;
+    for (const world::RayHit& hk : h)
+        if (hk.hit && std::isfinite(hk.distance_m)) d = std::min(d, hk.distance_m);
+    return d;
+}
+
+void stageGroundContact(const Block& b, const StageContext& ctx) {
+    CrowdTables& t = *b.tables;
+    for (uint32_t k = b.begin; k < b.end; ++k)
+        groundOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+}
+
+}  // namespace tarsus::loco

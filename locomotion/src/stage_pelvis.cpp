@@ -1,0 +1,166 @@
+// Stage 7, pelvis: the body's height and tilt from the ground under it (rays along the
+// body's axis) and the plane of the planted feet, spring-damped (pelvis.cpp); then two
+// bounds from the legs: no hip below the ground under its leg's first joint, and no hip
+// of the front segment farther from its planted foot than the leg can reach.
+
+#include <algorithm>
+#include <cmath>
+
+#include "frame.h"
+
+namespace tarsus::loco {
+namespace {
+
+// A planted foot stays within this fraction of its leg's reach from the hip: FABRIK
+// converges slowly on a nearly straight leg (at 0.998 of the reach a foot slid 0.15 mm).
+constexpr float kReachBound = 0.985f;
+// The body rises to keep each hip above the ground under its leg's first joint, less
+// this fraction of the first segment's length (that segment can tilt up from the hip)...
+constexpr float kHipFloorLift = 0.5f;
+// ... but never so high that a planted foot ends farther than this fraction of its reach.
+constexpr float kHipRaiseReach = 0.97f;
+
+void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    const LodProfile& lod = lodProfile(c.lod);
+    const world::GroundQuery& g = *ctx.ground;
+    const vec3 up = c.ctrl.up_ws;
+    const vec3 fwd = headingDirection(c.ctrl, c.ctrl.heading_rad);
+    float heights[3];
+    size_t nh = 0;
+    vec3 normal(0.0f);
+    const float probe = std::max(std::min(0.5f, 20.0f * m.desc.body.standing_height_m),
+                                 3.0f * m.desc.body.standing_height_m);
+    uint64_t rays = 0;
+    if (c.frame % lod.body_ray_period == 0) {
+        const float offs[3] = {0.0f, m.half_length_m, -m.half_length_m};
+        const int count = std::clamp(lod.body_rays, 1, 3);
+        const vec3 base = c.ctrl.root_ws + up * c.pelvis.height_m;
+        // The rays under the body (parallel and close together), as one packet; a single
+        // ray goes alone (a packet costs more than one incoherent or lone ray).
+        world::Ray body_rays[3];
+        world::RayHit body_hits[3];
+        for (int k = 0; k < count; ++k) {
+            body_rays[k].origin_ws = base + fwd * offs[k] + up * (probe * 0.5f);
+            body_rays[k].direction_ws = -up;
+            body_rays[k].t_max_m = probe * 0.5f + probe + c.pelvis.height_m;
+        }
+        if (count > 1)
+            g.raycastBatch(std::span<const world::Ray>(body_rays, size_t(count)),
+                           std::span<world::RayHit>(body_hits, size_t(count)));
+        else
+            body_hits[0] = g.raycast(body_rays[0]);
+        rays += uint64_t(count);
+        for (int k = 0; k < count; ++k) {
+            const world::RayHit& h = body_hits[k];
+            if (h.hit && h.tag == world::SurfaceTag::kWalkable) {
+                heights[nh++] = glm::dot(h.point_ws - c.ctrl.root_ws, up);
+                normal += h.normal_ws;
+            }
+        }
+    }
+    std::vector<vec3>& feet = ctx.scratch->feet3;
+    feet.clear();
+    size_t swing = 0;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        if (L.flags[i] & kLegSwing) {
+            ++swing;
+            continue;
+        }
+        if (m.legs[i].body_segment < 2 && lod.stance_feet_plane) feet.push_back(L.planted_ws[i]);
+    }
+    PelvisInput in;
+    in.root_ws = c.ctrl.root_ws;
+    in.up_ws = up;
+    in.forward_ws = fwd;
+    in.ground_heights_m = std::span<const float>(heights, nh);
+    in.have_ground = nh > 0;
+    in.ground_normal_ws = nh > 0 ? safeNormalize(normal, up) : up;
+    in.stance_feet_ws = feet;
+    in.speed_mps = glm::length(c.ctrl.velocity_ws);
+    in.yaw_rate_radps = c.ctrl.yaw_rate_radps;
+    in.swing_fraction = float(swing) / float(std::max<size_t>(1, m.legs.size()));
+    PelvisSettings ps = m.pelvis;
+    if (!lod.legs && nh == 0) {
+        // Keep the height when no ray was cast this frame.
+        in.ground_heights_m = {};
+        in.have_ground = false;
+    }
+    const quat q = updatePelvis(ps, in, ctx.dt_s, c.pelvis);
+    if (lod.legs) {
+        // No hip below the ground under its leg's first joint (a boulder under one side
+        // of a low, wide body): the rays under the body's axis miss it, and with the hip
+        // under that ground no leg solve can lift the joint out. The body rises at once
+        // by the largest shortfall, from the floors of the last ground-aware solve.
+        float raise = 0.0f;
+        const float base = glm::dot(c.ctrl.root_ws, up) + c.pelvis.height_m;
+        for (size_t i = 0; i < m.legs.size(); ++i) {
+            const LegModel& l = m.legs[i];
+            if (l.body_segment != 0 || !(L.flags[i] & kLegHasHipFloor)) continue;
+            const float hip_h = base + glm::dot(q * l.hip_bs, up);
+            const float lift = kHipFloorLift * m.lengths_m[l.bone_begin];
+            raise = std::max(raise, L.hip_floor_m[i] - lift - hip_h);
+        }
+        // No higher than keeps every planted foot within reach (a stretched leg would
+        // drag its foot): a hip still short of its floor makes its leg step early.
+        for (size_t i = 0; i < m.legs.size() && raise > 0.0f; ++i) {
+            const LegModel& l = m.legs[i];
+            if ((L.flags[i] & kLegSwing) || l.body_segment != 0) continue;
+            const vec3 d = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs - L.planted_ws[i];
+            const float r = kHipRaiseReach * l.reach_m, b = glm::dot(d, up);
+            const float disc = b * b - glm::dot(d, d) + r * r;
+            raise = std::min(raise, disc > 0.0f ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f);
+        }
+        if (raise > 0.0f && std::isfinite(raise)) {
+            c.pelvis.height_m += raise;
+            c.pelvis.height_rate_mps = std::max(0.0f, c.pelvis.height_rate_mps);
+        }
+    }
+    if (lod.legs) {
+        // Planted feet bound the body: no hip of the front segment ends up farther from
+        // its planted foot than kReachBound of the leg's reach (a leg held for support
+        // while the body creeps on at the lowest speed scale, or rises up a ramp, went
+        // straight and its foot slid). Each offending leg pulls the body back toward its
+        // foot, in turn, twice over. Feet on moving geometry are left out: they lift when
+        // carried out of reach. A body riding a platform is not pulled back toward feet
+        // on the ground beside it either: those lift (the pull made a beetle on the
+        // playground's platform jump 5 cm back in a frame, out of its riding feet's reach).
+        // A leg pinned by its knee on the ground (pinLeg) holds its hip where it was, when
+        // that is close; the reach bound below still applies.
+        for (size_t i = 0; i < m.legs.size() && !c.riding; ++i) {
+            const LegModel& l = m.legs[i];
+            if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0 ||
+                !(L.flags[i] & kLegPinned))
+                continue;
+            const vec3 hip = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs;
+            const vec3 back = L.pin_hip_ws[i] - hip;
+            if (!isFinite(back) || glm::length(back) > 0.1f * l.reach_m) continue;
+            c.ctrl.root_ws += projectOnPlane(back, up);
+            c.pelvis.height_m += glm::dot(back, up);
+        }
+        for (int pass = 0; pass < 2 && !c.riding; ++pass)
+            for (size_t i = 0; i < m.legs.size(); ++i) {
+                const LegModel& l = m.legs[i];
+                if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0) continue;
+                const vec3 hip = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs;
+                const vec3 d = L.planted_ws[i] - hip;
+                const float len = glm::length(d), bound = kReachBound * l.reach_m;
+                if (!(len > bound) || !std::isfinite(len)) continue;
+                const vec3 pull = d * ((len - bound) / len);
+                c.ctrl.root_ws += projectOnPlane(pull, up);
+                c.pelvis.height_m += glm::dot(pull, up);
+            }
+    }
+    updateBody(c, L, q);
+    ctx.countRays(rays);
+}
+
+}  // namespace
+
+void stagePelvis(const Block& b, const StageContext& ctx) {
+    CrowdTables& t = *b.tables;
+    for (uint32_t k = b.begin; k < b.end; ++k)
+        pelvisOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+}
+
+}  // namespace tarsus::loco

@@ -1,0 +1,166 @@
+// Stage 9, recovery: the solve rungs of the recovery ladder, for the legs the legs stage
+// left off their target. The ladder is data (kSolveRungs): an ordered list of named rungs,
+// each with the condition under which it runs and its own function; every rung starts
+// from the pose the previous ones kept, and one rule keeps its result: a finite pose
+// closer to the target (a rung that does no better is undone). Each rung that runs is
+// counted (Metrics::recovery). CrowdSettings bounds how many run per leg and per creature
+// in one frame. The ground rungs (joints lifted out of the ground) follow in the ground
+// contact stage, which needs the probes.
+//
+//   free_fallback  the constrained solve stalled against its limits: the unconstrained
+//                  solve from the same warm start, so that a planted foot never slides
+//   cold_restart   still far off from the warm start (a folded configuration): a solve
+//                  from the rest pose, moved with the body
+//   long_stance    a planted foot still off its target: a longer unconstrained solve
+
+#include <algorithm>
+
+#include "frame.h"
+
+namespace tarsus::loco {
+namespace {
+
+struct LegSolveState {
+    Creature& c;
+    const LegArrays& L;
+    size_t leg;
+    ik::ChainView chain;
+    vec3 target_ws;
+    vec3 hip_ws;
+    ik::FabrikSettings settings;  ///< the leg's settings this frame (swing tolerance applied)
+    const LegPose* warm = nullptr;
+    LegSolve kind = LegSolve::kConstrained;  ///< the solver of the primary solve
+    ik::SolveResult result;                  ///< the kept result so far
+};
+
+struct SolveRung {
+    Rung id;
+    bool (*applies)(const LegSolveState&);
+    ik::SolveResult (*run)(LegSolveState&);
+    /// A result exactly as close as the kept one wins too (the rung leaves a better
+    /// configuration to warm-start from: away from the limits, or out of a fold).
+    bool ties_win;
+};
+
+float reachOf(const LegSolveState& s) { return s.c.model->legs[s.leg].reach_m; }
+bool tooFar(const LegSolveState& s, float tolerances) {
+    return s.result.status != ik::SolveStatus::kReached &&
+           s.result.error_m > tolerances * s.settings.tolerance_m;
+}
+
+bool freeFallbackApplies(const LegSolveState& s) {
+    return s.kind == LegSolve::kConstrained && !s.chain.constraints.empty() &&
+           s.result.status != ik::SolveStatus::kReached;
+}
+ik::SolveResult freeFallback(LegSolveState& s) {
+    s.warm->restore(s.chain);
+    ik::FabrikSettings more = s.settings;
+    more.max_iterations = std::max(30, s.settings.max_iterations);
+    return solveLegOnce(LegSolve::kUnconstrained, more, s.chain, s.target_ws);
+}
+
+bool coldRestartApplies(const LegSolveState& s) {
+    return tooFar(s, 10.0f) && glm::length(s.target_ws - s.hip_ws) < 0.98f * reachOf(s);
+}
+ik::SolveResult coldRestart(LegSolveState& s) {
+    const CreatureModel& m = *s.c.model;
+    const LegModel& l = m.legs[s.leg];
+    const BodyTransform& t = s.L.body[l.body_segment];
+    for (size_t k = 0; k <= l.bone_count; ++k)
+        s.chain.joints_ws[k] = bodyPoint(t, m.rest_joints_bs[l.joint_begin + k]);
+    for (size_t k = 0; k < l.bone_count; ++k)
+        s.chain.frames_ws[k] =
+            glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
+    ik::FabrikSettings cold = s.settings;
+    cold.max_iterations = std::max(30, s.settings.max_iterations);
+    return solveLeg(s.kind, cold, s.chain, s.target_ws);
+}
+
+bool longStanceApplies(const LegSolveState& s) {
+    return !(s.L.flags[s.leg] & kLegSwing) && tooFar(s, 5.0f) &&
+           glm::length(s.target_ws - s.hip_ws) < reachOf(s);
+}
+ik::SolveResult longStance(LegSolveState& s) {
+    ik::FabrikSettings more = s.settings;
+    more.max_iterations = std::max(60, s.settings.max_iterations);
+    more.min_progress_fraction = 0.0f;
+    return solveLegOnce(LegSolve::kUnconstrained, more, s.chain, s.target_ws);
+}
+
+constexpr SolveRung kSolveRungs[] = {
+    {Rung::kFreeFallback, freeFallbackApplies, freeFallback, true},
+    {Rung::kColdRestart, coldRestartApplies, coldRestart, true},
+    {Rung::kLongStance, longStanceApplies, longStance, false},
+};
+
+bool finitePose(const ik::ChainView& ch) {
+    for (const vec3& j : ch.joints_ws)
+        if (!isFinite(j)) return false;
+    return true;
+}
+
+void recoverOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
+    const CreatureModel& m = *c.model;
+    if (!lodProfile(c.lod).legs) return;
+    const CrowdSettings& settings = *ctx.settings;
+    const FrameScratch& scratch = *ctx.scratch;
+    const ik::FabrikSettings fs = legFabrikSettings(c, settings);
+    int creature_budget = std::max(0, settings.recovery_rungs_per_creature);
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        uint32_t& f = L.flags[i];
+        if ((f & (kLegSolveDue | kLegReached)) != kLegSolveDue) continue;
+        LegSolveState s{c,
+                        L,
+                        i,
+                        legChain(c, L, i),
+                        L.ik_target_ws[i],
+                        hipOf(m.legs[i], L),
+                        fs,
+                        &scratch.warm[c.leg_begin + i - scratch.first_leg],
+                        LegSolve::kConstrained,
+                        ik::SolveResult{}};
+        if (f & kLegSwing) s.settings.tolerance_m *= 10.0f;
+        s.kind = primaryLegSolve(c, settings);
+        if (s.kind == LegSolve::kConstrained && !(f & kLegTriedLimits))
+            s.kind = LegSolve::kUnconstrained;  // a stalled leg's frame without limits
+        s.result.error_m = L.solve_error_m[i];
+        s.result.status = ik::SolveStatus::kIterationLimit;
+        if (f & kLegTriedLimits) {
+            // The limits kept the foot off its target this frame: retried less often.
+            if (f & kLegLimitsStalled)
+                L.stall_level[i] = uint8_t(std::min(3, L.stall_level[i] + 1));
+            f |= kLegLimitsStalled;
+        }
+        int leg_budget = std::max(0, settings.recovery_rungs_per_leg);
+        for (const SolveRung& rung : kSolveRungs) {
+            if (leg_budget == 0 || creature_budget == 0) break;
+            if (!rung.applies(s)) continue;
+            --leg_budget;
+            --creature_budget;
+            ctx.count(rung.id);
+            LegPose kept;
+            kept.save(s.chain);
+            const ik::SolveResult r = rung.run(s);
+            // One rule: a finite pose closer to the target.
+            const bool better =
+                finitePose(s.chain) &&
+                (r.error_m < s.result.error_m || (rung.ties_win && r.error_m == s.result.error_m));
+            if (better)
+                s.result = r;
+            else
+                kept.restore(s.chain);
+        }
+        L.solve_error_m[i] = s.result.error_m;
+        if (s.result.status == ik::SolveStatus::kReached) f |= kLegReached;
+    }
+}
+
+}  // namespace
+
+void stageRecovery(const Block& b, const StageContext& ctx) {
+    CrowdTables& t = *b.tables;
+    for (uint32_t k = b.begin; k < b.end; ++k)
+        recoverOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+}
+
+}  // namespace tarsus::loco
