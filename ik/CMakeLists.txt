@@ -7,8 +7,15 @@ tarsus_library(ik SOURCES
   src/fabrik.cpp
   src/gradient.cpp
   src/jacobian.cpp
+  src/leg.cpp
+  src/leg_batch.cpp
   src/scenes.cpp
   src/tree.cpp
   src/two_bone.cpp
 )
 target_link_libraries(tarsus_ik PUBLIC tarsus::core glm::glm PRIVATE Eigen3::Eigen)
+# The leg kernels keep square roots as (vector) instructions: no errno from sqrt. Their
+# 8-float vector values never cross a translation unit, so the AVX argument-passing ABI
+# note (-Wpsabi) does not apply.
+set_source_files_properties(src/leg.cpp src/leg_batch.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-Wno-psabi")

@@ -44,16 +44,24 @@
 #include <algorithm>
 
 #include "chain_internal.h"
+#include "fabrik_internal.h"
 
 namespace tarsus::ik {
 
+bool detail::isValidSettings(const FabrikSettings& settings) {
+    return settings.max_iterations >= 1 && settings.tolerance_m > 0.0f &&
+           isFinite(settings.tolerance_m) && settings.min_progress_fraction >= 0.0f;
+}
+
 SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
                         const vec3& target_ws) {
-    if (!isFinite(target_ws) || settings.max_iterations < 1 || !(settings.tolerance_m > 0.0f) ||
-        !isFinite(settings.tolerance_m) || !(settings.min_progress_fraction >= 0.0f) ||
-        !isValid(chain))
+    if (!isFinite(target_ws) || !detail::isValidSettings(settings) || !isValid(chain))
         return {SolveStatus::kInvalidInput, 0, 0.0f};
+    return detail::solveFabrikUnchecked(settings, chain, target_ws);
+}
 
+SolveResult detail::solveFabrikUnchecked(const FabrikSettings& settings, const ChainView& chain,
+                                         const vec3& target_ws) {
     const size_t n = chain.lengths_m.size();
     vec3* j = chain.joints_ws.data();
     const float* len = chain.lengths_m.data();

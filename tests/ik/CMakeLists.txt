@@ -7,6 +7,7 @@ tarsus_test(tarsus-ik-tests
     fabrik_test.cpp
     gradient_test.cpp
     jacobian_test.cpp
+    leg_test.cpp
     tree_test.cpp
     two_bone_test.cpp
   LIBS tarsus::ik)

@@ -1,0 +1,440 @@
+#pragma once
+// The planar leg solve over a lane type (see leg_lanes.h): one leg (float) or eight
+// (F8), from the same code.
+//
+// Design note. A leg whose knees are hinges about parallel axes lies in one plane below
+// the hip. The solve (1) picks the plane and its origin O from the hip kind: ball hips
+// take the plane through hip, target and pole, with the normal's sign kept from the last
+// frame; yaw hips solve A cos Δ + B sin Δ = C for the hinge angle Δ that puts the target
+// in the plane (no trig: the two roots are the unit vector (A, B)/R turned by ± acos(C/R),
+// formed from C/R and its complement); pitch hips have a fixed plane. (2) It solves the
+// planar chain by 2D FABRIK with the limits as angle clamps: every limit is an arc kept
+// as its centre and end directions and the cosine of its half-width, so a range test is
+// one dot product and a clamp one cross product (no trig in the loops). Backward passes
+// apply each knee's limit in reverse, bone k relative to bone k+1 (the arc mirrored);
+// forward passes have the last word, so the pose is always inside the knee limits.
+// (3) Ball hips then check the coxa against its cone: a circular cone meets the plane in
+// an arc known in closed form (cos w = cos h / cos δ, δ the axis' elevation off the
+// plane); an elliptical cone's arc ends are found by bisection on the ellipse test in
+// the swing plane, only for lanes whose coxa left the cone. Twist limits are met by
+// turning the plane about the hip–target line (which keeps the planar solution and the
+// target): the local hip rotation along that family is c·q_a + s·q_b, so the turn that
+// puts the twist on its limit is a 2-vector normalisation. Lanes still outside a hip limit
+// after three rounds are flagged for the general path.
+
+#include <type_traits>
+
+#include "leg_lanes.h"
+#include "tarsus/ik/leg.h"
+
+namespace tarsus::ik::detail {
+
+/// Eight lanes of LegPlanarParams (see leg.h for the fields' meaning).
+struct LegBlock {
+    uint8_t planar_bones = 0, cone = 0;
+    bool twist_limited = false;
+    F8 len[kMaxLegBones];
+    F8 reach_m;
+    F8 rel_cx[kMaxLegBones], rel_cy[kMaxLegBones], rel_cos_hw[kMaxLegBones];
+    F8 rel_lox[kMaxLegBones], rel_loy[kMaxLegBones], rel_hix[kMaxLegBones], rel_hiy[kMaxLegBones];
+    V3<F8> base_c_rs, base_lo_rs, base_hi_rs;
+    F8 base_cos_hw;
+    V3<F8> normal_rest_rs, plane_axis_ls;
+    V3<F8> cone_axis_rs, cone_ref_rs, cone_ref2_rs;
+    F8 cone_ha, cone_hb, cone_cos_h;
+    F8 twist_lo_c, twist_lo_s, twist_hi_c, twist_hi_s;
+    V3<F8> yaw_u_rs, yaw_m_par_rs, yaw_m_perp_rs, yaw_w_rs, yaw_coxa_rs;
+    F8 yaw_k, yaw_len;
+    F8 yaw_cx, yaw_cy, yaw_cos_hw, yaw_lox, yaw_loy, yaw_hix, yaw_hiy;
+};
+
+inline float ld(float x) { return x; }
+inline F8 ld(F8 x) { return x; }
+inline V3<float> ld(const vec3& v) { return {v.x, v.y, v.z}; }
+inline V3<F8> ld(const V3<F8>& v) { return v; }
+
+/// One or eight legs' inputs and outputs.
+template <class F>
+struct LegLanes {
+    V3<F> hip, target, pole;
+    Q4<F> root;
+    V3<F> joints[kMaxLegBones + 1];  // in: warm start; out: the pose
+    V3<F> normal_rs;                 // in/out: LegState
+    F error, iterations, status;     // status: 0 reached, 1 unreachable, 2 iteration limit
+    MaskOf<F> fallback;              // a hip limit is still violated: take the general path
+};
+
+/// An arc of allowed directions: centre, cosine of the half-width (< -1: no limit), ends.
+template <class F>
+struct Arc {
+    V2<F> c;
+    F cos_hw;
+    V2<F> lo, hi;
+};
+
+/// `r` (a unit direction in the arc's frame) clamped into the arc: the nearer end when
+/// outside.
+template <class F>
+inline V2<F> clampArc(const Arc<F>& a, const V2<F>& r) {
+    const auto inside = dot(r, a.c) >= a.cos_hw;
+    const auto hi_side = cross(a.c, r) >= splat<F>(0.0f);
+    return sel(inside, r, sel(hi_side, a.hi, a.lo));
+}
+/// Direction `d` clamped so that its angle from `parent` lies in `a`.
+template <class F>
+inline V2<F> clampRelative(const Arc<F>& a, const V2<F>& parent, const V2<F>& d) {
+    const V2<F> r{dot(parent, d), cross(parent, d)};
+    const V2<F> c = clampArc(a, r);
+    return {parent.x * c.x - parent.y * c.y, parent.y * c.x + parent.x * c.y};
+}
+/// The arc of angles from the child back to the parent (the mirror of `a`).
+template <class F>
+inline Arc<F> mirrored(const Arc<F>& a) {
+    return {{a.c.x, -a.c.y}, a.cos_hw, {a.hi.x, -a.hi.y}, {a.lo.x, -a.lo.y}};
+}
+template <class F>
+inline V2<F> rot2(const V2<F>& v, F c, F s) {
+    return {v.x * c - v.y * s, v.x * s + v.y * c};
+}
+template <class F>
+inline V2<F> project2(const V3<F>& v, const V3<F>& e1, const V3<F>& e2) {
+    return {dot(v, e1), dot(v, e2)};
+}
+/// v turned by (c, s) about the unit axis u (Rodrigues).
+template <class F>
+inline V3<F> rotateAbout(const V3<F>& v, const V3<F>& u, F c, F s) {
+    const V3<F> par = u * dot(u, v);
+    const V3<F> perp = v - par;
+    return par + perp * c + cross(u, perp) * s;
+}
+
+/// The hip's local rotation (root space) whose +Y is `d_rs` and whose `axis_ls` maps to
+/// `n_rs` (both pairs unit and perpendicular): the swing Y → d, then the turn about d
+/// that takes the swung axis to n.
+template <class F>
+inline Q4<F> hipLocal(const V3<F>& d, const V3<F>& n, const V3<F>& axis_ls) {
+    const F one = splat<F>(1.0f), zero = splat<F>(0.0f);
+    const auto opposite = d.y < splat<F>(-1.0f + 1e-6f);
+    const Q4<F> s1 =
+        sel(opposite, Q4<F>{zero, one, zero, zero}, normalize(Q4<F>{one + d.y, d.z, zero, -d.x}));
+    const V3<F> a1 = rotate(s1, axis_ls);
+    const F c = dot(a1, n);
+    const V3<F> x = cross(a1, n);
+    const auto flip = c < splat<F>(-1.0f + 1e-6f);
+    const Q4<F> s2 =
+        sel(flip, Q4<F>{zero, d.x, d.y, d.z}, normalize(Q4<F>{one + c, x.x, x.y, x.z}));
+    return mul(s2, s1);
+}
+
+/// Whether the unit `d` (world) lies in the elliptical cone (axis ca, ref cr, cb = ca × cr,
+/// half-angles ha toward cr and hb toward cb): the swing angle phi against the ellipse's
+/// radius in the swing's direction, phi² ((x/ha)² + (y/hb)²) <= x² + y², no division.
+template <class F>
+inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& cr, const V3<F>& cb,
+                                  F inv_ha, F inv_hb) {
+    const F x = dot(d, cr), y = dot(d, cb), z = dot(d, ca);
+    const F r2 = x * x + y * y;
+    const F phi = fastAtan2(lSqrt(r2), z);
+    const F qx = x * inv_ha, qy = y * inv_hb;
+    return phi * phi * (qx * qx + qy * qy) <= r2 * splat<F>(1.0f - 1e-5f);
+}
+
+/// Solves one or eight legs in their bend planes (see the design note).
+template <class F, class P>
+void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
+    using M = MaskOf<F>;
+    const F zero = splat<F>(0.0f), one = splat<F>(1.0f);
+    const F tol = splat<F>(s.tolerance_m);
+    const F min_progress = splat<F>(s.min_progress_fraction * s.tolerance_m);
+    const int m = p.planar_bones;
+    const bool yaw = shape == LegShape::kYawHip;
+    const bool ball = shape == LegShape::kBallHip;
+    const int j0 = yaw ? 1 : 0;  // first planar joint
+    const Q4<F>& root = io.root;
+
+    // ---- 1. The plane: normal, origin, and the absolute arc of planar bone 0 ----
+    V3<F> nrm, origin = io.hip;
+    V3<F> base_c{zero, zero, zero}, base_lo = base_c, base_hi = base_c;
+    F base_cos_hw = splat<F>(-2.0f);
+    M no_exact = maskFalse(M{});
+    if (ball) {
+        const V3<F> h = io.target - io.hip, q = io.pole - io.hip;
+        const V3<F> prev = rotate(root, io.normal_rs);
+        const V3<F> hn = normalizeOr(h, prev);
+        const V3<F> prev_off = prev - hn * dot(prev, hn);
+        V3<F> c = cross(h, q);
+        const auto degenerate = dot(c, c) <= splat<F>(1e-10f) * dot(h, h) * dot(q, q);
+        c = sel(degenerate, prev_off, c);
+        nrm = normalizeOr(c, prev);
+        nrm = sel(dot(nrm, prev) < zero, -nrm, nrm);
+    } else if (shape == LegShape::kPitchHip) {
+        nrm = rotate(root, ld(p.normal_rest_rs));
+        base_c = rotate(root, ld(p.base_c_rs));
+        base_lo = rotate(root, ld(p.base_lo_rs));
+        base_hi = rotate(root, ld(p.base_hi_rs));
+        base_cos_hw = ld(p.base_cos_hw);
+    } else {
+        // Yaw hip: A cos Δ + B sin Δ = C, the roots nearest rest within the range.
+        const V3<F> u = ld(p.yaw_u_rs);
+        const V3<F> t_rs = rotateInv(root, io.target - io.hip);
+        const F a = dot(t_rs, ld(p.yaw_m_perp_rs)), b = dot(t_rs, ld(p.yaw_w_rs));
+        const F cc = ld(p.yaw_k) - dot(t_rs, ld(p.yaw_m_par_rs));
+        const F r2 = a * a + b * b;
+        const auto has = r2 > splat<F>(1e-18f);
+        const F inv_r = one / lSqrt(sel(has, r2, one));
+        const V2<F> base{sel(has, a * inv_r, one), sel(has, b * inv_r, zero)};
+        const F ch_raw = cc * inv_r;
+        no_exact = mOr(mNot(has), lAbs(ch_raw) > one);
+        const F ch = lClamp(ch_raw, -one, one);
+        const F sh = lSqrt(lMax(zero, one - ch * ch));
+        const V2<F> r1 = rot2(base, ch, sh), r2v = rot2(base, ch, -sh);
+        const Arc<F> yaw_arc{{ld(p.yaw_cx), ld(p.yaw_cy)},
+                             ld(p.yaw_cos_hw),
+                             {ld(p.yaw_lox), ld(p.yaw_loy)},
+                             {ld(p.yaw_hix), ld(p.yaw_hiy)}};
+        const auto in1 = dot(r1, yaw_arc.c) >= yaw_arc.cos_hw;
+        const auto in2 = dot(r2v, yaw_arc.c) >= yaw_arc.cos_hw;
+        // Prefer a root inside the range, then the one nearer rest (larger cos Δ).
+        const auto pick1 = mOr(
+            mAnd(in1, mNot(in2)),
+            mAnd(mNot(mAnd(in2, mNot(in1))), sel(mAnd(in1, in2), r1.x, dot(r1, yaw_arc.c)) >=
+                                                 sel(mAnd(in1, in2), r2v.x, dot(r2v, yaw_arc.c))));
+        const V2<F> pick = sel(pick1, r1, r2v);
+        const V2<F> delta = clampArc(yaw_arc, pick);
+        no_exact = mOr(no_exact, mNot(mOr(in1, in2)));
+        const F cd = delta.x, sd = delta.y;
+        const V3<F> coxa = rotate(root, rotateAbout(ld(p.yaw_coxa_rs), u, cd, sd));
+        origin = io.hip + coxa * ld(p.yaw_len);
+        const V3<F> n_rs = ld(p.yaw_m_par_rs) + ld(p.yaw_m_perp_rs) * cd + ld(p.yaw_w_rs) * sd;
+        nrm = rotate(root, n_rs);
+        base_c = rotate(root, rotateAbout(ld(p.base_c_rs), u, cd, sd));
+        base_lo = rotate(root, rotateAbout(ld(p.base_lo_rs), u, cd, sd));
+        base_hi = rotate(root, rotateAbout(ld(p.base_hi_rs), u, cd, sd));
+        base_cos_hw = ld(p.base_cos_hw);
+        io.joints[1] = origin;
+    }
+    io.joints[0] = io.hip;
+
+    // ---- 2. The plane's basis: e1 toward the target (in the plane), e2 = n × e1 ----
+    const V3<F> to_t = io.target - origin;
+    const V3<F> foot = io.joints[j0 + m] - origin;
+    const V3<F> fb1 = normalizeOr(
+        foot - nrm * dot(foot, nrm),
+        normalizeOr(cross(nrm, V3<F>{zero, zero, one}),
+                    normalizeOr(cross(nrm, V3<F>{one, zero, zero}), V3<F>{zero, one, zero})));
+    const V3<F> e1 = normalizeOr(to_t - nrm * dot(to_t, nrm), fb1);
+    V3<F> e2 = cross(nrm, e1);
+    const V2<F> t2{dot(to_t, e1), zero};
+
+    // Planar warm start: the joints projected on the plane.
+    V2<F> pt[kMaxLegBones + 1];
+    V2<F> dir[kMaxLegBones];
+    pt[0] = {zero, zero};
+    for (int k = 1; k <= m; ++k) pt[k] = project2(io.joints[j0 + k] - origin, e1, e2);
+
+    Arc<F> rel[kMaxLegBones];
+    for (int k = 1; k < m; ++k)
+        rel[k] = {{ld(p.rel_cx[k]), ld(p.rel_cy[k])},
+                  ld(p.rel_cos_hw[k]),
+                  {ld(p.rel_lox[k]), ld(p.rel_loy[k])},
+                  {ld(p.rel_hix[k]), ld(p.rel_hiy[k])}};
+    Arc<F> base;
+    const auto setBaseFromWorld = [&](const V3<F>& e2_now) {
+        base = {normalizeOr(project2(base_c, e1, e2_now), V2<F>{one, zero}), base_cos_hw,
+                normalizeOr(project2(base_lo, e1, e2_now), V2<F>{one, zero}),
+                normalizeOr(project2(base_hi, e1, e2_now), V2<F>{one, zero})};
+    };
+    setBaseFromWorld(e2);
+
+    // Ball hips: the cone in world space, and its arc in the current plane.
+    const bool has_cone = ball && p.cone != 0;
+    V3<F> ca{zero, zero, zero}, cr = ca, cb = ca;
+    F inv_ha = one, inv_hb = one;
+    if (has_cone) {
+        ca = rotate(root, ld(p.cone_axis_rs));
+        cr = rotate(root, ld(p.cone_ref_rs));
+        cb = rotate(root, ld(p.cone_ref2_rs));
+        inv_ha = one / ld(p.cone_ha);
+        inv_hb = one / ld(p.cone_hb);
+    }
+    const auto coneArc = [&](const V3<F>& e2_now, M lanes) {
+        const V2<F> c2 = project2(ca, e1, e2_now);
+        const F cp2 = dot(c2, c2);
+        const V2<F> centre = normalizeOr(c2, V2<F>{one, zero});
+        Arc<F> a;
+        if (p.cone == 1) {
+            const F cos_h = ld(p.cone_cos_h);
+            const F cp = lSqrt(cp2);
+            // Plane outside the cone (cp < cos h): the nearest direction, flagged later.
+            F cos_hw = sel(cp > splat<F>(1e-9f), cos_h / lMax(cp, splat<F>(1e-9f)),
+                           sel(cos_h > zero, splat<F>(2.0f), splat<F>(-2.0f)));
+            cos_hw = lMin(cos_hw, one);
+            const F sin_hw = lSqrt(lMax(zero, one - cos_hw * cos_hw));
+            a = {centre, sel(cos_hw < splat<F>(-1.0f + 1e-6f), splat<F>(-2.0f), cos_hw),
+                 rot2(centre, cos_hw, -sin_hw), rot2(centre, cos_hw, sin_hw)};
+        } else {
+            // Elliptical: bisect each end between the centre (inside when the plane meets
+            // the cone) and the direction a quarter turn away (outside: half-angles < pi/2).
+            const auto dir3 = [&](const V2<F>& v) { return e1 * v.x + e2_now * v.y; };
+            V2<F> ends[2];
+            for (int side = 0; side < 2; ++side) {
+                V2<F> in = centre;
+                V2<F> out = side == 0 ? V2<F>{centre.y, -centre.x} : V2<F>{-centre.y, centre.x};
+                for (int it = 0; it < 14; ++it) {
+                    const V2<F> mid = normalizeOr(in + out, in);
+                    const auto ok = inEllipticalCone(dir3(mid), ca, cr, cb, inv_ha, inv_hb);
+                    in = sel(ok, mid, in);
+                    out = sel(ok, out, mid);
+                }
+                ends[side] = in;
+            }
+            const V2<F> mid = normalizeOr(ends[0] + ends[1], centre);
+            a = {mid, dot(mid, ends[1]), ends[0], ends[1]};
+        }
+        // Only `lanes` take the new arc.
+        return Arc<F>{sel(lanes, a.c, base.c), sel(lanes, a.cos_hw, base.cos_hw),
+                      sel(lanes, a.lo, base.lo), sel(lanes, a.hi, base.hi)};
+    };
+    const bool wide_ellipse =
+        has_cone && p.cone == 2 && anyOf(lMin(ld(p.cone_ha), ld(p.cone_hb)) >= splat<F>(1.5f));
+    const M all = mNot(maskFalse(M{}));
+    if (has_cone && p.cone == 1) base = coneArc(e2, all);
+
+    // ---- 3. Planar FABRIK with the limits as clamps ----
+    F len[kMaxLegBones];
+    for (int k = 0; k < m; ++k) len[k] = ld(p.len[k]);
+    const V2<F> t_dir = normalizeOr(t2, V2<F>{one, zero});
+    const auto forward = [&]() {
+        V2<F> prev = t_dir;
+        for (int k = 0; k < m; ++k) {
+            V2<F> d = normalizeOr(pt[k + 1] - pt[k], prev);
+            d = k == 0 ? clampArc(base, d) : clampRelative(rel[k], prev, d);
+            pt[k + 1] = pt[k] + d * len[k];
+            dir[k] = d;
+            prev = d;
+        }
+    };
+    const auto backward = [&]() {
+        pt[m] = t2;
+        V2<F> child = dir[m - 1];
+        for (int k = m - 1; k >= 1; --k) {
+            V2<F> d = normalizeOr(pt[k + 1] - pt[k], dir[k]);
+            if (k + 1 < m) d = clampRelative(mirrored(rel[k + 1]), child, d);
+            pt[k] = pt[k + 1] - d * len[k];
+            child = d;
+        }
+    };
+    const auto err2 = [&]() {
+        const V2<F> e = pt[m] - t2;
+        return lSqrt(dot(e, e));
+    };
+    F iterations = zero;
+    F error = zero;
+    // Runs the passes on `lanes` from their current pt (others keep theirs).
+    const auto run = [&](M lanes) {
+        V2<F> keep[kMaxLegBones + 1];
+        V2<F> keep_dir[kMaxLegBones];
+        for (int k = 0; k <= m; ++k) keep[k] = pt[k];
+        for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
+        forward();
+        F err = err2();
+        for (int k = 0; k <= m; ++k) pt[k] = sel(lanes, pt[k], keep[k]);
+        for (int k = 0; k < m; ++k) dir[k] = sel(lanes, dir[k], keep_dir[k]);
+        error = sel(lanes, err, error);
+        M active = mAnd(lanes, err > tol);
+        for (int it = 0; it < s.max_iterations && anyOf(active); ++it) {
+            for (int k = 0; k <= m; ++k) keep[k] = pt[k];
+            for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
+            backward();
+            forward();
+            const F e = err2();
+            for (int k = 0; k <= m; ++k) pt[k] = sel(active, pt[k], keep[k]);
+            for (int k = 0; k < m; ++k) dir[k] = sel(active, dir[k], keep_dir[k]);
+            iterations = iterations + sel(active, one, zero);
+            const F gain = error - e;
+            error = sel(active, e, error);
+            const M stalled = mAnd(gain >= zero, gain < min_progress);
+            active = mAnd(active, mAnd(e > tol, mNot(stalled)));
+        }
+    };
+    run(all);
+
+    // ---- 4. Ball hips: cone and twist, by turning the plane about the hip–target line ----
+    M bad = maskFalse(M{});
+    if (ball && (has_cone || p.twist_limited)) {
+        const V3<F> axis_ls = ld(p.plane_axis_ls);
+        const F lo_c = ld(p.twist_lo_c), lo_s = ld(p.twist_lo_s);
+        const F hi_c = ld(p.twist_hi_c), hi_s = ld(p.twist_hi_s);
+        // The hip's local rotation for the current plane, sign-normalised (w >= 0).
+        const auto hipNow = [&]() {
+            const V3<F> d0 = e1 * dir[0].x + e2 * dir[0].y;
+            Q4<F> q = hipLocal(rotateInv(root, d0), rotateInv(root, nrm), axis_ls);
+            const F sg = sel(q.w < zero, -one, one);
+            return Q4<F>{q.w * sg, q.x * sg, q.y * sg, q.z * sg};
+        };
+        // Lanes leave the rounds once their hip is inside its limits (so that a lane's
+        // answer never depends on its neighbours).
+        M open = all;
+        for (int round = 0;; ++round) {
+            if (p.twist_limited) {
+                const Q4<F> qa = hipNow();
+                const auto in_lo = lo_c * qa.y - lo_s * qa.w >= zero;
+                const auto in_hi = qa.w * hi_s - qa.y * hi_c >= zero;
+                const M need = mAnd(open, mNot(mAnd(in_lo, in_hi)));
+                if (anyOf(need)) {
+                    const V3<F> h_rs = rotateInv(root, e1);
+                    const Q4<F> qb = mul(Q4<F>{zero, h_rs.x, h_rs.y, h_rs.z}, qa);
+                    const F lc = sel(in_hi, lo_c, hi_c), ls = sel(in_hi, lo_s, hi_s);
+                    const F a = qa.y * lc - qa.w * ls, b = qb.y * lc - qb.w * ls;
+                    V2<F> cs = normalizeOr(V2<F>{b, -a}, V2<F>{one, zero});
+                    cs = sel(cs.x < zero, V2<F>{-cs.x, -cs.y}, cs);
+                    const F cpsi = cs.x * cs.x - cs.y * cs.y;
+                    const F spsi = splat<F>(2.0f) * cs.x * cs.y;
+                    const V3<F> e2n = e2 * cpsi + nrm * spsi;
+                    const V3<F> nn = nrm * cpsi - e2 * spsi;
+                    e2 = sel(need, e2n, e2);
+                    nrm = sel(need, nn, nrm);
+                }
+            }
+            if (!has_cone) break;
+            const V3<F> d0 = e1 * dir[0].x + e2 * dir[0].y;
+            M out;
+            if (p.cone == 1)
+                out = dot(d0, ca) < ld(p.cone_cos_h) - splat<F>(1e-6f);
+            else
+                out = mNot(inEllipticalCone(d0, ca, cr, cb, inv_ha * splat<F>(1.0f - 1e-4f),
+                                            inv_hb * splat<F>(1.0f - 1e-4f)));
+            bad = mAnd(open, out);
+            open = bad;
+            if (!anyOf(bad) || round == 3) break;
+            // Re-solve those lanes with the coxa held in the cone's arc in this plane.
+            if (!wide_ellipse) base = coneArc(e2, bad);
+            run(bad);
+        }
+        if (p.twist_limited) {
+            // The turn is exact up to rounding; a degenerate one (hip on the target line)
+            // is left to the general path.
+            const Q4<F> q = hipNow();
+            const F slack = splat<F>(2e-4f);
+            const auto in_lo = lo_c * q.y - lo_s * q.w >= -slack;
+            const auto in_hi = q.w * hi_s - q.y * hi_c >= -slack;
+            bad = mOr(bad, mNot(mAnd(in_lo, in_hi)));
+        }
+    }
+
+    // ---- 5. Back to 3D ----
+    for (int k = 1; k <= m; ++k) io.joints[j0 + k] = origin + e1 * pt[k].x + e2 * pt[k].y;
+    const V3<F> off = io.joints[j0 + m] - io.target;
+    io.error = lSqrt(dot(off, off));
+    io.iterations = iterations;
+    io.normal_rs = rotateInv(root, nrm);
+    const V3<F> reach_v = io.target - origin;
+    const F dist = lSqrt(dot(reach_v, reach_v));
+    // Beyond reach, or (hinge hips) off every plane the hip can turn to.
+    M beyond = mOr(dist > ld(p.reach_m) - tol, no_exact);
+    if (!ball) beyond = mOr(beyond, lAbs(dot(reach_v, nrm)) > tol);
+    io.status = sel(io.error <= tol, zero, sel(beyond, one, splat<F>(2.0f)));
+    io.fallback = bad;
+}
+
+}  // namespace tarsus::ik::detail
