@@ -6,7 +6,10 @@
 // the reach) and a moving target (1 cm steps, warm-started); Buss & Kim's Y and double
 // Y trees with effector targets moving along sinusoids (warm-started); a spider leg (3
 // bones, hinge knees, bend hint) following a walking foot path (warm-started), with and
-// without its limits. Prints a table and, with --json, writes the results.
+// without its limits, against `spider_leg_walk_bare`: the plainest positions-only FABRIK,
+// written below (no frames, no validation, no limits), the yardstick the leg solver's
+// ratios are taken against in the same run. Prints a table and, with --json, writes the
+// results.
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +26,7 @@
 #include "tarsus/ik/fabrik.h"
 #include "tarsus/ik/gradient.h"
 #include "tarsus/ik/jacobian.h"
+#include "tarsus/ik/leg.h"
 #include "tarsus/ik/scenes.h"
 #include "tarsus/ik/tree.h"
 
@@ -230,6 +234,81 @@ std::vector<vec3> walkPath(const vec3& foot, size_t frames) {
     return path;
 }
 
+/// The yardstick: textbook FABRIK on positions (Aristidou & Lasenby 2011, algorithm 1),
+/// warm-started, with nothing else.
+SolveResult bareFabrik(vec3* j, const float* len, size_t n, const vec3& target, float tol,
+                       int max_iterations) {
+    float total = 0.0f;
+    for (size_t i = 0; i < n; ++i) total += len[i];
+    const vec3 root = j[0];
+    if (glm::distance(root, target) >= total) {
+        const vec3 d = glm::normalize(target - root);
+        for (size_t i = 0; i < n; ++i) j[i + 1] = j[i] + d * len[i];
+        return {SolveStatus::kUnreachable, 1, glm::distance(j[n], target)};
+    }
+    float err = glm::distance(j[n], target);
+    int it = 0;
+    while (err > tol && it < max_iterations) {
+        ++it;
+        j[n] = target;
+        for (size_t i = n; i-- > 1;) j[i] = j[i + 1] + glm::normalize(j[i] - j[i + 1]) * len[i];
+        for (size_t i = 0; i < n; ++i) j[i + 1] = j[i] + glm::normalize(j[i + 1] - j[i]) * len[i];
+        err = glm::distance(j[n], target);
+    }
+    return {err <= tol ? SolveStatus::kReached : SolveStatus::kIterationLimit, it, err};
+}
+
+LegGoal legGoal(const ChainModel& leg, const vec3& target) {
+    LegGoal g;
+    g.hip_ws = leg.joints_ws[0];
+    g.root_frame_ws = leg.root_frame_ws;
+    g.target_ws = target;
+    g.pole_ws = leg.pole_ws;
+    return g;
+}
+
+/// Eight copies of the leg, each a few frames further along the walk, solved by
+/// solveLegs; the ns column is per leg.
+Row runLegBatch(const std::string& name, const ChainModel& leg, const LegGroup& group,
+                const std::vector<vec3>& path) {
+    constexpr size_t kLegs = kLegLanes;
+    const size_t n = leg.lengths_m.size();
+    std::vector<vec3> joints;
+    for (size_t l = 0; l < kLegs; ++l)
+        joints.insert(joints.end(), leg.joints_ws.begin(), leg.joints_ws.end());
+    std::vector<LegState> states(kLegs, group.model(0).restState());
+    std::vector<LegGoal> goals(kLegs);
+    std::vector<SolveResult> results(kLegs);
+    FabrikSettings fs;
+    fs.tolerance_m = kTolerance_m;
+    const auto frameGoals = [&](size_t k) {
+        for (size_t l = 0; l < kLegs; ++l) goals[l] = legGoal(leg, path[(k + 3 * l) % path.size()]);
+    };
+    for (int k = 0; k < 5; ++k) {
+        frameGoals(0);
+        solveLegs(group, fs, goals, joints, states, results);
+    }
+    Sampler sm;
+    constexpr size_t kCalls = kBatch / kLegs;  // solves per timed batch, as for the others
+    std::vector<SolveResult> all(kBatch);
+    for (size_t b0 = 1; b0 + kCalls <= path.size(); b0 += kCalls) {
+        const auto t0 = Clock::now();
+        for (size_t c = 0; c < kCalls; ++c) {
+            frameGoals(b0 + c);
+            solveLegs(group, fs, goals, joints, states, results);
+            std::copy(results.begin(), results.end(), all.begin() + std::ptrdiff_t(c * kLegs));
+        }
+        sm.batch_ns.push_back(nsSince(t0) / double(kCalls * kLegs));
+        for (const SolveResult& r : all) {
+            sm.iterations.push_back(r.iterations);
+            sm.errors.push_back(r.error_m);
+            sm.successes += r.status == SolveStatus::kReached;
+        }
+    }
+    (void)n;
+    return sm.finish(name, "leg_batch8");
+}
+
 // ---- trees --------------------------------------------------------------------------
 
 Row runTree(const std::string& name, const std::string& solver, TreeModel model, size_t frames,
@@ -331,6 +410,49 @@ int main(int argc, char** argv) {
         }
     }
 
+    // The yardstick and the leg solver on the constrained spider leg's walk.
+    const auto ratio_of = [&](const std::string& name, const std::string& solver) {
+        for (const Row& r : rows)
+            if (r.name == name && r.solver == solver) return r.ns_median;
+        return 0.0;
+    };
+    if (wanted("spider_leg_walk")) {
+        ChainModel leg = buildSpiderLeg(true);
+        const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
+        ChainModel bare = leg;
+        bare.frames_ws.clear();
+        bare.constraints.clear();
+        rows.push_back(runWarm("spider_leg_walk_bare", "bare_fabrik", bare, path,
+                               [](const ChainView& c, const vec3& t) {
+                                   return bareFabrik(c.joints_ws.data(), c.lengths_m.data(),
+                                                     c.lengths_m.size(), t, kTolerance_m, 10);
+                               }));
+        printRow(rows.back());
+        std::vector<quat> rest_local(leg.lengths_m.size());
+        localRotations(leg.frames_ws, leg.root_frame_ws, rest_local);
+        auto built = buildLegModel({leg.lengths_m, leg.constraints, rest_local});
+        if (!built.ok()) {
+            std::fprintf(stderr, "tarsus-ik-bench: spider leg: %s\n", built.error().c_str());
+            return 1;
+        }
+        const LegModel model = built.value();
+        FabrikSettings fs;
+        fs.tolerance_m = kTolerance_m;
+        for (bool frames : {false, true}) {
+            LegState state = model.restState();
+            std::vector<quat> out(frames ? leg.lengths_m.size() : 0);
+            rows.push_back(runWarm("spider_leg_walk", frames ? "leg_frames" : "leg", leg, path,
+                                   [&](const ChainView& c, const vec3& t) {
+                                       return solveLeg(model, fs, legGoal(leg, t), c.joints_ws,
+                                                       state, out);
+                                   }));
+            printRow(rows.back());
+        }
+        auto group = LegGroup::build(std::span<const LegModel>(&model, 1));
+        rows.push_back(runLegBatch("spider_leg_walk", leg, group.value(), path));
+        printRow(rows.back());
+    }
+
     // Spider leg, warm-started along a walking path.
     for (bool constrained : {true, false}) {
         ChainModel leg = buildSpiderLeg(constrained);
@@ -413,8 +535,28 @@ int main(int argc, char** argv) {
         }
     }
 
+    // Ratios to the yardstick, all from this run.
+    const double bare_ns = ratio_of("spider_leg_walk_bare", "bare_fabrik");
+    std::vector<std::pair<std::string, double>> ratios;
+    if (bare_ns > 0.0) {
+        for (const auto& [name, solver] :
+             std::vector<std::pair<std::string, std::string>>{{"spider_leg_walk", "leg"},
+                                                              {"spider_leg_walk", "leg_frames"},
+                                                              {"spider_leg_walk", "leg_batch8"},
+                                                              {"spider_leg_walk", "fabrik"},
+                                                              {"two_bone_leg_walk", "two_bone"}}) {
+            const double ns = ratio_of(name, solver);
+            if (ns <= 0.0) continue;
+            ratios.push_back({name + "/" + solver, ns / bare_ns});
+            std::printf("ratio %-36s %6.2f x spider_leg_walk_bare\n", (name + "/" + solver).c_str(),
+                        ns / bare_ns);
+        }
+    }
+
     if (!json_path.empty()) {
         nlohmann::json j;
+        j["ratios_to_spider_leg_walk_bare"] = nlohmann::json::object();
+        for (const auto& [key, value] : ratios) j["ratios_to_spider_leg_walk_bare"][key] = value;
         j["tool"] = "tarsus-ik-bench";
         j["quick"] = quick;
         j["seed"] = seed;

@@ -128,6 +128,21 @@ Result<LegGroup> LegGroup::build(std::span<const LegModel> models) {
     return g;
 }
 
+namespace {
+
+// The kernel on eight lanes, compiled twice on x86-64: for x86-64-v3 (AVX2 and FMA: one
+// register per lane vector) and for the baseline (two SSE registers per lane vector); the loader
+// picks the one the CPU runs.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void solveBlock(const LegGroup::Block& blk, LegShape shape, const FabrikSettings& settings,
+                detail::LegLanes<F8>& io) {
+    detail::solvePlanarLanes(blk, shape, settings, io);
+}
+
+}  // namespace
+
 void solveLegs(const LegGroup& group, const FabrikSettings& settings,
                std::span<const LegGoal> goals, std::span<vec3> joints_ws,
                std::span<LegState> states, std::span<SolveResult> results) {
@@ -174,7 +189,7 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
             io.root.z[l] = g.root_frame_ws.z;
             setLane(io.normal_rs, int(l), states[src[l]].normal_rs);
         }
-        detail::solvePlanarLanes(blk, shape, settings, io);
+        solveBlock(blk, shape, settings, io);
         for (size_t l = 0; l < count; ++l) {
             if (!valid[l]) continue;
             const size_t leg = c0 + l;

@@ -76,6 +76,11 @@ struct Arc {
 /// outside.
 template <class F>
 inline V2<F> clampArc(const Arc<F>& a, const V2<F>& r) {
+    if constexpr (std::is_same_v<F, float>) {
+        // One lane: the usual case (inside) costs one dot product.
+        if (dot(r, a.c) >= a.cos_hw) return r;
+        return cross(a.c, r) >= 0.0f ? a.hi : a.lo;
+    }
     const auto inside = dot(r, a.c) >= a.cos_hw;
     const auto hi_side = cross(a.c, r) >= splat<F>(0.0f);
     return sel(inside, r, sel(hi_side, a.hi, a.lo));
@@ -160,11 +165,13 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     if (ball) {
         const V3<F> h = io.target - io.hip, q = io.pole - io.hip;
         const V3<F> prev = rotate(root, io.normal_rs);
-        const V3<F> hn = normalizeOr(h, prev);
-        const V3<F> prev_off = prev - hn * dot(prev, hn);
         V3<F> c = cross(h, q);
         const auto degenerate = dot(c, c) <= splat<F>(1e-10f) * dot(h, h) * dot(q, q);
-        c = sel(degenerate, prev_off, c);
+        if (anyOf(degenerate)) {
+            // Pole on the hip–target line: keep last frame's plane, turned to hold the target.
+            const V3<F> hn = normalizeOr(h, prev);
+            c = sel(degenerate, prev - hn * dot(prev, hn), c);
+        }
         nrm = normalizeOr(c, prev);
         nrm = sel(dot(nrm, prev) < zero, -nrm, nrm);
     } else if (shape == LegShape::kPitchHip) {
@@ -217,12 +224,18 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
 
     // ---- 2. The plane's basis: e1 toward the target (in the plane), e2 = n × e1 ----
     const V3<F> to_t = io.target - origin;
-    const V3<F> foot = io.joints[j0 + m] - origin;
-    const V3<F> fb1 = normalizeOr(
-        foot - nrm * dot(foot, nrm),
-        normalizeOr(cross(nrm, V3<F>{zero, zero, one}),
-                    normalizeOr(cross(nrm, V3<F>{one, zero, zero}), V3<F>{zero, one, zero})));
-    const V3<F> e1 = normalizeOr(to_t - nrm * dot(to_t, nrm), fb1);
+    const V3<F> in_plane = to_t - nrm * dot(to_t, nrm);
+    const auto at_origin = dot(in_plane, in_plane) <= splat<F>(1e-24f);
+    V3<F> fb1{one, zero, zero};
+    if (anyOf(at_origin)) {
+        // Target on the plane's normal through the origin: toward the current foot.
+        const V3<F> foot = io.joints[j0 + m] - origin;
+        fb1 = normalizeOr(
+            foot - nrm * dot(foot, nrm),
+            normalizeOr(cross(nrm, V3<F>{zero, zero, one}),
+                        normalizeOr(cross(nrm, V3<F>{one, zero, zero}), V3<F>{zero, one, zero})));
+    }
+    const V3<F> e1 = normalizeOr(in_plane, fb1);
     V3<F> e2 = cross(nrm, e1);
     const V2<F> t2{dot(to_t, e1), zero};
 
@@ -244,7 +257,10 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
                 normalizeOr(project2(base_lo, e1, e2_now), V2<F>{one, zero}),
                 normalizeOr(project2(base_hi, e1, e2_now), V2<F>{one, zero})};
     };
-    setBaseFromWorld(e2);
+    if (!ball)
+        setBaseFromWorld(e2);
+    else
+        base = {{one, zero}, splat<F>(-2.0f), {one, zero}, {one, zero}};
 
     // Ball hips: the cone in world space, and its arc in the current plane.
     const bool has_cone = ball && p.cone != 0;
@@ -252,10 +268,12 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     F inv_ha = one, inv_hb = one;
     if (has_cone) {
         ca = rotate(root, ld(p.cone_axis_rs));
-        cr = rotate(root, ld(p.cone_ref_rs));
-        cb = rotate(root, ld(p.cone_ref2_rs));
-        inv_ha = one / ld(p.cone_ha);
-        inv_hb = one / ld(p.cone_hb);
+        if (p.cone == 2) {
+            cr = rotate(root, ld(p.cone_ref_rs));
+            cb = rotate(root, ld(p.cone_ref2_rs));
+            inv_ha = one / ld(p.cone_ha);
+            inv_hb = one / ld(p.cone_hb);
+        }
     }
     const auto coneArc = [&](const V3<F>& e2_now, M lanes) {
         const V2<F> c2 = project2(ca, e1, e2_now);
@@ -331,7 +349,25 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     F iterations = zero;
     F error = zero;
     // Runs the passes on `lanes` from their current pt (others keep theirs).
+    constexpr bool kOneLane = std::is_same_v<F, float>;
     const auto run = [&](M lanes) {
+        if constexpr (kOneLane) {
+            // One lane: no masks to keep, stop as soon as it is done.
+            forward();
+            error = err2();
+            float prev_error = error;
+            for (int it = 0; it < s.max_iterations && error > tol; ++it) {
+                backward();
+                forward();
+                error = err2();
+                iterations += 1.0f;
+                const float gain = prev_error - error;
+                prev_error = error;
+                if (gain >= 0.0f && gain < min_progress) break;
+            }
+            (void)lanes;
+            return;
+        }
         V2<F> keep[kMaxLegBones + 1];
         V2<F> keep_dir[kMaxLegBones];
         for (int k = 0; k <= m; ++k) keep[k] = pt[k];
