@@ -376,6 +376,54 @@ inline void stretchToward(const ChainView& ch, const vec3& reach_dir) {
     if (!ch.frames_ws.empty()) forwardPass(ch, reach_dir, false);
 }
 
+/// The closed-form finish of a positions-only solve, for targets FABRIK approaches only
+/// linearly (near full extension): the path p[idx[0]] .. p[idx[cnt-1]] is cut at the
+/// joint whose two rigid parts are nearest in span, and the triangle base – cut – target
+/// is solved by the law of cosines in the plane of the current bend; both parts turn
+/// rigidly, so bone lengths stay exact. Returns false (nothing moved) when the target is
+/// outside the two parts' range [|a - b|, a + b]. idx[0] stays.
+inline bool finishTwoPart(vec3* p, const int32_t* idx, size_t cnt, const vec3& target) {
+    if (cnt < 3) return false;
+    const vec3 base = p[idx[0]];
+    const vec3 to_t = target - base;
+    const float d = glm::length(to_t);
+    if (!(d > 1e-9f)) return false;
+    const vec3 end0 = p[idx[cnt - 1]];
+    size_t cut = 0;
+    float best = 1e30f, a = 0.0f, b = 0.0f;
+    for (size_t c = 1; c + 1 < cnt; ++c) {
+        const float ac = glm::distance(p[idx[c]], base), bc = glm::distance(end0, p[idx[c]]);
+        if (d > ac + bc || d < std::abs(ac - bc)) continue;
+        const float gap = std::abs(ac - bc);
+        if (gap < best) {
+            best = gap;
+            cut = c;
+            a = ac;
+            b = bc;
+        }
+    }
+    if (cut == 0 || !(a > 1e-9f) || !(b > 1e-9f)) return false;
+    const vec3 u = to_t / d;
+    const vec3 v = normalizeOr(projectOnPlane(p[idx[cut]] - base, u),
+                               normalizeOr(projectOnPlane(end0 - base, u), anyPerpendicular(u)));
+    const float cos_a = std::clamp((a * a + d * d - b * b) / (2.0f * a * d), -1.0f, 1.0f);
+    const float sin_a = std::sqrt(std::max(0.0f, 1.0f - cos_a * cos_a));
+    const vec3 want = u * cos_a + v * sin_a;
+    const vec3 from1 = normalizeOr(p[idx[cut]] - base, u);
+    quat r1 = shortestArc(from1, want);
+    // Near-opposite directions lose precision in the half-angle form: refine once.
+    r1 = glm::normalize(shortestArc(r1 * from1, want) * r1);
+    for (size_t c = 1; c < cnt; ++c) p[idx[c]] = base + r1 * (p[idx[c]] - base);
+    // The second part turns about where the cut actually is (rigid: lengths stay exact).
+    const vec3 knee = p[idx[cut]];
+    const vec3 from = normalizeOr(p[idx[cnt - 1]] - knee, u);
+    const vec3 want2 = normalizeOr(target - knee, from);
+    quat r2 = shortestArc(from, want2);
+    r2 = glm::normalize(shortestArc(r2 * from, want2) * r2);
+    for (size_t c = cut + 1; c < cnt; ++c) p[idx[c]] = knee + r2 * (p[idx[c]] - knee);
+    return true;
+}
+
 inline SolveStatus finalStatus(float error, float tolerance, float dist, float total) {
     if (error <= tolerance) return SolveStatus::kReached;
     if (dist > total - tolerance) return SolveStatus::kUnreachable;

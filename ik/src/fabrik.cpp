@@ -86,6 +86,10 @@ SolveResult detail::solveFabrikUnchecked(const FabrikSettings& settings, const C
     }
 
     const vec3 back_dir = -reach_dir;
+    // An unconstrained iteration that keeps more than this fraction of the error is
+    // converging linearly: the closed-form finish takes over (chains up to kFinishJoints).
+    constexpr float kSlowRatio = 0.5f;
+    constexpr size_t kFinishJoints = 64;
     const float min_progress = settings.min_progress_fraction * tol;
     // One FABRIK iteration loop; `limits` selects the constrained passes.
     const auto iterate = [&](bool limits, int budget) {
@@ -115,7 +119,14 @@ SolveResult detail::solveFabrikUnchecked(const FabrikSettings& settings, const C
                     fb = d;
                 }
             }
-            const float e = glm::distance(j[n], target_ws);
+            float e = glm::distance(j[n], target_ws);
+            if (!limits && e > tol && it >= 2 && e > kSlowRatio * error && n + 1 <= kFinishJoints) {
+                // Linear convergence (a target near full extension): finish in closed form.
+                int32_t idx[kFinishJoints];
+                for (size_t i = 0; i <= n; ++i) idx[i] = int32_t(i);
+                if (detail::finishTwoPart(j, idx, n + 1, target_ws))
+                    e = glm::distance(j[n], target_ws);
+            }
             const float gain = error - e;
             error = e;
             // Stalled (against limits, or converged as far as floats allow): stop. An

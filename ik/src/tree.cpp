@@ -41,6 +41,8 @@ void TreeWorkspace::reserve(size_t joints) {
     sum_.assign(joints, vec3(0));
     count_.assign(joints, 0);
     active_.assign(joints, 0);
+    children_.assign(joints, 0);
+    path_.assign(joints, 0);
 }
 
 namespace {
@@ -91,8 +93,28 @@ SolveResult solveFabrikTree(const FabrikTreeSettings& settings, const TreeView& 
     for (size_t k = m - 1; k >= 1; --k)
         if (ws.active_[k] && !ws.active_[size_t(parent[k])]) ws.active_[size_t(parent[k])] = 1;
 
+    std::fill(ws.children_.begin(), ws.children_.begin() + std::ptrdiff_t(m), 0);
+    for (size_t k = 1; k < m; ++k)
+        if (ws.active_[k]) ++ws.children_[size_t(parent[k])];
+
+    constexpr float kSlowRatio = 0.5f;                    // an iteration keeping more error: linear
+    const float kStill_m = 0.01f * settings.tolerance_m;  // a proposal this close: no pull
     const float min_progress = settings.min_progress_fraction * tol;
     const vec3 root = p[0];
+    // The closed-form finish of the segment ending at k (from k up to the nearest sub-base,
+    // effector or the root) toward `goal`.
+    const auto finishSegment = [&](int32_t k, const vec3& goal) {
+        size_t cnt = 0;
+        ws.path_[cnt++] = k;
+        do {
+            k = parent[size_t(k)];
+            ws.path_[cnt++] = k;
+        } while (k > 0 && ws.children_[size_t(k)] == 1 && ws.active_[size_t(k)] != 2);
+        std::reverse(ws.path_.begin(), ws.path_.begin() + std::ptrdiff_t(cnt));
+        detail::finishTwoPart(p, ws.path_.data(), cnt, goal);
+    };
+    bool finish = false;
+    float prev_error = error;
     int it = 0;
     while (it < settings.max_iterations) {
         ++it;
@@ -104,14 +126,22 @@ SolveResult solveFabrikTree(const FabrikTreeSettings& settings, const TreeView& 
             ws.count_[e] = -1;  // pinned
         }
         // Backward: children before parents; the root is not moved.
+        // A joint moves by the mean of the displacements its branches ask for, counting only
+        // the branches that ask (a branch that reaches its targets from where the joint is
+        // proposes it unchanged and does not drag the others' pull toward zero).
         for (size_t k = m - 1; k >= 1; --k) {
             if (!ws.active_[k]) continue;
-            const vec3 q = ws.count_[k] < 0 ? ws.sum_[k] : ws.sum_[k] / float(ws.count_[k]);
+            const vec3 q = ws.count_[k] < 0    ? ws.sum_[k]
+                           : ws.count_[k] == 0 ? p[k]
+                                               : p[k] + ws.sum_[k] / float(ws.count_[k]);
             p[k] = q;
+            ws.sum_[k] = q;  // kept for the closed-form finish of the forward pass
             const size_t pk = size_t(parent[k]);
             if (pk == 0 || ws.count_[pk] < 0) continue;
             const vec3 d = safeNormalize(p[pk] - q, safeNormalize(root - q, vec3(0, -1, 0)));
-            ws.sum_[pk] += q + d * len[k];
+            const vec3 move = q + d * len[k] - p[pk];
+            if (glm::dot(move, move) <= kStill_m * kStill_m) continue;
+            ws.sum_[pk] += move;
             ws.count_[pk] += 1;
         }
         // Forward: parents before children, every branch (inactive ones are dragged).
@@ -119,8 +149,20 @@ SolveResult solveFabrikTree(const FabrikTreeSettings& settings, const TreeView& 
             const size_t pk = size_t(parent[k]);
             const vec3 d = safeNormalize(p[k] - p[pk], safeNormalize(p[pk] - root, vec3(0, 1, 0)));
             p[k] = p[pk] + d * len[k];
+            if (!finish || !ws.active_[k]) continue;
+            if (ws.active_[k] == 2) {
+                for (size_t l = 0; l < tree.effectors.size(); ++l)
+                    if (size_t(tree.effectors[l]) == k) finishSegment(int32_t(k), targets_ws[l]);
+            } else if (ws.children_[k] > 1) {
+                finishSegment(int32_t(k), ws.sum_[k]);
+            }
         }
         const float e = maxError(tree, targets_ws);
+        // Linear convergence (branches near full extension): the next forward pass lands
+        // every segment on its backward-pass position (sub-bases) or target (effectors)
+        // in closed form.
+        finish = it >= 2 && e > kSlowRatio * prev_error;
+        prev_error = e;
         const float gain = error - e;
         error = e;
         if (error <= tol || (gain >= 0.0f && gain < min_progress)) break;

@@ -97,10 +97,14 @@ TEST_CASE("solveFabrikTree properties", "[ik][tree][fabrik]") {
     TreeWorkspace ws;
     ws.reserve(64);
     FabrikTreeSettings s;
-    s.max_iterations = 300;
+    s.max_iterations = 100;
+    // Random poses far from the start, 100 iterations (the bench's budget): the sub-bases
+    // move by the branches that pull and segments near full extension are finished in
+    // closed form (measured: 100 % on both; with plain centroids the bench measured 96 % and
+    // 55 % on its moving targets).
     treeProperties(
         [&](const TreeView& t, std::span<const vec3> g) { return solveFabrikTree(s, t, g, ws); },
-        0.95, 0.9);
+        0.995, 0.995);
     SECTION("a workspace that is too small is invalid input") {
         TreeWorkspace small;
         small.reserve(3);

@@ -46,18 +46,21 @@ public:
 private:
     friend SolveResult solveFabrikTree(const FabrikTreeSettings&, const TreeView&,
                                        std::span<const vec3>, TreeWorkspace&);
-    std::vector<vec3> sum_;        // per joint: sum of the positions its children propose
-    std::vector<int32_t> count_;   // per joint: number of proposals
-    std::vector<uint8_t> active_;  // per joint: an effector below (or at) it
+    std::vector<vec3> sum_;          // per joint: sum of the positions its children propose
+    std::vector<int32_t> count_;     // per joint: number of proposals
+    std::vector<uint8_t> active_;    // per joint: an effector below (or at) it
+    std::vector<int32_t> children_;  // per joint: children with an effector below
+    std::vector<int32_t> path_;      // one branch, effector first (closed-form finish)
 };
 
 /// Multi-effector FABRIK (Aristidou & Lasenby 2011, section 4.2): a backward pass from
 /// every end effector toward the root, each sub-base (a joint where branches meet)
 /// placed at the centroid of the positions its branches propose; then a forward pass
 /// from the root out to every effector. Joints with no effector below them follow
-/// their parents. `targets_ws` has one target per effector. error_m is the largest
-/// effector error. kUnreachable when some target is beyond its branch's reach; the
-/// workspace must hold the tree (else kInvalidInput). No allocation.
+/// their parents. Branches that converge only linearly (targets near their full
+/// extension) are finished in closed form from their sub-base. `targets_ws` has one target per
+/// effector. error_m is the largest effector error. kUnreachable when some target is beyond its
+/// branch's reach; the workspace must hold the tree (else kInvalidInput). No allocation.
 SolveResult solveFabrikTree(const FabrikTreeSettings& settings, const TreeView& tree,
                             std::span<const vec3> targets_ws, TreeWorkspace& workspace);
 
