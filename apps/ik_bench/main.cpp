@@ -497,6 +497,11 @@ int main(int argc, char** argv) {
         const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
         rows.push_back(runWarm("two_bone_leg_walk", "two_bone", leg, path, solveTwoBone));
         printRow(rows.back());
+        ChainModel positions = leg;  // no frames: what the yardstick computes
+        positions.frames_ws.clear();
+        rows.push_back(
+            runWarm("two_bone_leg_walk", "two_bone_positions", positions, path, solveTwoBone));
+        printRow(rows.back());
         FabrikSettings fs;
         rows.push_back(
             runWarm("two_bone_leg_walk", "fabrik", leg, path,
@@ -539,12 +544,13 @@ int main(int argc, char** argv) {
     const double bare_ns = ratio_of("spider_leg_walk_bare", "bare_fabrik");
     std::vector<std::pair<std::string, double>> ratios;
     if (bare_ns > 0.0) {
-        for (const auto& [name, solver] :
-             std::vector<std::pair<std::string, std::string>>{{"spider_leg_walk", "leg"},
-                                                              {"spider_leg_walk", "leg_frames"},
-                                                              {"spider_leg_walk", "leg_batch8"},
-                                                              {"spider_leg_walk", "fabrik"},
-                                                              {"two_bone_leg_walk", "two_bone"}}) {
+        for (const auto& [name, solver] : std::vector<std::pair<std::string, std::string>>{
+                 {"spider_leg_walk", "leg"},
+                 {"spider_leg_walk", "leg_frames"},
+                 {"spider_leg_walk", "leg_batch8"},
+                 {"spider_leg_walk", "fabrik"},
+                 {"two_bone_leg_walk", "two_bone"},
+                 {"two_bone_leg_walk", "two_bone_positions"}}) {
             const double ns = ratio_of(name, solver);
             if (ns <= 0.0) continue;
             ratios.push_back({name + "/" + solver, ns / bare_ns});

@@ -8,8 +8,10 @@
 //   that minimises the linearised error along Jᵀe (Buss, "Introduction to inverse
 //   kinematics with Jacobian transpose, pseudoinverse and damped least squares
 //   methods", 2004);
-// - pseudo-inverse: Δθ = Σ σᵢ⁻¹ (uᵢ·e) vᵢ over the SVD of J (Eigen's JacobiSVD),
-//   dropping σᵢ below singular_threshold·σ_max;
+// - pseudo-inverse: Δθ = Σ σᵢ⁻¹ (uᵢ·e) vᵢ over the SVD of J, dropping σᵢ below
+//   singular_threshold·σ_max. J is wide (3E ≤ 3B), so its SVD comes from the symmetric
+//   eigen-decomposition of the small JJᵀ = U Σ² Uᵀ (vᵢ = Jᵀuᵢ/σᵢ), which costs what the
+//   3E × 3E problem costs rather than a Jacobi SVD of the whole 3E × 3B matrix;
 // - damped least squares (Wampler 1986; Nakamura & Hanafusa 1986):
 //   Δθ = Jᵀ(JJᵀ + λ²I)⁻¹e, solved with an LDLT of the small 3E×3E matrix;
 // - SDLS (Buss & Kim, "Selectively damped least squares for inverse kinematics",
@@ -27,7 +29,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <vector>
 
@@ -43,8 +45,9 @@ struct JacobianWorkspace::Impl {
     Eigen::VectorXf dtheta;  // 3B
     Eigen::VectorXf term;    // 3B
     Eigen::VectorXf rho;     // 3B
-    Eigen::JacobiSVD<Eigen::MatrixXf> svd;
     Eigen::LDLT<Eigen::MatrixXf> ldlt;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXf> eig;  // of JJᵀ: the SVD of a wide J
+    Eigen::VectorXf vcol;                                // 3B: one right singular vector
     std::vector<vec3> old_pos;
     std::vector<quat> cumulative;
     std::vector<int32_t> parents;
@@ -65,9 +68,10 @@ struct JacobianWorkspace::Impl {
         rho.resize(cols);
         // Decompose once at this size so that both solvers own their storage.
         jac.setZero();
-        svd.compute(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
         jjt.setIdentity();
         ldlt.compute(jjt);
+        eig.compute(jjt);
+        vcol.resize(cols);
         old_pos.resize(m);
         cumulative.resize(m);
         parents.resize(m);
@@ -168,34 +172,40 @@ void computeStep(const JacobianSettings& s, JacobianWorkspace::Impl& w) {
         }
         case JacobianMethod::kPseudoInverse:
         case JacobianMethod::kSelectivelyDamped: {
-            w.svd.compute(w.jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
-            const auto& sigma = w.svd.singularValues();
-            const auto& u = w.svd.matrixU();
-            const auto& v = w.svd.matrixV();
+            // J is wide (3E rows <= 3B columns): its SVD from the eigen-decomposition of
+            // the small JJᵀ = U Σ² Uᵀ, with v_i = Jᵀ u_i / σ_i, costs what the 3E × 3E
+            // problem costs instead of a Jacobi SVD of the whole 3E × 3B matrix.
+            w.jjt.noalias() = w.jac * w.jac.transpose();
+            w.eig.compute(w.jjt);
+            const auto& lambda = w.eig.eigenvalues();  // ascending
+            const auto& u = w.eig.eigenvectors();
             w.dtheta.setZero();
-            const float sigma_max = sigma.size() > 0 ? sigma(0) : 0.0f;
+            const Eigen::Index r = lambda.size();
+            const float sigma_max = r > 0 ? std::sqrt(std::max(lambda(r - 1), 0.0f)) : 0.0f;
             if (!(sigma_max > 1e-12f)) break;
             const bool sdls = s.method == JacobianMethod::kSelectivelyDamped;
             const size_t effectors = size_t(w.err.size() / 3);
             if (sdls) {
                 for (Eigen::Index j = 0; j < w.jac.cols(); ++j) {
-                    float r = 0.0f;
+                    float rho = 0.0f;
                     for (size_t l = 0; l < effectors; ++l)
-                        r += w.jac.col(j).segment<3>(Eigen::Index(3 * l)).norm();
-                    w.rho(j) = r;
+                        rho += w.jac.col(j).segment<3>(Eigen::Index(3 * l)).norm();
+                    w.rho(j) = rho;
                 }
             }
-            for (Eigen::Index i = 0; i < sigma.size(); ++i) {
-                const float si = sigma(i);
+            for (Eigen::Index i = r - 1; i >= 0; --i) {
+                const float si = std::sqrt(std::max(lambda(i), 0.0f));
                 if (!sdls && si < s.singular_threshold * sigma_max) continue;
-                if (si < 1e-9f * sigma_max || si <= 0.0f) continue;
+                if (si < 1e-6f * sigma_max || si <= 0.0f) continue;
+                w.vcol.noalias() = w.jac.transpose() * u.col(i);
+                w.vcol *= 1.0f / si;
                 const float alpha = u.col(i).dot(w.err);
-                w.term = v.col(i) * (alpha / si);
+                w.term = w.vcol * (alpha / si);
                 if (sdls) {
                     float n_i = 0.0f;
                     for (size_t l = 0; l < effectors; ++l)
                         n_i += u.col(i).segment<3>(Eigen::Index(3 * l)).norm();
-                    const float m_i = v.col(i).cwiseAbs().dot(w.rho) / si;
+                    const float m_i = w.vcol.cwiseAbs().dot(w.rho) / si;
                     const float gamma =
                         (m_i > 0.0f ? std::min(1.0f, n_i / m_i) : 1.0f) * s.max_joint_step_rad;
                     clampMaxAbs(w.term, gamma);
