@@ -1,5 +1,6 @@
 // No allocation in a solve once the workspace is sized: operator new is counted.
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -9,8 +10,16 @@
 #include "tarsus/ik/fabrik.h"
 #include "tarsus/ik/gradient.h"
 #include "tarsus/ik/jacobian.h"
+#include "tarsus/ik/leg.h"
 #include "tarsus/ik/scenes.h"
 #include "tarsus/ik/tree.h"
+
+// The replaced operators below pair malloc with free by design; once GCC inlines a
+// container's allocate and deallocate into one function it sees free() on memory from
+// operator new and warns.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -30,6 +39,19 @@ void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
 void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept {
     return operator new(size, t);
 }
+// Over-aligned forms (the leg group's eight-lane blocks are 32-byte aligned).
+void* operator new(std::size_t size, std::align_val_t a) {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+    const std::size_t al = std::size_t(a);
+    if (void* p = std::aligned_alloc(al, (std::max<std::size_t>(size, 1) + al - 1) / al * al))
+        return p;
+    throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t a) { return operator new(size, a); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
@@ -66,6 +88,33 @@ TEST_CASE("solvers allocate nothing after the workspace is sized", "[ik][alloc]"
             }
             REQUIRE(g_allocations.load() == before);
         }
+    }
+    SECTION("leg solves, one at a time and eight at a time") {
+        ChainModel leg = buildSpiderLeg(true);
+        std::vector<quat> rest(leg.lengths_m.size());
+        localRotations(leg.frames_ws, leg.root_frame_ws, rest);
+        const LegModel model = buildLegModel({leg.lengths_m, leg.constraints, rest}).value();
+        const LegGroup group = LegGroup::build(std::vector<LegModel>(8, model)).value();
+        std::vector<vec3> joints;
+        for (int l = 0; l < 8; ++l)
+            joints.insert(joints.end(), leg.joints_ws.begin(), leg.joints_ws.end());
+        std::vector<LegState> states(8, model.restState());
+        std::vector<LegGoal> goals(8);
+        std::vector<SolveResult> results(8);
+        std::vector<quat> frames(leg.lengths_m.size());
+        Rng rng(5);
+        const long before = g_allocations.load();
+        for (int k = 0; k < 20; ++k) {
+            for (LegGoal& g : goals) {
+                g.hip_ws = leg.joints_ws[0];
+                g.target_ws = leg.joints_ws.back() + rng.unitVector() * 0.05f;
+                g.pole_ws = leg.pole_ws;
+            }
+            solveLegs(group, FabrikSettings{}, goals, joints, states, results);
+            solveLeg(model, FabrikSettings{}, goals[0], leg.joints_ws, states[0], frames);
+            legFrames(model, goals[0].root_frame_ws, states[0], leg.joints_ws, frames);
+        }
+        REQUIRE(g_allocations.load() == before);
     }
     SECTION("tree solvers") {
         TreeModel t = buildDoubleYTree();
