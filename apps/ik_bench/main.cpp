@@ -272,7 +272,6 @@ LegGoal legGoal(const ChainModel& leg, const vec3& target) {
 Row runLegBatch(const std::string& name, const ChainModel& leg, const LegGroup& group,
                 const std::vector<vec3>& path) {
     constexpr size_t kLegs = kLegLanes;
-    const size_t n = leg.lengths_m.size();
     std::vector<vec3> joints;
     for (size_t l = 0; l < kLegs; ++l)
         joints.insert(joints.end(), leg.joints_ws.begin(), leg.joints_ws.end());
@@ -305,7 +304,6 @@ Row runLegBatch(const std::string& name, const ChainModel& leg, const LegGroup& 
             sm.successes += r.status == SolveStatus::kReached;
         }
     }
-    (void)n;
     return sm.finish(name, "leg_batch8");
 }
 

@@ -93,10 +93,8 @@ Result<LegModel> buildLegModel(const LegModelDesc& desc) {
         lm.rest_local_[i] = glm::normalize(q);
         if (lm.has_constraints_) {
             // One bone's chain checks the constraint's parameters with isValid's rules.
-            const vec3 joints[2] = {vec3(0), vec3(0, l, 0)};
-            const quat frame[1] = {quat(1, 0, 0, 0)};
-            vec3 jcopy[2] = {joints[0], joints[1]};
-            quat fcopy[1] = {frame[0]};
+            vec3 jcopy[2] = {vec3(0), vec3(0, l, 0)};
+            quat fcopy[1] = {quat(1, 0, 0, 0)};
             ChainView one;
             one.joints_ws = jcopy;
             one.lengths_m = std::span<const float>(&lm.lengths_[i], 1);
@@ -244,11 +242,6 @@ namespace {
 detail::V3<float> v3(const vec3& v) { return {v.x, v.y, v.z}; }
 vec3 g3(const detail::V3<float>& v) { return {v.x, v.y, v.z}; }
 
-bool finiteGoal(const LegGoal& g) {
-    return isFinite(g.hip_ws) && isFinite(g.target_ws) && isFinite(g.pole_ws) &&
-           isFinite(g.root_frame_ws);
-}
-
 /// Frames of a planar leg (see legFrames), into `frames` (N).
 void planarFrames(const LegModel& model, const quat& root, const LegState& state, const vec3* j,
                   quat* frames) {
@@ -319,7 +312,7 @@ SolveResult solveLegGeneral(const LegModel& model, const FabrikSettings& setting
 SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, const LegGoal& goal,
                      std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws) {
     const size_t n = model.boneCount();
-    if (n == 0 || joints_ws.size() != n + 1 || !finiteGoal(goal) ||
+    if (n == 0 || joints_ws.size() != n + 1 || !detail::finiteGoal(goal) ||
         !detail::isValidSettings(settings) || (!frames_ws.empty() && frames_ws.size() != n) ||
         !isFinite(state.normal_rs))
         return {SolveStatus::kInvalidInput, 0, 0.0f};

@@ -89,11 +89,6 @@ void fillLane(detail::LegBlock& b, int l, const LegPlanarParams& p) {
     b.yaw_hiy[l] = p.yaw_hiy;
 }
 
-bool finiteGoal(const LegGoal& g) {
-    return isFinite(g.hip_ws) && isFinite(g.target_ws) && isFinite(g.pole_ws) &&
-           isFinite(g.root_frame_ws);
-}
-
 }  // namespace
 
 Result<LegGroup> LegGroup::build(std::span<const LegModel> models) {
@@ -163,7 +158,8 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
         size_t src[kLegLanes];  // the leg each lane computes (padding lanes repeat one)
         size_t any_valid = kLegLanes;
         for (size_t l = 0; l < kLegLanes; ++l) {
-            valid[l] = l < count && finiteGoal(goals[c0 + l]) && isFinite(states[c0 + l].normal_rs);
+            valid[l] = l < count && detail::finiteGoal(goals[c0 + l]) &&
+                       isFinite(states[c0 + l].normal_rs);
             if (valid[l] && any_valid == kLegLanes) any_valid = l;
         }
         for (size_t l = 0; l < count; ++l)

@@ -48,6 +48,12 @@ struct LegBlock {
     F8 yaw_cx, yaw_cy, yaw_cos_hw, yaw_lox, yaw_loy, yaw_hix, yaw_hiy;
 };
 
+/// Whether every field of a goal is finite (the per-solve check of the leg handle).
+inline bool finiteGoal(const LegGoal& g) {
+    return isFinite(g.hip_ws) && isFinite(g.target_ws) && isFinite(g.pole_ws) &&
+           isFinite(g.root_frame_ws);
+}
+
 inline float ld(float x) { return x; }
 inline F8 ld(F8 x) { return x; }
 inline V3<float> ld(const vec3& v) { return {v.x, v.y, v.z}; }
