@@ -44,16 +44,24 @@
 #include <algorithm>
 
 #include "chain_internal.h"
+#include "fabrik_internal.h"
 
 namespace tarsus::ik {
 
+bool detail::isValidSettings(const FabrikSettings& settings) {
+    return settings.max_iterations >= 1 && settings.tolerance_m > 0.0f &&
+           isFinite(settings.tolerance_m) && settings.min_progress_fraction >= 0.0f;
+}
+
 SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
                         const vec3& target_ws) {
-    if (!isFinite(target_ws) || settings.max_iterations < 1 || !(settings.tolerance_m > 0.0f) ||
-        !isFinite(settings.tolerance_m) || !(settings.min_progress_fraction >= 0.0f) ||
-        !isValid(chain))
+    if (!isFinite(target_ws) || !detail::isValidSettings(settings) || !isValid(chain))
         return {SolveStatus::kInvalidInput, 0, 0.0f};
+    return detail::solveFabrikUnchecked(settings, chain, target_ws);
+}
 
+SolveResult detail::solveFabrikUnchecked(const FabrikSettings& settings, const ChainView& chain,
+                                         const vec3& target_ws) {
     const size_t n = chain.lengths_m.size();
     vec3* j = chain.joints_ws.data();
     const float* len = chain.lengths_m.data();
@@ -78,6 +86,10 @@ SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
     }
 
     const vec3 back_dir = -reach_dir;
+    // An unconstrained iteration that keeps more than this fraction of the error is
+    // converging linearly: the closed-form finish takes over (chains up to kFinishJoints).
+    constexpr float kSlowRatio = 0.5f;
+    constexpr size_t kFinishJoints = 64;
     const float min_progress = settings.min_progress_fraction * tol;
     // One FABRIK iteration loop; `limits` selects the constrained passes.
     const auto iterate = [&](bool limits, int budget) {
@@ -107,7 +119,14 @@ SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
                     fb = d;
                 }
             }
-            const float e = glm::distance(j[n], target_ws);
+            float e = glm::distance(j[n], target_ws);
+            if (!limits && e > tol && it >= 2 && e > kSlowRatio * error && n + 1 <= kFinishJoints) {
+                // Linear convergence (a target near full extension): finish in closed form.
+                int32_t idx[kFinishJoints];
+                for (size_t i = 0; i <= n; ++i) idx[i] = int32_t(i);
+                if (detail::finishTwoPart(j, idx, n + 1, target_ws))
+                    e = glm::distance(j[n], target_ws);
+            }
             const float gain = error - e;
             error = e;
             // Stalled (against limits, or converged as far as floats allow): stop. An
