@@ -23,7 +23,7 @@ find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 
 # Libraries, in dependency order. Each folder has its own CMakeLists.txt.
-set(TARSUS_LIBRARY_DIRS engine/core ik engine/world locomotion scene engine/render)
+set(TARSUS_LIBRARY_DIRS engine/core ik engine/world locomotion scene gltf engine/render)
 foreach(dir IN LISTS TARSUS_LIBRARY_DIRS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})

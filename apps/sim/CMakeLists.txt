@@ -12,6 +12,6 @@ if(TARSUS_BUILD_APPS)
   target_link_libraries(tarsus_sim_report PUBLIC tarsus::scene tarsus::locomotion tarsus::world)
   tarsus_warnings(tarsus_sim_report)
   tarsus_app(tarsus-sim SOURCES main.cpp)
-  target_link_libraries(tarsus-sim PRIVATE tarsus_sim_cli tarsus_sim_report tarsus::scene
+  target_link_libraries(tarsus-sim PRIVATE tarsus_sim_cli tarsus_sim_report tarsus::scene tarsus::gltf
                         tarsus::locomotion tarsus::world TBB::tbb)
 endif()

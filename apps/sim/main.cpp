@@ -4,7 +4,8 @@
 //   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
 //              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
 //              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
-//              [--sample-every S]
+//              [--sample-every S] [--gltf OUT.glb [--gltf-terrain] [--gltf-tolerance-mm MM]
+//              [--gltf-fps HZ]] [--rig MODEL.glb [--rig-map MAP.json]]
 //
 // Without arguments it runs assets/scenes/playground.json. --creature replaces the
 // scene's spawns by groups of --count (default 3) creatures standing side by side where
@@ -14,7 +15,10 @@
 // on stderr. The report's timeline samples the resident memory, the creatures lost
 // (sim::countLostCreatures) and the NaN count every --sample-every simulated seconds
 // (default: a tenth of the run), and at the end. The command line is parsed by
-// sim_cli.cpp (no I/O there; fuzzed by fuzz-cli).
+// sim_cli.cpp (no I/O there; fuzzed by fuzz-cli). --gltf records every frame (or
+// --gltf-fps samples a second) into a glTF file written at the end (gltf::Recorder);
+// --rig walks a rigged model as one more group of --count creatures, beside the
+// --creature groups or in place of the scene's, and writes it with its own mesh.
 
 #include <oneapi/tbb/global_control.h>
 
@@ -33,6 +37,9 @@
 #include "tarsus/core/log.h"
 #include "tarsus/core/memory.h"
 #include "tarsus/core/timer.h"
+#include "tarsus/gltf/recorder.h"
+#include "tarsus/gltf/rig.h"
+#include "tarsus/gltf/scene_export.h"
 #include "tarsus/scene/assets.h"
 #include "tarsus/scene/creature_file.h"
 #include "report.h"
@@ -62,9 +69,11 @@ std::string fromWorkingDir(const std::string& ref) {
 
 // Replaces the scene's spawns with side-by-side groups of the given creatures, standing
 // at `anchor` and walking to `goal` (or along `path`).
+// `total_width` (optional) gets the width of all the groups side by side. unit: meter
 Status layoutGroups(scene::SceneDesc& desc, const std::vector<std::string>& creatures, int count,
                     const std::string& assets_dir, const vec3& anchor,
-                    const std::optional<vec3>& goal, const std::vector<vec3>& path) {
+                    const std::optional<vec3>& goal, const std::vector<vec3>& path,
+                    float* total_width = nullptr) {
     std::vector<float> widths;
     float total = 0.0f;
     for (const std::string& ref : creatures) {
@@ -88,7 +97,66 @@ Status layoutGroups(scene::SceneDesc& desc, const std::vector<std::string>& crea
         x += widths[i];
         desc.spawns.push_back(std::move(sp));
     }
+    if (total_width) *total_width = total;
     return {};
+}
+
+// The rig of --rig and its binding: the map file, or the auto-map (its report printed).
+Result<std::shared_ptr<const gltf::RigBinding>> loadRig(const sim::Options& opt) {
+    auto rig = gltf::Rig::load(opt.rig);
+    if (!rig.ok()) return Error{"--rig " + rig.error()};
+    gltf::RigMap map;
+    std::string label = opt.rig_map;
+    if (!opt.rig_map.empty()) {
+        auto m = gltf::loadRigMap(opt.rig_map);
+        if (!m.ok()) return Error{"--rig-map " + m.error()};
+        map = std::move(*m);
+    } else {
+        std::vector<std::string> report;
+        auto m = gltf::autoMapRig(*rig, &report);
+        if (!m.ok()) return Error{"--rig " + m.error()};
+        for (const std::string& line : report) std::printf("  rig: %s\n", line.c_str());
+        map = std::move(*m);
+        label = opt.rig + " (auto-map)";
+    }
+    auto binding = gltf::RigBinding::bind(*rig, map, label);
+    if (!binding.ok()) return Error{"--rig " + binding.error()};
+    for (const std::string& line : (*binding)->notes()) std::printf("  rig: %s\n", line.c_str());
+    return binding;
+}
+
+// Spawns `count` creatures of `desc` on a grid centred at `centre` (on the ground below
+// or above it), each walking to `goal` or along `path`, offset like its place.
+Result<std::vector<loco::CreatureId>> spawnGroup(loco::Crowd& crowd, const world::World& world,
+                                                 const loco::CreatureDesc& desc,
+                                                 const loco::GaitDesc& gait, int count,
+                                                 const vec3& centre, const std::optional<vec3>& goal,
+                                                 const std::vector<vec3>& path) {
+    std::vector<loco::CreatureId> ids;
+    const float spacing = 1.5f * scene::footprintDiameter(desc);
+    const int cols = int(std::ceil(std::sqrt(double(count))));
+    for (int i = 0; i < count; ++i) {
+        const vec3 offset(spacing * (float(i % cols) - 0.5f * float(cols - 1)), 0.0f,
+                          spacing * (float(i / cols) - 0.5f * float((count - 1) / cols)));
+        vec3 at = centre + offset;
+        world::Ray ray;
+        ray.origin_ws = at + vec3(0.0f, 1000.0f, 0.0f);
+        const world::RayHit hit = world.raycast(ray);
+        if (hit.hit) at = hit.point_ws;
+        const vec3 target = goal ? *goal + offset : (path.empty() ? at : path.front() + offset);
+        const vec3 d = target - at;
+        const float heading = std::abs(d.x) + std::abs(d.z) > 1e-6f ? std::atan2(d.x, d.z) : 0.0f;
+        auto id = crowd.spawn(desc, gait, {at, heading, vec3(0.0f, 1.0f, 0.0f)});
+        if (!id.ok()) return Error{"--rig: " + id.error()};
+        if (goal) crowd.setGoal(*id, *goal + offset);
+        else if (!path.empty()) {
+            std::vector<vec3> p;
+            for (const vec3& w : path) p.push_back(w + offset);
+            crowd.setPath(*id, p);
+        }
+        ids.push_back(*id);
+    }
+    return ids;
 }
 
 std::string fixed(double v, int digits) {
@@ -120,11 +188,26 @@ int main(int argc, char** argv) {
     auto desc = scene::loadScene(scene_path);
     if (!desc.ok()) return fail(desc.error());
 
+    std::shared_ptr<const gltf::RigBinding> rig;
+    std::optional<loco::GaitDesc> rig_gait;
+    if (!opt.rig.empty()) {
+        auto b = loadRig(opt);
+        if (!b.ok()) return fail(b.error());
+        rig = std::move(*b);
+        const std::string gait_ref =
+            opt.gait.empty() ? rig->creature().default_gait : fromWorkingDir(opt.gait);
+        auto g = scene::loadGaitRef(gait_ref, ".", assets_dir);
+        if (!g.ok()) return fail("--rig: gait " + gait_ref + ": " + g.error());
+        rig_gait = std::move(*g);
+    }
+    // --rig alone walks the rig in place of the scene's groups.
+    const bool rig_only = rig && opt.creatures.empty();
+
     // Command-line groups: where the scene's first group stood, walking to its goal.
     std::vector<std::string> creatures;
     for (const std::string& c : opt.creatures) creatures.push_back(fromWorkingDir(c));
     const bool relayout = !creatures.empty() || !opt.terrain.empty();
-    if (creatures.empty() && relayout) {
+    if (creatures.empty() && relayout && !rig_only) {
         std::set<std::string> seen;
         for (const scene::SceneSpawn& sp : desc->spawns) {
             const std::string ref = scene::isFileReference(sp.creature)
@@ -134,6 +217,7 @@ int main(int argc, char** argv) {
         }
         if (creatures.empty()) creatures.push_back("spider");
     }
+    float groups_width = 0.0f;  // of the --creature groups, beside which the rig walks
     vec3 anchor(0.0f);
     std::optional<vec3> goal = vec3(0.0f, 0.0f, 10.0f);
     std::vector<vec3> path;
@@ -150,9 +234,11 @@ int main(int argc, char** argv) {
         desc->obstacles.clear();
     } else if (!opt.creatures.empty()) {
         if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
-                                     anchor, goal, path);
+                                     anchor, goal, path, &groups_width);
             !st)
             return fail(st.error());
+    } else if (rig_only) {
+        desc->spawns.clear();
     } else if (opt.count > 0) {
         for (scene::SceneSpawn& sp : desc->spawns) sp.count = opt.count;
     }
@@ -178,9 +264,12 @@ int main(int argc, char** argv) {
                                                : vec3(0.0f, 0.0f, extent.z / 3.0f);
         const vec3 start = vec3(centre.x, b.max_ws.y, centre.z) - 0.5f * walk;
         if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
-                                     start, start + walk, {});
+                                     start, start + walk, {}, &groups_width);
             !st)
             return fail(st.error());
+        anchor = start;
+        goal = start + walk;
+        path.clear();
     }
 
     loco::CrowdSettings settings;
@@ -189,6 +278,29 @@ int main(int argc, char** argv) {
     crowd.setCamera(desc->camera.position_ws);
     auto ids = scene::spawnScene(*desc, crowd, world, assets_dir, fromWorkingDir(opt.gait));
     if (!ids.ok()) return fail(ids.error());
+    std::vector<loco::CreatureId> rig_ids;
+    if (rig) {
+        const int n = opt.count > 0 ? opt.count : 3;
+        const float side = groups_width > 0.0f
+                               ? 0.5f * groups_width + 0.75f * scene::footprintDiameter(rig->creature()) *
+                                                           float(std::ceil(std::sqrt(double(n)))) + 0.5f
+                               : 0.0f;
+        const vec3 shift(side, 0.0f, 0.0f);
+        std::vector<vec3> rig_path;
+        for (const vec3& p : path) rig_path.push_back(p + shift);
+        auto r = spawnGroup(crowd, world, rig->creature(), *rig_gait, n, anchor + shift,
+                            goal ? std::optional<vec3>(*goal + shift) : std::nullopt, rig_path);
+        if (!r.ok()) return fail(r.error());
+        rig_ids = std::move(*r);
+    }
+    gltf::Recorder recorder({opt.gltf_fps, opt.gltf_tolerance_mm});
+    if (!opt.gltf.empty()) {
+        recorder.start(opt.gltf);
+        if (opt.gltf_terrain)
+            if (Status st = gltf::addSceneGeometry(recorder, *desc, *built); !st)
+                return fail("--gltf-terrain: " + st.error());
+        for (loco::CreatureId id : rig_ids) recorder.bindRig(id, rig);
+    }
     const double setup_s = setup.elapsedS();
     // Which creature each id is, for the report's lost list (spawnScene spawns group by
     // group, in order).
@@ -197,12 +309,21 @@ int main(int argc, char** argv) {
         size_t k = 0;
         for (const scene::SceneSpawn& sp : desc->spawns)
             for (int i = 0; i < sp.count && k < ids->size(); ++i) names[(*ids)[k++]] = sp.creature;
+        for (loco::CreatureId id : rig_ids) names[id] = opt.rig;
     }
 
     const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
     sim::FootTrace trace;
     const bool recording = !opt.record.empty();
     if (recording) trace.addFrame(0, 0.0, crowd);
+    double gltf_record_s = 0.0;  // time spent recording frames for --gltf. unit: second
+    auto recordGltf = [&](double t) {
+        if (!recorder.recording()) return;
+        Stopwatch sw;
+        recorder.recordFrame(crowd, t, &world);
+        gltf_record_s += sw.elapsedS();
+    };
+    recordGltf(0.0);
     // Timeline: every `sample_frames` frames and after the last one.
     const double period = opt.sample_every > 0.0 ? opt.sample_every : opt.seconds / 10.0;
     const uint64_t sample_frames =
@@ -226,6 +347,7 @@ int main(int argc, char** argv) {
         world.commit();
         crowd.step(float(opt.dt));
         if (recording) trace.addFrame(f + 1, t, crowd);
+        recordGltf(t);
         if ((f + 1) % sample_frames == 0 && f + 1 < frames) sample(f + 1);
     }
     const double wall_s = wall.elapsedS();
@@ -290,6 +412,17 @@ int main(int argc, char** argv) {
     if (!opt.json.empty()) {
         if (Status st = sim::writeReport(report, opt.json); !st) return fail(st.error());
         std::printf("  report: %s\n", opt.json.c_str());
+    }
+    if (recorder.recording()) {
+        auto st = recorder.stop();
+        if (!st.ok()) return fail("--gltf " + st.error());
+        std::printf(
+            "  gltf: %s: %zu creatures, %zu frames, %zu nodes, %zu joints, %zu channels, %zu "
+            "keys (%zu before reduction), %s MB; record %s s, build %s s, write %s s\n",
+            st->path.c_str(), st->creatures, st->frames, st->nodes, st->joints, st->channels,
+            st->keys, st->keys_unreduced, fixed(double(st->bytes) / 1e6, 2).c_str(),
+            fixed(gltf_record_s, 3).c_str(), fixed(st->build_s, 3).c_str(),
+            fixed(st->write_s, 3).c_str());
     }
     if (recording) {
         if (Status st = trace.save(opt.record); !st) return fail(st.error());

@@ -45,6 +45,29 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
                    "timeline sample period in simulated seconds (default: a tenth of the run)")
         ->check(CLI::Range(0.0, 1e6))
         ->check(apps::notEmpty());
+    CLI::Option* gltf = app.add_option("--gltf", o.gltf,
+                   "write the walk as glTF 2.0 (.glb binary, .gltf JSON): skinned creatures "
+                   "and one animation");
+    CLI::Option* gltf_terrain =
+        app.add_flag("--gltf-terrain", o.gltf_terrain,
+                     "with --gltf: the terrain and obstacles too (moving ones animated)");
+    CLI::Option* gltf_tol =
+        app.add_option("--gltf-tolerance-mm", o.gltf_tolerance_mm,
+                       "with --gltf: drop keyframes while every joint stays within this many mm "
+                       "(default 0: every frame kept)")
+            ->check(CLI::Range(0.0, 1000.0))
+            ->check(apps::notEmpty());
+    CLI::Option* gltf_fps =
+        app.add_option("--gltf-fps", o.gltf_fps,
+                       "with --gltf: animation samples per second (default 0: every frame)")
+            ->check(CLI::Range(0.0, 1000.0))
+            ->check(apps::notEmpty());
+    CLI::Option* rig = app.add_option("--rig", o.rig,
+                   "a rigged glTF model (.glb, .gltf) walked as one more group of --count "
+                   "creatures (replaces the scene's groups unless --creature is given)");
+    CLI::Option* rig_map = app.add_option(
+        "--rig-map", o.rig_map,
+        "with --rig: the JSON map naming its body and leg bones (default: the auto-map)");
     return apps::parseWithCli(app, o, kProgram, argc, argv, [&](Options& opt) {
         // CLI11's Range and PositiveNumber checks let NaN through (every comparison with
         // NaN is false): a NaN --dt or --seconds made the frame count undefined and the
@@ -64,6 +87,22 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
         apps::requireNoControl("--json", opt.json);
         apps::requireNoControl("--record", opt.record);
         apps::requireNoControl("--assets", opt.assets);
+        apps::requireFinite("--gltf-tolerance-mm", opt.gltf_tolerance_mm);
+        apps::requireFinite("--gltf-fps", opt.gltf_fps);
+        if (opt.gltf.empty() &&
+            (gltf_terrain->count() > 0 || gltf_tol->count() > 0 || gltf_fps->count() > 0))
+            throw CLI::ValidationError(
+                "--gltf-terrain, --gltf-tolerance-mm and --gltf-fps apply to a --gltf file; "
+                "give --gltf too");
+        if (opt.rig.empty() && rig_map->count() > 0)
+            throw CLI::ValidationError("--rig-map applies to a --rig model; give --rig too");
+        if (gltf->count() > 0 && opt.gltf.empty()) throw apps::refuse("--gltf", "must not be empty");
+        if (rig->count() > 0 && opt.rig.empty()) throw apps::refuse("--rig", "must not be empty");
+        if (rig_map->count() > 0 && opt.rig_map.empty())
+            throw apps::refuse("--rig-map", "must not be empty");
+        apps::requireNoControl("--gltf", opt.gltf);
+        apps::requireNoControl("--rig", opt.rig);
+        apps::requireNoControl("--rig-map", opt.rig_map);
         for (const std::string& c : opt.creatures) {
             apps::requireNoControl("--creature", c);
             if (c.empty()) throw apps::refuse("--creature", "must not be empty");

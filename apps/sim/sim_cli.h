@@ -3,7 +3,8 @@
 //   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
 //              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
 //              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
-//              [--sample-every S]
+//              [--sample-every S] [--gltf OUT.glb [--gltf-terrain] [--gltf-tolerance-mm MM]
+//              [--gltf-fps HZ]] [--rig MODEL.glb [--rig-map MAP.json]]
 // Files and names are checked by main() (they need the file system).
 
 #include <cstdint>
@@ -31,6 +32,12 @@ struct Options {
     std::string record;
     std::string assets;
     double sample_every = 0.0;  ///< finite, [0, 1e6]; 0: a tenth of the run
+    std::string gltf;           ///< write the walk to this .glb / .gltf; empty: none
+    bool gltf_terrain = false;  ///< with the terrain and obstacles; given only with --gltf
+    float gltf_tolerance_mm = 0.0f;  ///< keyframe reduction, finite, [0, 1000]; with --gltf
+    float gltf_fps = 0.0f;      ///< animation samples per second, finite, [0, 1000]; 0: every frame
+    std::string rig;            ///< a rigged model walked as a creature group; empty: none
+    std::string rig_map;        ///< its map file; empty: the auto-map. Given only with --rig
     // Every string above is free of control characters.
 };
 

@@ -465,6 +465,13 @@ PoseView Crowd::pose(CreatureId id) const {
     return v;
 }
 
+// --- Read-only access for exporters (glTF recording) ---
+const CreatureDesc* Crowd::description(CreatureId id) const {
+    const Creature* c = impl_->find(id);
+    return c ? &c->model->desc : nullptr;
+}
+// --- end of exporter access ---
+
 vec3 Crowd::position(CreatureId id) const {
     const Creature* c = impl_->find(id);
     return c ? c->legs.body[0].position_ws : vec3(0.0f);

@@ -132,7 +132,20 @@ std::vector<Program> programs() {
                   {"--record", Kind::kValue, {"t.csv"}, {"\x01"}},
                   {"--assets", Kind::kValue, {"assets"}, {"a\rb"}},
                   {"--sample-every", Kind::kValue, {"0", "1", "1000000"},
-                   join(kNonFinite, {"-1", "1e7", "abc", ""})}},
+                   join(kNonFinite, {"-1", "1e7", "abc", ""})},
+                  {"--gltf", Kind::kValue, {"walk.glb", "w.gltf"}, {"", "w\t.glb"}},
+                  {"--rig", Kind::kValue, {"spider.glb"}, {"", "r\x01.glb"}}},
+                 {"extra"}});
+    // tarsus-sim with --gltf (and --rig): the export's and the rig map's flags apply.
+    p.push_back({4,
+                 {"--gltf", "walk.glb", "--rig", "spider.glb"},
+                 {{"--gltf-terrain", Kind::kSwitch, {}, {}},
+                  {"--gltf-tolerance-mm", Kind::kValue, {"0", "0.5", "1000"},
+                   join(kNonFinite, {"-1", "1001", "abc", ""})},
+                  {"--gltf-fps", Kind::kValue, {"0", "30", "1000"},
+                   join(kNonFinite, {"-1", "1001", "abc", ""})},
+                  {"--rig-map", Kind::kValue, {"map.json"}, {"", "m\n.json"}},
+                  {"--count", Kind::kValue, {"1", "100"}, {"0", "abc"}}},
                  {"extra"}});
     // tarsus-sim with --terrain: --up and --scale apply.
     p.push_back({4,

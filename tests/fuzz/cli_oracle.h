@@ -119,8 +119,17 @@ inline std::string checkSimOptions(const sim::Options& o) {
     if (o.threads < 0 || o.threads > 4096) return "--threads out of range";
     for (const std::string& c : o.creatures)
         if (c.empty() || cliHasControl(c)) return "--creature: bad name accepted";
-    for (const std::string* s : {&o.scene, &o.terrain, &o.gait, &o.json, &o.record, &o.assets})
+    for (const std::string* s : {&o.scene, &o.terrain, &o.gait, &o.json, &o.record, &o.assets,
+                                 &o.gltf, &o.rig, &o.rig_map})
         if (cliHasControl(*s)) return "control characters accepted in a path or name";
+    if (o.gltf.empty() && (o.gltf_terrain || o.gltf_tolerance_mm != 0.0f || o.gltf_fps != 0.0f))
+        return "--gltf-terrain, --gltf-tolerance-mm or --gltf-fps accepted without --gltf";
+    if (!std::isfinite(o.gltf_tolerance_mm) || o.gltf_tolerance_mm < 0.0f ||
+        o.gltf_tolerance_mm > 1000.0f)
+        return "--gltf-tolerance-mm not finite in [0, 1000]";
+    if (!std::isfinite(o.gltf_fps) || o.gltf_fps < 0.0f || o.gltf_fps > 1000.0f)
+        return "--gltf-fps not finite in [0, 1000]";
+    if (o.rig.empty() && !o.rig_map.empty()) return "--rig-map accepted without --rig";
     return {};
 }
 

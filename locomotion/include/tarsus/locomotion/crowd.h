@@ -172,6 +172,12 @@ public:
     /// Footstep failures and steps of one creature so far.
     uint64_t stepsTaken(CreatureId id) const;
 
+    // --- Read-only access for exporters (glTF recording) ---
+    /// The description a creature walks with (as given to spawn() or setCreature()),
+    /// valid until the next spawn(), remove() or setCreature(); nullptr for an unknown id.
+    const CreatureDesc* description(CreatureId id) const;
+    // --- end of exporter access ---
+
     /// Quality metrics accumulated since construction (or resetMetrics()).
     Metrics metrics() const;
     void resetMetrics();
