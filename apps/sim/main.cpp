@@ -293,7 +293,10 @@ int main(int argc, char** argv) {
         if (!r.ok()) return fail(r.error());
         rig_ids = std::move(*r);
     }
-    gltf::Recorder recorder({opt.gltf_fps, opt.gltf_tolerance_mm});
+    const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
+    gltf::Recorder recorder({opt.gltf_fps, opt.gltf_tolerance_mm,
+                             opt.gltf_fps > 0.0f ? size_t(opt.seconds * opt.gltf_fps) + 2
+                                                 : size_t(frames) + 1});
     if (!opt.gltf.empty()) {
         recorder.start(opt.gltf);
         if (opt.gltf_terrain)
@@ -312,7 +315,6 @@ int main(int argc, char** argv) {
         for (loco::CreatureId id : rig_ids) names[id] = opt.rig;
     }
 
-    const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
     sim::FootTrace trace;
     const bool recording = !opt.record.empty();
     if (recording) trace.addFrame(0, 0.0, crowd);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "tarsus/core/atomic_file.h"
@@ -17,7 +18,7 @@ GlbBuilder::GlbBuilder() {
 }
 
 int GlbBuilder::addView(const void* data, size_t bytes, int target, int byte_stride) {
-    std::vector<unsigned char>& buf = model.buffers[0].data;
+    std::vector<unsigned char>& buf = bin;
     // Every view starts 4-byte aligned: accessors of 4-byte components need it.
     buf.resize((buf.size() + 3) & ~size_t(3), 0);
     tinygltf::BufferView view;
@@ -111,22 +112,55 @@ int GlbBuilder::addJoints(std::span<const uint16_t> joints4) {
                        joints4.size() / 4);
 }
 
-std::string GlbBuilder::serialize(bool binary) const {
-    tinygltf::TinyGLTF writer;
-    std::ostringstream out;
-    writer.WriteGltfSceneToStream(&model, out, !binary, binary);
-    return out.str();
-}
-
-Status saveModel(const tinygltf::Model& model, const std::string& path, size_t* bytes_written) {
+Status GlbBuilder::save(const std::string& path, size_t* bytes_written) {
     const bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
     tinygltf::TinyGLTF writer;
     std::ostringstream out;
-    if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary))
+    if (!binary) {
+        model.buffers[0].data = std::move(bin);
+        if (!writer.WriteGltfSceneToStream(&model, out, true, false))
+            return Error{path + ": the glTF writer failed"};
+        const std::string text = out.str();
+        if (bytes_written) *bytes_written = text.size();
+        return writeFileAtomic(path, text);
+    }
+    // The JSON without the bytes (tinygltf writes "byteLength": 0 for the empty buffer),
+    // then the real length in its place.
+    model.buffers[0].data.clear();
+    if (!writer.WriteGltfSceneToStream(&model, out, false, false))
         return Error{path + ": the glTF writer failed"};
-    const std::string bytes = out.str();
-    if (bytes_written) *bytes_written = bytes.size();
-    return writeFileAtomic(path, bytes);
+    auto json = nlohmann::json::parse(out.str(), nullptr, false);
+    if (json.is_discarded() || !json.contains("buffers"))
+        return Error{path + ": the glTF writer wrote no buffers"};
+    if (bin.empty()) json.erase("buffers");
+    else json["buffers"][0] = nlohmann::json{{"byteLength", bin.size()}};
+    std::string text = json.dump();
+    text.resize((text.size() + 3) & ~size_t(3), ' ');  // chunks are 4-byte aligned
+    const size_t bin_padded = (bin.size() + 3) & ~size_t(3);
+    const size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin_padded);
+    if (total > 0xFFFFFFFFull) return Error{path + ": over 4 GiB, too large for a .glb"};
+    std::string file;
+    file.reserve(total);
+    auto u32 = [&](uint32_t v) {
+        const char b[4] = {char(v & 0xFF), char((v >> 8) & 0xFF), char((v >> 16) & 0xFF),
+                           char((v >> 24) & 0xFF)};
+        file.append(b, 4);
+    };
+    file.append("glTF");
+    u32(2);
+    u32(uint32_t(total));
+    u32(uint32_t(text.size()));
+    u32(0x4E4F534Au);  // "JSON"
+    file.append(text);
+    if (!bin.empty()) {
+        u32(uint32_t(bin_padded));
+        u32(0x004E4942u);  // "BIN\0"
+        file.append(reinterpret_cast<const char*>(bin.data()), bin.size());
+        file.append(bin_padded - bin.size(), '\0');
+    }
+    std::vector<unsigned char>().swap(bin);
+    if (bytes_written) *bytes_written = file.size();
+    return writeFileAtomic(path, file);
 }
 
 }  // namespace tarsus::gltf

@@ -1,6 +1,10 @@
 #pragma once
 // Internal. Packs arrays into the single buffer of a glTF model (4-byte aligned buffer
 // views, accessors with the min/max the spec requires) and writes .glb or .gltf.
+// The buffer's bytes are kept apart from the model until save(): tinygltf's GLB writer
+// copies the buffer three times (into its own vector, a string stream, then out of it),
+// which cost 0.7 s of a 0.9 s save of 34 MB here; save() lets tinygltf write the JSON
+// only and puts the GLB container (header, JSON chunk, BIN chunk) around it itself.
 
 #include <tiny_gltf.h>
 
@@ -18,7 +22,8 @@ class GlbBuilder {
 public:
     GlbBuilder();
 
-    tinygltf::Model model;
+    tinygltf::Model model;  ///< everything but the buffer's bytes (see bin)
+    std::vector<unsigned char> bin;  ///< the bytes of buffer 0
 
     /// Appends raw bytes as a buffer view (target 0, ARRAY_BUFFER or ELEMENT_ARRAY_BUFFER).
     int addView(const void* data, size_t bytes, int target = 0, int byte_stride = 0);
@@ -40,14 +45,13 @@ public:
     int addJoints(std::span<const uint16_t> joints4);  ///< 4 per vertex
 
     /// Bytes of the buffer so far.
-    size_t bufferBytes() const { return model.buffers[0].data.size(); }
+    size_t bufferBytes() const { return bin.size(); }
+    void reserve(size_t bytes) { bin.reserve(bytes); }
 
-    /// The file's bytes: binary glTF, or JSON with the buffer embedded as a data URI.
-    std::string serialize(bool binary) const;
+    /// Writes the file atomically: .glb binary, any other extension JSON (.gltf, the
+    /// buffer embedded as a data URI). Consumes the buffer. Errors name the path.
+    Status save(const std::string& path, size_t* bytes_written);
 };
-
-/// Writes `model` atomically: .glb binary, any other extension JSON (.gltf).
-Status saveModel(const tinygltf::Model& model, const std::string& path, size_t* bytes_written);
 
 /// glTF stores rotations as (x, y, z, w).
 inline std::vector<double> quatToGltf(const quat& q) { return {q.x, q.y, q.z, q.w}; }

@@ -196,7 +196,7 @@ private:
         std::vector<vec4> weights(m.vertexCount(), vec4(1.0f, 0.0f, 0.0f, 0.0f));
         for (size_t v = 0; v < m.vertexCount(); ++v) joints[4 * v] = m.joints[v];
         std::vector<mat4> ibm(globals.size());
-        for (size_t i = 0; i < globals.size(); ++i) ibm[i] = glm::inverse(globals[i]);
+        for (size_t i = 0; i < globals.size(); ++i) ibm[i] = exactAffine(glm::inverse(globals[i]));
         cache.ids = {b.addVec3(m.positions, true),
                      b.addVec3(m.normals, false),
                      b.addJoints(joints),

@@ -236,6 +236,9 @@ void Recorder::recordFrame(const loco::Crowd& crowd, double t_s,
             c.first_frame = frame;
             c.t.resize(c.tmpl->nodes().size());
             c.r.resize(c.tmpl->nodes().size());
+            const uint32_t hint = uint32_t(std::min<size_t>(im.settings.frames_hint, 1u << 24));
+            for (auto& ch : c.t) ch.hint = hint;
+            for (auto& ch : c.r) ch.hint = hint;
             it = im.track_of.emplace(id, im.tracks.size()).first;
             im.tracks.push_back(std::move(c));
         }
@@ -369,6 +372,17 @@ Result<ExportStats> Recorder::Impl::write() {
     AnimWriter aw{b, anim, times, -1, {}, stats};
     std::vector<int>& roots = b.model.scenes[0].nodes;
     b.model.scenes[0].name = "tarsus";
+    {
+        // One allocation for the buffer: every moving channel, the meshes, some slack.
+        size_t bytes = size_t(1) << 20;
+        for (const CreatureTrack& c : tracks) {
+            for (const auto& ch : c.t) bytes += ch.values.size() * 16;
+            for (const auto& ch : c.r) bytes += ch.values.size() * 20;
+        }
+        for (const StaticMesh& s : statics)
+            bytes += s.mesh.positions.size() * 24 + s.mesh.triangles.size() * 12;
+        b.reserve(bytes);
+    }
     const float tol_m = settings.tolerance_mm > 0.0f ? settings.tolerance_mm * 1e-3f : 0.0f;
     const bool reduce = tol_m > 0.0f;
 
@@ -492,7 +506,7 @@ Result<ExportStats> Recorder::Impl::write() {
     stats.nodes = b.model.nodes.size();
     stats.build_s = secondsSince(t_build);
     const auto t_write = Clock::now();
-    if (Status st = saveModel(b.model, path, &stats.bytes); !st) return Error{st.error()};
+    if (Status st = b.save(path, &stats.bytes); !st) return Error{st.error()};
     stats.write_s = secondsSince(t_write);
     return stats;
 }

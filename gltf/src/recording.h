@@ -3,6 +3,7 @@
 // becomes glTF nodes, meshes and skins, and its nodes' local transforms for a pose) and
 // one track per node, whose channels store samples only once they start to vary.
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -60,16 +61,22 @@ struct Channel {
     bool varying() const { return !values.empty(); }
     T at(uint32_t i) const { return values.empty() ? first : values[i]; }
     void push(T v);
+    /// Capacity reserved when the channel starts to vary (0: grow as needed).
+    uint32_t hint = 0;
     size_t bytes() const { return values.capacity() * sizeof(T); }
 };
 
-/// Samples closer than this to the first are "the same": 1 µm, 1 µrad.
-inline constexpr float kStillEpsilon = 1e-6f;
+/// Samples closer than this to the first are "the same": 10 µm, 10 µrad. A bone's
+/// length as measured between solved joints wanders by a few µm (float rounding in the
+/// solver); keeping that noise would double the file for nothing.
+inline constexpr float kStillEpsilon = 1e-5f;
 
 template <>
 inline void Channel<vec3>::push(vec3 v) {
-    if (count > 0 && values.empty() && glm::length(v - first) > kStillEpsilon)
+    if (count > 0 && values.empty() && glm::length(v - first) > kStillEpsilon) {
+        values.reserve(std::max<size_t>(hint, count + 1));
         values.assign(count, first);
+    }
     if (count == 0) first = v;
     if (!values.empty()) values.push_back(v);
     ++count;
@@ -81,7 +88,10 @@ inline void Channel<quat>::push(quat v) {
         const quat& prev = values.empty() ? first : values.back();
         if (glm::dot(prev, v) < 0.0f) v = -v;
         const quat d = v - first;
-        if (values.empty() && std::sqrt(glm::dot(d, d)) > kStillEpsilon) values.assign(count, first);
+        if (values.empty() && glm::dot(d, d) > kStillEpsilon * kStillEpsilon) {
+            values.reserve(std::max<size_t>(hint, count + 1));
+            values.assign(count, first);
+        }
     } else {
         first = v;
     }
@@ -103,5 +113,11 @@ struct CreatureTrack {
 /// Rest transforms of nodes (parents first) composed into model space.
 std::vector<mat4> restGlobals(const std::vector<SkelNode>& nodes);
 mat4 composeTrs(const vec3& t, const quat& r, const vec3& s);
+/// `m` with its last row exactly (0, 0, 0, 1), as glTF requires of skin matrices.
+inline mat4 exactAffine(mat4 m) {
+    m[0][3] = m[1][3] = m[2][3] = 0.0f;
+    m[3][3] = 1.0f;
+    return m;
+}
 
 }  // namespace tarsus::gltf

@@ -100,7 +100,12 @@ public:
                 skin.skeleton = skin.skeleton >= 0 && ordered[size_t(skin.skeleton)] >= 0
                                     ? first_node + ordered[size_t(skin.skeleton)]
                                     : -1;
-                if (skin.inverseBindMatrices >= 0) skin.inverseBindMatrices += acc;
+                if (skin.inverseBindMatrices >= 0) {
+                    int fixed = skin.inverseBindMatrices + acc;
+                    for (size_t k = 2; k + 1 < cache.ids.size(); k += 2)
+                        if (cache.ids[k] == skin.inverseBindMatrices) fixed = cache.ids[k + 1];
+                    skin.inverseBindMatrices = fixed;
+                }
                 joints += skin.joints.size();
                 out.model.skins.push_back(std::move(skin));
                 node.skin = int(out.model.skins.size() - 1);
@@ -172,7 +177,24 @@ private:
             if (std::find(out.model.extensionsRequired.begin(), out.model.extensionsRequired.end(),
                           e) == out.model.extensionsRequired.end())
                 out.model.extensionsRequired.push_back(e);
+        // Inverse bind matrices, rewritten with an exact (0, 0, 0, 1) last row: glTF
+        // requires it, and exporters that invert in float leave 0.99999994 there.
         cache.ids = {acc_base, mat_base};
+        for (const tinygltf::Skin& skin : m.skins) {
+            std::vector<float> f;
+            int comps = 0;
+            if (skin.inverseBindMatrices < 0 ||
+                !readAccessor(m, skin.inverseBindMatrices, f, comps).ok() || comps != 16)
+                continue;
+            std::vector<mat4> ibm(f.size() / 16);
+            for (size_t i = 0; i < ibm.size(); ++i) {
+                for (int c = 0; c < 4; ++c)
+                    for (int r = 0; r < 4; ++r) ibm[i][c][r] = f[16 * i + size_t(4 * c + r)];
+                ibm[i] = exactAffine(ibm[i]);
+            }
+            cache.ids.push_back(skin.inverseBindMatrices);
+            cache.ids.push_back(out.addMat4(ibm));
+        }
         cache.built = true;
     }
 

@@ -49,6 +49,9 @@ struct ExportSettings {
     /// animation has it (a bound on the sum over its ancestors, so it holds however the
     /// errors of a chain add up). unit: millimetre; >= 0. default 0
     float tolerance_mm = 0.0f;
+    /// Frames the recording is expected to hold, if known (tarsus-sim knows): moving
+    /// channels reserve that much up front instead of growing. 0: unknown. default 0
+    size_t frames_hint = 0;
 };
 
 /// What stop() wrote.
