@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 
@@ -278,15 +279,36 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
     m.name = std::filesystem::path(rig.path()).stem().string();
     m.body = d.nodes[size_t(body)].name;
     say("body '" + m.body + "' (" + body_why + ", " + std::to_string(legs.size()) + " legs)");
-    // Names: side from the hip (+x is the right), numbered from the front (+z).
+    // The front: toward a head (or away from a tail) when the rig has one, else glTF's +z.
     const vec3 pb = rig.restPosition(size_t(body));
+    vec3 fwd(0.0f, 0.0f, 1.0f);
+    std::string fwd_why = "glTF's front, +z";
+    for (const Chain& c : skipped) {
+        const std::string& name = d.nodes[c.bones[0]].name;
+        const bool head = hasAny(name, {"head", "neck", "jaw", "mandible", "chelicer", "antenna", "eye"});
+        const bool tail = hasAny(name, {"tail", "abdomen", "spinneret"});
+        const vec3 to = projectOnPlane(rig.restPosition(c.bones.back()) - pb, up);
+        if (!(head || tail) || !(glm::length(to) > 1e-6f)) continue;
+        fwd = glm::normalize(to) * (head ? 1.0f : -1.0f);
+        fwd_why = std::string(head ? "toward '" : "away from '") + name + "'";
+        break;
+    }
+    m.forward = fwd;
+    const vec3 right_axis = glm::cross(up, fwd);
+    char fbuf[96];
+    std::snprintf(fbuf, sizeof fbuf, "front (%.3g, %.3g, %.3g): ", double(fwd.x), double(fwd.y),
+                  double(fwd.z));
+    say(fbuf + fwd_why);
+    // Names: side from the hip, numbered from the front.
     std::vector<size_t> order(legs.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     auto hip = [&](size_t i) { return rig.restPosition(legs[i].bones[0]) - pb; };
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return hip(a).z > hip(b).z; });
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        return glm::dot(hip(a), fwd) > glm::dot(hip(b), fwd);
+    });
     int right = 0, left = 0, center = 0;
     for (size_t i : order) {
-        const float x = hip(i).x;
+        const float x = glm::dot(hip(i), right_axis);
         RigLegMap l;
         l.name = x > 1e-6f ? "R" + std::to_string(++right)
                  : x < -1e-6f ? "L" + std::to_string(++left)

@@ -88,6 +88,10 @@ TEST_CASE("RigBinding derives a creature from a rig in another convention", "[gl
             CHECK(l.foot == "toe_" + id);
         }
         CHECK(text.find("not a leg: 'Head'") != std::string::npos);
+        // Its front is found from the head: scene -z, so the A legs (scene +x) are left.
+        CHECK(m->forward.z == Approx(-1.0f).margin(1e-4));
+        for (const RigLegMap& l : m->legs) CHECK((l.name[0] == 'L') == (l.bones[0][5] == 'A'));
+        CHECK(m->legs[0].bones[0].substr(6) == "1");  // numbered from the front
         CHECK(text.find("coxa_twist_A1") != std::string::npos);
         // The auto-map, saved, is a map file that loads back.
         auto again = parseRigMap(rigMapToJson(*m), "auto.json");

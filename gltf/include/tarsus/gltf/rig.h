@@ -100,7 +100,8 @@ std::string rigMapToJson(const RigMap& map);
 /// from; a leg is a chain of joints from the body down to a tip below it (bones named
 /// twist, roll or helper are skipped: they follow their parent; a last joint with no
 /// skinned vertices is the foot's tip); branches named like a head, tail, abdomen, neck,
-/// jaw or antenna are not legs. `report` (optional) gets one line per finding.
+/// jaw or antenna are not legs. The front is toward the head (or away from the tail)
+/// when there is one, else +Z; up is +Y. `report` (optional) gets one line per finding.
 Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report = nullptr);
 
 class RigBinding {
