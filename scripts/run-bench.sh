@@ -15,6 +15,9 @@ fi
 if [[ -x "$bin/tarsus-bench" ]]; then
   "$bin/tarsus-bench" --json "$res/crowd-bench.json" --csv "$res/crowd-bench.csv" --plot "$res"; ran=1
 fi
+if [[ -x "$bin/tarsus-sim" ]]; then
+  bash scripts/gltf-bench.sh "$build"; ran=1
+fi
 if [[ $ran -eq 0 ]]; then
   echo "make bench: error: no benchmark program is built yet (looked in $bin)" >&2
   exit 1
