@@ -18,6 +18,13 @@ using namespace tarsus;
 using namespace tarsus::gltf;
 using namespace tarsus::gltf::test;
 
+std::string writeTestRig(const std::string& path, const TestRigOptions& opt = {}) {
+    const std::string bytes = testRigGlb(opt);
+    REQUIRE(!bytes.empty());
+    REQUIRE(writeFileAtomic(path, bytes).ok());
+    return path;
+}
+
 std::shared_ptr<const RigBinding> bindTestRig(const std::string& rig_path) {
     auto rig = Rig::load(rig_path);
     INFO((rig.ok() ? std::string() : rig.error()));

@@ -8,8 +8,6 @@
 
 #include <tiny_gltf.h>
 
-#include <catch2/catch.hpp>
-
 #include <cstring>
 #include <sstream>
 #include <string>
@@ -56,7 +54,7 @@ public:
     }
 };
 
-/// The test rig's glTF bytes (.glb).
+/// The test rig's glTF bytes (.glb); empty if tinygltf could not write it.
 inline std::string testRigGlb(const TestRigOptions& opt = {}) {
     TestRigBuilder r;
     const vec3 up(0, 0, 1);
@@ -221,13 +219,8 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
     m.defaultScene = 0;
     tinygltf::TinyGLTF w;
     std::ostringstream out;
-    REQUIRE(w.WriteGltfSceneToStream(&m, out, false, true));
+    if (!w.WriteGltfSceneToStream(&m, out, false, true)) return {};
     return out.str();
-}
-
-inline std::string writeTestRig(const std::string& path, const TestRigOptions& opt = {}) {
-    REQUIRE(writeFileAtomic(path, testRigGlb(opt)).ok());
-    return path;
 }
 
 /// The map of the test rig: body Pelvis, legs coxa > femur > tibia, foot toe.
