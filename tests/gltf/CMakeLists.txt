@@ -5,7 +5,7 @@ find_package(assimp REQUIRED)
 find_package(TinyGLTF REQUIRED)  # the test rig is written with it
 find_program(TARSUS_NODE node REQUIRED)
 tarsus_test(tarsus-gltf-tests
-  SOURCES recorder_test.cpp rig_test.cpp
+  SOURCES recorder_test.cpp rig_test.cpp scene_export_test.cpp
   LIBS tarsus::gltf tarsus::scene tarsus::world_query assimp::assimp TinyGLTF::TinyGLTF)
 target_compile_definitions(tarsus-gltf-tests PRIVATE TARSUS_NODE_EXECUTABLE="${TARSUS_NODE}")
 

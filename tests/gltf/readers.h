@@ -118,14 +118,19 @@ struct AssimpFile {
         return aiMatrix4x4(s, r, p);
     }
 
-    /// World position of a node at time t_s. unit: meter
-    vec3 position(const std::string& name, double t_s) const {
+    /// World transform of a node at time t_s.
+    aiMatrix4x4 transform(const std::string& name, double t_s) const {
         const auto it = nodes.find(name);
         INFO("node " << name);
         REQUIRE(it != nodes.end());
         aiMatrix4x4 m;
         for (const aiNode* n = it->second; n; n = n->mParent) m = local(n, t_s) * m;
-        return vec3(m.a4, m.b4, m.c4);
+        return m;
+    }
+    /// World position of a node's point `p_ls` (default its origin) at time t_s. unit: meter
+    vec3 position(const std::string& name, double t_s, const vec3& p_ls = vec3(0.0f)) const {
+        const aiVector3D p = transform(name, t_s) * aiVector3D(p_ls.x, p_ls.y, p_ls.z);
+        return vec3(p.x, p.y, p.z);
     }
 };
 
