@@ -120,7 +120,8 @@ Result<std::shared_ptr<const gltf::RigBinding>> loadRig(const sim::Options& opt)
         label = opt.rig + " (auto-map)";
     }
     auto binding = gltf::RigBinding::bind(*rig, map, label);
-    if (!binding.ok()) return Error{"--rig " + binding.error()};
+    if (!binding.ok())
+        return Error{std::string(opt.rig_map.empty() ? "--rig " : "--rig-map ") + binding.error()};
     for (const std::string& line : (*binding)->notes()) std::printf("  rig: %s\n", line.c_str());
     return binding;
 }
@@ -188,6 +189,13 @@ int main(int argc, char** argv) {
     auto desc = scene::loadScene(scene_path);
     if (!desc.ok()) return fail(desc.error());
 
+    // The glTF file is written after the run: a folder that is not there would lose it.
+    if (!opt.gltf.empty()) {
+        const fs::path dir = fs::absolute(opt.gltf).parent_path();
+        std::error_code ec;
+        if (!fs::is_directory(dir, ec))
+            return fail("--gltf " + opt.gltf + ": folder " + dir.string() + " does not exist");
+    }
     std::shared_ptr<const gltf::RigBinding> rig;
     std::optional<loco::GaitDesc> rig_gait;
     if (!opt.rig.empty()) {

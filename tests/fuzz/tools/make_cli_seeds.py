@@ -54,6 +54,9 @@ SEEDS = {
         "--terrain assets/terrains/stairs-8m.obj --creature ant",
         "--dt nan",
         "--scene assets/scenes/playground.json --seed 3",
+        "--creature spider --count 20 --gltf walk.glb --gltf-terrain --gltf-tolerance-mm 0.5",
+        "--rig spider.glb --rig-map spider.map.json --gltf walk.gltf --gltf-fps 30",
+        "--gltf-terrain --rig-map m.json",
     ],
 }
 
