@@ -33,6 +33,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "report.h"
 #include "sim_cli.h"
 #include "tarsus/core/log.h"
 #include "tarsus/core/memory.h"
@@ -40,11 +41,10 @@
 #include "tarsus/gltf/recorder.h"
 #include "tarsus/gltf/rig.h"
 #include "tarsus/gltf/scene_export.h"
+#include "tarsus/locomotion/crowd.h"
 #include "tarsus/scene/assets.h"
 #include "tarsus/scene/creature_file.h"
-#include "report.h"
 #include "tarsus/scene/scene.h"
-#include "tarsus/locomotion/crowd.h"
 
 namespace {
 
@@ -131,7 +131,8 @@ Result<std::shared_ptr<const gltf::RigBinding>> loadRig(const sim::Options& opt)
 Result<std::vector<loco::CreatureId>> spawnGroup(loco::Crowd& crowd, const world::World& world,
                                                  const loco::CreatureDesc& desc,
                                                  const loco::GaitDesc& gait, int count,
-                                                 const vec3& centre, const std::optional<vec3>& goal,
+                                                 const vec3& centre,
+                                                 const std::optional<vec3>& goal,
                                                  const std::vector<vec3>& path) {
     std::vector<loco::CreatureId> ids;
     const float spacing = 1.5f * scene::footprintDiameter(desc);
@@ -149,7 +150,8 @@ Result<std::vector<loco::CreatureId>> spawnGroup(loco::Crowd& crowd, const world
         const float heading = std::abs(d.x) + std::abs(d.z) > 1e-6f ? std::atan2(d.x, d.z) : 0.0f;
         auto id = crowd.spawn(desc, gait, {at, heading, vec3(0.0f, 1.0f, 0.0f)});
         if (!id.ok()) return Error{"--rig: " + id.error()};
-        if (goal) crowd.setGoal(*id, *goal + offset);
+        if (goal)
+            crowd.setGoal(*id, *goal + offset);
         else if (!path.empty()) {
             std::vector<vec3> p;
             for (const vec3& w : path) p.push_back(w + offset);
@@ -290,8 +292,10 @@ int main(int argc, char** argv) {
     if (rig) {
         const int n = opt.count > 0 ? opt.count : 3;
         const float side = groups_width > 0.0f
-                               ? 0.5f * groups_width + 0.75f * scene::footprintDiameter(rig->creature()) *
-                                                           float(std::ceil(std::sqrt(double(n)))) + 0.5f
+                               ? 0.5f * groups_width +
+                                     0.75f * scene::footprintDiameter(rig->creature()) *
+                                         float(std::ceil(std::sqrt(double(n)))) +
+                                     0.5f
                                : 0.0f;
         const vec3 shift(side, 0.0f, 0.0f);
         std::vector<vec3> rig_path;
@@ -302,9 +306,9 @@ int main(int argc, char** argv) {
         rig_ids = std::move(*r);
     }
     const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
-    gltf::Recorder recorder({opt.gltf_fps, opt.gltf_tolerance_mm,
-                             opt.gltf_fps > 0.0f ? size_t(opt.seconds * opt.gltf_fps) + 2
-                                                 : size_t(frames) + 1});
+    gltf::Recorder recorder(
+        {opt.gltf_fps, opt.gltf_tolerance_mm,
+         opt.gltf_fps > 0.0f ? size_t(opt.seconds * opt.gltf_fps) + 2 : size_t(frames) + 1});
     if (!opt.gltf.empty()) {
         recorder.start(opt.gltf);
         if (opt.gltf_terrain)
@@ -346,7 +350,8 @@ int main(int argc, char** argv) {
         s.t_s = double(frame) * opt.dt;
         s.wall_s = wall.elapsedS();
         s.rss_kb = currentRssKb();
-        lost = sim::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
+        lost =
+            sim::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
         s.lost = lost.size();
         s.nan_count = crowd.metrics().nan_count;
         timeline.push_back(s);

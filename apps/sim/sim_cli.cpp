@@ -12,10 +12,9 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
                    "terrain mesh (.obj .off .ply .stl) replacing the scene's");
     CLI::Option* up = app.add_option("--up", o.up, "up axis of the --terrain mesh")
                           ->check(CLI::IsMember({"y", "z"}));
-    CLI::Option* scale =
-        app.add_option("--scale", o.scale, "scale of the --terrain mesh")
-            ->check(CLI::PositiveNumber)
-            ->check(apps::notEmpty());
+    CLI::Option* scale = app.add_option("--scale", o.scale, "scale of the --terrain mesh")
+                             ->check(CLI::PositiveNumber)
+                             ->check(apps::notEmpty());
     app.add_option("--creature", o.creatures,
                    "creature name (assets/creatures/NAME.json) or file; repeatable");
     app.add_option("--count", o.count,
@@ -34,20 +33,19 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     app.add_option("--threads", o.threads, "worker threads (default: all cores)")
         ->check(CLI::Range(1, 4096))
         ->check(apps::notEmpty());
-    app.add_option("--seed", o.seed, "crowd seed (default: the scene's)")
-        ->check(apps::notEmpty());
+    app.add_option("--seed", o.seed, "crowd seed (default: the scene's)")->check(apps::notEmpty());
     app.add_option("--json", o.json, "write the report to this JSON file");
-    app.add_option("--record", o.record,
-                   "write every foot's position in every frame to this CSV");
+    app.add_option("--record", o.record, "write every foot's position in every frame to this CSV");
     app.add_option("--assets", o.assets,
                    "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
     app.add_option("--sample-every", o.sample_every,
                    "timeline sample period in simulated seconds (default: a tenth of the run)")
         ->check(CLI::Range(0.0, 1e6))
         ->check(apps::notEmpty());
-    CLI::Option* gltf = app.add_option("--gltf", o.gltf,
-                   "write the walk as glTF 2.0 (.glb binary, .gltf JSON): skinned creatures "
-                   "and one animation");
+    CLI::Option* gltf =
+        app.add_option("--gltf", o.gltf,
+                       "write the walk as glTF 2.0 (.glb binary, .gltf JSON): skinned creatures "
+                       "and one animation");
     CLI::Option* gltf_terrain =
         app.add_flag("--gltf-terrain", o.gltf_terrain,
                      "with --gltf: the terrain and obstacles too (moving ones animated)");
@@ -62,9 +60,10 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
                        "with --gltf: animation samples per second (default 0: every frame)")
             ->check(CLI::Range(0.0, 1000.0))
             ->check(apps::notEmpty());
-    CLI::Option* rig = app.add_option("--rig", o.rig,
-                   "a rigged glTF model (.glb, .gltf) walked as one more group of --count "
-                   "creatures (replaces the scene's groups unless --creature is given)");
+    CLI::Option* rig =
+        app.add_option("--rig", o.rig,
+                       "a rigged glTF model (.glb, .gltf) walked as one more group of --count "
+                       "creatures (replaces the scene's groups unless --creature is given)");
     CLI::Option* rig_map = app.add_option(
         "--rig-map", o.rig_map,
         "with --rig: the JSON map naming its body and leg bones (default: the auto-map)");
@@ -96,7 +95,8 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
                 "give --gltf too");
         if (opt.rig.empty() && rig_map->count() > 0)
             throw CLI::ValidationError("--rig-map applies to a --rig model; give --rig too");
-        if (gltf->count() > 0 && opt.gltf.empty()) throw apps::refuse("--gltf", "must not be empty");
+        if (gltf->count() > 0 && opt.gltf.empty())
+            throw apps::refuse("--gltf", "must not be empty");
         if (rig->count() > 0 && opt.rig.empty()) throw apps::refuse("--rig", "must not be empty");
         if (rig_map->count() > 0 && opt.rig_map.empty())
             throw apps::refuse("--rig-map", "must not be empty");

@@ -19,25 +19,25 @@ namespace tarsus::sim {
 struct Options {
     std::string scene;
     std::string terrain;
-    std::string up = "y";  ///< "y" or "z"; given only with --terrain
-    float scale = 1.0f;    ///< finite, > 0; given only with --terrain
+    std::string up = "y";                ///< "y" or "z"; given only with --terrain
+    float scale = 1.0f;                  ///< finite, > 0; given only with --terrain
     std::vector<std::string> creatures;  ///< non-empty names or files
     int count = 0;                       ///< [1, 1e6]; 0: not given
     std::string gait;
-    double seconds = 10.0;      ///< finite, [0, 1e6]
-    double dt = 1.0 / 60.0;     ///< finite, [1e-5, 0.1]
-    int threads = 0;            ///< [1, 4096]; 0: all cores
+    double seconds = 10.0;   ///< finite, [0, 1e6]
+    double dt = 1.0 / 60.0;  ///< finite, [1e-5, 0.1]
+    int threads = 0;         ///< [1, 4096]; 0: all cores
     std::optional<uint64_t> seed;
     std::string json;
     std::string record;
     std::string assets;
-    double sample_every = 0.0;  ///< finite, [0, 1e6]; 0: a tenth of the run
-    std::string gltf;           ///< write the walk to this .glb / .gltf; empty: none
-    bool gltf_terrain = false;  ///< with the terrain and obstacles; given only with --gltf
+    double sample_every = 0.0;       ///< finite, [0, 1e6]; 0: a tenth of the run
+    std::string gltf;                ///< write the walk to this .glb / .gltf; empty: none
+    bool gltf_terrain = false;       ///< with the terrain and obstacles; given only with --gltf
     float gltf_tolerance_mm = 0.0f;  ///< keyframe reduction, finite, [0, 1000]; with --gltf
-    float gltf_fps = 0.0f;      ///< animation samples per second, finite, [0, 1000]; 0: every frame
-    std::string rig;            ///< a rigged model walked as a creature group; empty: none
-    std::string rig_map;        ///< its map file; empty: the auto-map. Given only with --rig
+    float gltf_fps = 0.0f;  ///< animation samples per second, finite, [0, 1000]; 0: every frame
+    std::string rig;        ///< a rigged model walked as a creature group; empty: none
+    std::string rig_map;    ///< its map file; empty: the auto-map. Given only with --rig
     // Every string above is free of control characters.
 };
 

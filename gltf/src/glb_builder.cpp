@@ -132,8 +132,10 @@ Status GlbBuilder::save(const std::string& path, size_t* bytes_written) {
     auto json = nlohmann::json::parse(out.str(), nullptr, false);
     if (json.is_discarded() || !json.contains("buffers"))
         return Error{path + ": the glTF writer wrote no buffers"};
-    if (bin.empty()) json.erase("buffers");
-    else json["buffers"][0] = nlohmann::json{{"byteLength", bin.size()}};
+    if (bin.empty())
+        json.erase("buffers");
+    else
+        json["buffers"][0] = nlohmann::json{{"byteLength", bin.size()}};
     std::string text = json.dump();
     text.resize((text.size() + 3) & ~size_t(3), ' ');  // chunks are 4-byte aligned
     const size_t bin_padded = (bin.size() + 3) & ~size_t(3);

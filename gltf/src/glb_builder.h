@@ -22,7 +22,7 @@ class GlbBuilder {
 public:
     GlbBuilder();
 
-    tinygltf::Model model;  ///< everything but the buffer's bytes (see bin)
+    tinygltf::Model model;           ///< everything but the buffer's bytes (see bin)
     std::vector<unsigned char> bin;  ///< the bytes of buffer 0
 
     /// Appends raw bytes as a buffer view (target 0, ARRAY_BUFFER or ELEMENT_ARRAY_BUFFER).

@@ -42,8 +42,10 @@ std::vector<uint32_t> greedyKeys(uint32_t n, Fits fits) {
         }
         while (bad < n && bad - good > 1) {
             const uint32_t mid = good + (bad - good) / 2;
-            if (fits(i, mid)) good = mid;
-            else bad = mid;
+            if (fits(i, mid))
+                good = mid;
+            else
+                bad = mid;
         }
         keep.push_back(good);
         i = good;

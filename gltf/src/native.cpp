@@ -37,9 +37,8 @@ void alignFrames(std::span<const vec3> joints, std::span<const quat> frames, std
         const vec3 along = frames[k] * ik::kBoneAxis_ls;
         const vec3 d = joints[k + 1] - joints[k];
         const float len = glm::length(d);
-        out[k] = len > kEpsilonLength
-                     ? glm::normalize(rotationBetween(along, d / len) * frames[k])
-                     : frames[k];
+        out[k] = len > kEpsilonLength ? glm::normalize(rotationBetween(along, d / len) * frames[k])
+                                      : frames[k];
     }
 }
 
@@ -101,7 +100,8 @@ public:
             t[i] = nodes_[i].t;
             r[i] = nodes_[i].r;
         }
-        const size_t ns = std::min<size_t>(pose.body.size(), std::max<uint32_t>(1, desc_.body.segment_count));
+        const size_t ns =
+            std::min<size_t>(pose.body.size(), std::max<uint32_t>(1, desc_.body.segment_count));
         for (size_t k = 0; k < ns; ++k) {
             const loco::BodyTransform& b = pose.body[k];
             if (k == 0) {
@@ -133,7 +133,8 @@ public:
                     t[hip + 1 + k] =
                         vec3(0.0f, glm::length(leg.joints_ws[k] - leg.joints_ws[k - 1]), 0.0f);
             }
-            t[hip + 1 + nb] = vec3(0.0f, glm::length(leg.joints_ws[nb] - leg.joints_ws[nb - 1]), 0.0f);
+            t[hip + 1 + nb] =
+                vec3(0.0f, glm::length(leg.joints_ws[nb] - leg.joints_ws[nb - 1]), 0.0f);
         }
     }
 

@@ -202,8 +202,7 @@ size_t Recorder::memoryBytes() const {
     return bytes;
 }
 
-void Recorder::recordFrame(const loco::Crowd& crowd, double t_s,
-                           const world::GroundQuery* ground) {
+void Recorder::recordFrame(const loco::Crowd& crowd, double t_s, const world::GroundQuery* ground) {
     Impl& im = *impl_;
     if (!im.active || !std::isfinite(t_s)) return;
     if (!im.times.empty()) {
@@ -316,8 +315,8 @@ struct AnimWriter {
     }
 
     template <class T, class Reduce, class Add>
-    void channel(int node, const char* path, const Channel<T>& ch, uint32_t first,
-                 bool reduce, Reduce reduceKeys, Add addOutput) {
+    void channel(int node, const char* path, const Channel<T>& ch, uint32_t first, bool reduce,
+                 Reduce reduceKeys, Add addOutput) {
         if (!ch.varying()) {
             const int in = timeAccessor(first, 1);
             addChannel(node, path, in, addOutput(std::span<const T>(&ch.first, 1)), "LINEAR");
@@ -341,7 +340,7 @@ struct AnimWriter {
             kv[i] = ch.values[keep[i]];
         }
         const int in = keep.size() == ch.values.size() ? timeAccessor(first, uint32_t(kt.size()))
-                                                        : b.addTimes(kt);
+                                                       : b.addTimes(kt);
         addChannel(node, path, in, addOutput(std::span<const T>(kv)), "LINEAR");
         stats.keys += keep.size();
     }
@@ -412,16 +411,19 @@ Result<ExportStats> Recorder::Impl::write() {
         roots.push_back(idx);
         if (o.moves && (o.t.varying() || o.r.varying())) {
             float radius = 0.0f;
-            for (const vec3& p : o.mesh.positions) radius = std::max(radius, glm::length(p) * o.scale.x);
+            for (const vec3& p : o.mesh.positions)
+                radius = std::max(radius, glm::length(p) * o.scale.x);
             const float tt = tol_m / 2, tr = tol_m / (2 * std::max(radius, 1e-3f));
             if (o.t.varying())
-                aw.channel(idx, "translation", o.t, o.first_frame, reduce,
-                           [&](auto t, auto v) { return reduceVec3Keys(t, v, tt); },
-                           [&](std::span<const vec3> v) { return b.addVec3Output(v); });
+                aw.channel(
+                    idx, "translation", o.t, o.first_frame, reduce,
+                    [&](auto t, auto v) { return reduceVec3Keys(t, v, tt); },
+                    [&](std::span<const vec3> v) { return b.addVec3Output(v); });
             if (o.r.varying())
-                aw.channel(idx, "rotation", o.r, o.first_frame, reduce,
-                           [&](auto t, auto v) { return reduceQuatKeys(t, v, tr); },
-                           [&](std::span<const quat> v) { return b.addQuats(v); });
+                aw.channel(
+                    idx, "rotation", o.r, o.first_frame, reduce,
+                    [&](auto t, auto v) { return reduceQuatKeys(t, v, tr); },
+                    [&](std::span<const quat> v) { return b.addQuats(v); });
         }
     }
 
@@ -470,13 +472,15 @@ Result<ExportStats> Recorder::Impl::write() {
             const float tr =
                 std::min(tol_m / (float(depth) * std::max(reach[i], 1e-6f)), kPi / 180.0f);
             if (has_t[i])
-                aw.channel(node, "translation", c.t[i], c.first_frame, reduce,
-                           [&](auto t, auto v) { return reduceVec3Keys(t, v, tt); },
-                           [&](std::span<const vec3> v) { return b.addVec3Output(v); });
+                aw.channel(
+                    node, "translation", c.t[i], c.first_frame, reduce,
+                    [&](auto t, auto v) { return reduceVec3Keys(t, v, tt); },
+                    [&](std::span<const vec3> v) { return b.addVec3Output(v); });
             if (has_r[i])
-                aw.channel(node, "rotation", c.r[i], c.first_frame, reduce,
-                           [&](auto t, auto v) { return reduceQuatKeys(t, v, tr); },
-                           [&](std::span<const quat> v) { return b.addQuats(v); });
+                aw.channel(
+                    node, "rotation", c.r[i], c.first_frame, reduce,
+                    [&](auto t, auto v) { return reduceQuatKeys(t, v, tr); },
+                    [&](std::span<const quat> v) { return b.addQuats(v); });
         }
         // Hidden (scale 0) before its first frame and after its last.
         const uint32_t end = c.first_frame + c.frames;

@@ -17,13 +17,13 @@ namespace tarsus::gltf {
 
 /// A node of a creature instance, at rest (the bind pose).
 struct SkelNode {
-    std::string name;  ///< without the instance's prefix
-    int parent = -1;   ///< index in the same list (parents come first); -1: a root
-    vec3 t{0.0f};      ///< local translation. unit: meter
+    std::string name;                ///< without the instance's prefix
+    int parent = -1;                 ///< index in the same list (parents come first); -1: a root
+    vec3 t{0.0f};                    ///< local translation. unit: meter
     quat r{1.0f, 0.0f, 0.0f, 0.0f};  ///< local rotation
-    vec3 s{1.0f};      ///< local scale
-    int mesh = -1;     ///< template mesh slot drawn at this node (rig copies), or -1
-    int skin = -1;     ///< template skin slot of that mesh, or -1
+    vec3 s{1.0f};                    ///< local scale
+    int mesh = -1;                   ///< template mesh slot drawn at this node (rig copies), or -1
+    int skin = -1;                   ///< template skin slot of that mesh, or -1
 };
 
 /// Data a template builds once per file and shares between its instances.
@@ -43,8 +43,8 @@ public:
     /// Adds one instance's meshes, skins and mesh-only nodes; its skeleton nodes are
     /// already in the model from `first_node` on, in nodes() order. New scene roots go
     /// to `roots`. Returns the number of skin joints it added.
-    virtual size_t emit(GlbBuilder& b, EmitCache& cache, const std::string& prefix,
-                        int first_node, std::vector<int>& roots) const = 0;
+    virtual size_t emit(GlbBuilder& b, EmitCache& cache, const std::string& prefix, int first_node,
+                        std::vector<int>& roots) const = 0;
 
 protected:
     std::vector<SkelNode> nodes_;
@@ -102,7 +102,7 @@ inline void Channel<quat>::push(quat v) {
 /// A creature's recorded samples: one translation and one rotation channel per node.
 struct CreatureTrack {
     loco::CreatureId id = loco::kNoCreature;
-    std::string name;        ///< instance prefix, e.g. "spider_3"
+    std::string name;  ///< instance prefix, e.g. "spider_3"
     std::shared_ptr<const CreatureTemplate> tmpl;
     uint32_t first_frame = 0;  ///< index of its first frame in the recording
     uint32_t frames = 0;       ///< frames recorded (consecutive)

@@ -41,7 +41,8 @@ bool isBelow(const Rig::Data& d, int node, int ancestor) {
 // Distance from p to segment a-b. unit: meter
 float segmentDistance(const vec3& p, const vec3& a, const vec3& b) {
     const vec3 ab = b - a;
-    const float t = std::clamp(glm::dot(p - a, ab) / std::max(glm::dot(ab, ab), 1e-20f), 0.0f, 1.0f);
+    const float t =
+        std::clamp(glm::dot(p - a, ab) / std::max(glm::dot(ab, ab), 1e-20f), 0.0f, 1.0f);
     return glm::length(p - (a + ab * t));
 }
 
@@ -97,7 +98,8 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
         const RigLegMap& lm = map.legs[i];
         const std::string lp = "legs[" + std::to_string(i) + "]";
         if (lm.bones.size() < 2 || lm.bones.size() > 6)
-            return fail(lp + ".bones", std::to_string(lm.bones.size()) + " bones: a leg has 2 to 6");
+            return fail(lp + ".bones",
+                        std::to_string(lm.bones.size()) + " bones: a leg has 2 to 6");
         Data::Leg leg;
         LegGeom g;
         for (size_t k = 0; k < lm.bones.size(); ++k) {
@@ -110,8 +112,8 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
                 return fail(bp, "'" + lm.bones[k] + "' is not a joint of any skin in " + model);
             const int above = k == 0 ? d->body : leg.bones.back();
             if (!isBelow(rd, *n, above))
-                return fail(bp, "'" + lm.bones[k] + "' is not below '" + rd.nodes[size_t(above)].name +
-                                    "' in " + model);
+                return fail(bp, "'" + lm.bones[k] + "' is not below '" +
+                                    rd.nodes[size_t(above)].name + "' in " + model);
             quat r;
             float s;
             if (Status st = rot(bp, *n, r, s); !st) return Error{st.error()};
@@ -142,9 +144,10 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
                 for (const auto& v : rd.vertices)
                     if (v.node == last) far = std::max(far, glm::dot(v.p_ws - a, dir));
                 if (!(far > 0.0f))
-                    return fail(lp + ".foot", "bone '" + rd.nodes[size_t(last)].name +
-                                                  "' has no child and no skinned vertices to end the "
-                                                  "leg; name the foot's tip node");
+                    return fail(lp + ".foot",
+                                "bone '" + rd.nodes[size_t(last)].name +
+                                    "' has no child and no skinned vertices to end the "
+                                    "leg; name the foot's tip node");
                 g.joints_ws.push_back(a + dir * far);
                 d->notes.push_back(lp + ": the foot's tip is the far end of '" +
                                    rd.nodes[size_t(last)].name + "''s vertices");
@@ -168,12 +171,13 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
     }
     float h = map.standing_height_m > 0.0f ? map.standing_height_m : depth;
     if (!(h > 0.05f * mean_reach))
-        return fail("standing_height_m",
-                    "the feet are not below the body in " + model + "'s bind pose (mean depth " +
-                        fmt(depth) + " m): pose it standing, or give standing_height_m");
+        return fail("standing_height_m", "the feet are not below the body in " + model +
+                                             "'s bind pose (mean depth " + fmt(depth) +
+                                             " m): pose it standing, or give standing_height_m");
     c.body.standing_height_m = h;
-    d->notes.push_back("standing height " + fmt(h) + " m" +
-                       (map.standing_height_m > 0.0f ? " (from the map)" : " (from the bind pose)"));
+    d->notes.push_back(
+        "standing height " + fmt(h) + " m" +
+        (map.standing_height_m > 0.0f ? " (from the map)" : " (from the bind pose)"));
 
     const float range = map.hinge_range_deg * kPi / 180.0f;
     for (size_t i = 0; i < geom.size(); ++i) {
@@ -183,12 +187,14 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
         for (size_t k = 0; k <= nb; ++k) j_bs[k] = to_bs * (g.joints_ws[k] - pb);
         loco::LegDesc leg;
         leg.hip_bs = j_bs[0];
-        leg.side = leg.hip_bs.x > 1e-6f ? loco::Side::kRight
+        leg.side = leg.hip_bs.x > 1e-6f    ? loco::Side::kRight
                    : leg.hip_bs.x < -1e-6f ? loco::Side::kLeft
                                            : loco::Side::kCenter;
         leg.name = map.legs[i].name;
         if (leg.name.empty())
-            leg.name = std::string(leg.side == loco::Side::kLeft ? "L" : leg.side == loco::Side::kRight ? "R" : "C") +
+            leg.name = std::string(leg.side == loco::Side::kLeft    ? "L"
+                                   : leg.side == loco::Side::kRight ? "R"
+                                                                    : "C") +
                        std::to_string(i + 1);
         for (size_t k = 0; k < nb; ++k) {
             loco::SegmentDesc s;
@@ -204,9 +210,9 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
             const float want = std::sqrt(std::max(0.0f, 0.81f * reach * reach - dy * dy));
             const vec2 hor(d_foot.x, d_foot.z);
             if (!(glm::length(hor) > 0.0f) || !(want > 0.05f * reach))
-                return fail("legs[" + std::to_string(i) + "]",
-                            "leg '" + leg.name + "' cannot reach the ground " + fmt(h) +
-                                " m below the body");
+                return fail("legs[" + std::to_string(i) + "]", "leg '" + leg.name +
+                                                                   "' cannot reach the ground " +
+                                                                   fmt(h) + " m below the body");
             const vec2 nh = glm::normalize(hor) * want;
             foot = vec3(leg.hip_bs.x + nh.x, foot.y, leg.hip_bs.z + nh.y);
             d->notes.push_back("leg " + leg.name + ": rest foot pulled in to 0.9 of its reach");
@@ -228,7 +234,8 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
             const int bone = d->legs[i].bones[k];
             for (const auto& v : rd.vertices) {
                 int owner = v.node;
-                while (owner >= 0 && owner != bone && !driven[size_t(owner)]) owner = rd.nodes[size_t(owner)].parent;
+                while (owner >= 0 && owner != bone && !driven[size_t(owner)])
+                    owner = rd.nodes[size_t(owner)].parent;
                 if (owner != bone) continue;
                 sum += segmentDistance(to_bs * (v.p_ws - pb), j_bs[k], j_bs[k + 1]);
                 ++count;
@@ -273,7 +280,8 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
         vec3 lo(1e30f), hi(-1e30f);
         for (const auto& v : rd.vertices) {
             int owner = v.node;
-            while (owner >= 0 && owner != d->body && !driven[size_t(owner)]) owner = rd.nodes[size_t(owner)].parent;
+            while (owner >= 0 && owner != d->body && !driven[size_t(owner)])
+                owner = rd.nodes[size_t(owner)].parent;
             if (owner != d->body) continue;
             const vec3 p = to_bs * (v.p_ws - pb);
             lo = glm::min(lo, p);
@@ -296,12 +304,13 @@ Result<std::shared_ptr<const RigBinding>> RigBinding::bind(const Rig& rig, const
     c.limits.max_accel_mps2 = 4.0f * c.limits.max_speed_mps;
     c.limits.max_turn_rate_radps = kPi;
     c.limits.max_slope_rad = kPi / 4;
-    c.default_gait = !map.gait.empty() ? map.gait
+    c.default_gait = !map.gait.empty()    ? map.gait
                      : c.legs.size() >= 6 ? "tripod"
                      : c.legs.size() >= 4 ? "tetrapod"
                                           : "wave";
     if (Status st = loco::validateCreature(c); !st)
-        return Error{label + ": the creature derived from " + model + " is not valid: " + st.error()};
+        return Error{label + ": the creature derived from " + model +
+                     " is not valid: " + st.error()};
 
     // Offsets: the rig's rest rotation in tarsus's frame for the same bone direction.
     for (size_t i = 0; i < d->legs.size(); ++i) {

@@ -15,8 +15,8 @@ namespace tarsus::gltf {
 
 struct Rig::Data {
     std::string path;
-    std::string label;       ///< the file name, for messages
-    tinygltf::Model model;   ///< as loaded (images kept encoded)
+    std::string label;      ///< the file name, for messages
+    tinygltf::Model model;  ///< as loaded (images kept encoded)
     /// The nodes of the scene, parents first; SkelNode::mesh / skin are the model's
     /// indices. Every index the public API takes is into this list.
     std::vector<SkelNode> nodes;
@@ -37,7 +37,7 @@ struct RigBinding::Data {
     std::shared_ptr<const Rig::Data> rig;
     loco::CreatureDesc creature;
     std::vector<std::string> notes;
-    int body = -1;    ///< body node
+    int body = -1;                             ///< body node
     quat body_offset{1.0f, 0.0f, 0.0f, 0.0f};  ///< conj(body frame) * rig body rotation
     struct Leg {
         std::vector<int> bones;     ///< driven nodes, hip first

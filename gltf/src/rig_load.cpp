@@ -19,7 +19,8 @@ bool rotationScale(const mat4& m, quat& r, float& s) {
     const float s0 = glm::length(c0), s1 = glm::length(c1), s2 = glm::length(c2);
     if (!(s0 > 1e-12f && s1 > 1e-12f && s2 > 1e-12f) || !std::isfinite(s0 + s1 + s2)) return false;
     s = (s0 + s1 + s2) / 3.0f;
-    if (std::abs(s0 - s) > 1e-3f * s || std::abs(s1 - s) > 1e-3f * s || std::abs(s2 - s) > 1e-3f * s)
+    if (std::abs(s0 - s) > 1e-3f * s || std::abs(s1 - s) > 1e-3f * s ||
+        std::abs(s2 - s) > 1e-3f * s)
         return false;
     r = glm::normalize(glm::quat_cast(mat3(c0 / s0, c1 / s1, c2 / s2)));
     return true;
@@ -88,8 +89,7 @@ Status readAccessor(const tinygltf::Model& m, int index, std::vector<float>& out
                 std::memcpy(&v, p, 4);
                 return float(v);
             }
-            default:
-                return 0.0f;
+            default: return 0.0f;
         }
     };
     // Elements [0, count) of a view, `n` components each, written at out[dst(i)].
@@ -104,8 +104,8 @@ Status readAccessor(const tinygltf::Model& m, int index, std::vector<float>& out
         const size_t stride = v.byteStride ? v.byteStride : elem_size;
         if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset)
             return Error{what + ": its buffer view lies outside its buffer"};
-        if (count > 0 && (offset > v.byteLength ||
-                          (count - 1) * stride + elem_size > v.byteLength - offset))
+        if (count > 0 &&
+            (offset > v.byteLength || (count - 1) * stride + elem_size > v.byteLength - offset))
             return Error{what + ": reads past the end of its buffer view"};
         const unsigned char* base = buf.data() + v.byteOffset + offset;
         const int cs = tinygltf::GetComponentSizeInBytes(uint32_t(component_type));
@@ -128,15 +128,17 @@ Status readAccessor(const tinygltf::Model& m, int index, std::vector<float>& out
         const int ict = a.sparse.indices.componentType;
         const int isz = tinygltf::GetComponentSizeInBytes(uint32_t(ict));
         if (isz <= 0) return Error{what + ": bad sparse index type"};
-        Status st = readView(a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n,
-                             1, ict, size_t(isz), [&](size_t i, int, const unsigned char* p) {
+        Status st = readView(a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n, 1,
+                             ict, size_t(isz), [&](size_t i, int, const unsigned char* p) {
                                  uint32_t v = 0;
-                                 if (isz == 1) v = *p;
+                                 if (isz == 1)
+                                     v = *p;
                                  else if (isz == 2) {
                                      uint16_t s;
                                      std::memcpy(&s, p, 2);
                                      v = s;
-                                 } else std::memcpy(&v, p, 4);
+                                 } else
+                                     std::memcpy(&v, p, 4);
                                  idx[i] = v;
                              });
         if (!st) return st;
@@ -189,9 +191,8 @@ Result<Rig> Rig::load(const std::string& path) {
     // The scene's nodes, parents first; a node reached twice is refused.
     std::vector<int> roots;
     if (!m.scenes.empty()) {
-        const int s = m.defaultScene >= 0 && size_t(m.defaultScene) < m.scenes.size()
-                          ? m.defaultScene
-                          : 0;
+        const int s =
+            m.defaultScene >= 0 && size_t(m.defaultScene) < m.scenes.size() ? m.defaultScene : 0;
         roots = m.scenes[size_t(s)].nodes;
     } else {
         std::vector<uint8_t> child(m.nodes.size(), 0);
@@ -231,7 +232,8 @@ Result<Rig> Rig::load(const std::string& path) {
             sn.s = vec3(s);
         } else {
             if (n.translation.size() == 3)
-                sn.t = vec3(float(n.translation[0]), float(n.translation[1]), float(n.translation[2]));
+                sn.t =
+                    vec3(float(n.translation[0]), float(n.translation[1]), float(n.translation[2]));
             if (n.rotation.size() == 4)
                 sn.r = quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]),
                             float(n.rotation[2]));
@@ -247,14 +249,14 @@ Result<Rig> Rig::load(const std::string& path) {
         d->ordered[size_t(mi)] = index;
         d->source.push_back(mi);
         d->nodes.push_back(sn);
-        for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.push_back({*c, index});
+        for (auto c = n.children.rbegin(); c != n.children.rend(); ++c)
+            stack.push_back({*c, index});
     }
     d->rest_world = restGlobals(d->nodes);
     for (size_t i = 0; i < d->nodes.size(); ++i) d->by_name.emplace(d->nodes[i].name, i);
 
     // Skins: every joint in the scene.
-    if (m.skins.empty())
-        return Error{path + ": no skin: a rig needs a mesh skinned to its bones"};
+    if (m.skins.empty()) return Error{path + ": no skin: a rig needs a mesh skinned to its bones"};
     d->joint.assign(d->nodes.size(), 0);
     for (size_t s = 0; s < m.skins.size(); ++s)
         for (int j : m.skins[s].joints) {
@@ -277,9 +279,11 @@ Result<Rig> Rig::load(const std::string& path) {
         int comps = 0;
         if (skin.inverseBindMatrices >= 0) {
             if (Status st = readAccessor(m, skin.inverseBindMatrices, ibm, comps); !st)
-                return Error{path + ": skin '" + skin.name + "': inverse bind matrices: " + st.error()};
+                return Error{path + ": skin '" + skin.name +
+                             "': inverse bind matrices: " + st.error()};
             if (comps != 16 || ibm.size() < nj * 16)
-                return Error{path + ": skin '" + skin.name + "': needs one inverse bind matrix per joint"};
+                return Error{path + ": skin '" + skin.name +
+                             "': needs one inverse bind matrix per joint"};
         }
         for (size_t j = 0; j < nj; ++j) {
             mat4 inv(1.0f);
@@ -297,9 +301,9 @@ Result<Rig> Rig::load(const std::string& path) {
                 continue;
             std::vector<float> p, jv, wv;
             int pc = 0, jc = 0, wc = 0;
-            for (auto [acc, out, c, what] :
-                 {std::tuple{pos->second, &p, &pc, "POSITION"}, std::tuple{jts->second, &jv, &jc, "JOINTS_0"},
-                  std::tuple{wts->second, &wv, &wc, "WEIGHTS_0"}})
+            for (auto [acc, out, c, what] : {std::tuple{pos->second, &p, &pc, "POSITION"},
+                                             std::tuple{jts->second, &jv, &jc, "JOINTS_0"},
+                                             std::tuple{wts->second, &wv, &wc, "WEIGHTS_0"}})
                 if (Status st = readAccessor(m, acc, *out, *c); !st)
                     return Error{path + ": mesh '" + m.meshes[size_t(sn.mesh)].name + "': " + what +
                                  ": " + st.error()};
@@ -330,14 +334,14 @@ Result<Rig> Rig::load(const std::string& path) {
                 if (best_j < 0 || !(total > 0.0f)) continue;
                 const vec3 pw = vec3(acc) / total;
                 if (!isFinite(pw)) continue;
-                d->vertices.push_back(
-                    {pw, d->ordered[size_t(skin.joints[size_t(best_j)])]});
+                d->vertices.push_back({pw, d->ordered[size_t(skin.joints[size_t(best_j)])]});
             }
         }
     }
     if (d->vertices.empty())
-        return Error{path + ": no skinned mesh: no node draws a mesh with JOINTS_0 and WEIGHTS_0 "
-                            "through a skin"};
+        return Error{path +
+                     ": no skinned mesh: no node draws a mesh with JOINTS_0 and WEIGHTS_0 "
+                     "through a skin"};
     Rig rig;
     rig.d_ = std::move(d);
     return rig;

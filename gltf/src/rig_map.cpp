@@ -35,8 +35,8 @@ bool isNonLeg(const std::string& n) {
                       "mandible", "chelicer", "eye"});
 }
 bool isBodyName(const std::string& n) {
-    return hasAny(n, {"body", "pelvis", "hips", "root", "torso", "thorax", "spine", "chest",
-                      "trunk"});
+    return hasAny(n,
+                  {"body", "pelvis", "hips", "root", "torso", "thorax", "spine", "chest", "trunk"});
 }
 
 struct Reader {
@@ -64,7 +64,8 @@ struct Reader {
                 bool required) {
         const auto it = o.find(key);
         if (it == o.end()) return required ? fail(path, "missing (a bone name)") : true;
-        if (!it->is_string()) return fail(path, "expected a string, got " + std::string(it->type_name()));
+        if (!it->is_string())
+            return fail(path, "expected a string, got " + std::string(it->type_name()));
         out = it->get<std::string>();
         if (required && out.empty()) return fail(path, "must not be empty");
         return true;
@@ -72,11 +73,12 @@ struct Reader {
     bool number(const Json& o, const char* key, float lo, float hi, float& out) {
         const auto it = o.find(key);
         if (it == o.end()) return true;
-        if (!it->is_number()) return fail(key, "expected a number, got " + std::string(it->type_name()));
+        if (!it->is_number())
+            return fail(key, "expected a number, got " + std::string(it->type_name()));
         const double v = it->get<double>();
         if (!std::isfinite(v) || v < lo || v > hi)
-            return fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                                 it->dump());
+            return fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                 "], got " + it->dump());
         out = float(v);
         return true;
     }
@@ -90,7 +92,8 @@ struct Reader {
             if (!(*it)[size_t(i)].is_number()) return fail(key, "expected numbers");
             v[i] = (*it)[size_t(i)].get<float>();
         }
-        if (!isFinite(v) || !(glm::length(v) > 1e-6f)) return fail(key, "must be a finite, non-zero vector");
+        if (!isFinite(v) || !(glm::length(v) > 1e-6f))
+            return fail(key, "must be a finite, non-zero vector");
         out = glm::normalize(v);
         return true;
     }
@@ -108,8 +111,9 @@ Result<RigMap> parseRigMap(std::string_view text, const std::string& label) {
     if (!j.is_object()) return Error{label + ": expected a JSON object"};
     Reader r{label, {}};
     RigMap m;
-    r.keys(j, "", {"name", "body", "legs", "up", "forward", "standing_height_m",
-                   "hinge_range_deg", "gait", "max_speed_mps"});
+    r.keys(j, "",
+           {"name", "body", "legs", "up", "forward", "standing_height_m", "hinge_range_deg", "gait",
+            "max_speed_mps"});
     r.string(j, "name", "name", m.name, false);
     r.string(j, "body", "body", m.body, true);
     r.string(j, "gait", "gait", m.gait, false);
@@ -194,10 +198,13 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
     };
     // The nearest non-twist joints below a node, looking through twist bones and
     // non-joint nodes.
-    std::function<void(size_t, std::vector<size_t>&)> next = [&](size_t i, std::vector<size_t>& out) {
+    std::function<void(size_t, std::vector<size_t>&)> next = [&](size_t i,
+                                                                 std::vector<size_t>& out) {
         for (size_t c : children[i]) {
-            if (d.joint[c] && !isTwist(d.nodes[c].name)) out.push_back(c);
-            else next(c, out);
+            if (d.joint[c] && !isTwist(d.nodes[c].name))
+                out.push_back(c);
+            else
+                next(c, out);
         }
     };
     struct Chain {
@@ -232,8 +239,8 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
             c.why = std::to_string(c.bones.size()) + " bones (a leg has 2 to 6)";
             return c;
         }
-        const vec3 tip = c.foot >= 0 ? rig.restPosition(size_t(c.foot))
-                                     : rig.restPosition(c.bones.back());
+        const vec3 tip =
+            c.foot >= 0 ? rig.restPosition(size_t(c.foot)) : rig.restPosition(c.bones.back());
         if (!(glm::dot(tip - rig.restPosition(start), up) < 0.0f))
             c.why = "its end is not below its start";
         return c;
@@ -273,8 +280,9 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
             }
         }
     if (body < 0)
-        return Error{rig.path() + ": auto-map: no joint with two leg chains or more below it "
-                                  "(give a map with --rig-map)"};
+        return Error{rig.path() +
+                     ": auto-map: no joint with two leg chains or more below it "
+                     "(give a map with --rig-map)"};
     RigMap m;
     m.name = std::filesystem::path(rig.path()).stem().string();
     m.body = d.nodes[size_t(body)].name;
@@ -285,7 +293,8 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
     std::string fwd_why = "glTF's front, +z";
     for (const Chain& c : skipped) {
         const std::string& name = d.nodes[c.bones[0]].name;
-        const bool head = hasAny(name, {"head", "neck", "jaw", "mandible", "chelicer", "antenna", "eye"});
+        const bool head =
+            hasAny(name, {"head", "neck", "jaw", "mandible", "chelicer", "antenna", "eye"});
         const bool tail = hasAny(name, {"tail", "abdomen", "spinneret"});
         const vec3 to = projectOnPlane(rig.restPosition(c.bones.back()) - pb, up);
         if (!(head || tail) || !(glm::length(to) > 1e-6f)) continue;
@@ -310,7 +319,7 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
     for (size_t i : order) {
         const float x = glm::dot(hip(i), right_axis);
         RigLegMap l;
-        l.name = x > 1e-6f ? "R" + std::to_string(++right)
+        l.name = x > 1e-6f    ? "R" + std::to_string(++right)
                  : x < -1e-6f ? "L" + std::to_string(++left)
                               : "C" + std::to_string(++center);
         std::string line = "leg " + l.name + ":";
@@ -328,7 +337,8 @@ Result<RigMap> autoMapRig(const Rig& rig, std::vector<std::string>* report) {
     for (const Chain& c : skipped) say("not a leg: '" + d.nodes[c.bones[0]].name + "': " + c.why);
     std::string twists;
     for (size_t i = 0; i < n; ++i)
-        if (d.joint[i] && isTwist(d.nodes[i].name)) twists += (twists.empty() ? "'" : ", '") + d.nodes[i].name + "'";
+        if (d.joint[i] && isTwist(d.nodes[i].name))
+            twists += (twists.empty() ? "'" : ", '") + d.nodes[i].name + "'";
     if (!twists.empty()) say("twist bones, left to follow their parent: " + twists);
     return m;
 }

@@ -123,10 +123,12 @@ private:
             const tinygltf::BufferView& v = m.bufferViews[i];
             const auto& data = m.buffers[size_t(v.buffer)].data;
             if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset) continue;
-            views[i] = out.addView(data.data() + v.byteOffset, v.byteLength, v.target,
-                                   int(v.byteStride));
+            views[i] =
+                out.addView(data.data() + v.byteOffset, v.byteLength, v.target, int(v.byteStride));
         }
-        auto view = [&](int v) { return v >= 0 && size_t(v) < views.size() ? views[size_t(v)] : -1; };
+        auto view = [&](int v) {
+            return v >= 0 && size_t(v) < views.size() ? views[size_t(v)] : -1;
+        };
         const int acc_base = int(out.model.accessors.size());
         for (tinygltf::Accessor a : m.accessors) {
             a.bufferView = view(a.bufferView);
@@ -162,10 +164,10 @@ private:
         }
         const int mat_base = int(out.model.materials.size());
         for (tinygltf::Material mt : m.materials) {
-            for (int* t : {&mt.pbrMetallicRoughness.baseColorTexture.index,
-                           &mt.pbrMetallicRoughness.metallicRoughnessTexture.index,
-                           &mt.normalTexture.index, &mt.occlusionTexture.index,
-                           &mt.emissiveTexture.index})
+            for (int* t :
+                 {&mt.pbrMetallicRoughness.baseColorTexture.index,
+                  &mt.pbrMetallicRoughness.metallicRoughnessTexture.index, &mt.normalTexture.index,
+                  &mt.occlusionTexture.index, &mt.emissiveTexture.index})
                 if (*t >= 0) *t += tex_base;
             out.model.materials.push_back(std::move(mt));
         }

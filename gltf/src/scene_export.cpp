@@ -31,9 +31,7 @@ world::TriangleMesh obstacleMesh(const scene::SceneObstacle& ob) {
             s.addCapsule(vec3(0.0f, -0.5f * ob.axis_length_m, 0.0f),
                          vec3(0.0f, 0.5f * ob.axis_length_m, 0.0f), ob.radius_m, 0, 24, 6);
             break;
-        default:
-            s.addBox(0.5f * ob.size_m, 0);
-            break;
+        default: s.addBox(0.5f * ob.size_m, 0); break;
     }
     return toTriangleMesh(s);
 }

@@ -10,8 +10,8 @@ namespace {
 // at both poles by a single vertex each. `point(lat, dir)` gives a ring vertex and its
 // normal for the unit radial direction `dir` (perpendicular to w).
 template <class Point>
-void addLathe(SolidMesh& m, const vec3& u, const vec3& v,
-              const std::vector<float>& lats, int slices, uint16_t joint, Point point) {
+void addLathe(SolidMesh& m, const vec3& u, const vec3& v, const std::vector<float>& lats,
+              int slices, uint16_t joint, Point point) {
     const uint32_t base = uint32_t(m.positions.size());
     auto push = [&](const std::pair<vec3, vec3>& pn) {
         m.positions.push_back(pn.first);
@@ -53,8 +53,7 @@ void SolidMesh::addEllipsoid(const vec3& c, const mat3& rot, const vec3& r, uint
         const float cl = std::cos(lat), sl = std::sin(lat);
         const vec3 p = c + ru * (cl * cu) + rv * (cl * cv) + rw * sl;
         // Normal of an ellipsoid: the gradient of sum (x_i / r_i)^2.
-        const vec3 n =
-            safeNormalize(u * (cl * cu / r.z) + v * (cl * cv / r.x) + w * (sl / r.y), w);
+        const vec3 n = safeNormalize(u * (cl * cu / r.z) + v * (cl * cv / r.x) + w * (sl / r.y), w);
         return std::pair<vec3, vec3>(p, n);
     });
 }
@@ -66,7 +65,8 @@ void SolidMesh::addCapsule(const vec3& a, const vec3& b, float radius, uint16_t 
     std::vector<float> lats;
     // Lower cap (around a) up to the equator, then the upper cap (around b) from it: the
     // two equator rings make the cylinder between.
-    for (int i = 1; i <= cap_stacks; ++i) lats.push_back(-kPi / 2 + (kPi / 2) * float(i) / float(cap_stacks));
+    for (int i = 1; i <= cap_stacks; ++i)
+        lats.push_back(-kPi / 2 + (kPi / 2) * float(i) / float(cap_stacks));
     const size_t lower = lats.size();
     for (int i = 0; i < cap_stacks; ++i) lats.push_back((kPi / 2) * float(i) / float(cap_stacks));
     size_t ring_index = 0;
@@ -74,8 +74,10 @@ void SolidMesh::addCapsule(const vec3& a, const vec3& b, float radius, uint16_t 
     addLathe(*this, u, v, lats, slices, joint, [&](float lat, const vec3& dir) {
         // Poles are emitted first and last; ring vertices in order in between.
         bool upper;
-        if (lat <= -kPi / 2 + 1e-6f) upper = false;
-        else if (lat >= kPi / 2 - 1e-6f) upper = true;
+        if (lat <= -kPi / 2 + 1e-6f)
+            upper = false;
+        else if (lat >= kPi / 2 - 1e-6f)
+            upper = true;
         else {
             upper = ring_index >= lower;
             if (++slice == slices) {

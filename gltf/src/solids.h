@@ -11,14 +11,14 @@
 namespace tarsus::gltf {
 
 struct SolidMesh {
-    std::vector<vec3> positions;   ///< unit: meter
-    std::vector<vec3> normals;     ///< unit vectors
+    std::vector<vec3> positions;    ///< unit: meter
+    std::vector<vec3> normals;      ///< unit vectors
     std::vector<uint32_t> indices;  ///< counter-clockwise triangles seen from outside
-    std::vector<uint16_t> joints;  ///< skin joint of each vertex (index in the skin)
+    std::vector<uint16_t> joints;   ///< skin joint of each vertex (index in the skin)
 
     /// An ellipsoid with half-axes `radii_m` along the columns of `rotation`, at `center`.
-    void addEllipsoid(const vec3& center, const mat3& rotation, const vec3& radii_m,
-                      uint16_t joint, int slices = 14, int stacks = 8);
+    void addEllipsoid(const vec3& center, const mat3& rotation, const vec3& radii_m, uint16_t joint,
+                      int slices = 14, int stacks = 8);
     /// A capsule of `radius_m` around segment a → b (a sphere when a == b).
     void addCapsule(const vec3& a, const vec3& b, float radius_m, uint16_t joint, int slices = 8,
                     int cap_stacks = 3);

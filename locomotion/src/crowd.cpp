@@ -30,9 +30,9 @@
 #include <unordered_map>
 #include <vector>
 
+#include "creature.h"
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
-#include "creature.h"
 
 namespace tarsus::loco {
 namespace {

@@ -35,8 +35,8 @@ namespace tarsus::fuzz {
 
 /// The programs fuzz-cli drives, in the order byte 0 selects them (never reorder:
 /// the seed corpus depends on it; append new ones).
-inline constexpr const char* kCliPrograms[] = {"tarsus-terrain", "tarsus-ik-bench",
-                                               "tarsus-bench", "tarsus-demo", "tarsus-sim"};
+inline constexpr const char* kCliPrograms[] = {"tarsus-terrain", "tarsus-ik-bench", "tarsus-bench",
+                                               "tarsus-demo", "tarsus-sim"};
 inline constexpr size_t kCliProgramCount = sizeof(kCliPrograms) / sizeof(kCliPrograms[0]);
 
 inline bool cliHasControl(std::string_view s) { return apps::hasControl(s); }
@@ -214,7 +214,8 @@ inline std::vector<std::string> cliArgsOf(const uint8_t* data, size_t size) {
     size_t start = 0;
     while (true) {
         const size_t nul = rest.find('\0', start);
-        args.emplace_back(rest.substr(start, nul == std::string_view::npos ? rest.npos : nul - start));
+        args.emplace_back(
+            rest.substr(start, nul == std::string_view::npos ? rest.npos : nul - start));
         if (nul == std::string_view::npos) break;
         start = nul + 1;
     }

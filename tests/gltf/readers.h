@@ -3,8 +3,8 @@
 // through node, see validate.mjs) and assimp (linked), with a sampler of a node's world
 // position at a time from assimp's copy of the animation.
 
-#include <assimp/Importer.hpp>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -31,8 +31,9 @@ struct Validation {
 /// (CI installs both); it is never skipped.
 inline Validation khronosValidate(const std::string& path) {
     const std::string cmd = std::string("\"") + TARSUS_NODE_EXECUTABLE + "\" \"" +
-                            TARSUS_SOURCE_DIR + "/tests/gltf/validate.mjs\" \"" + TARSUS_SOURCE_DIR +
-                            "/scripts/npm/node_modules/gltf-validator\" \"" + path + "\" 2>&1";
+                            TARSUS_SOURCE_DIR + "/tests/gltf/validate.mjs\" \"" +
+                            TARSUS_SOURCE_DIR + "/scripts/npm/node_modules/gltf-validator\" \"" +
+                            path + "\" 2>&1";
     Validation v;
     FILE* p = popen(cmd.c_str(), "r");
     REQUIRE(p != nullptr);

@@ -56,7 +56,8 @@ float maxJointError(const AssimpFile& af, const Walk& w,
             const std::string& pre = w.names[c];
             for (size_t k = 0; k < s.body_ws.size(); ++k) {
                 const std::string n = s.body_ws.size() == 1 ? "body" : "body_" + std::to_string(k);
-                worst = std::max(worst, glm::length(af.position(pre + "/" + n, w.times_s[f]) - s.body_ws[k]));
+                worst = std::max(
+                    worst, glm::length(af.position(pre + "/" + n, w.times_s[f]) - s.body_ws[k]));
             }
             for (size_t l = 0; l < s.legs_ws.size(); ++l) {
                 const std::string leg = pre + "/leg_" + d.legs[l].name;
@@ -64,9 +65,11 @@ float maxJointError(const AssimpFile& af, const Walk& w,
                 const size_t nb = j.size() - 1;
                 worst = std::max(worst, glm::length(af.position(leg, w.times_s[f]) - j[0]));
                 for (size_t k = 0; k < nb; ++k)
-                    worst = std::max(worst, glm::length(af.position(leg + "/" + boneNames(k, nb),
-                                                                    w.times_s[f]) - j[k]));
-                worst = std::max(worst, glm::length(af.position(leg + "/foot", w.times_s[f]) - j[nb]));
+                    worst = std::max(
+                        worst, glm::length(af.position(leg + "/" + boneNames(k, nb), w.times_s[f]) -
+                                           j[k]));
+                worst =
+                    std::max(worst, glm::length(af.position(leg + "/foot", w.times_s[f]) - j[nb]));
             }
         }
     }
@@ -81,7 +84,8 @@ std::set<int> animatedNodes(const nlohmann::json& j) {
 
 }  // namespace
 
-TEST_CASE("Recorder writes walks that the Khronos validator and assimp read back", "[gltf][export]") {
+TEST_CASE("Recorder writes walks that the Khronos validator and assimp read back",
+          "[gltf][export]") {
     const std::vector<std::vector<std::string>> mixes = {
         {"spider", "crab"}, {"centipede", "robot5"}, {"ant", "harvestman", "mite"}};
     for (uint64_t seed = 1; seed <= 3; ++seed) {
@@ -222,12 +226,14 @@ TEST_CASE("reduceVec3Keys and reduceQuatKeys keep every sample within the tolera
         float time = 0.0f;
         vec3 p(0.0f), vel(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
         float angle = 0.0f;
-        const vec3 axis = glm::normalize(vec3(rng.uniform(-1, 1), rng.uniform(0.1f, 1), rng.uniform(-1, 1)));
+        const vec3 axis =
+            glm::normalize(vec3(rng.uniform(-1, 1), rng.uniform(0.1f, 1), rng.uniform(-1, 1)));
         for (uint32_t i = 0; i < n; ++i) {
             time += rng.uniform(0.005f, 0.05f);
             t[i] = time;
             // Smooth runs and jumps, as gaits have.
-            if (rng.below(20) == 0) vel = vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+            if (rng.below(20) == 0)
+                vel = vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
             p += vel * 0.01f;
             v[i] = p;
             angle += rng.uniform(-0.05f, 0.1f);
@@ -251,7 +257,8 @@ TEST_CASE("reduceVec3Keys and reduceQuatKeys keep every sample within the tolera
             for (size_t s = 0; s + 1 < kq.size(); ++s)
                 for (uint32_t k = kq[s] + 1; k < kq[s + 1]; ++k) {
                     const float u = (t[k] - t[kq[s]]) / (t[kq[s + 1]] - t[kq[s]]);
-                    CHECK(quatAngle(glm::slerp(q[kq[s]], q[kq[s + 1]], u), q[k]) <= tol * 1.001f + 1e-6f);
+                    CHECK(quatAngle(glm::slerp(q[kq[s]], q[kq[s + 1]], u), q[k]) <=
+                          tol * 1.001f + 1e-6f);
                 }
             // A straight line at constant speed needs its two ends only.
             std::vector<vec3> line(n);

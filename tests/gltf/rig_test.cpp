@@ -72,7 +72,7 @@ TEST_CASE("RigBinding derives a creature from a rig in another convention", "[gl
             CHECK((l.side == loco::Side::kLeft) == (l.hip_bs.x < 0.0f));
             CHECK(glm::length(l.rest_foot_bs - l.hip_bs) < 0.95f * loco::legReach(l));
         }
-        CHECK(c.legs[0].side == loco::Side::kLeft);  // armature +x, the A legs
+        CHECK(c.legs[0].side == loco::Side::kLeft);      // armature +x, the A legs
         CHECK(c.legs[0].hip_bs.z > c.legs[6].hip_bs.z);  // front legs in front
     }
     SECTION("the auto-map finds the same legs and reports what it skipped") {
@@ -116,8 +116,8 @@ TEST_CASE("A rig walked by tarsus keeps its feet on tarsus's feet, read back by 
     for (uint64_t seed = 1; seed <= 3; ++seed) {
         SECTION("seed " + std::to_string(seed)) {
             const std::string out = outDir() + "/rig-walk-" + std::to_string(seed) + ".glb";
-            const Walk w = recordWalk({{b->creature(), gait}, {b->creature(), gait}}, seed, 150, out,
-                                      {}, [](int, loco::Crowd&) {}, {b, b});
+            const Walk w = recordWalk({{b->creature(), gait}, {b->creature(), gait}}, seed, 150,
+                                      out, {}, [](int, loco::Crowd&) {}, {b, b});
             const Validation v = khronosValidate(out);
             INFO(v.text);
             CHECK(v.errors == 0);
@@ -137,7 +137,8 @@ TEST_CASE("A rig walked by tarsus keeps its feet on tarsus's feet, read back by 
             for (size_t c = 0; c < w.ids.size(); ++c) {
                 const loco::CreatureDesc& d = b->creature();
                 for (size_t l = 0; l < d.legs.size(); ++l) {
-                    const std::string id = std::string(l % 2 == 0 ? "A" : "B") + std::to_string(l / 2 + 1);
+                    const std::string id =
+                        std::string(l % 2 == 0 ? "A" : "B") + std::to_string(l / 2 + 1);
                     const std::string pre = w.names[c] + "/";
                     vec3 planted(0.0f);
                     bool was_stance = false;
@@ -147,9 +148,12 @@ TEST_CASE("A rig walked by tarsus keeps its feet on tarsus's feet, read back by 
                         const double t = w.times_s[f];
                         const vec3 toe = af.position(pre + "toe_" + id, t);
                         worst = std::max(worst, glm::length(toe - j[3]));
-                        worst = std::max(worst, glm::length(af.position(pre + "coxa_" + id, t) - j[0]));
-                        worst = std::max(worst, glm::length(af.position(pre + "femur_" + id, t) - j[1]));
-                        worst = std::max(worst, glm::length(af.position(pre + "tibia_" + id, t) - j[2]));
+                        worst =
+                            std::max(worst, glm::length(af.position(pre + "coxa_" + id, t) - j[0]));
+                        worst = std::max(worst,
+                                         glm::length(af.position(pre + "femur_" + id, t) - j[1]));
+                        worst = std::max(worst,
+                                         glm::length(af.position(pre + "tibia_" + id, t) - j[2]));
                         // Slide of the exported foot while tarsus has it planted.
                         if (s.stance[l]) {
                             if (!was_stance) planted = toe;
@@ -160,8 +164,8 @@ TEST_CASE("A rig walked by tarsus keeps its feet on tarsus's feet, read back by 
                     }
                 }
             }
-            INFO("worst joint " << worst * 1e3f << " mm, planted slide " << slide * 1e3f << " mm over "
-                                << stance_samples << " stance samples");
+            INFO("worst joint " << worst * 1e3f << " mm, planted slide " << slide * 1e3f
+                                << " mm over " << stance_samples << " stance samples");
             CHECK(stance_samples > 1000);
             CHECK(worst < 0.05e-3f);
             CHECK(slide <= 0.1e-3f);
@@ -173,16 +177,20 @@ TEST_CASE("Bad rigs and maps are refused in one line naming the file and the bon
           "[gltf][rig][errors]") {
     const std::string good = writeTestRig(outDir() + "/rig-good.glb");
     const std::string map = testRigMapJson();
-    auto oneLine = [](const std::string& e) { return !e.empty() && e.find('\n') == std::string::npos; };
+    auto oneLine = [](const std::string& e) {
+        return !e.empty() && e.find('\n') == std::string::npos;
+    };
     SECTION("a missing bone") {
         const std::string e = bindError(good, replaced(map, "\"femur_A2\"", "\"femur_Z9\""));
         INFO(e);
         CHECK(oneLine(e));
-        CHECK(e.find("m.json: legs[2].bones[1]: no node 'femur_Z9' in rig-good.glb") != std::string::npos);
+        CHECK(e.find("m.json: legs[2].bones[1]: no node 'femur_Z9' in rig-good.glb") !=
+              std::string::npos);
     }
     SECTION("a chain that is not a chain") {
-        const std::string e = bindError(good, replaced(map, "[\"coxa_B1\", \"femur_B1\", \"tibia_B1\"]",
-                                                      "[\"coxa_B1\", \"tibia_B1\", \"femur_B1\"]"));
+        const std::string e =
+            bindError(good, replaced(map, "[\"coxa_B1\", \"femur_B1\", \"tibia_B1\"]",
+                                     "[\"coxa_B1\", \"tibia_B1\", \"femur_B1\"]"));
         INFO(e);
         CHECK(oneLine(e));
         CHECK(e.find("legs[1].bones[2]: 'femur_B1' is not below 'tibia_B1'") != std::string::npos);
@@ -220,12 +228,21 @@ TEST_CASE("Bad rigs and maps are refused in one line naming the file and the bon
                  {"{\"legs\": []}", "m.json: body: missing"},
                  {"{\"body\": 3, \"legs\": []}", "m.json: body: expected a string"},
                  {"{\"body\": \"Pelvis\"}", "m.json: legs: expected a non-empty array"},
-                 {"{\"body\": \"Pelvis\", \"legs\": [{\"bones\": [\"a\"]}]}", "legs[0].bones: expected an array of 2 to 6"},
-                 {"{\"body\": \"Pelvis\", \"legs\": [{\"bones\": [\"a\", 2]}]}", "legs[0].bones[1]: expected a bone name"},
-                 {"{\"body\": \"Pelvis\", \"legs\": [{\"bones\": [\"a\", \"b\"], \"feet\": 1}]}", "legs[0].feet: unknown key"},
-                 {"{\"body\": \"Pelvis\", \"up\": [0, 0, 0], \"legs\": [{\"bones\": [\"a\", \"b\"]}]}", "up: must be a finite, non-zero vector"},
-                 {"{\"body\": \"Pelvis\", \"forward\": [0, 2, 0], \"legs\": [{\"bones\": [\"a\", \"b\"]}]}", "forward: must not be parallel to up"},
-                 {"{\"body\": \"Pelvis\", \"hinge_range_deg\": 500, \"legs\": [{\"bones\": [\"a\", \"b\"]}]}", "hinge_range_deg: must be in"},
+                 {"{\"body\": \"Pelvis\", \"legs\": [{\"bones\": [\"a\"]}]}",
+                  "legs[0].bones: expected an array of 2 to 6"},
+                 {"{\"body\": \"Pelvis\", \"legs\": [{\"bones\": [\"a\", 2]}]}",
+                  "legs[0].bones[1]: expected a bone name"},
+                 {"{\"body\": \"Pelvis\", \"legs\": [{\"bones\": [\"a\", \"b\"], \"feet\": 1}]}",
+                  "legs[0].feet: unknown key"},
+                 {"{\"body\": \"Pelvis\", \"up\": [0, 0, 0], \"legs\": [{\"bones\": [\"a\", "
+                  "\"b\"]}]}",
+                  "up: must be a finite, non-zero vector"},
+                 {"{\"body\": \"Pelvis\", \"forward\": [0, 2, 0], \"legs\": [{\"bones\": [\"a\", "
+                  "\"b\"]}]}",
+                  "forward: must not be parallel to up"},
+                 {"{\"body\": \"Pelvis\", \"hinge_range_deg\": 500, \"legs\": [{\"bones\": [\"a\", "
+                  "\"b\"]}]}",
+                  "hinge_range_deg: must be in"},
              }) {
             auto m = parseRigMap(json, "m.json");
             INFO(json);
@@ -240,10 +257,13 @@ TEST_CASE("Bad rigs and maps are refused in one line naming the file and the bon
         for (int i = 0; i < 60; ++i) {
             std::string b = bytes;
             const int kind = i % 3;
-            if (kind == 0) b.resize(rng.below(uint32_t(b.size())));
+            if (kind == 0)
+                b.resize(rng.below(uint32_t(b.size())));
             else if (kind == 1)
-                for (int k = 0; k < 20; ++k) b[rng.below(uint32_t(b.size()))] = char(rng.below(256));
-            else b = std::string(size_t(rng.below(200)), char(rng.below(256)));
+                for (int k = 0; k < 20; ++k)
+                    b[rng.below(uint32_t(b.size()))] = char(rng.below(256));
+            else
+                b = std::string(size_t(rng.below(200)), char(rng.below(256)));
             const std::string p = outDir() + "/rig-bad.glb";
             REQUIRE(writeFileAtomic(p, b).ok());
             auto rig = Rig::load(p);

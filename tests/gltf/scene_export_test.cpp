@@ -28,8 +28,10 @@ TEST_CASE("addSceneGeometry writes the terrain and animates the moving obstacles
         SECTION(fps > 0.0f ? "sampled at 20 Hz" : "every frame") {
             const std::string path = outDir() + "/scene-" + std::to_string(int(fps)) + ".glb";
             loco::Crowd crowd(world, {});
-            REQUIRE(crowd.spawn(shippedCreature("beetle"), shippedGait("tripod"),
-                                {desc->spawns.front().position_ws, 0.0f, vec3(0, 1, 0)}).ok());
+            REQUIRE(crowd
+                        .spawn(shippedCreature("beetle"), shippedGait("tripod"),
+                               {desc->spawns.front().position_ws, 0.0f, vec3(0, 1, 0)})
+                        .ok());
             ExportSettings s;
             s.sample_hz = fps;
             Recorder rec(s);
@@ -47,7 +49,8 @@ TEST_CASE("addSceneGeometry writes the terrain and animates the moving obstacles
                 if (rec.frames() == before) continue;
                 times.push_back(t);
                 xf.emplace_back();
-                for (uint32_t id : built->obstacle_ids) xf.back().push_back(world.geometryTransform(id));
+                for (uint32_t id : built->obstacle_ids)
+                    xf.back().push_back(world.geometryTransform(id));
             }
             CHECK(rec.frames() == (fps > 0.0f ? 41u : 121u));
             auto st = rec.stop();
@@ -72,7 +75,8 @@ TEST_CASE("addSceneGeometry writes the terrain and animates the moving obstacles
                     const mat4& m = xf[f][i];
                     worst = std::max(worst, glm::length(af.position(name, times[f]) - vec3(m[3])));
                     const vec3 out = vec3(m * vec4(1.0f, 0.0f, 0.0f, 1.0f));
-                    worst = std::max(worst, glm::length(af.position(name, times[f], vec3(1, 0, 0)) - out));
+                    worst = std::max(worst,
+                                     glm::length(af.position(name, times[f], vec3(1, 0, 0)) - out));
                 }
             }
             INFO("worst obstacle origin error " << worst * 1e3f << " mm");

@@ -19,8 +19,8 @@
 namespace tarsus::gltf::test {
 
 struct TestRigOptions {
-    bool skin = true;          ///< false: no skin at all
-    bool zero_femur = false;   ///< the femur's head on the coxa's (a zero-length coxa)
+    bool skin = true;         ///< false: no skin at all
+    bool zero_femur = false;  ///< the femur's head on the coxa's (a zero-length coxa)
 };
 
 class TestRigBuilder {
@@ -31,7 +31,7 @@ public:
         vec3 head_as{0.0f};  ///< armature space. unit: cm
         quat rot_as{1, 0, 0, 0};
         bool joint = true;
-        bool boxed = false;   ///< a box skinned to it, from its head to `tail_as`
+        bool boxed = false;  ///< a box skinned to it, from its head to `tail_as`
         vec3 tail_as{0.0f};
     };
     std::vector<Bone> bones;
@@ -46,7 +46,8 @@ public:
         const vec3 ref = std::abs(z.z) < 0.9f ? vec3(0, 0, 1) : vec3(0, 1, 0);
         const vec3 x = glm::normalize(glm::cross(ref, z));
         const vec3 y = glm::cross(z, x);
-        b.rot_as = glm::normalize(glm::quat_cast(mat3(x, y, z)) * glm::angleAxis(twist_rad, vec3(0, 0, 1)));
+        b.rot_as = glm::normalize(glm::quat_cast(mat3(x, y, z)) *
+                                  glm::angleAxis(twist_rad, vec3(0, 0, 1)));
         b.boxed = boxed;
         b.tail_as = tail;
         bones.push_back(b);
@@ -59,7 +60,8 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
     TestRigBuilder r;
     const vec3 up(0, 0, 1);
     const int pelvis = r.add("Pelvis", -1, vec3(0, 0, 8), vec3(0, 1, 0), 0.3f, true, vec3(0, 3, 8));
-    const int head = r.add("Head", pelvis, vec3(0, 3, 8.5f), vec3(0, 1, 0), 0.0f, true, vec3(0, 5, 8.5f));
+    const int head =
+        r.add("Head", pelvis, vec3(0, 3, 8.5f), vec3(0, 1, 0), 0.0f, true, vec3(0, 5, 8.5f));
     r.add("Head_end", head, vec3(0, 5, 8.5f), vec3(0, 1, 0), 0.0f, false, vec3(0));
     const float ys[4] = {3.0f, 1.0f, -1.0f, -3.0f};
     for (int i = 0; i < 4; ++i)
@@ -73,7 +75,8 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
             const vec3 k = c + vec3(sx * 4.5f, 0.5f * y, 4.0f);
             const vec3 f(sx * 14.0f, 2.2f * y, 0.0f);
             const int coxa = r.add("coxa_" + id, pelvis, h, cdir, 0.2f * float(i), true, c);
-            const int twist = r.add("coxa_twist_" + id, coxa, h + cdir * 1.5f, cdir, 0.7f, false, vec3(0));
+            const int twist =
+                r.add("coxa_twist_" + id, coxa, h + cdir * 1.5f, cdir, 0.7f, false, vec3(0));
             const int femur = r.add("femur_" + id, twist, c, k - c, -0.4f, true, k);
             const int tibia = r.add("tibia_" + id, femur, k, f - k, 1.1f, true, f);
             r.add("tibia_roll_" + id, tibia, k + (f - k) * 0.5f, f - k, 0.5f, false, vec3(0));
@@ -110,8 +113,10 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
         n.translation = {t.x, t.y, t.z};
         n.rotation = {q.x, q.y, q.z, q.w};
         m.nodes.push_back(n);
-        if (b.parent >= 0) m.nodes[size_t(base + b.parent)].children.push_back(base + int(i));
-        else m.nodes[0].children.push_back(base + int(i));
+        if (b.parent >= 0)
+            m.nodes[size_t(base + b.parent)].children.push_back(base + int(i));
+        else
+            m.nodes[0].children.push_back(base + int(i));
     }
     // Boxes skinned to their bones, in scene space at rest.
     std::vector<float> pos;
@@ -153,7 +158,8 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
         v.byteOffset = buf.size();
         v.byteLength = bytes;
         v.target = target;
-        buf.insert(buf.end(), static_cast<const unsigned char*>(p), static_cast<const unsigned char*>(p) + bytes);
+        buf.insert(buf.end(), static_cast<const unsigned char*>(p),
+                   static_cast<const unsigned char*>(p) + bytes);
         m.bufferViews.push_back(v);
         return int(m.bufferViews.size() - 1);
     };
@@ -176,8 +182,9 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
     }
     const size_t nv = pos.size() / 3;
     tinygltf::Primitive prim;
-    prim.attributes["POSITION"] = accessor(view(pos.data(), pos.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
-                                           TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, lo, hi);
+    prim.attributes["POSITION"] =
+        accessor(view(pos.data(), pos.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                 TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, lo, hi);
     if (opt.skin) {
         prim.attributes["JOINTS_0"] =
             accessor(view(joints.data(), joints.size(), TINYGLTF_TARGET_ARRAY_BUFFER),
@@ -186,8 +193,9 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
             accessor(view(weights.data(), weights.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
                      TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
     }
-    prim.indices = accessor(view(idx.data(), idx.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, idx.size());
+    prim.indices =
+        accessor(view(idx.data(), idx.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, idx.size());
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     tinygltf::Material mat;
     mat.name = "chitin";
@@ -206,8 +214,8 @@ inline std::string testRigGlb(const TestRigOptions& opt = {}) {
         skin.name = "SpiderSkin";
         for (size_t i = 0; i < r.bones.size(); ++i) skin.joints.push_back(base + int(i));
         skin.inverseBindMatrices =
-            accessor(view(ibm.data(), ibm.size() * 4, 0), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4,
-                     r.bones.size());
+            accessor(view(ibm.data(), ibm.size() * 4, 0), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                     TINYGLTF_TYPE_MAT4, r.bones.size());
         skin.skeleton = 0;
         m.skins.push_back(skin);
         mesh_node.skin = 0;
@@ -234,7 +242,8 @@ inline std::string testRigMapJson() {
                     "\"], \"foot\": \"toe_" + id + "\"}";
         }
     return "{\n  \"name\": \"rigspider\",\n  \"body\": \"Pelvis\",\n  \"up\": [0, 1, 0],\n"
-           "  \"forward\": [0, 0, -1],\n  \"legs\": [\n" + legs + "\n  ]\n}\n";
+           "  \"forward\": [0, 0, -1],\n  \"legs\": [\n" +
+           legs + "\n  ]\n}\n";
 }
 
 }  // namespace tarsus::gltf::test

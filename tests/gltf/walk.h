@@ -25,7 +25,8 @@ inline std::string outDir() {
 }
 
 inline loco::CreatureDesc shippedCreature(const std::string& name) {
-    auto c = scene::loadCreature(std::string(TARSUS_SOURCE_DIR) + "/assets/creatures/" + name + ".json");
+    auto c =
+        scene::loadCreature(std::string(TARSUS_SOURCE_DIR) + "/assets/creatures/" + name + ".json");
     INFO(name << ": " << (c.ok() ? std::string() : c.error()));
     REQUIRE(c.ok());
     return *c;
@@ -41,16 +42,16 @@ inline loco::GaitDesc shippedGait(const std::string& name) {
 
 /// One creature's pose in one frame, as tarsus had it.
 struct PoseSample {
-    std::vector<vec3> body_ws;                ///< per body segment. unit: meter
-    std::vector<std::vector<vec3>> legs_ws;   ///< per leg: hip, joints, foot. unit: meter
-    std::vector<uint8_t> stance;              ///< per leg: planted
+    std::vector<vec3> body_ws;               ///< per body segment. unit: meter
+    std::vector<std::vector<vec3>> legs_ws;  ///< per leg: hip, joints, foot. unit: meter
+    std::vector<uint8_t> stance;             ///< per leg: planted
 };
 
 struct Walk {
-    std::vector<double> times_s;                  ///< per recorded frame
-    std::vector<loco::CreatureId> ids;            ///< in spawn order
-    std::vector<std::string> names;               ///< node prefix of each ("spider_0")
-    std::vector<std::vector<PoseSample>> poses;   ///< [frame][creature]
+    std::vector<double> times_s;                 ///< per recorded frame
+    std::vector<loco::CreatureId> ids;           ///< in spawn order
+    std::vector<std::string> names;              ///< node prefix of each ("spider_0")
+    std::vector<std::vector<PoseSample>> poses;  ///< [frame][creature]
     ExportStats stats;
 };
 

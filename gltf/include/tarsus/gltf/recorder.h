@@ -56,18 +56,18 @@ struct ExportSettings {
 
 /// What stop() wrote.
 struct ExportStats {
-    std::string path;          ///< the file written
-    size_t creatures = 0;      ///< creature instances
-    size_t frames = 0;         ///< recorded frames
-    double seconds = 0.0;      ///< time from the first to the last frame. unit: second
-    size_t nodes = 0;          ///< glTF nodes
-    size_t joints = 0;         ///< skin joints, summed over the skins
-    size_t channels = 0;       ///< animation channels
-    size_t keys = 0;           ///< keyframes written, summed over the channels
-    size_t keys_unreduced = 0; ///< keyframes before reduction
-    size_t bytes = 0;          ///< file size. unit: byte
-    double build_s = 0.0;      ///< time to build the glTF model (reduction included). unit: s
-    double write_s = 0.0;      ///< time to serialise and write the file. unit: second
+    std::string path;           ///< the file written
+    size_t creatures = 0;       ///< creature instances
+    size_t frames = 0;          ///< recorded frames
+    double seconds = 0.0;       ///< time from the first to the last frame. unit: second
+    size_t nodes = 0;           ///< glTF nodes
+    size_t joints = 0;          ///< skin joints, summed over the skins
+    size_t channels = 0;        ///< animation channels
+    size_t keys = 0;            ///< keyframes written, summed over the channels
+    size_t keys_unreduced = 0;  ///< keyframes before reduction
+    size_t bytes = 0;           ///< file size. unit: byte
+    double build_s = 0.0;       ///< time to build the glTF model (reduction included). unit: s
+    double write_s = 0.0;       ///< time to serialise and write the file. unit: second
 };
 
 class Recorder {

@@ -46,8 +46,8 @@ struct RigLegMap {
 };
 
 struct RigMap {
-    std::string name;  ///< creature name; empty: the rig file's stem
-    std::string body;  ///< the body bone: tarsus's body (one segment)
+    std::string name;             ///< creature name; empty: the rig file's stem
+    std::string body;             ///< the body bone: tarsus's body (one segment)
     std::vector<RigLegMap> legs;  ///< at least one
     /// The rig's up and front in its scene space (glTF: +Y up, the front faces +Z).
     /// Unit vectors, not parallel. default +Y, +Z
