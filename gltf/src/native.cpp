@@ -7,7 +7,7 @@
 
 namespace tarsus::gltf {
 
-const char* boneName(size_t k, size_t n) {
+const char* legBoneName(size_t k, size_t n) {
     // Arthropod leg segments from the body out; fewer segments drop the small ones.
     static const char* const k2[] = {"femur", "tibia"};
     static const char* const k3[] = {"coxa", "femur", "tibia"};
@@ -80,7 +80,7 @@ public:
             nodes_.push_back(hip);
             for (size_t k = 0; k < nb; ++k) {
                 SkelNode bone;
-                bone.name = leg_name + "/" + boneName(k, nb);
+                bone.name = leg_name + "/" + legBoneName(k, nb);
                 bone.parent = int(nodes_.size() - 1);
                 bone.t = k == 0 ? vec3(0.0f) : vec3(0.0f, leg.segments[k - 1].length_m, 0.0f);
                 bone.r = glm::normalize(glm::conjugate(k == 0 ? lf : frames[k - 1]) * frames[k]);

@@ -12,9 +12,6 @@ namespace tarsus::gltf {
 
 std::shared_ptr<const CreatureTemplate> makeNativeTemplate(const loco::CreatureDesc& desc);
 
-/// Name of bone k of a leg with n bones (2..6): "coxa", "femur", "tibia"...
-const char* boneName(size_t k, size_t n);
-
 /// A glTF material from a creature colour (0xAABBGGRR, sRGB): linear baseColorFactor.
 int addColorMaterial(GlbBuilder& b, const std::string& name, uint32_t rgba);
 

@@ -109,6 +109,20 @@ tinygltf::Primitive staticPrimitive(GlbBuilder& b, const world::TriangleMesh& m,
     return p;
 }
 
+// A node drawing `m` in one colour; returns its index.
+int addMeshNode(GlbBuilder& b, const std::string& name, const world::TriangleMesh& m,
+                uint32_t rgba) {
+    tinygltf::Mesh mesh;
+    mesh.name = name;
+    mesh.primitives.push_back(staticPrimitive(b, m, addColorMaterial(b, name, rgba)));
+    b.model.meshes.push_back(mesh);
+    tinygltf::Node node;
+    node.name = name;
+    node.mesh = int(b.model.meshes.size() - 1);
+    b.model.nodes.push_back(node);
+    return int(b.model.nodes.size() - 1);
+}
+
 }  // namespace
 
 struct Recorder::Impl {
@@ -385,29 +399,11 @@ Result<ExportStats> Recorder::Impl::write() {
     const float tol_m = settings.tolerance_mm > 0.0f ? settings.tolerance_mm * 1e-3f : 0.0f;
     const bool reduce = tol_m > 0.0f;
 
-    for (const StaticMesh& s : statics) {
-        tinygltf::Mesh mesh;
-        mesh.name = s.name;
-        mesh.primitives.push_back(staticPrimitive(b, s.mesh, addColorMaterial(b, s.name, s.rgba)));
-        b.model.meshes.push_back(mesh);
-        tinygltf::Node node;
-        node.name = s.name;
-        node.mesh = int(b.model.meshes.size() - 1);
-        b.model.nodes.push_back(node);
-        roots.push_back(int(b.model.nodes.size() - 1));
-    }
+    for (const StaticMesh& s : statics) roots.push_back(addMeshNode(b, s.name, s.mesh, s.rgba));
     for (const ObstacleTrack& o : obstacles) {
         if (!o.placed) continue;
-        tinygltf::Mesh mesh;
-        mesh.name = o.name;
-        mesh.primitives.push_back(staticPrimitive(b, o.mesh, addColorMaterial(b, o.name, o.rgba)));
-        b.model.meshes.push_back(mesh);
-        tinygltf::Node node;
-        node.name = o.name;
-        node.mesh = int(b.model.meshes.size() - 1);
-        setNodeTrs(node, o.t.first, o.r.first, o.scale);
-        b.model.nodes.push_back(node);
-        const int idx = int(b.model.nodes.size() - 1);
+        const int idx = addMeshNode(b, o.name, o.mesh, o.rgba);
+        setNodeTrs(b.model.nodes[size_t(idx)], o.t.first, o.r.first, o.scale);
         roots.push_back(idx);
         if (o.moves && (o.t.varying() || o.r.varying())) {
             float radius = 0.0f;

@@ -23,16 +23,6 @@ using namespace tarsus;
 using namespace tarsus::gltf;
 using namespace tarsus::gltf::test;
 
-const char* boneNames(size_t k, size_t n) {
-    static const char* const k2[] = {"femur", "tibia"};
-    static const char* const k3[] = {"coxa", "femur", "tibia"};
-    static const char* const k4[] = {"coxa", "femur", "tibia", "tarsus"};
-    static const char* const k5[] = {"coxa", "trochanter", "femur", "tibia", "tarsus"};
-    static const char* const k6[] = {"coxa", "trochanter", "femur", "patella", "tibia", "tarsus"};
-    static const char* const* const all[] = {k2, k3, k4, k5, k6};
-    return all[n - 2][k];
-}
-
 // The GLB's JSON chunk, to count what the file says it holds.
 nlohmann::json glbJson(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -65,9 +55,9 @@ float maxJointError(const AssimpFile& af, const Walk& w,
                 const size_t nb = j.size() - 1;
                 worst = std::max(worst, glm::length(af.position(leg, w.times_s[f]) - j[0]));
                 for (size_t k = 0; k < nb; ++k)
-                    worst = std::max(
-                        worst, glm::length(af.position(leg + "/" + boneNames(k, nb), w.times_s[f]) -
-                                           j[k]));
+                    worst = std::max(worst, glm::length(af.position(leg + "/" + legBoneName(k, nb),
+                                                                    w.times_s[f]) -
+                                                        j[k]));
                 worst =
                     std::max(worst, glm::length(af.position(leg + "/foot", w.times_s[f]) - j[nb]));
             }

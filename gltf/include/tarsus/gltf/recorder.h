@@ -70,6 +70,12 @@ struct ExportStats {
     double write_s = 0.0;       ///< time to serialise and write the file. unit: second
 };
 
+/// Name of bone k (0 at the hip) of a leg with n bones (2..6) in exported files:
+/// "femur", "tibia" (2); "coxa", "femur", "tibia" (3); with "tarsus" (4); "coxa",
+/// "trochanter", "femur", "tibia", "tarsus" (5); "coxa", "trochanter", "femur",
+/// "patella", "tibia", "tarsus" (6). "bone" out of range.
+const char* legBoneName(size_t k, size_t n);
+
 class Recorder {
 public:
     explicit Recorder(ExportSettings settings = {});
