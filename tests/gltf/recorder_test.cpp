@@ -92,6 +92,7 @@ TEST_CASE("Recorder writes walks that the Khronos validator and assimp read back
             const Validation v = khronosValidate(path);
             INFO(v.text);
             CHECK(v.errors == 0);
+            CHECK(v.warnings == 0);
             CHECK(v.animations == 1);
             CHECK(v.skins);
             const AssimpFile af(path);
@@ -121,6 +122,7 @@ TEST_CASE("Recorder writes walks that the Khronos validator and assimp read back
             const Validation v = khronosValidate(path);
             INFO(v.text);
             CHECK(v.errors == 0);
+            CHECK(v.warnings == 0);
             const AssimpFile af(path);
             const float err = maxJointError(af, w, descs, 1);
             INFO("max joint error " << err * 1e3f << " mm, tolerance " << tol_mm << " mm; keys "
@@ -141,6 +143,7 @@ TEST_CASE("Recorder: .gltf text files, creatures spawned and removed while recor
         const Validation v = khronosValidate(path);
         INFO(v.text);
         CHECK(v.errors == 0);
+        CHECK(v.warnings == 0);
         const AssimpFile af(path);
         CHECK(maxJointError(af, w, {spider}, 5) < 1e-3f);
     }
@@ -169,6 +172,7 @@ TEST_CASE("Recorder: .gltf text files, creatures spawned and removed while recor
         const Validation v = khronosValidate(path);
         INFO(v.text);
         CHECK(v.errors == 0);
+        CHECK(v.warnings == 0);
         const AssimpFile af(path);
         // Scale keys: a from 1 to 0 at its end, b from 0 to 1 at its start.
         const auto sa = af.channels.at("spider_" + std::to_string(*a) + "/body");

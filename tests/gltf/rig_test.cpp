@@ -121,6 +121,7 @@ TEST_CASE("A rig walked by tarsus keeps its feet on tarsus's feet, read back by 
             const Validation v = khronosValidate(out);
             INFO(v.text);
             CHECK(v.errors == 0);
+            CHECK(v.warnings == 0);
             CHECK(v.skins);
             CHECK(v.animations == 1);
             const AssimpFile af(out);

@@ -59,6 +59,7 @@ TEST_CASE("addSceneGeometry writes the terrain and animates the moving obstacles
             const Validation v = khronosValidate(path);
             INFO(v.text);
             CHECK(v.errors == 0);
+            CHECK(v.warnings == 0);
             const AssimpFile af(path);
             REQUIRE(af.nodes.count("terrain") == 1);
             float worst = 0.0f;
