@@ -35,8 +35,8 @@ namespace tarsus::fuzz {
 
 /// The programs fuzz-cli drives, in the order byte 0 selects them (never reorder:
 /// the seed corpus depends on it; append new ones).
-inline constexpr const char* kCliPrograms[] = {"tarsus-terrain", "tarsus-ik-bench",
-                                               "tarsus-bench", "tarsus-demo", "tarsus-sim"};
+inline constexpr const char* kCliPrograms[] = {"tarsus-terrain", "tarsus-ik-bench", "tarsus-bench",
+                                               "tarsus-demo", "tarsus-sim"};
 inline constexpr size_t kCliProgramCount = sizeof(kCliPrograms) / sizeof(kCliPrograms[0]);
 
 inline bool cliHasControl(std::string_view s) { return apps::hasControl(s); }
@@ -119,8 +119,17 @@ inline std::string checkSimOptions(const sim::Options& o) {
     if (o.threads < 0 || o.threads > 4096) return "--threads out of range";
     for (const std::string& c : o.creatures)
         if (c.empty() || cliHasControl(c)) return "--creature: bad name accepted";
-    for (const std::string* s : {&o.scene, &o.terrain, &o.gait, &o.json, &o.record, &o.assets})
+    for (const std::string* s : {&o.scene, &o.terrain, &o.gait, &o.json, &o.record, &o.assets,
+                                 &o.gltf, &o.rig, &o.rig_map})
         if (cliHasControl(*s)) return "control characters accepted in a path or name";
+    if (o.gltf.empty() && (o.gltf_terrain || o.gltf_tolerance_mm != 0.0f || o.gltf_fps != 0.0f))
+        return "--gltf-terrain, --gltf-tolerance-mm or --gltf-fps accepted without --gltf";
+    if (!std::isfinite(o.gltf_tolerance_mm) || o.gltf_tolerance_mm < 0.0f ||
+        o.gltf_tolerance_mm > 1000.0f)
+        return "--gltf-tolerance-mm not finite in [0, 1000]";
+    if (!std::isfinite(o.gltf_fps) || o.gltf_fps < 0.0f || o.gltf_fps > 1000.0f)
+        return "--gltf-fps not finite in [0, 1000]";
+    if (o.rig.empty() && !o.rig_map.empty()) return "--rig-map accepted without --rig";
     return {};
 }
 
@@ -205,7 +214,8 @@ inline std::vector<std::string> cliArgsOf(const uint8_t* data, size_t size) {
     size_t start = 0;
     while (true) {
         const size_t nul = rest.find('\0', start);
-        args.emplace_back(rest.substr(start, nul == std::string_view::npos ? rest.npos : nul - start));
+        args.emplace_back(
+            rest.substr(start, nul == std::string_view::npos ? rest.npos : nul - start));
         if (nul == std::string_view::npos) break;
         start = nul + 1;
     }
