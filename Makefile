@@ -3,7 +3,7 @@
 JOBS ?= $(shell nproc)
 PRESET ?= release
 
-.PHONY: all deps configure build demo test bench sanitize fuzz soak format clean
+.PHONY: all deps configure build demo test bench bench-instructions sanitize fuzz soak format clean
 
 all: build
 
@@ -24,6 +24,10 @@ test: build
 
 bench: build
 	@bash scripts/run-bench.sh build/$(PRESET)
+
+# Instructions and rays per spider-step, in all and per stage (callgrind over tarsus-bench).
+bench-instructions: build
+	@bash scripts/bench-instructions.sh --build build/$(PRESET) $(if $(JSON),--json $(JSON))
 
 sanitize:
 	$(MAKE) test PRESET=asan

@@ -310,7 +310,8 @@ SolveResult solveLegGeneral(const LegModel& model, const FabrikSettings& setting
 }  // namespace detail
 
 SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, const LegGoal& goal,
-                     std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws) {
+                     std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws,
+                     bool general_fallback) {
     const size_t n = model.boneCount();
     if (n == 0 || joints_ws.size() != n + 1 || !detail::finiteGoal(goal) ||
         !detail::isValidSettings(settings) || (!frames_ws.empty() && frames_ws.size() != n) ||
@@ -336,6 +337,12 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
     for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k]);
     io.normal_rs = v3(state.normal_rs);
     detail::solvePlanarLanes(model.planar(), model.shape(), settings, io);
+    if (io.fallback && !general_fallback) {
+        for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
+        state.normal_rs = g3(io.normal_rs);
+        if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
+        return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
+    }
     if (io.fallback) {
         std::copy(warm, warm + n + 1, joints_ws.begin());
         state = warm_state;

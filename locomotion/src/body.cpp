@@ -93,7 +93,8 @@ void resetLegsToRest(Creature& c, const LegArrays& L, const world::GroundQuery& 
         for (uint32_t k = 0; k < l.bone_count; ++k)
             L.frames_ws[l.bone_begin + k] =
                 glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
-        L.prev_hip_ws[i] = L.prev_target_ws[i] = vec3(0.0f);
+        L.prev_target_ws[i] = vec3(0.0f);
+        L.bend[i] = m.ik_legs[i].restState();
         L.solve_error_m[i] = 0.0f;
     }
 }
@@ -241,14 +242,13 @@ const LodProfile& lodProfile(LodLevel level) {
         full.planner = plannerEffortFull();
         LodProfile& reduced = p[size_t(LodLevel::kReduced)];
         reduced.planner = plannerEffortReduced();
-        reduced.feelers = 2;
+        reduced.feeler_period = 2;
         reduced.swing_path_test = false;
         LodProfile& coarse = p[size_t(LodLevel::kCoarse)];
         coarse.planner = plannerEffortCoarse();
         coarse.planner_retry = true;
-        coarse.feelers = 1;
-        coarse.feeler_period = 2;
-        coarse.body_rays = 1;
+        coarse.feeler_period = 4;
+        coarse.body_samples = 1;
         coarse.two_bone = true;
         coarse.ik_iteration_divisor = 2;
         coarse.solve_period = 2;

@@ -177,6 +177,7 @@ void acceptPlan(const LegArrays& L, size_t i, const FootstepPlan& p, float swing
     }
     L.swing_progress[i] = 0.0f;
     L.swing_cycles[i] = swing_cycles;
+    L.plan_version[i] = uint32_t(g.staticVersion());
 }
 
 }  // namespace tarsus::loco

@@ -20,6 +20,7 @@
 #include "tarsus/core/hash.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/ik/chain.h"
+#include "tarsus/ik/leg.h"
 #include "tarsus/locomotion/controller.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
@@ -57,6 +58,9 @@ struct CreatureModel {
     std::vector<ik::JointConstraint> constraints;  ///< every bone
     std::vector<vec3> rest_joints_bs;              ///< every joint (N+1 per leg)
     std::vector<quat> rest_frames_bs;              ///< every bone
+    /// Every leg as the ik leg solver's model (validated once; legs of a shape it does not
+    /// take are kGeneral and keep the general constrained FABRIK).
+    std::vector<ik::LegModel> ik_legs;
     uint32_t joint_count = 0, bone_count = 0, segment_count = 1;
     float leg_span_m = 0.1f;     ///< mean horizontal hip → rest foot. unit: meter
     float turn_radius_m = 0.1f;  ///< mean horizontal body origin → rest foot. unit: meter
@@ -84,9 +88,10 @@ struct LodProfile {
     PlannerEffort planner;          ///< the footstep search
     bool planner_retry = false;     ///< a failed coarse plan retries with the reduced search
     bool legs = true;               ///< legs step, plan and are solved at all
-    int feelers = 3;                ///< avoidance feelers per frame
+    int feelers = 1;                ///< avoidance feelers per frame (they scan the pattern in turn)
     uint32_t feeler_period = 1;     ///< feelers cast every this many frames (staggered)
-    int body_rays = 3;              ///< rays under the body for the pelvis
+    int body_samples = 3;           ///< points under the body's axis the pelvis reads (1..3)
+    int body_rays = 1;              ///< of them cast per frame (the others kept), >= 1
     uint32_t body_ray_period = 1;   ///< cast every this many frames
     bool stance_feet_plane = true;  ///< the pelvis fits the stance feet too
     /// The leg solve: the crowd's solver, or two-bone (FABRIK for other legs) instead of
@@ -126,13 +131,14 @@ enum LegFlag : uint32_t {
     kLegHasHipFloor = 1u << 8,   ///< hip_floor_m holds the last ground-aware solve's floor
     kLegHasClearHip = 1u << 9,   ///< clear_hip_ws holds this stance's last clear hip
     kLegPinned = 1u << 10,       ///< pin_hip_ws holds where the body must keep the hip
-    kLegSolved = 1u << 11,       ///< prev_hip_ws and prev_target_ws hold the last solve
+    kLegSolved = 1u << 11,       ///< prev_target_ws holds the last solve
     kLegSolveDue = 1u << 12,     ///< the legs stage solved the leg this frame
     kLegReached = 1u << 13,      ///< this frame's solve is within tolerance (solve_error_m)
     kLegWantsLift = 1u << 14,    ///< the gait stage wants the leg to lift this frame
     kLegUrgentLift = 1u << 15,   ///< ... now, without a support check (out of reach)
     kLegPlannedNow = 1u << 16,   ///< its swing was planned this frame (no re-check yet)
     kLegTriedLimits = 1u << 17,  ///< this frame's solve was the constrained one
+    kLegGroundKnown = 1u << 18,  ///< probe_ws / probe_clear_m hold a probe that found it clear
 };
 
 /// Solve tolerance of a planted foot (swinging ones take ten times it). unit: meter
@@ -160,7 +166,6 @@ struct LegArrays {
     vec3* target_ls = nullptr;       ///< swing target in its moving geometry's frame
     SwingCurve* curve = nullptr;     ///< current swing trajectory
     vec3* ik_target_ws = nullptr;    ///< this frame's IK target. unit: meter
-    vec3* prev_hip_ws = nullptr;     ///< last solved hip (kLegSolved). unit: meter
     vec3* prev_target_ws = nullptr;  ///< last solved target (kLegSolved). unit: meter
     /// Hip at the last stance solve that kept every joint out of the ground
     /// (kLegHasClearHip). unit: meter
@@ -170,11 +175,20 @@ struct LegArrays {
     /// of it straight), or the leg is blocked. unit: meter
     vec3* pin_hip_ws = nullptr;
     float* solve_error_m = nullptr;  ///< foot to target after this frame's solve. unit: meter
-    vec3* joints_ws = nullptr;       ///< every joint of the creature (LegModel::joint_begin)
-    quat* frames_ws = nullptr;       ///< every bone frame (LegModel::bone_begin)
-    BodyTransform* body = nullptr;   ///< one per body segment
-    vec3* trail_ws = nullptr;        ///< past front-segment positions (ring)
-    vec3* trail_up_ws = nullptr;     ///< their body up
+    /// GroundQuery::staticVersion() when the swing was planned: while it holds, nothing
+    /// static under the swing has changed.
+    uint32_t* plan_version = nullptr;
+    uint8_t* probe_age = nullptr;  ///< frames since the leg's joints were last probed
+    ik::LegState* bend = nullptr;  ///< the leg solver's bend plane (its warm start)
+    /// Per joint (joint rows; interior joints only): where it was at the leg's last probe,
+    /// and how far above its floor it stood then (kLegGroundKnown). unit: meter
+    vec3* probe_ws = nullptr;
+    float* probe_clear_m = nullptr;
+    vec3* joints_ws = nullptr;      ///< every joint of the creature (LegModel::joint_begin)
+    quat* frames_ws = nullptr;      ///< every bone frame (LegModel::bone_begin)
+    BodyTransform* body = nullptr;  ///< one per body segment
+    vec3* trail_ws = nullptr;       ///< past front-segment positions (ring)
+    vec3* trail_up_ws = nullptr;    ///< their body up
 };
 
 // ---------------------------------------------------------------------------------------
@@ -201,6 +215,11 @@ struct Creature {
     uint32_t trail_head = 0, trail_count = 0;
     vec3 steering_ws{0.0f};
     AvoidanceState avoid;
+    // The ground under the body's axis, sampled in turn by the pelvis (stage_pelvis.cpp):
+    // heights along up and normals; bit k of body_ground_valid says sample k is known.
+    std::array<float, 3> body_ground_h{};
+    std::array<vec3, 3> body_ground_n{};
+    uint8_t body_ground_valid = 0, body_ground_next = 0;
     uint64_t steps = 0, failures = 0;
     // Derived once per frame by the gait stage, read by the later stages.
     GaitParams gait;              ///< the blended gait parameters of this frame
@@ -221,11 +240,15 @@ struct CrowdTables {
     std::vector<float> offset_from, offset_to, stance_cycles, swing_progress, swing_cycles,
         retry_cycles, hip_floor_m, solve_error_m;
     std::vector<uint32_t> planted_geom, target_geom;
-    std::vector<vec3> planted_ws, planted_ls, target_ls, ik_target_ws, prev_hip_ws, prev_target_ws,
-        clear_hip_ws, pin_hip_ws;
+    std::vector<uint32_t> plan_version;
+    std::vector<uint8_t> probe_age;
+    std::vector<ik::LegState> bend;
+    std::vector<vec3> planted_ws, planted_ls, target_ls, ik_target_ws, prev_target_ws, clear_hip_ws,
+        pin_hip_ws;
     std::vector<SwingCurve> curve;
     // One row per joint, bone, body segment and trail sample.
-    std::vector<vec3> joints_ws;
+    std::vector<vec3> joints_ws, probe_ws;
+    std::vector<float> probe_clear_m;
     std::vector<quat> frames_ws;
     std::vector<BodyTransform> body;
     std::vector<vec3> trail_ws, trail_up_ws;

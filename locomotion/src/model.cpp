@@ -3,6 +3,7 @@
 // avoidance, separation and the pelvis).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "frame.h"
@@ -13,7 +14,8 @@ size_t CreatureModel::bytes() const {
     size_t b = sizeof(CreatureModel) + legs.capacity() * sizeof(LegModel) +
                lengths_m.capacity() * sizeof(float) + radii_m.capacity() * sizeof(float) +
                constraints.capacity() * sizeof(ik::JointConstraint) +
-               rest_joints_bs.capacity() * sizeof(vec3) + rest_frames_bs.capacity() * sizeof(quat);
+               rest_joints_bs.capacity() * sizeof(vec3) + rest_frames_bs.capacity() * sizeof(quat) +
+               ik_legs.capacity() * sizeof(ik::LegModel);
     for (const LegDesc& l : desc.legs)
         b += sizeof(LegDesc) + l.segments.capacity() * sizeof(SegmentDesc);
     b += desc.body.parts.capacity() * sizeof(BodyPartDesc);
@@ -65,6 +67,17 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
         legConstraints(
             l, rf,
             std::span<ik::JointConstraint>(m->constraints.data() + lm.bone_begin, lm.bone_count));
+        // The leg as the ik leg solver sees it: bone 0 relative to the leg frame (the root
+        // frame of the leg's chain).
+        std::array<quat, kMaxSegmentsPerLeg> locals;
+        ik::localRotations(rf, lm.leg_frame_bs, std::span<quat>(locals.data(), lm.bone_count));
+        ik::LegModelDesc ld;
+        ld.lengths_m = std::span<const float>(m->lengths_m.data() + lm.bone_begin, lm.bone_count);
+        ld.constraints = std::span<const ik::JointConstraint>(m->constraints.data() + lm.bone_begin,
+                                                              lm.bone_count);
+        ld.rest_local_ls = std::span<const quat>(locals.data(), lm.bone_count);
+        auto leg_model = ik::buildLegModel(ld);
+        m->ik_legs.push_back(leg_model.ok() ? *leg_model : ik::LegModel{});
         // Rest feet are in their own segment's body space: the radius is one segment's
         // footprint, whatever the body's length (subtracting the segment's offset along
         // the body made a 17-segment centipede's 0.49 m).

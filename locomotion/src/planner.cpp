@@ -21,12 +21,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace tarsus::loco {
 namespace {
 
 constexpr int kMaxCandidates = 1 + 4 * 12 + 16;  // rings x sectors cap, plus fallback
-constexpr int kCurveSamples = 8;
+// The swing arc is tested as a polyline of this many segments (capsules of 5 rays each, the
+// first one its axis only): a cubic arc is within 3% of its height of six chords. (Five
+// sagged enough under the arc at stair edges to refuse a harvestman's steps up a flight.)
+constexpr int kCurveSamples = 6;
 // An arc may take the foot up to this fraction of the reach from the moving hip.
 constexpr float kArcReach = 0.98f;
 // What an arc beyond that adds to its couple's cost (a footprint's costs are distances to
@@ -44,6 +48,7 @@ struct Candidate {
     vec3 n_ws;
     uint32_t geom;
     float cost;
+    bool tested = false;  ///< its trajectories were tested (or it was filtered out)
 };
 
 }  // namespace
@@ -101,8 +106,9 @@ namespace {
 bool arcInReach(const SwingCurve& c, const vec3& hip0, const vec3& hip1, float reach) {
     if (!isFinite(hip0)) return true;
     const float bound = kArcReach * reach;
-    for (int i = 1; i < 2 * kCurveSamples; ++i) {
-        const float t = float(i) / float(2 * kCurveSamples);
+    constexpr int kSamples = 16;  // no rays: as many as it takes
+    for (int i = 1; i < kSamples; ++i) {
+        const float t = float(i) / float(kSamples);
         const vec3 hip = hip0 + (hip1 - hip0) * t;
         if (glm::length(c.at(smoothstep01(t)) - hip) > bound) return false;
     }
@@ -217,22 +223,29 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
     vec3 points[kMaxCandidates];
     Candidate valid[kMaxCandidates];
 
-    auto runSearch = [&](int pass) -> int {
+    const PlannerEffort& e = r.effort;
+    const int sectors = std::clamp(e.sectors, 1, 12);
+    auto ringStep = [&](int pass) { return (pass == 0 ? 0.14f : 0.28f) * span; };
+    auto ringCount = [&](int pass) {
+        return std::clamp(pass == 0 ? e.rings : std::max(2, e.rings), 0, 4);
+    };
+    // Casts the candidates of rings [ring_lo, ring_hi] (ring 0: the nominal footprint; the
+    // widened pass adds shorter steps with its last ring) and adds the valid ones to the
+    // first nv of `valid`, which stay sorted by cost. Returns the new count.
+    auto runSearch = [&](int pass, int ring_lo, int ring_hi, int nv) -> int {
         // Sample points in the plane.
         int n = 0;
-        const PlannerEffort& e = r.effort;
-        const float ring_step = (pass == 0 ? 0.14f : 0.28f) * span;
-        const int rings = std::clamp(pass == 0 ? e.rings : std::max(2, e.rings), 0, 4);
-        const int sectors = std::clamp(e.sectors, 1, 12);
-        points[n++] = r.nominal_ws;
-        for (int k = 1; k <= rings; ++k)
+        const float ring_step = ringStep(pass);
+        const int rings = ringCount(pass);
+        if (ring_lo == 0) points[n++] = r.nominal_ws;
+        for (int k = std::max(1, ring_lo); k <= std::min(rings, ring_hi); ++k)
             for (int s = 0; s < sectors && n < kMaxCandidates; ++s) {
                 const float a =
                     kTwoPi * (float(s) + r.sector_phase + 0.5f * float(k & 1)) / float(sectors);
                 points[n++] =
                     r.nominal_ws + (e1 * std::cos(a) + e2 * std::sin(a)) * (ring_step * float(k));
             }
-        if (pass == 1) {
+        if (pass == 1 && ring_hi >= rings) {
             // Shorter steps: toward the current foot.
             const vec3 back = projectOnPlane(r.start_ws - r.nominal_ws, up);
             for (float f : {0.35f, 0.6f, 0.85f})
@@ -247,7 +260,6 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
         ground.raycastBatch(std::span<const world::Ray>(rays, size_t(n)),
                             std::span<world::RayHit>(hits, size_t(n)));
         plan.rays += uint32_t(n);
-        int nv = 0;
         for (int i = 0; i < n; ++i) {
             const world::RayHit& h = hits[i];
             auto reject = [&](uint16_t& counter) {
@@ -315,28 +327,31 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
         return nv;
     };
 
+    // The search for the best couple keeps its state across rings: the best cost so far,
+    // and how many footprints had their trajectories tested or were filtered out.
+    float best = std::numeric_limits<float>::infinity();
+    bool found = false;
+    int trajectories = 0, filtered = 0;
     auto chooseTrajectory = [&](int nv) -> bool {
-        const PlannerEffort& e = r.effort;
         const int heights = std::clamp(e.heights, 1, 3);
         static constexpr float kHeights[3] = {1.0f, 1.75f, 2.5f};
-        float best = 1e30f;
-        bool found = false;
         // The shin and knee tests are cheap filters: footprints they refuse do not count
         // toward the footprints whose trajectories are tested (near a wall they refused
         // all of the best four and the step failed), up to kMaxFiltered of them.
         constexpr int kMaxFiltered = 12;
         const int tested = std::max(1, e.footprints_tested);
-        int trajectories = 0, filtered = 0;
         for (int i = 0; i < nv && trajectories < tested && filtered < kMaxFiltered; ++i) {
-            const Candidate& c = valid[i];
+            Candidate& c = valid[i];
             if (c.cost >= best) break;  // costs only grow from here
+            if (c.tested) continue;     // in an earlier ring's round
+            c.tested = true;
             if (!e.trajectory_tests) {
                 plan.curve = makeSwingCurve(r.start_ws, c.p_ws, up, r.step_height_m, vec3(0.0f));
                 plan.footprint_ws = c.p_ws;
                 plan.normal_ws = c.n_ws;
                 plan.geometry_id = c.geom;
-                plan.score = c.cost;
-                return true;
+                plan.score = best = c.cost;
+                return found = true;
             }
             if (r.shin_length_m > 0.0f) {
                 const vec3 to_hip = safeNormalize(r.hip_touchdown_ws - c.p_ws, up);
@@ -410,11 +425,22 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
         return found;
     };
 
-    int nv = runSearch(0);
-    bool ok = nv > 0 && chooseTrajectory(nv);
+    // Ring by ring: every candidate of ring k is k ring steps from the nominal footprint,
+    // so its cost is at least 0.14 k (the distance term alone); once the best couple costs
+    // no more than that, no candidate of ring k or beyond can beat it and the search stops.
+    // On even ground that is after the nominal footprint: one ray instead of a ring batch.
+    int nv = 0;
+    for (int k = 0; k <= ringCount(0); ++k) {
+        nv = runSearch(0, k, k, nv);
+        chooseTrajectory(nv);
+        if (found && best <= ringStep(0) / span * float(k + 1)) break;
+    }
+    bool ok = found;
     plan.outcome = PlanOutcome::kNominal;
     if (!ok) {
-        nv = runSearch(1);
+        best = std::numeric_limits<float>::infinity();
+        trajectories = filtered = 0;
+        nv = runSearch(1, 0, ringCount(1), 0);
         ok = nv > 0 && chooseTrajectory(nv);
         plan.outcome = PlanOutcome::kWidened;
     }

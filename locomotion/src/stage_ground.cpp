@@ -27,6 +27,10 @@ constexpr float kSwingLiftSlack = 0.25f;
 // from the foot (an ant's knee on a boulder's shoulder, pushed out each frame until the
 // leg ran out of bend, then left 17 mm inside).
 constexpr float kPinRoom = 0.97f;
+// A leg clear of the ground is probed again after at most this many frames...
+constexpr uint8_t kMaxProbeAge = 8;
+// ... or once one of its interior joints has moved by this fraction of the reach.
+constexpr float kProbeTravel = 0.05f;
 // No floor under a joint: a half-space every point is in.
 constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
 
@@ -82,7 +86,7 @@ void pinLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
 // effector's distance to the target afterwards.
 float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
               const vec3& target, const world::GroundQuery& g, float tolerance_m, uint64_t* rays,
-              const StageContext& ctx) {
+              const StageContext& ctx, float* clearance_m, bool* cleared) {
     const CreatureModel& m = *c.model;
     const LegModel& l = m.legs[i];
     const vec3 up = c.ctrl.up_ws;
@@ -96,6 +100,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
     world::RayHit h[6];
     float err = glm::length(ch.joints_ws[nb] - target);
     L.flags[i] &= ~kLegBlocked;
+    *cleared = false;
     // The least buried pose probed so far (deepest joint below the ground straight above
     // it): a push can move a joint sideways under higher ground (a crab's coxa pushed
     // along a boulder's flank ended 14 mm deeper), and a leg that stays blocked keeps the
@@ -149,7 +154,16 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             best_depth = depth_now;
             best.save(ch);
         }
-        if (!lift) break;
+        if (!lift) {
+            // Every joint is out: how far each stands above its floor (no floor within
+            // the probe: as far as the probe looked below it).
+            for (size_t k = 1; k < nb; ++k)
+                clearance_m[k] = ground[k].w > kNoFloor
+                                     ? glm::dot(ch.joints_ws[k], vec3(ground[k])) - ground[k].w
+                                     : below;
+            *cleared = true;
+            break;
+        }
         if (round == 3) {
             // Still under after three pushes: ask for an early step.
             L.flags[i] |= kLegBlocked;
@@ -304,6 +318,23 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
     return err;
 }
 
+// May leg i skip this frame's probes? It was clear at its last probe (every interior joint
+// above its floor by clearance_k), that probe is recent (kMaxProbeAge frames), and no
+// interior joint has moved since by more than half its clearance, nor by more than
+// kProbeTravel of the reach: a joint high above flat ground is probed a few times a
+// second, one near the ground (or a leg that had to be lifted) every frame.
+bool groundStillClear(const Creature& c, const LegArrays& L, size_t i) {
+    if (!(L.flags[i] & kLegGroundKnown) || L.probe_age[i] >= kMaxProbeAge) return false;
+    const LegModel& l = c.model->legs[i];
+    const float cap = kProbeTravel * l.reach_m;
+    for (size_t k = 1; k < l.bone_count; ++k) {
+        const uint32_t j = l.joint_begin + uint32_t(k);
+        const float allowed = std::min(0.5f * L.probe_clear_m[j], cap);
+        if (!(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed)) return false;
+    }
+    return true;
+}
+
 void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     const LodProfile& lod = lodProfile(c.lod);
@@ -314,11 +345,31 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         const LegModel& l = m.legs[i];
         const ik::ChainView ch = legChain(c, L, i);
         if (f & kLegSolveDue) {
-            if (lod.ground_contact) {
+            if (lod.ground_contact && groundStillClear(c, L, i)) {
+                // Clear at the last probe, and no joint has moved far enough since to reach
+                // the ground: nothing to probe, nothing to lift, nothing pressed.
+                ++L.probe_age[i];
+                f &= ~kLegBlocked;
+                vec4 none[kMaxSegmentsPerLeg + 1];
+                std::fill_n(none, l.bone_count + 1, vec4(c.ctrl.up_ws, kNoFloor));
+                pinLeg(c, L, i, ch, none);
+            } else if (lod.ground_contact) {
                 const float tol = (f & kLegSwing) ? 10.0f * kIkTolerance : kIkTolerance;
-                const float err =
-                    liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays, ctx);
+                float clearance[kMaxSegmentsPerLeg + 1];
+                bool cleared = false;
+                const float err = liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays,
+                                          ctx, clearance, &cleared);
                 if (err > tol) f &= ~kLegReached;
+                if (cleared) {
+                    for (size_t k = 1; k < l.bone_count; ++k) {
+                        L.probe_ws[l.joint_begin + k] = ch.joints_ws[k];
+                        L.probe_clear_m[l.joint_begin + k] = clearance[k];
+                    }
+                    L.probe_age[i] = 0;
+                    f |= kLegGroundKnown;
+                } else {
+                    f &= ~kLegGroundKnown;
+                }
             }
             if (f & kLegReached)
                 f |= kLegIkConverged;

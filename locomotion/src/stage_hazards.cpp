@@ -15,6 +15,9 @@ namespace {
 // this many of its swing durations: it rises slowly at first (ease-in), so a foot that
 // lifted with 0.6 of a swing to spare still had its shin hit.
 constexpr float kHazardLead = 1.0f;
+// A foot off the platform a riding body carries away lifts beyond this fraction of its
+// reach (the pelvis keeps other planted feet within 0.985 of it).
+constexpr float kRideLiftReach = 0.98f;
 
 void liftNow(const Creature& c, const LegArrays& L, size_t i) {
     L.flags[i] |= kLegLiftRequest;
@@ -59,11 +62,13 @@ void hazardsOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         for (uint32_t k = 0; k < c.trail_count; ++k) L.trail_ws[k] += d;
         c.riding = glm::dot(d, d) > 0.0f;
     }
-    // Feet off the platform that the ride took out of reach lift now.
+    // Feet off the platform that the ride took (nearly) out of reach lift now: the pelvis
+    // does not pull a riding body back toward them, so a foot beyond its reach bound
+    // would slide (a crab's foot left at 1.015 of its reach slid 2.5 mm).
     for (size_t i = 0; i < n && c.riding; ++i) {
         const LegModel& l = m.legs[i];
         if ((L.flags[i] & (kLegSwing | kLegLiftRequest | kLegPlantedMoving)) ||
-            glm::length(L.planted_ws[i] - hipOf(l, L)) <= l.reach_m)
+            glm::length(L.planted_ws[i] - hipOf(l, L)) <= kRideLiftReach * l.reach_m)
             continue;
         liftNow(c, L, i);
     }

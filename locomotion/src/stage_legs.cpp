@@ -63,7 +63,22 @@ void legsOf(Creature& c, const LegArrays& L, uint32_t first_leg, const StageCont
             ik::FabrikSettings leg_fs = fs;
             if (f & kLegSwing) leg_fs.tolerance_m *= 10.0f;
             scratch.warm[c.leg_begin + i - first_leg].save(ch);
-            const ik::SolveResult r = solveLegOnce(leg_kind, leg_fs, ch, target);
+            // Legs of the shape creatures have (a hip, then parallel hinges) are solved in
+            // their bend plane, within their limits; other legs by the general FABRIK.
+            ik::SolveResult r;
+            if (leg_kind == LegSolve::kConstrained && m.ik_legs[i].isPlanar()) {
+                ik::LegGoal goal;
+                goal.hip_ws = hip;
+                goal.root_frame_ws = ch.root_frame_ws;
+                goal.target_ws = target;
+                goal.pole_ws = ch.pole_ws;
+                // (A hip limit the plane cannot keep goes to the recovery ladder, not to the
+                // general constrained solve: it rarely does better, at ten times the cost.)
+                r = ik::solveLeg(m.ik_legs[i], leg_fs, goal, ch.joints_ws, L.bend[i], ch.frames_ws,
+                                 false);
+            } else {
+                r = solveLegOnce(leg_kind, leg_fs, ch, target);
+            }
             f |= kLegSolveDue;
             if (leg_kind == LegSolve::kConstrained)
                 f |= kLegTriedLimits;
@@ -78,7 +93,6 @@ void legsOf(Creature& c, const LegArrays& L, uint32_t first_leg, const StageCont
             }
             L.solve_error_m[i] = r.error_m;
         }
-        L.prev_hip_ws[i] = hip;
         L.prev_target_ws[i] = target;
         f |= kLegSolved;
     }

@@ -2,7 +2,8 @@
 // (IK error, overextension, stance slide) and a deterministic sample of penetration
 // probes: the joints of one leg in kPenetrationStride each frame, legs staggered, so that
 // every joint of a creature at full or reduced detail is probed every kPenetrationStride
-// frames. A probe finds the surface straight above a joint; a joint under it that is not
+// frames (about 4 Hz at 60 Hz: a joint that stays inside for a quarter of a second is
+// seen). A probe finds the surface straight above a joint; a joint under it that is not
 // under an overhang counts its shortest way out.
 
 #include "frame.h"
@@ -10,7 +11,7 @@
 namespace tarsus::loco {
 namespace {
 
-constexpr uint32_t kPenetrationStride = 4;
+constexpr uint32_t kPenetrationStride = 16;
 
 void metricsOf(const Creature& c, const LegArrays& L, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
@@ -28,8 +29,9 @@ void metricsOf(const Creature& c, const LegArrays& L, const StageContext& ctx) {
         const vec3 target = L.ik_target_ws[i];
         mb.ikError(double(glm::length(joints[nb] - target)) * 1e3);
         if (glm::length(target - hipOf(l, L)) > l.reach_m) ++mb.overextension;
-        if (!(L.flags[i] & kLegSwing))
+        if (!(L.flags[i] & kLegSwing)) {
             mb.stanceSlide(double(glm::length(joints[nb] - L.planted_ws[i])) * 1e3);
+        }
         if (!lod.quality_probes || (c.frame + uint32_t(i)) % kPenetrationStride != 0) continue;
         const float above = probeAbove(l);
         for (size_t k = 1; k <= nb; ++k) {

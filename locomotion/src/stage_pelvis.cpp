@@ -32,31 +32,36 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     const float probe = std::max(std::min(0.5f, 20.0f * m.desc.body.standing_height_m),
                                  3.0f * m.desc.body.standing_height_m);
     uint64_t rays = 0;
+    const int samples = std::clamp(lod.body_samples, 1, 3);
     if (c.frame % lod.body_ray_period == 0) {
+        // The ground under the body's axis (the centre, and half the front segment's
+        // length ahead and behind): lod.body_rays of the samples are cast this frame, in
+        // turn, and the others kept from the frames before (the body moves a few mm a
+        // frame; the pelvis's spring smooths far more than that).
         const float offs[3] = {0.0f, m.half_length_m, -m.half_length_m};
-        const int count = std::clamp(lod.body_rays, 1, 3);
         const vec3 base = c.ctrl.root_ws + up * c.pelvis.height_m;
-        // The rays under the body (parallel and close together), as one packet; a single
-        // ray goes alone (a packet costs more than one incoherent or lone ray).
-        world::Ray body_rays[3];
-        world::RayHit body_hits[3];
-        for (int k = 0; k < count; ++k) {
-            body_rays[k].origin_ws = base + fwd * offs[k] + up * (probe * 0.5f);
-            body_rays[k].direction_ws = -up;
-            body_rays[k].t_max_m = probe * 0.5f + probe + c.pelvis.height_m;
-        }
-        if (count > 1)
-            g.raycastBatch(std::span<const world::Ray>(body_rays, size_t(count)),
-                           std::span<world::RayHit>(body_hits, size_t(count)));
-        else
-            body_hits[0] = g.raycast(body_rays[0]);
-        rays += uint64_t(count);
-        for (int k = 0; k < count; ++k) {
-            const world::RayHit& h = body_hits[k];
-            if (h.hit && h.tag == world::SurfaceTag::kWalkable) {
-                heights[nh++] = glm::dot(h.point_ws - c.ctrl.root_ws, up);
-                normal += h.normal_ws;
+        for (int r = 0; r < std::min(lod.body_rays, samples); ++r) {
+            const int k = c.body_ground_next % samples;
+            c.body_ground_next = uint8_t((k + 1) % samples);
+            world::Ray ray;
+            ray.origin_ws = base + fwd * offs[k] + up * (probe * 0.5f);
+            ray.direction_ws = -up;
+            ray.t_max_m = probe * 0.5f + probe + c.pelvis.height_m;
+            const world::RayHit h = g.raycast(ray);
+            ++rays;
+            if (h.hit && h.tag == world::SurfaceTag::kWalkable && isFinite(h.point_ws)) {
+                c.body_ground_h[k] = glm::dot(h.point_ws, up);
+                c.body_ground_n[k] = h.normal_ws;
+                c.body_ground_valid |= uint8_t(1u << k);
+            } else {
+                c.body_ground_valid &= uint8_t(~(1u << k));
             }
+        }
+        const float root_h = glm::dot(c.ctrl.root_ws, up);
+        for (int k = 0; k < samples; ++k) {
+            if (!(c.body_ground_valid & (1u << k))) continue;
+            heights[nh++] = c.body_ground_h[k] - root_h;
+            normal += c.body_ground_n[k];
         }
     }
     std::vector<vec3>& feet = ctx.scratch->feet3;

@@ -4,6 +4,8 @@
 // can no longer be used: carried off by its moving platform, about to be run over by a
 // forbidden moving obstacle, left out of reach by the body, or no longer walkable ground
 // where it was (one ray; the rest of the arc is tested for clearance every 8th frame).
+// The planner found the target and the arc clear of the static world: those rays are
+// cast only when moving geometry could reach the swing, or static geometry was added.
 
 #include <algorithm>
 
@@ -16,6 +18,27 @@ namespace {
 // is re-planned.
 constexpr float kCarriedAwayReach = 1.2f;
 
+// Could moving geometry reach the rest of leg i's swing before it ends? A bounding
+// sphere of the curve's control points against each hazard's bounding sphere, moved at
+// its speed there for the time left (and a frame). No rays.
+bool movingGeometryNear(const Creature& c, const LegArrays& L, size_t i,
+                        std::span<const world::MovingHazard> hazards, float left_s, float dt_s) {
+    if (hazards.empty()) return false;
+    const SwingCurve& k = L.curve[i];
+    const vec3 c1 = k.start_ws + k.up_ws * k.lift1_m + k.detour_ws;
+    const vec3 c2 = k.target_ws + k.up_ws * k.lift2_m + k.detour_ws;
+    const vec3 centre = 0.25f * (k.start_ws + c1 + c2 + k.target_ws);
+    const float radius = std::max({glm::length(k.start_ws - centre), glm::length(c1 - centre),
+                                   glm::length(c2 - centre), glm::length(k.target_ws - centre)}) +
+                         c.model->legs[i].foot_radius_m;
+    for (const world::MovingHazard& h : hazards) {
+        const float speed = glm::length(h.pointVelocity(centre));
+        const float reach = speed * (left_s + dt_s) + h.radius_m + radius;
+        if (!(glm::length(h.center_ws - centre) > reach)) return true;
+    }
+    return false;
+}
+
 // Can leg i's swing go on as planned?
 bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carried_away,
                       float target_ext, const StageContext& ctx) {
@@ -26,7 +49,12 @@ bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carr
     if (carried_away) return false;
     const std::span<const world::MovingHazard> hazards = g.movingHazards();
     const float left_s = swingTimeLeft(c, L, i);
-    if (!hazards.empty()) {
+    // Only moving geometry, or static geometry added since the plan, can make a target or
+    // an arc that the planner found clear unusable: the ray checks run only then.
+    const bool moving_near =
+        (L.flags[i] & kLegTargetMoving) || movingGeometryNear(c, L, i, hazards, left_s, ctx.dt_s);
+    const bool world_changed = L.plan_version[i] != uint32_t(g.staticVersion());
+    if (moving_near) {
         // A target a forbidden moving obstacle will run over before this foot has stood
         // on it for half a stance is re-planned too.
         uint32_t r = 0;
@@ -49,6 +77,7 @@ bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carr
         glm::length(L.curve[i].target_ws - (hip + c.ctrl.velocity_ws * left_s)) / l.reach_m;
     const bool reachable = c.walking ? td_ext <= 0.98f : target_ext <= 0.95f;
     if (!reachable) return false;
+    if (!moving_near && !world_changed) return true;
     const bool test_path = lod.swing_path_test && ctx.settings->trajectory_tests &&
                            ((c.frame + uint32_t(i)) & 7u) == 0;
     uint32_t r = 0;
@@ -56,6 +85,10 @@ bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carr
         swingStillValid(g, L.curve[i], smoothstep01(L.swing_progress[i]), L.target_geom[i],
                         l.clearance_radius_m, m.desc.limits.max_slope_rad, test_path, &r);
     ctx.countRays(r);
+    // (The arc is re-tested only every 8th frame: the new geometry counts as seen once it
+    // has been.)
+    if (ok && world_changed && (test_path || !lod.swing_path_test))
+        L.plan_version[i] = uint32_t(g.staticVersion());
     return ok;
 }
 

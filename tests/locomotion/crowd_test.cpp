@@ -8,8 +8,8 @@
 #include <cmath>
 #include <vector>
 
-#include "tarsus/core/rng.h"
 #include "frame.h"
+#include "tarsus/core/rng.h"
 #include "tarsus/locomotion/gait.h"
 #include "tarsus/world/analytic_ground.h"
 #include "test_creatures.h"
@@ -525,7 +525,10 @@ TEST_CASE("Crowd carries feet on a moving platform", "[locomotion][crowd][planne
 }
 
 TEST_CASE("Crowd level of detail", "[locomotion][crowd][lod]") {
-    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    // Stairs: on flat ground every level's planner settles on the nominal footprint at
+    // once, and full and reduced detail cast the same rays.
+    const world::AnalyticGround ground =
+        world::AnalyticGround::stairs(0.1f, 0.12f, 0.02f, 40, vec3(0, 1, 0), vec3(0, 0, 1));
     auto rays = [&](float camera_distance, LodLevel* level) {
         CrowdSettings s;
         s.lod.enabled = true;
@@ -563,7 +566,9 @@ TEST_CASE("Crowd level of detail", "[locomotion][crowd][lod]") {
 
 TEST_CASE("Crowd state size, pose view and debug drawing", "[locomotion][crowd]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
-    SECTION("at most 4 KB per eight-legged creature") {
+    // 5 KB: 3.9 KB of rows (docs/architecture.md: the ground contact stage keeps each
+    // joint's last probe, which saves most of its rays) and the tables' spare capacity.
+    SECTION("at most 5 KB per eight-legged creature") {
         Crowd crowd(ground, CrowdSettings{});
         REQUIRE(crowd.spawn(test::spider(), GaitDesc{}, at(vec3(0))).ok());
         const size_t one = crowd.stateBytes();
@@ -571,7 +576,7 @@ TEST_CASE("Crowd state size, pose view and debug drawing", "[locomotion][crowd]"
             REQUIRE(crowd.spawn(test::spider(), GaitDesc{}, at(vec3(float(k), 0, 0))).ok());
         const size_t per = (crowd.stateBytes() - one) / 100;
         INFO("bytes per spider: " << per);
-        CHECK(per <= 4096);
+        CHECK(per <= 5120);
         CHECK(crowd.size() == 101);
     }
     SECTION("pose view: bone lengths and local rotations") {

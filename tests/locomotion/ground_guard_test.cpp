@@ -13,10 +13,10 @@
 
 #include "shipped.h"
 #include "tarsus/core/rng.h"
+#include "tarsus/locomotion/crowd.h"
 #include "tarsus/scene/assets.h"
 #include "tarsus/scene/creature_file.h"
 #include "tarsus/scene/scene.h"
-#include "tarsus/locomotion/crowd.h"
 #include "tarsus/world/analytic_ground.h"
 
 using namespace tarsus;

@@ -18,11 +18,11 @@
 
 #include "shipped.h"
 #include "tarsus/core/rng.h"
-#include "tarsus/scene/assets.h"
-#include "tarsus/scene/creature_file.h"
 #include "tarsus/locomotion/controller.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
 #include "tarsus/world/terrain.h"
 #include "tarsus/world/world.h"
 

@@ -314,6 +314,7 @@ World::World() : impl_(std::make_unique<Impl>()) {
 World::~World() = default;
 
 Status World::setTerrain(const TriangleMesh& mesh) {
+    ++static_version_;
     RTCDevice dev = device();
     if (!dev || !impl_->top) return Error{"world: Embree could not create a device"};
     if (Status st = validateMesh(mesh, "terrain mesh"); !st) return st;
@@ -336,6 +337,7 @@ Status World::setTerrain(const TriangleMesh& mesh) {
 }
 
 Result<uint32_t> World::addObstacle(const ObstacleDesc& d) {
+    if (d.motion.kind == MotionKind::kStatic) ++static_version_;
     RTCDevice dev = device();
     if (!dev) return Error{"world: Embree could not create a device"};
     auto bad = [](const std::string& m) { return Error{"obstacle: " + m}; };

@@ -183,9 +183,14 @@ Result<LegModel> buildLegModel(const LegModelDesc& desc);
 /// finite, which is checked cheaply). `joints_ws` (N+1) is the warm start and the result;
 /// `state` is updated. `frames_ws` (N): planar models write the bone frames there when it
 /// is not empty (frames on demand); general models need it (it is their warm start too).
-/// Never allocates.
+/// Never allocates. When the planar solve leaves a hip limit violated (a twist limit that
+/// forbids every bend plane reaching the target), the general constrained FABRIK takes
+/// over from the warm start; with `general_fallback` false it does not, and the planar pose
+/// is returned with status kIterationLimit (a caller with its own recovery saves the cost:
+/// the general solve rarely does better there).
 SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, const LegGoal& goal,
-                     std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws = {});
+                     std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws = {},
+                     bool general_fallback = true);
 
 /// Bone frames (N, world) of a planar leg from its joints and state: the hip's frame from
 /// the coxa direction and the bend plane normal, each knee's by rotation recovery about

@@ -112,6 +112,10 @@ public:
     }
     /// Every geometry that can move, with its motion now (empty for a static world).
     virtual std::span<const MovingHazard> movingHazards() const { return {}; }
+    /// A number that changes whenever geometry that never moves is added or replaced
+    /// (a terrain set, a static obstacle added): what was true of the static world under
+    /// one value stays true while it holds. default 0 (a ground that never changes)
+    virtual uint64_t staticVersion() const { return 0; }
 
     /// The ground under `p_ws` along the given up vector: a ray from p + up*above_m
     /// toward -up, up to above_m + below_m.

@@ -103,6 +103,7 @@ public:
     /// scripted motions are differentiated at its time, kUser obstacles between the
     /// transforms of two updates (zero before the second).
     std::span<const MovingHazard> movingHazards() const override { return hazards_; }
+    uint64_t staticVersion() const override { return static_version_; }
 
 private:
     struct Impl;
@@ -122,6 +123,7 @@ private:
     std::vector<MovingHazard> hazards_;
     std::vector<mat4> hazard_last_xfm_;
     float last_update_s_ = 0.0f;
+    uint64_t static_version_ = 0;  // bumped by setTerrain and every static obstacle added
     bool updated_ = false;
 };
 

@@ -1,0 +1,355 @@
+// Each stage of the frame called alone, on tables holding creatures set up by hand, over
+// analytic grounds (frame.h). The whole frame is tested end to end in crowd_test.cpp and
+// shipped_creatures_test.cpp; these pin each stage's own contract.
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "frame.h"
+#include "shipped.h"
+#include "tarsus/core/rng.h"
+#include "tarsus/world/analytic_ground.h"
+#include "test_creatures.h"
+
+using namespace tarsus;
+using namespace tarsus::loco;
+
+namespace {
+
+// A crowd's tables and everything a stage needs, without the Crowd around them.
+struct Bench {
+    const world::GroundQuery& ground;
+    CrowdSettings settings;
+    CrowdTables tables;
+    MetricsBlock metrics;
+    uint64_t rays = 0;
+    FrameScratch scratch;
+    std::vector<std::shared_ptr<const CreatureModel>> models;
+
+    explicit Bench(const world::GroundQuery& g) : ground(g) {}
+
+    Creature& spawn(const CreatureDesc& desc, const GaitDesc& gait, const SpawnDesc& at,
+                    uint64_t seed) {
+        auto m = buildCreatureModel(desc);
+        REQUIRE(m.ok());
+        models.push_back(*m);
+        Creature& c = tables.creatures.emplace_back();
+        c.model = models.back();
+        c.id = CreatureId(tables.creatures.size() - 1);
+        c.seed = seed;
+        tables.append(c);
+        initCreature(c, tables.legs(c), gait, at, ground);
+        return c;
+    }
+    StageContext context(float dt = 1.0f / 60.0f) {
+        StageContext ctx;
+        ctx.ground = &ground;
+        ctx.settings = &settings;
+        ctx.dt_s = dt;
+        ctx.metrics = &metrics;
+        ctx.rays = &rays;
+        ctx.scratch = &scratch;
+        return ctx;
+    }
+    Block all() { return Block{&tables, 0, uint32_t(tables.creatures.size())}; }
+    void run(void (*stage)(const Block&, const StageContext&)) { stage(all(), context()); }
+    /// Every stage in order (the whole frame), `frames` times.
+    void frames(int frames) {
+        for (int f = 0; f < frames; ++f)
+            for (const Stage& s : kFrameStages) s.run(all(), context());
+    }
+};
+
+SpawnDesc at(const vec3& p, float heading = 0.0f) { return SpawnDesc{p, heading, vec3(0, 1, 0)}; }
+
+float boneLength(const LegArrays& L, const LegModel& l, size_t k) {
+    return glm::length(L.joints_ws[l.joint_begin + k + 1] - L.joints_ws[l.joint_begin + k]);
+}
+
+}  // namespace
+
+TEST_CASE("CrowdTables keeps each creature's rows through removals", "[locomotion][tables]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        const std::vector<CreatureDesc> kinds = test::allCreatures();
+        const int n = 3 + int(rng.below(8));
+        for (int k = 0; k < n; ++k)
+            b.spawn(kinds[rng.below(uint32_t(kinds.size()))], GaitDesc{},
+                    at(vec3(rng.uniform(-5, 5), 0, rng.uniform(-5, 5)), rng.uniform(-3, 3)),
+                    seed * 100 + uint64_t(k));
+        // Remember every survivor's joints, remove a few, pack, compare.
+        std::vector<std::vector<vec3>> joints(static_cast<size_t>(n));
+        for (const Creature& c : b.tables.creatures) {
+            const LegArrays L = b.tables.legs(c);
+            joints[c.id].assign(L.joints_ws, L.joints_ws + c.model->joint_count);
+        }
+        const int removals = 1 + int(rng.below(uint32_t(n - 1)));
+        for (int r = 0; r < removals; ++r)
+            b.tables.remove(rng.below(uint32_t(b.tables.creatures.size())));
+        b.tables.compact();
+        REQUIRE(b.tables.dead_legs == 0);
+        size_t legs = 0;
+        for (const Creature& c : b.tables.creatures) {
+            const LegArrays L = b.tables.legs(c);
+            for (uint32_t j = 0; j < c.model->joint_count; ++j)
+                CHECK(L.joints_ws[j] == joints[c.id][j]);
+            legs += c.legCount();
+        }
+        CHECK(b.tables.flags.size() == legs);
+        CHECK(b.tables.creatures.size() == size_t(n - removals));
+    }
+}
+
+TEST_CASE("lodProfile does less at every coarser level", "[locomotion][lod]") {
+    const LodProfile& full = lodProfile(LodLevel::kFull);
+    const LodProfile& reduced = lodProfile(LodLevel::kReduced);
+    const LodProfile& coarse = lodProfile(LodLevel::kCoarse);
+    const LodProfile& off = lodProfile(LodLevel::kOffscreen);
+    auto candidates = [](const PlannerEffort& e) { return 1 + e.rings * e.sectors; };
+    CHECK(candidates(full.planner) > candidates(reduced.planner));
+    CHECK(candidates(reduced.planner) > candidates(coarse.planner));
+    auto feelerRate = [](const LodProfile& p) { return float(p.feelers) / float(p.feeler_period); };
+    CHECK(feelerRate(full) > feelerRate(reduced));
+    CHECK(feelerRate(reduced) > feelerRate(coarse));
+    CHECK(feelerRate(off) == 0.0f);
+    CHECK(full.body_samples > coarse.body_samples);
+    CHECK(off.body_ray_period > coarse.body_ray_period);
+    CHECK(full.ground_contact);
+    CHECK_FALSE(coarse.ground_contact);
+    CHECK(coarse.solve_period > full.solve_period);
+    CHECK(full.legs);
+    CHECK_FALSE(off.legs);
+}
+
+TEST_CASE("stageController walks toward the goal within the gait's speed", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0), rng.uniform(-3, 3)), seed);
+        const vec3 goal(rng.uniform(-4, 4), 0, rng.uniform(2, 4));
+        c.ctrl.goal_ws = goal;
+        c.ctrl.mode = DriveMode::kGoal;
+        const float top = 0.95f * c.gait.stride_m * c.gait.tempo_max_hz;
+        const float d0 = glm::length(c.ctrl.root_ws - goal);
+        for (int f = 0; f < 240; ++f) {
+            b.run(stageController);
+            CHECK(glm::length(c.ctrl.velocity_ws) <= top * 1.001f + 1e-6f);
+        }
+        CHECK(glm::length(c.ctrl.root_ws - goal) < d0);
+    }
+}
+
+TEST_CASE("stageGait touches down on the chosen point and asks out-of-reach legs to lift",
+          "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const size_t swing = rng.below(uint32_t(c.legCount()));
+        const vec3 target = L.planted_ws[swing] + vec3(rng.uniform(-0.02f, 0.02f), 0, 0.03f);
+        L.curve[swing] = makeSwingCurve(L.planted_ws[swing], target, vec3(0, 1, 0), 0.02f, vec3(0));
+        L.flags[swing] |= kLegSwing;
+        L.swing_progress[swing] = 0.999f;
+        L.swing_cycles[swing] = 0.3f;
+        size_t far = (swing + 1) % c.legCount();
+        L.planted_ws[far] =
+            hipOf(c.model->legs[far], L) + vec3(0, 0, 2.0f * c.model->legs[far].reach_m);
+        b.run(stageGait);
+        CHECK_FALSE(L.flags[swing] & kLegSwing);
+        CHECK(L.planted_ws[swing] == target);
+        CHECK(L.stance_cycles[swing] == 0.0f);
+        CHECK((L.flags[far] & (kLegWantsLift | kLegUrgentLift)) ==
+              (kLegWantsLift | kLegUrgentLift));
+    }
+}
+
+TEST_CASE("stageSupport keeps a tripod down and grants urgent lifts", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::insect(), GaitDesc{}, at(vec3(0)), seed);
+        REQUIRE(c.legCount() == 6);
+        c.walking = true;
+        const LegArrays L = b.tables.legs(c);
+        // Every leg wants to lift: at most three may (a tripod stays down).
+        for (size_t i = 0; i < 6; ++i) L.flags[i] |= kLegWantsLift;
+        b.run(stageSupport);
+        int lifted = 0;
+        for (size_t i = 0; i < 6; ++i) lifted += (L.flags[i] & kLegLiftRequest) ? 1 : 0;
+        CHECK(lifted <= 3);
+        CHECK(lifted >= 1);
+        // An urgent lift is granted whatever the support.
+        for (size_t i = 0; i < 6; ++i) L.flags[i] &= ~(kLegLiftRequest | kLegWantsLift | kLegHeld);
+        for (size_t i = 0; i < 3; ++i) L.flags[i] |= kLegSwing;
+        const size_t urgent = 3 + rng.below(3);
+        L.flags[urgent] |= kLegWantsLift | kLegUrgentLift;
+        b.run(stageSupport);
+        CHECK(L.flags[urgent] & kLegLiftRequest);
+    }
+}
+
+TEST_CASE("stagePlanner starts a swing onto the ground within reach", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0), rng.uniform(-3, 3)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const size_t i = rng.below(uint32_t(c.legCount()));
+        L.flags[i] |= kLegLiftRequest;
+        L.swing_cycles[i] = 0.35f;
+        b.run(stagePlanner);
+        REQUIRE(L.flags[i] & kLegSwing);
+        CHECK_FALSE(L.flags[i] & kLegLiftRequest);
+        const vec3 t = L.curve[i].target_ws;
+        CHECK(std::abs(t.y) < 1e-4f);
+        CHECK(glm::length(t - hipOf(c.model->legs[i], L)) <= c.model->legs[i].reach_m);
+        CHECK(b.rays > 0);
+    }
+}
+
+TEST_CASE("stageSwing sets every leg's IK target", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const size_t i = rng.below(uint32_t(c.legCount()));
+        L.curve[i] = makeSwingCurve(L.planted_ws[i], L.planted_ws[i] + vec3(0, 0, 0.04f),
+                                    vec3(0, 1, 0), 0.02f, vec3(0));
+        L.target_geom[i] = world::kNoGeometry;  // held up: nothing to re-check
+        L.flags[i] |= kLegSwing;
+        L.swing_progress[i] = rng.uniform(0.1f, 0.9f);
+        L.swing_cycles[i] = 0.35f;
+        b.run(stageSwing);
+        for (size_t k = 0; k < c.legCount(); ++k) {
+            const vec3 want =
+                k == i ? L.curve[k].at(smoothstep01(L.swing_progress[k])) : L.planted_ws[k];
+            CHECK(glm::length(L.ik_target_ws[k] - want) < 1e-6f);
+        }
+    }
+}
+
+TEST_CASE("stagePelvis settles the body at its standing height", "[locomotion][stages]") {
+    for (float h : {0.0f, 0.3f, -0.2f}) {
+        const world::AnalyticGround ground = world::AnalyticGround::plane(vec3(0, 1, 0), h);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0, h, 0)), 3);
+        c.pelvis.height_m += 0.05f;  // start too high
+        for (int f = 0; f < 240; ++f) b.run(stagePelvis);
+        const float stand = c.model->desc.body.standing_height_m;
+        const LegArrays L = b.tables.legs(c);
+        CHECK(std::abs(L.body[0].position_ws.y - (h + stand)) < 0.1f * stand);
+    }
+}
+
+TEST_CASE("stageLegs and stageRecovery put feet on their targets with exact bones",
+          "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::allCreatures()[seed % test::allCreatures().size()], GaitDesc{},
+                              at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        // Targets moved a little from the planted feet, within reach.
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const vec3 hip = hipOf(m.legs[i], L);
+            vec3 t = L.planted_ws[i] +
+                     vec3(rng.uniform(-1, 1), 0, rng.uniform(-1, 1)) * (0.1f * m.legs[i].reach_m);
+            if (glm::length(t - hip) > 0.9f * m.legs[i].reach_m)
+                t = hip + (t - hip) * (0.9f * m.legs[i].reach_m / glm::length(t - hip));
+            L.ik_target_ws[i] = t;
+        }
+        b.run(stageLegs);
+        b.run(stageRecovery);
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const LegModel& l = m.legs[i];
+            CHECK(L.flags[i] & kLegSolveDue);
+            CHECK(glm::length(L.joints_ws[l.joint_begin + l.bone_count] - L.ik_target_ws[i]) <
+                  1e-3f * l.reach_m);
+            for (size_t k = 0; k < l.bone_count; ++k)
+                CHECK(std::abs(boneLength(L, l, k) - m.lengths_m[l.bone_begin + k]) <
+                      1e-4f * l.reach_m);
+        }
+    }
+}
+
+TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        const size_t i = rng.below(uint32_t(c.legCount()));
+        const LegModel& l = m.legs[i];
+        // Fold the leg so that its second joint is under the ground, foot still on target.
+        L.ik_target_ws[i] = L.planted_ws[i];
+        vec3& knee = L.joints_ws[l.joint_begin + 2];
+        knee.y = -0.3f * m.lengths_m[l.bone_begin + 1];
+        L.flags[i] |= kLegSolveDue | kLegReached;
+        L.flags[i] &= ~kLegSwing;
+        b.run(stageGroundContact);
+        for (size_t k = 1; k < l.bone_count; ++k)
+            CHECK(L.joints_ws[l.joint_begin + k].y > -0.01f * l.reach_m);
+        CHECK(b.metrics.recovery[size_t(Rung::kLiftOver)] >= 1);
+    }
+}
+
+TEST_CASE("stageMetrics measures every leg after its final pose", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    Bench b(ground);
+    Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), 5);
+    b.frames(8);
+    CHECK(b.metrics.any_ik);
+    CHECK(b.metrics.slide_count > 0);
+    // A planted foot moved off its joint by 2 mm is measured as 2 mm of slide.
+    const LegArrays L = b.tables.legs(c);
+    size_t i = 0;
+    while (i + 1 < c.legCount() && (L.flags[i] & kLegSwing)) ++i;
+    REQUIRE_FALSE(L.flags[i] & kLegSwing);
+    L.planted_ws[i] += vec3(0.002f, 0, 0);
+    MetricsBlock before = b.metrics;
+    b.run(stageMetrics);
+    CHECK(b.metrics.slide_max_nm >= 1'999'000);
+    CHECK(before.slide_max_nm < 1'000'000);
+}
+
+TEST_CASE("The frame's stages in order keep a spider walking", "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        c.ctrl.goal_ws = vec3(0, 0, 2);
+        c.ctrl.mode = DriveMode::kGoal;
+        b.frames(360);
+        CHECK(c.steps > 8);
+        CHECK(c.ctrl.root_ws.z > 0.5f);
+        CHECK(b.metrics.slide_max_nm < 100'000);  // 0.1 mm
+    }
+}
+
+TEST_CASE("Shipped creatures' legs take the leg solver", "[locomotion][model]") {
+    for (const char* name :
+         {"spider", "ant", "beetle", "crab", "centipede", "harvestman", "robot5", "mite"}) {
+        const test::Shipped sc = test::loadShipped(name);
+        auto m = buildCreatureModel(sc.creature);
+        REQUIRE(m.ok());
+        for (size_t i = 0; i < (*m)->ik_legs.size(); ++i) {
+            INFO(name << " leg " << i << ": " << ik::toString((*m)->ik_legs[i].shape()));
+            CHECK((*m)->ik_legs[i].isPlanar());
+        }
+    }
+}
