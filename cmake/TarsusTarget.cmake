@@ -11,17 +11,38 @@ function(tarsus_warnings target)
   endif()
 endfunction()
 
-# tarsus_library(name SOURCES ...): a static library tarsus_<name> with alias
+# tarsus_library(name [NO_INSTALL] SOURCES ...): a static library tarsus_<name> with alias
 # tarsus::<name>, public headers in include/ beside its CMakeLists.txt.
+# Unless NO_INSTALL, `cmake --install` puts the library in CMAKE_INSTALL_LIBDIR, exports
+# it as tarsus::<name> in the tarsusTargets set (cmake/TarsusPackage.cmake writes the
+# package files) and installs that include/ folder, and only it: what sits in src/
+# stays internal.
 function(tarsus_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "NO_INSTALL" "" "SOURCES" ${ARGN})
   add_library(tarsus_${name} STATIC ${ARG_SOURCES})
   add_library(tarsus::${name} ALIAS tarsus_${name})
   target_include_directories(tarsus_${name} PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(tarsus_${name} PUBLIC cxx_std_20)
-  set_target_properties(tarsus_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(tarsus_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                                  EXPORT_NAME ${name})
   tarsus_warnings(tarsus_${name})
+  if(NOT ARG_NO_INSTALL)
+    tarsus_install(tarsus_${name})
+    install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/include/"
+            DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" COMPONENT development)
+  endif()
+endfunction()
+
+# tarsus_install(target): installs a library target into the GNUInstallDirs folders and
+# adds it to the tarsusTargets export set.
+function(tarsus_install target)
+  install(TARGETS ${target} EXPORT tarsusTargets
+    ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT development
+    LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT runtime
+            NAMELINK_COMPONENT development
+    RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT runtime)
 endfunction()
 
 # tarsus_app(name SOURCES ...): an executable with the project's warnings.

@@ -11,4 +11,6 @@ tarsus_library(ik SOURCES
   src/tree.cpp
   src/two_bone.cpp
 )
-target_link_libraries(tarsus_ik PUBLIC tarsus::core glm::glm PRIVATE Eigen3::Eigen)
+# Eigen is header-only and used only in src/: BUILD_INTERFACE keeps it out of the exported
+# target, so programs linking an installed tarsus::ik need no Eigen.
+target_link_libraries(tarsus_ik PUBLIC tarsus::core glm::glm PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)

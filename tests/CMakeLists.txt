@@ -2,7 +2,8 @@ find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 # One test executable per library; folders mirror the source tree.
-foreach(dir engine/core ik engine/world locomotion scene engine/render apps reliability)
+foreach(dir engine/core ik engine/world locomotion scene capi python install engine/render apps
+            reliability)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
   endif()

@@ -5,7 +5,9 @@ find_package(OpenGL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
-tarsus_library(render SOURCES
+# Not installed: a GL window for tarsus's own programs; a host program draws with its own
+# renderer (and its link line names the imgui backends' folder of this machine).
+tarsus_library(render NO_INSTALL SOURCES
   src/camera.cpp
   src/window.cpp
   src/shader.cpp

@@ -1,5 +1,7 @@
 #include "tarsus/scene/assets.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -25,6 +27,27 @@ fs::path executableDir() {
     return ec ? fs::path() : exe.parent_path();
 }
 
+// The folder of the file this code was loaded from: the executable when tarsus is
+// linked statically, the shared library otherwise (libtarsus_c.so, the Python module).
+const char kModuleAnchor = 0;
+fs::path moduleDir() {
+    Dl_info info{};
+    if (dladdr(&kModuleAnchor, &info) == 0 || info.dli_fname == nullptr || !*info.dli_fname)
+        return {};
+    std::error_code ec;
+    const fs::path file = fs::canonical(info.dli_fname, ec);
+    return ec ? fs::path() : file.parent_path();
+}
+
+// Candidates relative to the folder a program or library was loaded from.
+void addRelativeCandidates(const fs::path& dir, std::vector<fs::path>& out) {
+    out.push_back(dir / "../../../assets");  // the source tree, from build/<preset>/bin
+    out.push_back(dir / "../share/tarsus/assets");
+    // From an installed library's folder (LIBDIR may be lib/x86_64-linux-gnu).
+    out.push_back(dir / TARSUS_LIBDIR_TO_ASSETS);
+    out.push_back(dir / "../assets");
+}
+
 }  // namespace
 
 Result<std::string> findAssetsDir(const std::string& explicit_dir) {
@@ -38,11 +61,12 @@ Result<std::string> findAssetsDir(const std::string& explicit_dir) {
                      ": not an assets folder (expected a creatures/ folder in it)"};
     }
     std::vector<fs::path> candidates;
-    if (const fs::path exe = executableDir(); !exe.empty()) {
-        candidates.push_back(exe / "../../../assets");
-        candidates.push_back(exe / "../share/tarsus/assets");
-        candidates.push_back(exe / "../assets");
-    }
+    const fs::path exe = executableDir();
+    if (!exe.empty()) addRelativeCandidates(exe, candidates);
+    if (const fs::path module = moduleDir(); !module.empty() && module != exe)
+        addRelativeCandidates(module, candidates);
+    // Where `cmake --install` puts them for the prefix this library was configured with.
+    candidates.push_back(TARSUS_INSTALLED_ASSETS_DIR);
     candidates.push_back("assets");
     std::string looked;
     for (const fs::path& c : candidates) {

@@ -1,16 +1,22 @@
 #pragma once
 // Finding shipped assets without machine-specific paths. The assets folder is, in
 // order: an explicit folder (a program's --assets), the TARSUS_ASSETS environment
-// variable, then folders relative to the running executable: ../../../assets (the
-// source tree seen from build/<preset>/bin), ../share/tarsus/assets (an install), ../assets,
-// and finally ./assets. A folder qualifies when it holds creatures/.
+// variable, then folders relative to the running executable and, when tarsus was loaded
+// from a shared library (libtarsus_c.so, the Python module), relative to that library:
+// ../../../assets (the source tree seen from build/<preset>/bin), ../share/tarsus/assets
+// and the installed share/tarsus/assets seen from the library folder (an install),
+// ../assets; then the assets of an install into the prefix tarsus was configured with
+// (`cmake --install` without --prefix), and finally ./assets. A folder qualifies when it
+// holds creatures/. A program linking an installed tarsus statically from elsewhere may
+// pass the folder explicitly: find_package(tarsus) sets TARSUS_ASSETS_DIR, and
+// `pkg-config --variable=assetsdir tarsus` prints it.
 
 #include <string>
 
 #include "tarsus/core/result.h"
-#include "tarsus/scene/json_file.h"
 #include "tarsus/locomotion/gait_desc.h"
 #include "tarsus/locomotion/morphology.h"
+#include "tarsus/scene/json_file.h"
 
 namespace tarsus::scene {
 

@@ -1,0 +1,27 @@
+# cmake -DLIBRARY=libtarsus_c.so -P check_exports.cmake: fails when the library exports a
+# symbol other than a tarsus_* function or a libstdc++ instance (std::, its typeinfo,
+# vtables and guard variables), e.g. tarsus::, glm::, nlohmann:: or tbb:: code.
+find_program(NM nm REQUIRED)
+execute_process(COMMAND ${NM} -D --defined-only -C "${LIBRARY}" OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm failed on ${LIBRARY}")
+endif()
+string(REPLACE "\n" ";" lines "${out}")
+set(functions 0)
+foreach(line IN LISTS lines)
+  if(line STREQUAL "")
+    continue()
+  endif()
+  string(REGEX REPLACE "^[0-9a-f]+ [A-Za-z] " "" name "${line}")
+  string(REGEX REPLACE "^(typeinfo name for |typeinfo for |vtable for |guard variable for )" ""
+         base "${name}")
+  if(name MATCHES "^tarsus_[a-z0-9_]+$")
+    math(EXPR functions "${functions} + 1")
+  elseif(NOT base MATCHES "^std::")
+    message(FATAL_ERROR "${LIBRARY} exports ${name}")
+  endif()
+endforeach()
+if(functions LESS 50)
+  message(FATAL_ERROR "only ${functions} tarsus_* functions exported")
+endif()
+message(STATUS "${functions} tarsus_* functions exported")
