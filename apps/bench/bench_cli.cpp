@@ -48,6 +48,7 @@ loco::IkSolverKind parseIk(const std::string& s, bool* ok) {
 apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     Options o;
     CLI::App cli{"tarsus-bench: crowd scalability benchmark"};
+    apps::addVersionFlag(cli, "tarsus-bench");
     std::vector<std::string> creatures_s, threads_s, lod_s, traj_s, ik_s;
     cli.add_option("--creatures", creatures_s, "crowd sizes, e.g. 100,10000")->delimiter(',');
     cli.add_option("--threads", threads_s, "thread counts, e.g. 1,2")->delimiter(',');

@@ -7,6 +7,7 @@ namespace tarsus::demo {
 apps::CliOutcome<DemoOptions> parseCommandLine(int argc, const char* const* argv) {
     DemoOptions o;
     CLI::App cli{"tarsus-demo: procedural locomotion of many-legged creatures, live"};
+    apps::addVersionFlag(cli, "tarsus-demo");
     cli.add_option("--scene", o.scene_path, "scene file (default: assets/scenes/playground.json)");
     cli.add_option("--terrain", o.terrain_path, "walk on this mesh (.obj .off .ply .stl) instead");
     cli.add_option("--up", o.up, "the mesh's up axis")->check(CLI::IsMember({"y", "z"}));

@@ -7,6 +7,7 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     CLI::App app{
         "tarsus-sim: runs a scene of many-legged creatures headless and reports "
         "locomotion quality metrics"};
+    apps::addVersionFlag(app, "tarsus-sim");
     app.add_option("--scene", o.scene, "scene file (default: assets/scenes/playground.json)");
     app.add_option("--terrain", o.terrain,
                    "terrain mesh (.obj .off .ply .stl) replacing the scene's");

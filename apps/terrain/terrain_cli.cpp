@@ -5,6 +5,7 @@ namespace tarsus::terrain_app {
 apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     Options o;
     CLI::App app{"tarsus-terrain: inspect terrain meshes and write procedural terrains"};
+    apps::addVersionFlag(app, "tarsus-terrain");
     app.require_subcommand(1);
 
     CLI::App* info_cmd =

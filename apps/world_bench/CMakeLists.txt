@@ -1,5 +1,5 @@
 if(TARSUS_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   tarsus_app(tarsus-world-bench SOURCES main.cpp)
-  target_link_libraries(tarsus-world-bench PRIVATE tarsus::world benchmark::benchmark)
+  target_link_libraries(tarsus-world-bench PRIVATE tarsus::world tarsus_cli_support benchmark::benchmark)
 endif()

@@ -1,5 +1,5 @@
 // tarsus-world-bench: ray queries and per-frame commits of the Embree-backed World.
-//   tarsus-world-bench [--benchmark_out=FILE --benchmark_out_format=json]
+//   tarsus-world-bench [--benchmark_out=FILE --benchmark_out_format=json] | --version
 // Terrain: "hills" 512 x 512 cells over 256 m (524k triangles), the size DEPENDENCIES.md
 // measured. Rays point straight down from 5 m above the ground:
 //   random    : anywhere on the terrain (what a crowd spread over the map asks for);
@@ -9,9 +9,12 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <memory>
+#include <string_view>
 #include <vector>
 
+#include "tarsus/apps/cli_support.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/world/terrain.h"
 #include "tarsus/world/world.h"
@@ -138,4 +141,15 @@ BENCHMARK(BM_RayPacket16Random)->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(BM_RayPacket16Clustered)->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(BM_CommitMovingObstacles)->Arg(100)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
-BENCHMARK_MAIN();
+// BENCHMARK_MAIN, with the --version every program has (Google Benchmark reads the rest).
+int main(int argc, char** argv) {
+    if (argc == 2 && std::string_view(argv[1]) == "--version") {
+        std::puts(apps::versionText("tarsus-world-bench").c_str());
+        return 0;
+    }
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

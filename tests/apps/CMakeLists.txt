@@ -79,3 +79,13 @@ if(TARGET tarsus-sim)
     set_tests_properties(tarsus-sim:${mode} PROPERTIES TIMEOUT 300)
   endforeach()
 endif()
+
+# Every program's --version: the project's version, from project(VERSION).
+foreach(program tarsus-demo tarsus-sim tarsus-terrain tarsus-bench tarsus-ik-bench
+                tarsus-world-bench)
+  if(TARGET ${program})
+    add_test(NAME ${program}:version
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:${program}> -DNAME=${program}
+                     -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
+  endif()
+endforeach()

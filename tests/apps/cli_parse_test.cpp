@@ -389,6 +389,24 @@ TEST_CASE("--help is help text listing every flag, for every program", "[apps][c
     }
 }
 
+TEST_CASE("--version prints the program's name and the project's version", "[apps][cli]") {
+    for (size_t index = 0; index < tarsus::fuzz::kCliProgramCount; ++index) {
+        const std::string name = tarsus::fuzz::kCliPrograms[index];
+        const std::string expected = name + " " + TARSUS_VERSION_STRING + "\n";
+        for (const Args& args : {Args{name, "--version"}, Args{name, "--help", "--version"}}) {
+            std::string text;
+            const CliAction action = actionOf(index, args, &text);
+            INFO(name << " " << args.back() << ": " << text);
+            CHECK(action == CliAction::kHelp);
+            if (args.size() == 2) CHECK(text == expected);
+            CHECK(tarsus::fuzz::checkCommandLine(index, args).empty());
+        }
+        std::string help;
+        REQUIRE(actionOf(index, {name, "--help"}, &help) == CliAction::kHelp);
+        CHECK(help.find("--version") != std::string::npos);
+    }
+}
+
 namespace {
 
 namespace fs = std::filesystem;

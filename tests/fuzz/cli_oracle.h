@@ -7,7 +7,7 @@
 //
 //  - an error is one non-empty line "PROGRAM: ..." that names what it refuses (a flag,
 //    a positional argument, a subcommand, or an argument it echoes);
-//  - help is non-empty usage text;
+//  - help is non-empty usage text, or "PROGRAM VERSION" for --version;
 //  - accepted options are in their documented ranges: numbers finite and in range,
 //    names known, lists parsed, strings free of control characters;
 //  - parsing is pure: the same argv gives the same outcome again.
@@ -152,6 +152,7 @@ std::string checkOutcome(const apps::CliOutcome<Options>& outcome,
             return {};
         }
         case apps::CliAction::kHelp:
+            if (outcome.text == apps::versionText(program) + "\n") return {};  // --version
             if (outcome.text.find("Usage") == std::string::npos)
                 return "help text without a usage line: " + outcome.text.substr(0, 200);
             return {};

@@ -19,6 +19,8 @@
 #include <utility>
 #include <vector>
 
+#include "tarsus/version.h"
+
 namespace tarsus::apps {
 
 enum class CliAction {
@@ -55,6 +57,18 @@ int finishCli(const CliOutcome<Options>& cli) {
         return kCliErrorExit;
     }
     return -1;
+}
+
+/// What every program's --version prints: "PROGRAM VERSION" ("tarsus-sim 0.1.0"), the
+/// version of project(VERSION) in the top-level CMakeLists.txt.
+inline std::string versionText(const std::string& program) {
+    return program + " " + TARSUS_VERSION_STRING;
+}
+
+/// Adds --version to a program's parser: parseWithCli turns it into a kHelp outcome whose
+/// text is versionText(program) and a newline.
+inline void addVersionFlag(CLI::App& app, const std::string& program) {
+    app.set_version_flag("--version", versionText(program), "print the version and exit");
 }
 
 /// `text` with every control character (newline, tab, escape...) written as \n, \t,
