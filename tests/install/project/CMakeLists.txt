@@ -5,6 +5,7 @@ cmake_minimum_required(VERSION 3.25)
 project(tarsus-install-check LANGUAGES C CXX)
 
 add_subdirectory("${TARSUS_EXAMPLES_DIR}" examples)
+find_package(tarsus 0.1 REQUIRED)  # imported targets are seen only where they were found
 
 file(GLOB_RECURSE headers RELATIVE "${TARSUS_PREFIX}/include" "${TARSUS_PREFIX}/include/tarsus/*.h")
 set(all "")
