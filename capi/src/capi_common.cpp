@@ -24,13 +24,15 @@ tarsus_status fail(tarsus_status status, const char* function,
     return status;
 }
 
+std::string formatFloat(float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", double(v));
+    return buf;
+}
+
 std::string formatVec(const float* v, int n) {
     std::string out = "(";
-    for (int i = 0; i < n; ++i) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%g", double(v[i]));
-        out += (i ? ", " : "") + std::string(buf);
-    }
+    for (int i = 0; i < n; ++i) out += (i ? ", " : "") + formatFloat(v[i]);
     return out + ")";
 }
 

@@ -270,7 +270,7 @@ tarsus_status tarsus_crowd_step(tarsus_crowd* crowd, float dt_s) {
         if (!crowd) return fail(TARSUS_ERROR_NULL_ARGUMENT, fn, "crowd is NULL");
         if (!std::isfinite(dt_s) || !(dt_s > 0.0f))
             return fail(TARSUS_ERROR_INVALID_ARGUMENT, fn,
-                        "dt_s: must be finite and > 0, got " + capi::formatVec(&dt_s, 1));
+                        "dt_s: must be finite and > 0, got " + capi::formatFloat(dt_s));
         crowd->world->commitIfDirty();
         crowd->crowd->step(dt_s);
         return TARSUS_OK;

@@ -83,6 +83,8 @@ tarsus_status guard(const char* function, Body&& body) noexcept {
 
 /// "(1, nan, 3)" for messages.
 std::string formatVec(const float* v, int n);
+/// "0.25", "nan" for messages.
+std::string formatFloat(float v);
 
 /// Reads the caller's versioned input struct over `out`, which holds the defaults: the
 /// first in->struct_size bytes, so fields the caller's header lacks keep them.

@@ -117,7 +117,7 @@ tarsus_status tarsus_world_load(const char* path, int32_t up_axis, float scale,
                 "up_axis: must be TARSUS_UP_Y or TARSUS_UP_Z, got " + std::to_string(up_axis));
         if (!std::isfinite(scale) || !(scale > 0.0f))
             return fail(TARSUS_ERROR_INVALID_ARGUMENT, fn,
-                        "scale: must be finite and > 0, got " + capi::formatVec(&scale, 1));
+                        "scale: must be finite and > 0, got " + capi::formatFloat(scale));
         world::MeshLoadSettings settings;
         settings.up = world::UpAxis(up_axis);
         settings.scale = scale;
@@ -225,8 +225,15 @@ tarsus_status tarsus_world_move_obstacle(tarsus_world* world, uint32_t id,
         world::World& w = world->state->world;
         if (id == world::World::kTerrainId || id >= w.geometryCount())
             return fail(TARSUS_ERROR_UNKNOWN_ID, fn,
-                        "id: no obstacle " + std::to_string(id) + " (obstacles are 1 to " +
-                            std::to_string(w.geometryCount() - 1) + ")");
+                        "id: no obstacle " + std::to_string(id) +
+                            (w.geometryCount() > 1 ? " (obstacles are 1 to " +
+                                                         std::to_string(w.geometryCount() - 1) + ")"
+                                                   : std::string(" (the world has no obstacles)")));
+        if (!w.geometryMoves(id))
+            return fail(TARSUS_ERROR_INVALID_ARGUMENT, fn,
+                        "id: obstacle " + std::to_string(id) +
+                            " is static (baked); add it with motion TARSUS_MOTION_USER to move it "
+                            "by hand");
         mat4 pose;
         if (std::string m = poseOf(position_ws, rotation_ws, pose); !m.empty())
             return fail(TARSUS_ERROR_INVALID_ARGUMENT, fn, m);
@@ -267,7 +274,7 @@ tarsus_status tarsus_world_raycast(tarsus_world* world, const float origin_ws[3]
                             capi::formatVec(direction_ws, 3));
         if (std::isnan(max_distance_m) || !(max_distance_m > 0.0f))
             return fail(TARSUS_ERROR_INVALID_ARGUMENT, fn,
-                        "max_distance_m: must be > 0, got " + capi::formatVec(&max_distance_m, 1));
+                        "max_distance_m: must be > 0, got " + capi::formatFloat(max_distance_m));
         world->state->commitIfDirty();
         world::Ray ray;
         ray.origin_ws = capi::toVec3(origin_ws);

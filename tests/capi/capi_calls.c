@@ -17,6 +17,14 @@
 
 static const float kPi = 3.14159265f;
 
+/* A flat 20 m square of two triangles, for the calls that need any world. */
+static const float kFlat[12] = {-10, 0, -10, 10, 0, -10, -10, 0, 10, 10, 0, 10};
+static const uint32_t kFlatTriangles[6] = {0, 2, 1, 1, 2, 3};
+
+static tarsus_status flatWorld(tarsus_world** out) {
+    return tarsus_world_create(kFlat, 4, kFlatTriangles, 2, NULL, out);
+}
+
 /* A small deterministic generator (xorshift64*), for the start, heading and hill phase. */
 static double uniform(uint64_t* state, double lo, double hi) {
     *state ^= *state >> 12, *state ^= *state << 25, *state ^= *state >> 27;
@@ -184,8 +192,7 @@ size_t capi_bad_calls(const char* bad_creature_file, capi_bad_call* out, size_t 
     recorder r = {out, capacity, 0};
     const float nan3[3] = {NAN, 0.0f, 0.0f}, ok3[3] = {0.0f, 0.0f, 0.0f};
     const float ident[4] = {0.0f, 0.0f, 0.0f, 1.0f}, nanq[4] = {0.0f, NAN, 0.0f, 1.0f};
-    const float flat[12] = {-10, 0, -10, 10, 0, -10, -10, 0, 10, 10, 0, 10};
-    const uint32_t tris[6] = {0, 2, 1, 1, 2, 3}, bad_tris[6] = {0, 2, 1, 1, 2, 9};
+    const uint32_t bad_tris[6] = {0, 2, 1, 1, 2, 9};
     const float nan_vertex[12] = {-10, 0, -10, 10, NAN, -10, -10, 0, 10, 10, 0, 10};
     tarsus_world* world = NULL;
     tarsus_world* w2 = NULL;
@@ -203,8 +210,7 @@ size_t capi_bad_calls(const char* bad_creature_file, capi_bad_call* out, size_t 
     *still_works = 0;
 
     /* A working setup first: the bad calls are made against it. */
-    if (tarsus_world_create(flat, 4, tris, 2, NULL, &world) != TARSUS_OK ||
-        tarsus_creature_load("spider", &spider) != TARSUS_OK ||
+    if (flatWorld(&world) != TARSUS_OK || tarsus_creature_load("spider", &spider) != TARSUS_OK ||
         tarsus_gait_load("tripod", &gait) != TARSUS_OK ||
         tarsus_crowd_create(world, NULL, &crowd) != TARSUS_OK ||
         tarsus_crowd_spawn(crowd, spider, gait, NULL, &id) != TARSUS_OK)
@@ -232,7 +238,7 @@ size_t capi_bad_calls(const char* bad_creature_file, capi_bad_call* out, size_t 
     record(&r, "null handle", "world_add_obstacle(NULL world)", TARSUS_ERROR_NULL_ARGUMENT,
            tarsus_world_add_obstacle(NULL, NULL, &obstacle), "world");
     record(&r, "null handle", "world_create(NULL positions)", TARSUS_ERROR_NULL_ARGUMENT,
-           tarsus_world_create(NULL, 4, tris, 2, NULL, &w2), "positions");
+           tarsus_world_create(NULL, 4, kFlatTriangles, 2, NULL, &w2), "positions");
     record(&r, "null handle", "creature_get_desc(NULL)", TARSUS_ERROR_NULL_ARGUMENT,
            tarsus_creature_get_desc(NULL, NULL), "creature");
     record(&r, "null handle", "creature_load(NULL)", TARSUS_ERROR_NULL_ARGUMENT,
@@ -261,7 +267,7 @@ size_t capi_bad_calls(const char* bad_creature_file, capi_bad_call* out, size_t 
     record(&r, "not finite", "crowd_spawn(NaN position)", TARSUS_ERROR_INVALID_ARGUMENT,
            tarsus_crowd_spawn(crowd, spider, gait, &at, &id2), "position_ws");
     record(&r, "not finite", "world_create(NaN vertex)", TARSUS_ERROR_INVALID_ARGUMENT,
-           tarsus_world_create(nan_vertex, 4, tris, 2, NULL, &w2), "vertex 1");
+           tarsus_world_create(nan_vertex, 4, kFlatTriangles, 2, NULL, &w2), "vertex 1");
     {
         tarsus_obstacle_desc o;
         tarsus_obstacle_desc_init(&o, sizeof o);
@@ -333,7 +339,7 @@ size_t capi_bad_calls(const char* bad_creature_file, capi_bad_call* out, size_t 
 
     /* Values out of range. */
     record(&r, "values", "world_create(index 9 of 4)", TARSUS_ERROR_INVALID_ARGUMENT,
-           tarsus_world_create(flat, 4, bad_tris, 2, NULL, &w2), "vertex 9");
+           tarsus_world_create(kFlat, 4, bad_tris, 2, NULL, &w2), "vertex 9");
     record(&r, "values", "world_generate(kind \"moon\")", TARSUS_ERROR_INVALID_ARGUMENT,
            tarsus_world_generate("moon", 1, 10.0f, 8, &w2), "moon");
     {
@@ -410,8 +416,6 @@ done:
     } while (0)
 
 int capi_struct_sizes(char* failure, size_t capacity) {
-    const float flat[12] = {-10, 0, -10, 10, 0, -10, -10, 0, 10, 10, 0, 10};
-    const uint32_t tris[6] = {0, 2, 1, 1, 2, 3};
     tarsus_world* world = NULL;
     tarsus_crowd* crowd = NULL;
     int ok = 0;
@@ -425,8 +429,7 @@ int capi_struct_sizes(char* failure, size_t capacity) {
         uint64_t future[2];
     } newer_desc;
     tarsus_metrics shorter;
-    if (tarsus_world_create(flat, 4, tris, 2, NULL, &world) != TARSUS_OK)
-        FAIL("world_create: %s", tarsus_last_error());
+    if (flatWorld(&world) != TARSUS_OK) FAIL("world_create: %s", tarsus_last_error());
     if (tarsus_crowd_desc_init(&newer_desc.d, sizeof newer_desc) != TARSUS_OK)
         FAIL("crowd_desc_init(newer): %s", tarsus_last_error());
     if (newer_desc.future[0] != 0 || newer_desc.future[1] != 0 || newer_desc.d.seed != 1)
@@ -456,8 +459,6 @@ done:
 }
 
 int capi_world_released_first(char* failure, size_t capacity) {
-    const float flat[12] = {-10, 0, -10, 10, 0, -10, -10, 0, 10, 10, 0, 10};
-    const uint32_t tris[6] = {0, 2, 1, 1, 2, 3};
     tarsus_world* world = NULL;
     tarsus_creature* spider = NULL;
     tarsus_gait* gait = NULL;
@@ -466,8 +467,7 @@ int capi_world_released_first(char* failure, size_t capacity) {
     tarsus_metrics m;
     const float goal[3] = {1.0f, 0.0f, 0.0f};
     int ok = 0;
-    if (tarsus_world_create(flat, 4, tris, 2, NULL, &world) != TARSUS_OK ||
-        tarsus_creature_load("spider", &spider) != TARSUS_OK ||
+    if (flatWorld(&world) != TARSUS_OK || tarsus_creature_load("spider", &spider) != TARSUS_OK ||
         tarsus_gait_load("tripod", &gait) != TARSUS_OK ||
         tarsus_crowd_create(world, NULL, &crowd) != TARSUS_OK)
         FAIL("setup: %s", tarsus_last_error());
@@ -491,6 +491,48 @@ done:
     tarsus_world_destroy(world);
     tarsus_gait_destroy(gait);
     tarsus_creature_destroy(spider);
+    return ok;
+}
+
+int capi_obstacles(char* failure, size_t capacity) {
+    tarsus_world* world = NULL;
+    tarsus_obstacle_desc box, ball;
+    tarsus_ray_hit hit;
+    const float down[3] = {0.0f, -1.0f, 0.0f}, above_box[3] = {2.0f, 5.0f, 0.0f};
+    const float above_path[3] = {2.0f, 5.0f, 5.0f}, elsewhere[3] = {-2.0f, 0.5f, 0.0f};
+    const float identity[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    const float path[6] = {0.0f, 0.4f, 5.0f, 4.0f, 0.4f, 5.0f};
+    uint32_t box_id = 0, ball_id = 0;
+    int ok = 0;
+    hit.struct_size = sizeof hit;
+    if (flatWorld(&world) != TARSUS_OK) FAIL("world: %s", tarsus_last_error());
+    tarsus_obstacle_desc_init(&box, sizeof box);
+    box.motion = TARSUS_MOTION_USER, box.tag = TARSUS_TAG_FORBIDDEN;
+    box.position_ws[0] = 2.0f, box.position_ws[1] = 0.5f;
+    if (tarsus_world_add_obstacle(world, &box, &box_id) != TARSUS_OK)
+        FAIL("box: %s", tarsus_last_error());
+    if (tarsus_world_raycast(world, above_box, down, 100.0f, &hit) != TARSUS_OK || !hit.hit ||
+        hit.geometry_id != box_id || hit.tag != TARSUS_TAG_FORBIDDEN ||
+        fabsf(hit.point_ws[1] - 1.0f) > 1e-4f)
+        FAIL("the ray misses the box's top at y = 1 (hit %d, id %u, y %g)", hit.hit,
+             hit.geometry_id, (double)hit.point_ws[1]);
+    if (tarsus_world_move_obstacle(world, box_id, elsewhere, identity) != TARSUS_OK)
+        FAIL("move: %s", tarsus_last_error());
+    if (tarsus_world_raycast(world, above_box, down, 100.0f, &hit) != TARSUS_OK ||
+        hit.geometry_id != 0)
+        FAIL("the moved box is still hit where it was");
+    tarsus_obstacle_desc_init(&ball, sizeof ball);
+    ball.shape = TARSUS_SHAPE_SPHERE, ball.radius_m = 0.4f, ball.motion = TARSUS_MOTION_PATH;
+    ball.path_ws = path, ball.path_point_count = 2, ball.speed_m_s = 1.0f, ball.loop = 0;
+    if (tarsus_world_add_obstacle(world, &ball, &ball_id) != TARSUS_OK ||
+        tarsus_world_update(world, 2.0) != TARSUS_OK) /* 2 m along its path: at x = 2 */
+        FAIL("ball: %s", tarsus_last_error());
+    if (tarsus_world_raycast(world, above_path, down, 100.0f, &hit) != TARSUS_OK ||
+        hit.geometry_id != ball_id)
+        FAIL("the scripted ball is not under x = 2 at t = 2 s (id %u)", hit.geometry_id);
+    ok = 1;
+done:
+    tarsus_world_destroy(world);
     return ok;
 }
 

@@ -52,6 +52,9 @@ int capi_struct_sizes(char* failure, size_t capacity);
 /* A crowd outlives the handle of its world: destroying the world first is allowed. */
 int capi_world_released_first(char* failure, size_t capacity);
 
+/* Obstacles added, moved by hand and scripted, as raycasts see them. */
+int capi_obstacles(char* failure, size_t capacity);
+
 /* tarsus_version() is the header's TARSUS_VERSION_STRING. */
 int capi_version_matches(void);
 

@@ -85,11 +85,22 @@ TEST_CASE("tarsus C API bad calls return an error and a message", "[capi][errors
     SECTION("the crowd still walks after all of them") { CHECK(still_works == 1); }
 }
 
+TEST_CASE("tarsus_world_add_obstacle, move_obstacle and update as raycasts see them",
+          "[capi][obstacles]") {
+    char failure[512] = "";
+    SECTION("a box moved by hand and a sphere on a scripted path") {
+        const int ok = capi_obstacles(failure, sizeof failure);
+        INFO(failure);
+        CHECK(ok == 1);
+    }
+}
+
 TEST_CASE("tarsus C API struct_size and handle lifetimes", "[capi][abi]") {
     char failure[512] = "";
     SECTION("a longer struct (a newer header) gets its tail zeroed; a too short one an error") {
+        const int ok = capi_struct_sizes(failure, sizeof failure);
         INFO(failure);
-        CHECK(capi_struct_sizes(failure, sizeof failure) == 1);
+        CHECK(ok == 1);
     }
     SECTION("a crowd keeps its world after the world's handle is destroyed") {
         const int ok = capi_world_released_first(failure, sizeof failure);
