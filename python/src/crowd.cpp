@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <utility>
 
 #include "bindings.h"
 
@@ -110,28 +111,33 @@ std::array<float, N> vec(const py::object& v, const char* what) {
 }  // namespace
 
 void bindCrowd(py::module_& m) {
-    py::class_<tarsus_metrics>(m, "Metrics",
-                               "Quality metrics since the crowd's start or last reset.")
-        .def_readonly("stance_slide_mm_max", &tarsus_metrics::stance_slide_mm_max)
-        .def_readonly("stance_slide_mm_mean", &tarsus_metrics::stance_slide_mm_mean)
-        .def_readonly("penetration_mm_max", &tarsus_metrics::penetration_mm_max)
-        .def_readonly("penetration_vertical_mm_max", &tarsus_metrics::penetration_vertical_mm_max)
-        .def_readonly("ik_error_mm_p99", &tarsus_metrics::ik_error_mm_p99)
-        .def_readonly("ik_error_mm_max", &tarsus_metrics::ik_error_mm_max)
-        .def_readonly("overextension_count", &tarsus_metrics::overextension_count)
-        .def_readonly("footstep_failures", &tarsus_metrics::footstep_failures)
-        .def_readonly("steps_taken", &tarsus_metrics::steps_taken)
-        .def_readonly("distance_m", &tarsus_metrics::distance_m)
-        .def_readonly("nan_count", &tarsus_metrics::nan_count)
-        .def("to_dict", [](py::object self) {
-            py::dict d;
-            for (const char* k : {"stance_slide_mm_max", "stance_slide_mm_mean",
-                                  "penetration_mm_max", "penetration_vertical_mm_max",
-                                  "ik_error_mm_p99", "ik_error_mm_max", "overextension_count",
-                                  "footstep_failures", "steps_taken", "distance_m", "nan_count"})
-                d[k] = self.attr(k);
-            return d;
-        });
+    // Every metric once, by type: a field appended to tarsus_metrics is one line here.
+    static constexpr std::pair<const char*, double tarsus_metrics::*> kReal[] = {
+        {"stance_slide_mm_max", &tarsus_metrics::stance_slide_mm_max},
+        {"stance_slide_mm_mean", &tarsus_metrics::stance_slide_mm_mean},
+        {"penetration_mm_max", &tarsus_metrics::penetration_mm_max},
+        {"penetration_vertical_mm_max", &tarsus_metrics::penetration_vertical_mm_max},
+        {"ik_error_mm_p99", &tarsus_metrics::ik_error_mm_p99},
+        {"ik_error_mm_max", &tarsus_metrics::ik_error_mm_max},
+        {"distance_m", &tarsus_metrics::distance_m},
+    };
+    static constexpr std::pair<const char*, uint64_t tarsus_metrics::*> kCount[] = {
+        {"overextension_count", &tarsus_metrics::overextension_count},
+        {"footstep_failures", &tarsus_metrics::footstep_failures},
+        {"steps_taken", &tarsus_metrics::steps_taken},
+        {"nan_count", &tarsus_metrics::nan_count},
+    };
+    auto metrics = py::class_<tarsus_metrics>(m, "Metrics",
+                                              "Quality metrics since the crowd's start or last "
+                                              "reset (see tarsus_metrics for units).");
+    for (const auto& [name, member] : kReal) metrics.def_readonly(name, member);
+    for (const auto& [name, member] : kCount) metrics.def_readonly(name, member);
+    metrics.def("to_dict", [](const tarsus_metrics& mt) {
+        py::dict d;
+        for (const auto& [name, member] : kReal) d[name] = mt.*member;
+        for (const auto& [name, member] : kCount) d[name] = mt.*member;
+        return d;
+    });
 
     py::class_<Pose>(m, "Pose",
                      "A creature's pose as numpy arrays (legs in the creature's order, each "

@@ -449,7 +449,13 @@ TARSUS_C_API tarsus_status tarsus_crowd_read_pose(const tarsus_crowd* crowd, tar
                                                   tarsus_pose* pose);
 
 /* Quality metrics accumulated over every step since creation or the last reset (see
-   DESIGN.md, "Quality metrics"). New metrics are appended at the end. */
+   DESIGN.md, "Quality metrics"). The struct grows as metrics are added. To add one:
+   append the field at the end (never reorder, remove or retype a field; a comment with
+   the unit), fill it in tarsus_crowd_metrics (capi/src/capi_crowd.cpp), add its line to
+   the Python table (python/src/crowd.cpp) and a CHANGELOG line. Callers built against the
+   older header pass their smaller struct_size and get the fields they know; callers
+   built against the newer header running an older library get 0 in the new field and
+   struct_size = the bytes that library filled. */
 typedef struct tarsus_metrics {
     size_t struct_size;                 /* in: sizeof(tarsus_metrics); out: the bytes filled */
     double stance_slide_mm_max;         /* largest slide of a planted foot. unit: mm */
