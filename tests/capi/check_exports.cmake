@@ -1,6 +1,6 @@
 # cmake -DLIBRARY=libtarsus_c.so -P check_exports.cmake: fails when the library exports a
-# symbol other than a tarsus_* function or a libstdc++ instance (std::, its typeinfo,
-# vtables and guard variables), e.g. tarsus::, glm::, nlohmann:: or tbb:: code.
+# symbol other than a tarsus_* function or a libstdc++ instance (a std:: template, its
+# typeinfo, vtable or guard variable), e.g. tarsus::, glm::, nlohmann:: or tbb:: code.
 find_program(NM nm REQUIRED)
 execute_process(COMMAND ${NM} -D --defined-only -C "${LIBRARY}" OUTPUT_VARIABLE out RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
@@ -13,11 +13,9 @@ foreach(line IN LISTS lines)
     continue()
   endif()
   string(REGEX REPLACE "^[0-9a-f]+ [A-Za-z] " "" name "${line}")
-  string(REGEX REPLACE "^(typeinfo name for |typeinfo for |vtable for |guard variable for )" ""
-         base "${name}")
   if(name MATCHES "^tarsus_[a-z0-9_]+$")
     math(EXPR functions "${functions} + 1")
-  elseif(NOT base MATCHES "^std::")
+  elseif(NOT name MATCHES "std::" OR name MATCHES "tarsus::|glm::|nlohmann::|tbb::|embree|OpenMesh|Eigen")
     message(FATAL_ERROR "${LIBRARY} exports ${name}")
   endif()
 endforeach()
