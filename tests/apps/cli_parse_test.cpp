@@ -374,7 +374,8 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
     }
 }
 
-TEST_CASE("--help is help text listing every flag, for every program", "[apps][cli]") {
+TEST_CASE("parseCommandLine: --help is help text listing every flag, for every program",
+          "[apps][cli]") {
     for (const Program& p : programs()) {
         Args args = {tarsus::fuzz::kCliPrograms[p.index]};
         if (!p.base.empty() && p.base[0][0] != '-')
@@ -389,7 +390,8 @@ TEST_CASE("--help is help text listing every flag, for every program", "[apps][c
     }
 }
 
-TEST_CASE("--version prints the program's name and the project's version", "[apps][cli]") {
+TEST_CASE("parseCommandLine: --version prints the program's name and the project's version",
+          "[apps][cli]") {
     for (size_t index = 0; index < tarsus::fuzz::kCliProgramCount; ++index) {
         const std::string name = tarsus::fuzz::kCliPrograms[index];
         const std::string expected = name + " " + TARSUS_VERSION_STRING + "\n";

@@ -10,7 +10,8 @@
  *    tarsus_X_destroy (NULL is accepted and ignored). A crowd keeps its world alive:
  *    the world may be destroyed first, its memory goes with the last crowd.
  *  - Functions that can fail return a tarsus_status: TARSUS_OK (0) or an error code.
- *    On an error, nothing was changed and tarsus_last_error() holds a one-line message
+ *    On an error, nothing was changed (an out handle or id is set to NULL or
+ *    TARSUS_NO_CREATURE) and tarsus_last_error() holds a one-line message
  *    naming the function and the field ("tarsus_crowd_set_goal: goal_ws: must be finite,
  *    got (nan, 0, 0)"; a file error names the file and its JSON path). No C++ exception
  *    ever crosses this boundary; a NULL handle or pointer is an error, not a crash.
