@@ -476,7 +476,8 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
     }
 }
 
-TEST_CASE("--help is help text listing every flag, for every program", "[apps][cli]") {
+TEST_CASE("parseCommandLine: --help is help text listing every flag, for every program",
+          "[apps][cli]") {
     for (const Program& p : programs()) {
         Args args = {tarsus::fuzz::kCliPrograms[p.index]};
         if (!p.base.empty() && p.base[0][0] != '-')
@@ -488,6 +489,25 @@ TEST_CASE("--help is help text listing every flag, for every program", "[apps][c
             INFO(text);
             CHECK(text.find(f.name) != std::string::npos);
         }
+    }
+}
+
+TEST_CASE("parseCommandLine: --version prints the program's name and the project's version",
+          "[apps][cli]") {
+    for (size_t index = 0; index < tarsus::fuzz::kCliProgramCount; ++index) {
+        const std::string name = tarsus::fuzz::kCliPrograms[index];
+        const std::string expected = name + " " + TARSUS_VERSION_STRING + "\n";
+        for (const Args& args : {Args{name, "--version"}, Args{name, "--help", "--version"}}) {
+            std::string text;
+            const CliAction action = actionOf(index, args, &text);
+            INFO(name << " " << args.back() << ": " << text);
+            CHECK(action == CliAction::kHelp);
+            if (args.size() == 2) CHECK(text == expected);
+            CHECK(tarsus::fuzz::checkCommandLine(index, args).empty());
+        }
+        std::string help;
+        REQUIRE(actionOf(index, {name, "--help"}, &help) == CliAction::kHelp);
+        CHECK(help.find("--version") != std::string::npos);
     }
 }
 
