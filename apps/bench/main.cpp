@@ -81,7 +81,10 @@ nlohmann::json toJson(const BenchResult& r) {
           {"steps_taken", m.steps_taken},
           {"distance_m", m.distance_m},
           {"nan_count", m.nan_count},
-          {"recovery", recovery}}},
+          {"recovery", recovery},
+          {"plans", m.plans},
+          {"replans", m.replans},
+          {"plan_rays", m.plan_rays}}},
         {"state_bytes_per_creature", r.state_bytes_per_creature},
         {"peak_rss_mb", r.peak_rss_mb},
     };

@@ -41,6 +41,9 @@ std::string reportToJson(const SimReport& r) {
     for (size_t k = 0; k < loco::kRecoveryRungs; ++k)
         rj[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery[k];
     mj["recovery"] = std::move(rj);
+    mj["plans"] = m.plans;
+    mj["replans"] = m.replans;
+    mj["plan_rays"] = m.plan_rays;
     o["metrics"] = std::move(mj);
     const loco::StageTimes& t = r.stage_times;
     Json sj = Json::object();

@@ -57,7 +57,21 @@ uint64_t hashCreatureDesc(const CreatureDesc& d) {
         h.value(l.rest_foot_bs);
         h.value(l.bend_hint_bs);
         h.value(l.foot_radius_m);
-        for (const SegmentDesc& s : l.segments) h.value(s);
+        // Field by field: JointDesc has padding after its kind, which would hash whatever
+        // bytes happen to be there (equal creatures would then not share a model).
+        for (const SegmentDesc& s : l.segments) {
+            const JointDesc& j = s.joint;
+            h.value(s.length_m);
+            h.value(s.radius_m);
+            h.value(uint32_t(j.kind));
+            h.value(j.axis_lf);
+            h.value(j.min_rad);
+            h.value(j.max_rad);
+            h.value(j.cone_x_rad);
+            h.value(j.cone_y_rad);
+            h.value(j.twist_min_rad);
+            h.value(j.twist_max_rad);
+        }
     }
     h.value(d.limits);
     hashString(h, d.default_gait);

@@ -92,6 +92,10 @@ FootstepPlan planLeg(Creature& c, const LegArrays& L, size_t i, const vec3& star
         p.rays += first;
     }
     ctx.countRays(p.rays);
+    if (ctx.metrics) {
+        ++ctx.metrics->plans;
+        ctx.metrics->plan_rays += p.rays;
+    }
     return p;
 }
 

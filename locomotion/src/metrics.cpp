@@ -82,6 +82,9 @@ void MetricsAccumulator::merge(const MetricsBlock& b) {
     nan_.fetch_add(b.nan, r);
     for (size_t k = 0; k < kRecoveryRungs; ++k)
         if (b.recovery[k]) recovery_[k].fetch_add(b.recovery[k], r);
+    plans_.fetch_add(b.plans, r);
+    replans_.fetch_add(b.replans, r);
+    plan_rays_.fetch_add(b.plan_rays, r);
 }
 
 Metrics MetricsAccumulator::snapshot() const {
@@ -113,6 +116,9 @@ Metrics MetricsAccumulator::snapshot() const {
     m.distance_m = double(distance_um_.load()) * 1e-6;
     m.nan_count = nan_.load();
     for (size_t k = 0; k < kRecoveryRungs; ++k) m.recovery[k] = recovery_[k].load();
+    m.plans = plans_.load();
+    m.replans = replans_.load();
+    m.plan_rays = plan_rays_.load();
     return m;
 }
 
@@ -130,6 +136,7 @@ void MetricsAccumulator::reset() {
     distance_um_ = 0;
     nan_ = 0;
     for (auto& a : recovery_) a = 0;
+    plans_ = replans_ = plan_rays_ = 0;
 }
 
 }  // namespace tarsus::loco

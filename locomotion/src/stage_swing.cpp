@@ -119,6 +119,7 @@ void swingOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
                 if (glm::length(from - hip) > l.reach_m)
                     from = L.joints_ws[l.joint_begin + l.bone_count];
                 Rng rng = legRng(c, i);
+                if (ctx.metrics) ++ctx.metrics->replans;
                 FootstepPlan p = planLeg(c, L, i, from, remaining, false, rng, ctx);
                 if (carried_away) rescueLeg(c, L, i, from, remaining, target_ext, p, rng, ctx);
                 if (p.outcome != PlanOutcome::kFailed)

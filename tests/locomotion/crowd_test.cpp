@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "frame.h"
@@ -641,4 +642,30 @@ TEST_CASE("Crowd state size, pose view and debug drawing", "[locomotion][crowd]"
         crowd.setDebugDraw(nullptr);
         crowd.drawDebug(counter);
     }
+}
+
+TEST_CASE("Crowd shares one model between equal creatures", "[locomotion][crowd]") {
+    // Two equal descriptions whose joint descriptions differ only in their padding bytes
+    // (one built over memory filled with ones) share one model: the second and the third
+    // spawns cost the same bytes, with no second model.
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    CreatureDesc a = test::spider();
+    CreatureDesc b = a;
+    for (LegDesc& l : b.legs)
+        for (SegmentDesc& s : l.segments) {
+            alignas(JointDesc) unsigned char raw[sizeof(JointDesc)];
+            std::memset(raw, 0xFF, sizeof raw);
+            JointDesc* j = new (raw) JointDesc(s.joint);
+            std::memcpy(static_cast<void*>(&s.joint), j, sizeof(JointDesc));
+        }
+    Crowd crowd(ground, CrowdSettings{});
+    REQUIRE(crowd.spawn(a, GaitDesc{}, at(vec3(0))).ok());
+    const size_t one = crowd.stateBytes();
+    REQUIRE(crowd.spawn(b, GaitDesc{}, at(vec3(1, 0, 0))).ok());
+    const size_t two = crowd.stateBytes();
+    REQUIRE(crowd.spawn(a, GaitDesc{}, at(vec3(2, 0, 0))).ok());
+    const size_t three = crowd.stateBytes();
+    // (The second and third spawns each add one creature's rows; a model of a spider holds
+    // several kilobytes.)
+    CHECK(two - one <= three - two + 1024);
 }

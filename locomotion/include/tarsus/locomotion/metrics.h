@@ -51,6 +51,9 @@ struct Metrics {
     uint64_t steps_taken = 0;          ///< completed swings (touch-downs)
     double distance_m = 0;             ///< distance travelled by all creatures' bodies. unit: meter
     uint64_t nan_count = 0;            ///< non-finite values found in poses (repaired)
+    uint64_t plans = 0;       ///< footstep plans made (lift-offs, re-plans and relaxed retries)
+    uint64_t replans = 0;     ///< of them, swings re-planned in flight
+    uint64_t plan_rays = 0;   ///< rays cast by those plans
     /// Leg-frames in which each rung of the recovery ladder ran, by RecoveryRung.
     std::array<uint64_t, kRecoveryRungs> recovery{};
 };
@@ -86,6 +89,7 @@ struct MetricsBlock {
     uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
     uint32_t ik_bins[kBins] = {};
     uint64_t recovery[kRecoveryRungs] = {};
+    uint64_t plans = 0, replans = 0, plan_rays = 0;
     bool any_ik = false;
 
     void stanceSlide(double mm);
@@ -113,6 +117,7 @@ private:
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
     std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
     std::array<std::atomic<uint64_t>, kRecoveryRungs> recovery_{};
+    std::atomic<uint64_t> plans_{0}, replans_{0}, plan_rays_{0};
 };
 
 }  // namespace tarsus::loco
