@@ -15,5 +15,7 @@ tarsus_library(locomotion SOURCES
   src/metrics.cpp
   src/creature.cpp
   src/crowd.cpp
+  src/plausibility.cpp
+  src/plausibility_tracker.cpp
 )
 target_link_libraries(tarsus_locomotion PUBLIC tarsus::core tarsus::world_query tarsus::ik TBB::tbb)

@@ -30,9 +30,10 @@
 #include <unordered_map>
 #include <vector>
 
+#include "creature.h"
+#include "plausibility_tracker.h"
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
-#include "creature.h"
 
 namespace tarsus::loco {
 namespace {
@@ -105,6 +106,7 @@ struct Crowd::Impl {
     vec3 camera_ws{0.0f};
     DebugDraw* draw = nullptr;
     MetricsAccumulator metrics;
+    PlausibilityTracker plausibility;  // history and snapshot of the plausibility metrics
     StageTimes last, total;
     // Separation snapshot: (cell key, creature) sorted, and an open-addressing table from
     // cell key to its range in `grid` (hashing instead of binary searches keeps the
@@ -246,9 +248,17 @@ struct Crowd::Impl {
         w.reset();
         for (size_t i = begin; i < end; ++i) stageIk(creatures[i], ctx);
         t[4] = w.elapsedNs();
+        // Plausibility metrics: reads each creature after its last stage.
+        if (measurePlausibility())
+            for (size_t i = begin; i < end; ++i)
+                plausibility.measureCreature(i, creatures[i], dt, mb);
         metrics.merge(mb);
         for (int k = 0; k < 5; ++k) stage_ns[k].fetch_add(t[k], std::memory_order_relaxed);
         stage_rays.fetch_add(rays, std::memory_order_relaxed);
+    }
+
+    bool measurePlausibility() const {
+        return settings.quality_metrics && settings.plausibility_metrics;
     }
 
     float dt = 0.0f;
@@ -288,6 +298,7 @@ Result<CreatureId> Crowd::spawn(const CreatureDesc& creature, const GaitDesc& ga
     im.index_of.push_back(uint32_t(im.creatures.size()));
     im.creatures.push_back(std::move(c));
     im.ids.push_back(id);
+    im.plausibility.add();
     return id;
 }
 
@@ -303,6 +314,7 @@ void Crowd::remove(CreatureId id) {
     }
     im.creatures.pop_back();
     im.ids.pop_back();
+    im.plausibility.remove(idx, last);
     im.index_of[id] = Impl::kNone;
 }
 
@@ -419,6 +431,7 @@ void Crowd::step(float dt_s) {
                int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)),
                tbb::this_task_arena::max_concurrency())));
     const size_t block = std::clamp(n / (4 * workers), size_t(1), size_t(im.settings.block_size));
+    if (im.measurePlausibility()) im.plausibility.prepare(im.creatures);
     if (im.draw) {
         for (size_t b = 0; b < n; b += block) im.runBlock(b, std::min(n, b + block), im.draw);
     } else {
@@ -427,6 +440,8 @@ void Crowd::step(float dt_s) {
             [&](const tbb::blocked_range<size_t>& r) { im.runBlock(r.begin(), r.end(), nullptr); },
             tbb::simple_partitioner());
     }
+    // Plausibility between creatures, over the poses this step left (read-only).
+    if (im.measurePlausibility()) im.plausibility.measureCrowd(im.creatures, im.metrics);
     StageTimes& l = im.last;
     l.controller_ns = im.stage_ns[0].load();
     l.gait_ns = im.stage_ns[1].load();
@@ -504,7 +519,7 @@ size_t Crowd::stateBytes() const {
                im.cells.capacity() * sizeof(Impl::CellRange);
     for (const Creature& c : im.creatures) b += c.legs.bytes + c.path_ws.capacity() * sizeof(vec3);
     for (const auto& [key, m] : im.models) b += m->bytes();
-    return b;
+    return b + im.plausibility.bytes();
 }
 
 const CrowdSettings& Crowd::settings() const { return impl_->settings; }

@@ -9,6 +9,25 @@ uint64_t toNm(double mm) {
     if (!(mm > 0.0)) return 0;
     return uint64_t(std::min(mm * 1e6, 1e15));
 }
+
+using Bins = std::array<std::atomic<uint64_t>, MetricsBlock::kBins>;
+
+// Smallest bin edge below which at least 99% of the samples lie, in the bins' unit, capped
+// by the exact maximum (the bins are 9% wide); 0 when empty.
+double p99Of(const Bins& bins, double max) {
+    uint64_t total = 0;
+    for (const auto& b : bins) total += b.load();
+    if (total == 0) return 0.0;
+    const uint64_t want = (total * 99 + 99) / 100;
+    uint64_t acc = 0;
+    for (int i = 0; i < MetricsBlock::kBins; ++i) {
+        acc += bins[size_t(i)].load();
+        if (acc >= want) return std::min(MetricsBlock::binUpperNm(i), max);
+    }
+    return max;
+}
+
+double share(uint64_t part, uint64_t whole) { return whole ? double(part) / double(whole) : 0.0; }
 }  // namespace
 
 int MetricsBlock::binOf(uint64_t nm) {
@@ -63,6 +82,14 @@ void MetricsAccumulator::merge(const MetricsBlock& b) {
     steps_.fetch_add(b.steps, r);
     distance_um_.fetch_add(b.distance_um, r);
     nan_.fetch_add(b.nan, r);
+    for (int i = 0; i < MetricsBlock::kSums; ++i)
+        if (b.sums[i]) sums_[size_t(i)].fetch_add(b.sums[i], r);
+    for (int i = 0; i < MetricsBlock::kMaxes; ++i) atomicMax(maxes_[size_t(i)], b.maxes[i]);
+    if (b.any_body)
+        for (int i = 0; i < MetricsBlock::kBins; ++i) {
+            if (b.tilt_bins[i]) tilt_bins_[size_t(i)].fetch_add(b.tilt_bins[i], r);
+            if (b.accel_bins[i]) accel_bins_[size_t(i)].fetch_add(b.accel_bins[i], r);
+        }
 }
 
 Metrics MetricsAccumulator::snapshot() const {
@@ -73,26 +100,63 @@ Metrics MetricsAccumulator::snapshot() const {
     m.penetration_mm_max = double(pen_max_nm_.load()) * 1e-6;
     m.penetration_vertical_mm_max = double(pen_vertical_max_nm_.load()) * 1e-6;
     m.ik_error_mm_max = double(ik_max_nm_.load()) * 1e-6;
-    uint64_t total = 0;
-    for (const auto& b : ik_bins_) total += b.load();
-    if (total > 0) {
-        // Smallest bin edge below which at least 99% of the samples lie, capped by the
-        // exact maximum (the bins are 9% wide).
-        const uint64_t want = (total * 99 + 99) / 100;
-        uint64_t acc = 0;
-        for (int i = 0; i < MetricsBlock::kBins; ++i) {
-            acc += ik_bins_[size_t(i)].load();
-            if (acc >= want) {
-                m.ik_error_mm_p99 = std::min(MetricsBlock::binUpperNm(i) * 1e-6, m.ik_error_mm_max);
-                break;
-            }
-        }
-    }
+    m.ik_error_mm_p99 = p99Of(ik_bins_, double(ik_max_nm_.load())) * 1e-6;
     m.overextension_count = overext_.load();
     m.footstep_failures = failures_.load();
     m.steps_taken = steps_.load();
     m.distance_m = double(distance_um_.load()) * 1e-6;
     m.nan_count = nan_.load();
+
+    using B = MetricsBlock;
+    auto sum = [&](B::Sum k) { return sums_[size_t(k)].load(); };
+    auto max = [&](B::Max k) { return double(maxes_[size_t(k)].load()); };
+    m.joint_limit_leg_frames = sum(B::kLimitLegFrames);
+    m.joint_limit_cone_violations = sum(B::kLimitCone);
+    m.joint_limit_twist_violations = sum(B::kLimitTwist);
+    m.joint_limit_hinge_violations = sum(B::kLimitHinge);
+    m.joint_limit_violations = m.joint_limit_cone_violations + m.joint_limit_twist_violations +
+                               m.joint_limit_hinge_violations;
+    m.joint_limit_violation_share =
+        share(sum(B::kLimitLegFramesViolating), m.joint_limit_leg_frames);
+    m.joint_limit_beyond_2deg_share =
+        share(sum(B::kLimitLegFramesBeyond2), m.joint_limit_leg_frames);
+    m.joint_limit_beyond_2deg_count = sum(B::kLimitBeyond2);
+    m.joint_limit_cone_deg_max = max(B::kLimitConeUdeg) * 1e-6;
+    m.joint_limit_twist_deg_max = max(B::kLimitTwistUdeg) * 1e-6;
+    m.joint_limit_hinge_deg_max = max(B::kLimitHingeUdeg) * 1e-6;
+    m.joint_limit_deg_max = std::max(
+        {m.joint_limit_cone_deg_max, m.joint_limit_twist_deg_max, m.joint_limit_hinge_deg_max});
+    m.leg_contact_creature_frames = sum(B::kContactFrames);
+    m.leg_contact_share = share(sum(B::kContactHit), m.leg_contact_creature_frames);
+    m.leg_contact_depth_mm_max = max(B::kContactNm) * 1e-6;
+    m.foot_order_swap_share = share(sum(B::kOrderHit), m.leg_contact_creature_frames);
+    m.foot_order_swap_mm_max = max(B::kOrderNm) * 1e-6;
+    m.body_frames = sum(B::kBodyFrames);
+    m.tilt_rate_degps_max = max(B::kTiltMdegps) * 1e-3;
+    m.tilt_rate_degps_p99 = p99Of(tilt_bins_, max(B::kTiltMdegps)) * 1e-3;
+    m.vertical_accel_g_max = max(B::kAccelUg) * 1e-6;
+    m.vertical_accel_g_p99 = p99Of(accel_bins_, max(B::kAccelUg)) * 1e-6;
+    m.vertical_accel_over_1g = sum(B::kAccelOver1g);
+    m.vertical_accel_over_3g = sum(B::kAccelOver3g);
+    m.height_jump_mm_max = max(B::kJumpNm) * 1e-6;
+    m.support_creature_frames = sum(B::kSupportFrames);
+    m.few_planted_share = share(sum(B::kFewPlanted), m.support_creature_frames);
+    m.body_overlap_pair_frames = sum(B::kBodyOverlap);
+    m.body_overlap_depth_mm_max = max(B::kBodyOverlapNm) * 1e-6;
+    m.joint_inside_pair_frames = sum(B::kJointInsidePairs);
+    m.joints_inside = sum(B::kJointsInside);
+    m.joint_inside_depth_mm_max = max(B::kJointInsideNm) * 1e-6;
+    m.feet_contact_pair_frames = sum(B::kFeetContact);
+    m.goal_tasks = sum(B::kTasks);
+    m.goals_reached = sum(B::kReached);
+    m.goal_reached_share = share(m.goals_reached, m.goal_tasks);
+    const uint64_t allowed = sum(B::kAllowedUm);
+    m.progress_share =
+        allowed
+            ? (double(sum(B::kMadeGoodGainUm)) - double(sum(B::kMadeGoodLossUm))) / double(allowed)
+            : 0.0;
+    m.stuck_s = double(sum(B::kStuckUs)) * 1e-6;
+    m.stuck_share = share(sum(B::kStuckUs), sum(B::kActiveUs));
     return m;
 }
 
@@ -109,6 +173,10 @@ void MetricsAccumulator::reset() {
     steps_ = 0;
     distance_um_ = 0;
     nan_ = 0;
+    for (auto& v : sums_) v = 0;
+    for (auto& v : maxes_) v = 0;
+    for (auto& v : tilt_bins_) v = 0;
+    for (auto& v : accel_bins_) v = 0;
 }
 
 }  // namespace tarsus::loco

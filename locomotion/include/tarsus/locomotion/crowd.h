@@ -64,6 +64,10 @@ struct CrowdSettings {
     /// Measure stance slide, penetration and IK error. Penetration costs rays: the joints
     /// of every leg are probed every 4th frame, legs staggered (see Metrics). default true
     bool quality_metrics = true;
+    /// With quality_metrics, also measure plausibility: joint limits, leg-leg contacts, foot
+    /// order, body kinematics, support, progress, and between creatures body overlaps,
+    /// joints inside other bodies and feet touching (see Metrics). default true
+    bool plausibility_metrics = true;
     /// Strength of the separation steering between creatures, >= 0 (0 = off). default 1
     float separation_gain = 1.0f;
     /// Creatures per parallel block, >= 1. Results never depend on it. default 64

@@ -33,7 +33,81 @@ struct Metrics {
     uint64_t steps_taken = 0;          ///< completed swings (touch-downs)
     double distance_m = 0;             ///< distance travelled by all creatures' bodies. unit: meter
     uint64_t nan_count = 0;            ///< non-finite values found in poses (repaired)
+
+    // Plausibility: what precision alone hides (locomotion/src/plausibility.h). Creatures
+    // off screen (legs not solved) are not measured except for their progress.
+
+    /// Joint limits after the final solve of each frame, against the joint constraints the
+    /// solver uses, in each bone's parent frame. A joint-frame violates when a part of it
+    /// (direction or twist) is more than kLimitToleranceDeg outside its limit.
+    uint64_t joint_limit_leg_frames = 0;  ///< leg-frames measured (every solved leg, every frame)
+    uint64_t joint_limit_violations = 0;  ///< joint-frames outside a limit, all kinds
+    /// Share of leg-frames with a joint outside its limits, [0, 1].
+    double joint_limit_violation_share = 0;
+    /// Share of leg-frames with a joint more than 2 degrees outside, [0, 1] (the bar: 0).
+    double joint_limit_beyond_2deg_share = 0;
+    uint64_t joint_limit_beyond_2deg_count = 0;  ///< joint-frames more than 2 degrees outside
+    double joint_limit_deg_max = 0;              ///< largest excess, any kind. unit: degree
+    /// Per kind: a cone's (or elliptical cone's) direction limit, a twist limit, a hinge's
+    /// plane and range. Joint-frames outside, and the largest excess in degrees.
+    uint64_t joint_limit_cone_violations = 0, joint_limit_twist_violations = 0,
+             joint_limit_hinge_violations = 0;
+    double joint_limit_cone_deg_max = 0, joint_limit_twist_deg_max = 0,
+           joint_limit_hinge_deg_max = 0;
+
+    /// Leg-leg contacts within a creature: segments as capsules of their radii; a contact
+    /// is two segments of different legs deeper than their rest-pose overlap by more than 1%
+    /// of their radii. Sampled: every creature every 4th frame (staggered by id).
+    uint64_t leg_contact_creature_frames = 0;  ///< creature-frames sampled
+    double leg_contact_share = 0;              ///< share of them with a contact, [0, 1]
+    double leg_contact_depth_mm_max = 0;       ///< deepest contact, less rest overlap. unit: mm
+    /// Foot-order swaps on the same sampled creature-frames: two legs of one side that are
+    /// neighbours along the body at rest, the front foot more than 5% of the pair's mean
+    /// reach behind the back foot along the body's forward axis.
+    double foot_order_swap_share = 0;   ///< share of creature-frames with a swap, [0, 1]
+    double foot_order_swap_mm_max = 0;  ///< largest swap beyond the tolerance. unit: mm
+
+    /// Body kinematics of the front body segment, frame to frame.
+    uint64_t body_frames = 0;         ///< creature-frames with a previous frame
+    double tilt_rate_degps_p99 = 0;   ///< 99th percentile of the body up's turn rate. unit: deg/s
+    double tilt_rate_degps_max = 0;   ///< unit: deg/s
+    double vertical_accel_g_p99 = 0;  ///< second difference of the height along up. unit: g
+    double vertical_accel_g_max = 0;  ///< unit: g (9.81 m/s²; the bar: 3)
+    uint64_t vertical_accel_over_1g = 0;  ///< creature-frames above 1 g
+    uint64_t vertical_accel_over_3g = 0;  ///< creature-frames above 3 g
+    double height_jump_mm_max = 0;        ///< largest one-frame change of the height. unit: mm
+
+    /// Support: creature-frames (of creatures with 3 legs or more) with fewer than three
+    /// feet planted.
+    uint64_t support_creature_frames = 0;  ///< creature-frames measured
+    double few_planted_share = 0;          ///< share with fewer than 3 planted, [0, 1]
+
+    /// Crowd interpenetration, between creatures, every frame (pairs whose bounding spheres
+    /// of body and legs meet). Pair-frames count a pair of creatures once per frame.
+    uint64_t body_overlap_pair_frames = 0;  ///< body ellipsoids of two creatures overlapping
+    double body_overlap_depth_mm_max = 0;   ///< deepest, as two spheres would. unit: mm
+    uint64_t joint_inside_pair_frames = 0;  ///< a joint of one inside the other's body
+    uint64_t joints_inside = 0;             ///< joint-frames inside another creature's body
+    double joint_inside_depth_mm_max = 0;   ///< radial depth inside the ellipsoid. unit: mm
+    /// Feet of two creatures closer than the sum of their last segments' radii.
+    uint64_t feet_contact_pair_frames = 0;
+
+    /// Progress of creatures walking to a goal or along a path (a new goal starts a new
+    /// task). Made good: how much nearer the target (remaining path) the body got; allowed:
+    /// what top speed allows in the time walked, at most the task's starting distance.
+    uint64_t goal_tasks = 0;        ///< tasks started
+    uint64_t goals_reached = 0;     ///< tasks whose target came within its arrive radius
+    double goal_reached_share = 0;  ///< goals_reached / goal_tasks, [0, 1]
+    double progress_share = 0;      ///< distance made good / allowed, [-inf, 1]
+    /// Creature-time stuck: half-second windows with a target not reached in which the body
+    /// moved less than a tenth of what its top speed allows. unit: second
+    double stuck_s = 0;
+    double stuck_share = 0;  ///< stuck time / time with a target, [0, 1]
 };
+
+/// A joint-frame is outside its limit when a part of it is beyond by more than this (float
+/// noise of the constrained solve is far below it). unit: degree
+inline constexpr double kLimitToleranceDeg = 0.1;
 
 /// Per-stage wall time, summed over worker threads (CPU time), and rays cast.
 struct StageTimes {
@@ -56,6 +130,58 @@ struct MetricsBlock {
     uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
     uint32_t ik_bins[kBins] = {};
     bool any_ik = false;
+
+    /// Plausibility sums (added) and maxima, in integers: counts, micro-degrees,
+    /// nanometres, micro-g, microseconds, micrometres.
+    enum Sum : int {
+        kLimitLegFrames,
+        kLimitLegFramesViolating,
+        kLimitLegFramesBeyond2,
+        kLimitBeyond2,
+        kLimitCone,
+        kLimitTwist,
+        kLimitHinge,
+        kContactFrames,
+        kContactHit,
+        kOrderHit,
+        kBodyFrames,
+        kAccelFrames,
+        kAccelOver1g,
+        kAccelOver3g,
+        kSupportFrames,
+        kFewPlanted,
+        kBodyOverlap,
+        kJointInsidePairs,
+        kJointsInside,
+        kFeetContact,
+        kTasks,
+        kReached,
+        kMadeGoodGainUm,
+        kMadeGoodLossUm,
+        kAllowedUm,
+        kStuckUs,
+        kActiveUs,
+        kSums
+    };
+    enum Max : int {
+        kLimitConeUdeg,
+        kLimitTwistUdeg,
+        kLimitHingeUdeg,
+        kContactNm,
+        kOrderNm,
+        kTiltMdegps,
+        kAccelUg,
+        kJumpNm,
+        kBodyOverlapNm,
+        kJointInsideNm,
+        kMaxes
+    };
+    uint64_t sums[kSums] = {};
+    uint64_t maxes[kMaxes] = {};
+    uint32_t tilt_bins[kBins] = {};   ///< of the tilt rate in mdeg/s (binOf)
+    uint32_t accel_bins[kBins] = {};  ///< of the vertical acceleration in micro-g (binOf)
+    bool any_body = false;
+    void max(Max k, uint64_t v) { maxes[k] = v > maxes[k] ? v : maxes[k]; }
 
     void stanceSlide(double mm);
     /// A joint `mm` inside (shortest way out) and `vertical_mm` below the surface above it.
@@ -81,6 +207,9 @@ private:
     std::atomic<uint64_t> ik_max_nm_{0};
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
     std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
+    std::array<std::atomic<uint64_t>, MetricsBlock::kSums> sums_{};
+    std::array<std::atomic<uint64_t>, MetricsBlock::kMaxes> maxes_{};
+    std::array<std::atomic<uint64_t>, MetricsBlock::kBins> tilt_bins_{}, accel_bins_{};
 };
 
 }  // namespace tarsus::loco

@@ -1,0 +1,302 @@
+#include "plausibility.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tarsus::loco::plaus {
+namespace {
+
+constexpr vec3 kUp_ls{0.0f, 1.0f, 0.0f};
+
+bool hasTwistLimit(const ik::JointConstraint& c) {
+    return c.type != ik::ConstraintType::kHinge &&
+           (c.twist_min_rad > -kPi + 1e-6f || c.twist_max_rad < kPi - 1e-6f);
+}
+
+// Twist of a local rotation about its bone axis (+Y) relative to the shortest swing, in
+// (-pi, pi]: the swing-twist decomposition ik measures its twist limits with.
+float twistAngle(const quat& q) {
+    const float s = q.w < 0.0f ? -1.0f : 1.0f;
+    return wrapAngle(2.0f * std::atan2(s * q.y, s * q.w));
+}
+
+struct Box {
+    vec3 lo{1e30f}, hi{-1e30f};
+};
+
+bool overlaps(const Box& a, const Box& b) {
+    return a.lo.x <= b.hi.x && b.lo.x <= a.hi.x && a.lo.y <= b.hi.y && b.lo.y <= a.hi.y &&
+           a.lo.z <= b.hi.z && b.lo.z <= a.hi.z;
+}
+
+mat3 inverseShape(const Ellipsoid& e) {
+    const mat3 r = glm::mat3_cast(glm::normalize(e.orientation_ws));
+    const vec3 r2 = e.radii_m * e.radii_m;
+    return r * mat3(vec3(r2.x, 0, 0), vec3(0, r2.y, 0), vec3(0, 0, r2.z)) * glm::transpose(r);
+}
+
+}  // namespace
+
+JointExcess jointExcess(const ik::JointConstraint& c, const quat& local_ls) {
+    JointExcess e;
+    const quat q = glm::normalize(local_ls);
+    if (c.type != ik::ConstraintType::kNone) {
+        const vec3 dir = q * kUp_ls;
+        const vec3 allowed = ik::constrainDirection(c, dir, dir);
+        e.swing_rad = angleBetween(dir, allowed);
+    }
+    if (hasTwistLimit(c)) {
+        // Around the circle: a range that ends at +pi (clamped there from a rest twist near
+        // pi) goes on past -pi, which is where a twist a little beyond pi reads.
+        const float t = twistAngle(q);
+        if (t < c.twist_min_rad || t > c.twist_max_rad)
+            e.twist_rad = std::min(std::abs(wrapAngle(t - c.twist_min_rad)),
+                                   std::abs(wrapAngle(t - c.twist_max_rad)));
+    }
+    return e;
+}
+
+void legJointExcess(std::span<const vec3> joints_ws, std::span<const quat> frames_ws,
+                    const quat& root_frame_ws, std::span<const ik::JointConstraint> constraints,
+                    std::span<JointExcess> out) {
+    const size_t n = frames_ws.size();
+    if (joints_ws.size() != n + 1 || constraints.size() != n || out.size() != n) return;
+    quat parent = root_frame_ws;
+    for (size_t k = 0; k < n; ++k) {
+        const vec3 y_old = frames_ws[k] * kUp_ls;
+        const vec3 y_new = safeNormalize(joints_ws[k + 1] - joints_ws[k], y_old);
+        const quat frame = glm::normalize(rotationBetween(y_old, y_new) * frames_ws[k]);
+        out[k] = jointExcess(constraints[k], glm::conjugate(parent) * frame);
+        parent = frame;
+    }
+}
+
+float segmentDistance(const vec3& p1, const vec3& q1, const vec3& p2, const vec3& q2) {
+    // Closest points of two segments: minimise |p1 + s d1 - (p2 + t d2)| over [0, 1]²,
+    // clamping s, then t, then s again.
+    const vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+    const float a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+    constexpr float kTiny = 1e-12f;
+    float s = 0.0f, t = 0.0f;
+    if (a <= kTiny && e <= kTiny) return glm::length(r);
+    if (a <= kTiny) {
+        t = std::clamp(f / e, 0.0f, 1.0f);
+    } else {
+        const float c = glm::dot(d1, r);
+        if (e <= kTiny) {
+            s = std::clamp(-c / a, 0.0f, 1.0f);
+        } else {
+            const float b = glm::dot(d1, d2), denom = a * e - b * b;
+            s = denom > kTiny * a * e ? std::clamp((b * f - c * e) / denom, 0.0f, 1.0f) : 0.0f;
+            t = (b * s + f) / e;
+            if (t < 0.0f) {
+                t = 0.0f;
+                s = std::clamp(-c / a, 0.0f, 1.0f);
+            } else if (t > 1.0f) {
+                t = 1.0f;
+                s = std::clamp((b - c) / a, 0.0f, 1.0f);
+            }
+        }
+    }
+    return glm::length((p1 + d1 * s) - (p2 + d2 * t));
+}
+
+size_t bonePairs(std::span<const vec3> rest_joints, std::span<const LegSpan> legs,
+                 std::span<const float> radii_m, std::span<BonePair> out) {
+    size_t count = 0;
+    for (uint32_t la = 0; la < legs.size(); ++la)
+        for (uint32_t lb = la + 1; lb < legs.size(); ++lb)
+            for (uint32_t ka = 0; ka < legs[la].bone_count; ++ka)
+                for (uint32_t kb = 0; kb < legs[lb].bone_count; ++kb) {
+                    if (count < out.size()) {
+                        const LegSpan& a = legs[la];
+                        const LegSpan& b = legs[lb];
+                        BonePair& p = out[count];
+                        p.bone_a = a.bone_begin + ka;
+                        p.bone_b = b.bone_begin + kb;
+                        p.leg_a = la;
+                        p.leg_b = lb;
+                        const float d = segmentDistance(
+                            rest_joints[a.joint_begin + ka], rest_joints[a.joint_begin + ka + 1],
+                            rest_joints[b.joint_begin + kb], rest_joints[b.joint_begin + kb + 1]);
+                        p.rest_depth_m = std::max(0.0f, radii_m[p.bone_a] + radii_m[p.bone_b] - d);
+                    }
+                    ++count;
+                }
+    return count;
+}
+
+LegContacts legLegContacts(std::span<const vec3> joints_ws, std::span<const LegSpan> legs,
+                           std::span<const float> radii_m, std::span<const BonePair> pairs) {
+    constexpr size_t kMaxLegs = 64;
+    Box boxes[kMaxLegs];
+    const bool broad = legs.size() <= kMaxLegs;
+    if (broad)
+        for (size_t i = 0; i < legs.size(); ++i) {
+            const LegSpan& l = legs[i];
+            float r = 0.0f;
+            for (uint32_t k = 0; k < l.bone_count; ++k) r = std::max(r, radii_m[l.bone_begin + k]);
+            for (uint32_t k = 0; k <= l.bone_count; ++k) {
+                boxes[i].lo = glm::min(boxes[i].lo, joints_ws[l.joint_begin + k] - r);
+                boxes[i].hi = glm::max(boxes[i].hi, joints_ws[l.joint_begin + k] + r);
+            }
+        }
+    LegContacts out;
+    // The pairs of two legs are contiguous (bonePairs' order): skip them together.
+    for (size_t i = 0; i < pairs.size();) {
+        const BonePair& first = pairs[i];
+        const size_t group = size_t(legs[first.leg_a].bone_count) * legs[first.leg_b].bone_count;
+        if (broad && !overlaps(boxes[first.leg_a], boxes[first.leg_b])) {
+            i += std::max<size_t>(group, 1);
+            continue;
+        }
+        const size_t end = std::min(pairs.size(), i + std::max<size_t>(group, 1));
+        for (; i < end; ++i) {
+            const BonePair& p = pairs[i];
+            const LegSpan& a = legs[p.leg_a];
+            const LegSpan& b = legs[p.leg_b];
+            const uint32_t ja = a.joint_begin + (p.bone_a - a.bone_begin);
+            const uint32_t jb = b.joint_begin + (p.bone_b - b.bone_begin);
+            const float sum = radii_m[p.bone_a] + radii_m[p.bone_b];
+            const float d =
+                segmentDistance(joints_ws[ja], joints_ws[ja + 1], joints_ws[jb], joints_ws[jb + 1]);
+            const float depth = sum - d - p.rest_depth_m;
+            if (depth > kLegContactTolerance * sum) {
+                ++out.pairs;
+                out.depth_max_m = std::max(out.depth_max_m, depth);
+            }
+        }
+    }
+    return out;
+}
+
+FootOrder footOrder(std::span<const vec3> feet_ws, std::span<const vec3> forward_ws,
+                    std::span<const FootPair> pairs) {
+    FootOrder out;
+    for (const FootPair& p : pairs) {
+        if (p.front >= feet_ws.size() || p.back >= feet_ws.size() || p.front >= forward_ws.size())
+            continue;
+        const float ahead = glm::dot(feet_ws[p.front] - feet_ws[p.back], forward_ws[p.front]);
+        const float behind = -ahead - p.tolerance_m;
+        if (behind > 0.0f) {
+            ++out.swaps;
+            out.swap_max_m = std::max(out.swap_max_m, behind);
+        }
+    }
+    return out;
+}
+
+BodyKinematics bodyKinematics(BodyHistory& h, const vec3& position_ws, const quat& orientation_ws,
+                              const vec3& up_ws, float dt_s) {
+    BodyKinematics k;
+    const vec3 body_up = safeNormalize(orientation_ws * kUp_ls, up_ws);
+    const float height = glm::dot(position_ws, up_ws);
+    const float dt = std::max(dt_s, 1e-6f);
+    if (h.frames >= 1) {
+        k.has_rate = true;
+        k.tilt_rate_radps = angleBetween(h.up_ws, body_up) / dt;
+        k.height_jump_m = std::abs(height - h.height_m[0]);
+    }
+    if (h.frames >= 2) {
+        k.has_accel = true;
+        k.vertical_accel_mps2 = std::abs(height - 2.0f * h.height_m[0] + h.height_m[1]) / (dt * dt);
+    }
+    h.height_m[1] = h.height_m[0];
+    h.height_m[0] = height;
+    h.up_ws = body_up;
+    h.frames = uint8_t(std::min(2, h.frames + 1));
+    return k;
+}
+
+float ellipsoidLevel(const Ellipsoid& e, const vec3& p_ws) {
+    const vec3 p_ls = glm::conjugate(e.orientation_ws) * (p_ws - e.center_ws);
+    return glm::length(p_ls / glm::max(e.radii_m, vec3(1e-9f)));
+}
+
+float ellipsoidContactScale(const Ellipsoid& a, const Ellipsoid& b) {
+    // F(l) = l (1 - l) r^T [(1 - l) A^-1 + l B^-1]^-1 r, with A^-1 = R diag(radii²) R^T,
+    // is concave on [0, 1]; its maximum is the squared contact scale.
+    const mat3 ia = inverseShape(a), ib = inverseShape(b);
+    const vec3 r = b.center_ws - a.center_ws;
+    auto f = [&](float l) {
+        const mat3 c = ia * (1.0f - l) + ib * l;
+        const float det = glm::determinant(c);
+        if (!(std::abs(det) > 1e-30f)) return 0.0f;
+        return l * (1.0f - l) * glm::dot(r, glm::inverse(c) * r);
+    };
+    constexpr float kInvPhi = 0.618034f;
+    float lo = 0.0f, hi = 1.0f;
+    float x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+    float f1 = f(x1), f2 = f(x2);
+    while (hi - lo > 1e-4f) {
+        if (f1 < f2) {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + kInvPhi * (hi - lo);
+            f2 = f(x2);
+        } else {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - kInvPhi * (hi - lo);
+            f1 = f(x1);
+        }
+    }
+    return std::sqrt(std::max(0.0f, std::max(f1, f2)));
+}
+
+float depthFromScale(float scale, float distance_m) {
+    if (!(scale < 1.0f)) return 0.0f;
+    return distance_m * (1.0f / std::max(scale, 1e-3f) - 1.0f);
+}
+
+namespace {
+
+float largestRadius(const Ellipsoid& e) {
+    return std::max({e.radii_m.x, e.radii_m.y, e.radii_m.z});
+}
+
+// Joints of `pose` inside the parts of `body`: the count and the deepest.
+void jointsInside(const BodyPose& pose, std::span<const Ellipsoid> body, CreatureContacts& out) {
+    for (const vec3& p : pose.joints_ws)
+        for (const Ellipsoid& e : body) {
+            const float d = glm::length(p - e.center_ws);
+            if (d >= largestRadius(e)) continue;
+            const float level = ellipsoidLevel(e, p);
+            if (level < 1.0f) {
+                ++out.joints_inside;
+                out.joint_depth_m = std::max(out.joint_depth_m, depthFromScale(level, d));
+                break;
+            }
+        }
+}
+
+}  // namespace
+
+CreatureContacts creatureContacts(const BodyPose& a, const BodyPose& b) {
+    CreatureContacts out;
+    for (const Ellipsoid& x : a.parts)
+        for (const Ellipsoid& y : b.parts) {
+            const float d = glm::length(y.center_ws - x.center_ws);
+            if (d >= largestRadius(x) + largestRadius(y)) continue;
+            const float s = ellipsoidContactScale(x, y);
+            if (s < 1.0f) {
+                out.body_overlap = true;
+                out.body_depth_m = std::max(out.body_depth_m, depthFromScale(s, d));
+            }
+        }
+    jointsInside(a, b.parts, out);
+    jointsInside(b, a.parts, out);
+    const size_t na = std::min(a.feet_ws.size(), a.foot_radii_m.size());
+    const size_t nb = std::min(b.feet_ws.size(), b.foot_radii_m.size());
+    for (size_t i = 0; i < na && !out.feet_touch; ++i)
+        for (size_t j = 0; j < nb; ++j)
+            if (glm::length(a.feet_ws[i] - b.feet_ws[j]) < a.foot_radii_m[i] + b.foot_radii_m[j]) {
+                out.feet_touch = true;
+                break;
+            }
+    return out;
+}
+
+}  // namespace tarsus::loco::plaus

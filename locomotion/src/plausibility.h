@@ -1,0 +1,178 @@
+#pragma once
+// Plausibility measures: what an animator sees that foot precision alone hides. Plain
+// functions over plain data (joints, bone frames, constraints, radii, body transforms),
+// so that each one is tested alone and called from any frame layout; plausibility_tracker
+// feeds them from the crowd's frame and accumulates the results into MetricsBlock.
+//
+// - Joint limits: how far each bone's local rotation lies outside the ik::JointConstraint
+//   the solver uses, in its parent bone's frame (the leg frame for the first bone). The
+//   bone's direction comes from the joints (what is drawn), its twist from its frame.
+// - Leg-leg contacts: the legs' segments as capsules of their radii; two segments of
+//   different legs closer than the sum of their radii touch. Pairs that already touch in
+//   the rest pose (neighbouring coxae at the body) count only what they go deeper.
+// - Foot order: neighbouring legs of one side whose feet swap order along the body.
+// - Body kinematics: tilt rate, vertical acceleration and one-frame height jumps from the
+//   front body segment's pose, frame to frame.
+// - Crowd interpenetration: body ellipsoids of two creatures overlapping (Perram and
+//   Wertheim's contact function, J. Comput. Phys. 58, 1985), a joint inside another
+//   creature's body, feet of two creatures touching.
+
+#include <cstdint>
+#include <span>
+
+#include "tarsus/core/math.h"
+#include "tarsus/ik/chain.h"
+
+namespace tarsus::loco::plaus {
+
+/// How far a local rotation lies outside a constraint. unit: radian, >= 0 (0 inside)
+struct JointExcess {
+    /// Bone direction: the angle to the nearest allowed direction (off a hinge's plane or
+    /// beyond its range, outside a cone), as ik::constrainDirection projects it.
+    float swing_rad = 0.0f;
+    /// Twist about the bone beyond [twist_min_rad, twist_max_rad], the shorter way around
+    /// the circle (never for hinges, which have no twist freedom, as ik::satisfies).
+    float twist_rad = 0.0f;
+};
+
+/// The kinds the report counts apart.
+enum class LimitKind : uint8_t {
+    kCone,   ///< a cone or elliptical cone's direction limit
+    kTwist,  ///< a twist limit (cones and free joints)
+    kHinge,  ///< a hinge's plane and range
+};
+inline constexpr int kLimitKinds = 3;
+
+/// Excess of `local_ls` (conj(parent) * frame) over `c`: the angle to the nearest allowed
+/// direction, and the twist beyond its range, each on its own (ik::satisfies compares the
+/// in-plane and out-of-plane angles of a hinge and a twist range's ends without wrapping).
+JointExcess jointExcess(const ik::JointConstraint& c, const quat& local_ls);
+
+/// The joint-limit excess of every bone of one leg after its solve. Bone k's direction is
+/// joints_ws[k] → joints_ws[k+1]; its frame is frames_ws[k] turned onto that direction
+/// (the shortest arc, keeping its twist), so that a pose whose joints were moved after the
+/// last frame update is measured as drawn. Sizes: N+1 joints, N frames, N constraints,
+/// N outputs; mismatched sizes write nothing.
+void legJointExcess(std::span<const vec3> joints_ws, std::span<const quat> frames_ws,
+                    const quat& root_frame_ws, std::span<const ik::JointConstraint> constraints,
+                    std::span<JointExcess> out);
+
+/// Closest distance between segments [a0, a1] and [b0, b1] (either may be a point). unit: m
+float segmentDistance(const vec3& a0, const vec3& a1, const vec3& b0, const vec3& b1);
+
+/// One leg's bones within the creature-wide joint and bone arrays.
+struct LegSpan {
+    uint32_t joint_begin = 0;  ///< first joint (the hip); the leg has bone_count + 1 joints
+    uint32_t bone_begin = 0;   ///< first bone in the radii array
+    uint32_t bone_count = 0;
+};
+
+/// Pairs of bones of different legs, with their depth in the rest pose.
+struct BonePair {
+    uint32_t bone_a = 0, bone_b = 0;  ///< creature-wide bone indices, a in an earlier leg
+    uint32_t leg_a = 0, leg_b = 0;    ///< their legs
+    float rest_depth_m = 0.0f;        ///< (r_a + r_b) - distance at rest, if > 0; else 0
+};
+
+/// Every pair of bones of different legs, with its rest depth from the rest joints (all
+/// joints of the creature, same layout as `legs`). Writes at most out.size(); returns the
+/// number of pairs (so a first call with an empty span sizes the array).
+size_t bonePairs(std::span<const vec3> rest_joints, std::span<const LegSpan> legs,
+                 std::span<const float> radii_m, std::span<BonePair> out);
+
+struct LegContacts {
+    uint32_t pairs = 0;     ///< bone pairs deeper than their rest depth plus the tolerance
+    float depth_max_m = 0;  ///< deepest such pair, less its rest depth. unit: meter
+};
+
+/// A contact is (r_a + r_b) - distance - rest_depth > kLegContactTolerance * (r_a + r_b):
+/// one percent of the two radii, so that capsules merely grazing in float do not count.
+inline constexpr float kLegContactTolerance = 0.01f;
+
+/// Leg-leg contacts of one creature's pose: `joints_ws` all its joints, `legs` its legs,
+/// `radii_m` every bone's radius, `pairs` from bonePairs. Legs whose bounding boxes
+/// (joints widened by their largest radius) are apart are skipped.
+LegContacts legLegContacts(std::span<const vec3> joints_ws, std::span<const LegSpan> legs,
+                           std::span<const float> radii_m, std::span<const BonePair> pairs);
+
+/// Two legs of one side that are neighbours along the body at rest, `front` ahead.
+struct FootPair {
+    uint32_t front = 0, back = 0;  ///< leg indices
+    float tolerance_m = 0.0f;      ///< how far behind `back` `front`'s foot may be. unit: m
+};
+
+/// A swap needs the front foot this fraction of the pair's mean reach behind the back
+/// foot along the body's forward axis (feet side by side, or a step's overlap, are not
+/// swaps).
+inline constexpr float kFootOrderTolerance = 0.05f;
+
+struct FootOrder {
+    uint32_t swaps = 0;       ///< pairs whose order is swapped beyond their tolerance
+    float swap_max_m = 0.0f;  ///< largest distance of a front foot behind its back foot,
+                              ///< less the tolerance. unit: meter
+};
+
+/// Foot order of one pose: `feet_ws[leg]` each leg's foot, `forward_ws[leg]` the unit
+/// forward axis of the body segment carrying it.
+FootOrder footOrder(std::span<const vec3> feet_ws, std::span<const vec3> forward_ws,
+                    std::span<const FootPair> pairs);
+
+/// Frame-to-frame body history of one creature.
+struct BodyHistory {
+    vec3 up_ws{0.0f};        ///< body up last frame
+    float height_m[2] = {};  ///< height along the creature's up, last frame and the one before
+    uint8_t frames = 0;      ///< frames recorded (0..2)
+};
+
+struct BodyKinematics {
+    bool has_rate = false;             ///< tilt_rate and height_jump are set (a previous frame)
+    bool has_accel = false;            ///< vertical_accel is set (two previous frames)
+    float tilt_rate_radps = 0.0f;      ///< angle the body's up turned this frame / dt. unit: rad/s
+    float height_jump_m = 0.0f;        ///< |height change| this frame. unit: meter
+    float vertical_accel_mps2 = 0.0f;  ///< |second difference of the height| / dt². unit: m/s²
+};
+
+/// Advances `h` by one frame of the front segment's pose and returns what it moved.
+BodyKinematics bodyKinematics(BodyHistory& h, const vec3& position_ws, const quat& orientation_ws,
+                              const vec3& up_ws, float dt_s);
+
+/// An ellipsoid in world space (a body part).
+struct Ellipsoid {
+    vec3 center_ws{0.0f};
+    quat orientation_ws{1.0f, 0.0f, 0.0f, 0.0f};  ///< part axes → world
+    vec3 radii_m{0.1f};                           ///< half-extents. unit: meter, > 0
+};
+
+/// The ellipsoid's level at `p_ws`: |diag(1/radii) R^T (p - c)|; < 1 inside.
+float ellipsoidLevel(const Ellipsoid& e, const vec3& p_ws);
+
+/// Perram and Wertheim's contact scale: the factor by which both ellipsoids, scaled about
+/// their centres, would just touch (< 1: they overlap; for spheres distance / (r1 + r2)).
+/// Golden-section search of the concave contact function over [0, 1], to 1e-4.
+float ellipsoidContactScale(const Ellipsoid& a, const Ellipsoid& b);
+
+/// A depth from a contact scale s or level s (< 1) at centre distance d: d (1/s - 1), the
+/// exact overlap of two spheres and the radial depth of a point (s is taken >= 1e-3).
+/// unit: meter
+float depthFromScale(float scale, float distance_m);
+
+/// What the crowd measures of one creature against another.
+struct BodyPose {
+    std::span<const Ellipsoid> parts;     ///< body parts, world space
+    std::span<const vec3> joints_ws;      ///< every leg joint (empty: legs not measured)
+    std::span<const vec3> feet_ws;        ///< every foot (empty: not measured)
+    std::span<const float> foot_radii_m;  ///< each foot's last segment radius
+};
+
+struct CreatureContacts {
+    bool body_overlap = false;   ///< a body part of one overlaps one of the other
+    float body_depth_m = 0.0f;   ///< deepest such overlap (depthFromScale). unit: meter
+    uint32_t joints_inside = 0;  ///< joints of either inside a body part of the other
+    float joint_depth_m = 0.0f;  ///< deepest of them, radially. unit: meter
+    bool feet_touch = false;     ///< two feet closer than the sum of their radii
+};
+
+/// Body-body, joint-body and foot-foot contacts between two creatures.
+CreatureContacts creatureContacts(const BodyPose& a, const BodyPose& b);
+
+}  // namespace tarsus::loco::plaus
