@@ -37,6 +37,13 @@ std::string machineDescription() {
 
 nlohmann::json toJson(const BenchResult& r) {
     const loco::Metrics& m = r.metrics;
+    nlohmann::json metrics = nlohmann::json::object();
+    for (const loco::MetricField& f : loco::metricFields()) {
+        if (f.real)
+            metrics[f.name] = m.*f.real;
+        else
+            metrics[f.name] = m.*f.count;
+    }
     return {
         {"creatures", r.config.creatures},
         {"threads", r.config.threads},
@@ -62,18 +69,7 @@ nlohmann::json toJson(const BenchResult& r) {
           {"reduced", r.lod_counts[1]},
           {"coarse", r.lod_counts[2]},
           {"offscreen", r.lod_counts[3]}}},
-        {"metrics",
-         {{"stance_slide_mm_max", m.stance_slide_mm_max},
-          {"stance_slide_mm_mean", m.stance_slide_mm_mean},
-          {"penetration_mm_max", m.penetration_mm_max},
-          {"penetration_vertical_mm_max", m.penetration_vertical_mm_max},
-          {"ik_error_mm_p99", m.ik_error_mm_p99},
-          {"ik_error_mm_max", m.ik_error_mm_max},
-          {"overextension_count", m.overextension_count},
-          {"footstep_failures", m.footstep_failures},
-          {"steps_taken", m.steps_taken},
-          {"distance_m", m.distance_m},
-          {"nan_count", m.nan_count}}},
+        {"metrics", metrics},
         {"state_bytes_per_creature", r.state_bytes_per_creature},
         {"peak_rss_mb", r.peak_rss_mb},
     };

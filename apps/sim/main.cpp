@@ -1,5 +1,5 @@
 // tarsus-sim: runs a scene headless, prints a summary and optionally writes a JSON
-// report and a CSV trace of every foot in every frame.
+// report and a CSV record of every body segment and joint in every frame.
 //
 //   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
 //              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
@@ -176,7 +176,10 @@ int main(int argc, char** argv) {
         const vec3 extent = b.max_ws - b.min_ws;
         const vec3 walk = extent.x >= extent.z ? vec3(extent.x / 3.0f, 0.0f, 0.0f)
                                                : vec3(0.0f, 0.0f, extent.z / 3.0f);
-        const vec3 start = vec3(centre.x, b.max_ws.y, centre.z) - 0.5f * walk;
+        // At the height of the scene's first group (within the mesh's bounds): spawnScene
+        // puts each creature on the ground there, not on a roof or an overhang above it.
+        const vec3 start =
+            vec3(centre.x, std::clamp(anchor.y, b.min_ws.y, b.max_ws.y), centre.z) - 0.5f * walk;
         if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
                                      start, start + walk, {});
             !st)
@@ -200,9 +203,13 @@ int main(int argc, char** argv) {
     }
 
     const uint64_t frames = uint64_t(std::llround(opt.seconds / opt.dt));
-    sim::FootTrace trace;
+    sim::PoseRecord trace;
     const bool recording = !opt.record.empty();
-    if (recording) trace.addFrame(0, 0.0, crowd);
+    const auto nameOf = [&](loco::CreatureId id) {
+        const auto it = names.find(id);
+        return it == names.end() ? std::string() : it->second;
+    };
+    if (recording) trace.addFrame(0, 0.0, crowd, nameOf);
     // Timeline: every `sample_frames` frames and after the last one.
     const double period = opt.sample_every > 0.0 ? opt.sample_every : opt.seconds / 10.0;
     const uint64_t sample_frames =
@@ -225,7 +232,7 @@ int main(int argc, char** argv) {
         world.update(float(t));
         world.commit();
         crowd.step(float(opt.dt));
-        if (recording) trace.addFrame(f + 1, t, crowd);
+        if (recording) trace.addFrame(f + 1, t, crowd, nameOf);
         if ((f + 1) % sample_frames == 0 && f + 1 < frames) sample(f + 1);
     }
     const double wall_s = wall.elapsedS();
@@ -273,6 +280,39 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(m.steps_taken),
                 static_cast<unsigned long long>(m.footstep_failures),
                 fixed(m.distance_m, 2).c_str(), static_cast<unsigned long long>(m.nan_count));
+    std::printf(
+        "  joint limits: %s%% of leg-frames outside (%s%% beyond 2 deg), max %s deg (cone %s, "
+        "twist %s, hinge %s)\n",
+        fixed(100.0 * m.joint_limit_violation_share, 2).c_str(),
+        fixed(100.0 * m.joint_limit_beyond_2deg_share, 2).c_str(),
+        fixed(m.joint_limit_deg_max, 1).c_str(), fixed(m.joint_limit_cone_deg_max, 1).c_str(),
+        fixed(m.joint_limit_twist_deg_max, 1).c_str(),
+        fixed(m.joint_limit_hinge_deg_max, 1).c_str());
+    std::printf(
+        "  legs: contacts in %s%% of creature-frames (max %s mm), foot-order swaps %s%%; "
+        "fewer than 3 feet planted %s%%\n",
+        fixed(100.0 * m.leg_contact_share, 2).c_str(), fixed(m.leg_contact_depth_mm_max, 1).c_str(),
+        fixed(100.0 * m.foot_order_swap_share, 2).c_str(),
+        fixed(100.0 * m.few_planted_share, 2).c_str());
+    std::printf(
+        "  body: tilt rate p99 %s deg/s (max %s), vertical acceleration p99 %s g (max %s, %llu "
+        "frames over 3 g), height jump max %s mm\n",
+        fixed(m.tilt_rate_degps_p99, 1).c_str(), fixed(m.tilt_rate_degps_max, 1).c_str(),
+        fixed(m.vertical_accel_g_p99, 2).c_str(), fixed(m.vertical_accel_g_max, 2).c_str(),
+        static_cast<unsigned long long>(m.vertical_accel_over_3g),
+        fixed(m.height_jump_mm_max, 1).c_str());
+    std::printf(
+        "  crowd: body overlaps %llu pair-frames, joints inside other bodies %llu (%llu "
+        "pair-frames), feet touching %llu pair-frames\n",
+        static_cast<unsigned long long>(m.body_overlap_pair_frames),
+        static_cast<unsigned long long>(m.joints_inside),
+        static_cast<unsigned long long>(m.joint_inside_pair_frames),
+        static_cast<unsigned long long>(m.feet_contact_pair_frames));
+    std::printf(
+        "  progress: %llu of %llu goals reached, %s%% of the possible progress, stuck %s s\n",
+        static_cast<unsigned long long>(m.goals_reached),
+        static_cast<unsigned long long>(m.goal_tasks), fixed(100.0 * m.progress_share, 1).c_str(),
+        fixed(m.stuck_s, 1).c_str());
     const sim::SimSample& first = report.timeline.front();
     const sim::SimSample& last = report.timeline.back();
     std::printf("  lost %zu creatures; RSS %lld kB at %s s, %lld kB at the end, peak %lld kB\n",
@@ -293,7 +333,7 @@ int main(int argc, char** argv) {
     }
     if (recording) {
         if (Status st = trace.save(opt.record); !st) return fail(st.error());
-        std::printf("  trace: %s (%llu rows)\n", opt.record.c_str(),
+        std::printf("  record: %s (%llu rows)\n", opt.record.c_str(),
                     static_cast<unsigned long long>(trace.rows()));
     }
     return 0;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "tarsus/scene/json_file.h"
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/hash.h"
+#include "tarsus/scene/json_file.h"
 
 namespace tarsus::sim {
 
@@ -26,17 +26,12 @@ std::string reportToJson(const SimReport& r) {
     o["seed"] = r.seed;
     const loco::Metrics& m = r.metrics;
     Json mj = Json::object();
-    mj["stance_slide_mm_max"] = m.stance_slide_mm_max;
-    mj["stance_slide_mm_mean"] = m.stance_slide_mm_mean;
-    mj["penetration_mm_max"] = m.penetration_mm_max;
-    mj["penetration_vertical_mm_max"] = m.penetration_vertical_mm_max;
-    mj["ik_error_mm_p99"] = m.ik_error_mm_p99;
-    mj["ik_error_mm_max"] = m.ik_error_mm_max;
-    mj["overextension_count"] = m.overextension_count;
-    mj["footstep_failures"] = m.footstep_failures;
-    mj["steps_taken"] = m.steps_taken;
-    mj["distance_m"] = m.distance_m;
-    mj["nan_count"] = m.nan_count;
+    for (const loco::MetricField& f : loco::metricFields()) {
+        if (f.real)
+            mj[f.name] = m.*f.real;
+        else
+            mj[f.name] = m.*f.count;
+    }
     o["metrics"] = std::move(mj);
     const loco::StageTimes& t = r.stage_times;
     Json sj = Json::object();
@@ -88,6 +83,35 @@ const char* lostReasonName(LostReason reason) {
     return "unknown";
 }
 
+namespace {
+
+// Whether `foot` is inside the terrain by more than `tolerance_m`: an odd number of terrain
+// surfaces straight above `tolerance_m` over it (each surface crossed going up leaves or
+// enters the solid: a street under a slab has two above, its top and its underside), and
+// no terrain surface within `tolerance_m` of it below that point, which a foot standing on
+// a street under a one-sided overhang (a scanned roof or balcony) has.
+bool insideTerrain(const world::GroundQuery& ground, const vec3& foot, float tolerance_m,
+                   const world::Bounds& b, uint32_t terrain_id) {
+    constexpr int kMaxCrossings = 32;
+    const vec3 up(0.0f, 1.0f, 0.0f);
+    world::Ray ray;
+    ray.origin_ws = foot + up * tolerance_m;
+    ray.direction_ws = up;
+    int crossings = 0;
+    for (int k = 0; k < kMaxCrossings; ++k) {
+        ray.t_max_m = b.max_ws.y - ray.origin_ws.y + 1.0f;
+        if (!(ray.t_max_m > 0.0f)) break;
+        const world::RayHit h = ground.raycast(ray);
+        if (!h.hit) break;
+        if (h.geometry_id == terrain_id) ++crossings;
+        ray.origin_ws = h.point_ws + up * 1e-4f;
+    }
+    if (crossings % 2 == 0) return false;
+    return !ground.groundBelow(foot, up, tolerance_m, tolerance_m).hit;
+}
+
+}  // namespace
+
 std::vector<LostCreature> findLostCreatures(const loco::Crowd& crowd,
                                             const world::GroundQuery& ground,
                                             const world::Bounds& b, uint32_t terrain_geometry_id) {
@@ -108,10 +132,11 @@ std::vector<LostCreature> findLostCreatures(const loco::Crowd& crowd,
             lost.push_back({id, LostReason::kOutside, p});
             continue;
         }
-        // Sunk: every foot under the terrain surface (the terrain straight above it, by
-        // more than a tenth of the creature's extent). A body that dips into a bump, or
-        // stands in a crevasse with its body inside a steep wall, keeps its feet on the
-        // surface and is not lost.
+        // Sunk: every foot inside the terrain, by more than a tenth of the creature's
+        // extent. A body that dips into a bump, or stands in a crevasse with its body
+        // inside a steep wall, keeps its feet on the surface and is not lost; nor is one
+        // standing under an overhang, a bridge or a roof: terrain above a foot is not the
+        // foot inside it.
         float extent = 0.0f;
         bool joints_finite = true;
         for (size_t i = 0; i < pose.leg_count; ++i)
@@ -124,18 +149,13 @@ std::vector<LostCreature> findLostCreatures(const loco::Crowd& crowd,
             lost.push_back({id, LostReason::kNotFinite, p});
             continue;
         }
+        const float tolerance = 0.1f * extent + 0.01f;
         size_t feet = 0, buried = 0;
         for (size_t i = 0; i < pose.leg_count; ++i) {
             const auto joints = pose.leg(i).joints_ws;
             if (joints.empty()) continue;
             ++feet;
-            world::Ray up;
-            up.origin_ws = joints.back() + vec3(0.0f, 0.1f * extent + 0.01f, 0.0f);
-            up.direction_ws = vec3(0.0f, 1.0f, 0.0f);
-            up.t_max_m = b.max_ws.y - up.origin_ws.y + kSideMargin;
-            if (!(up.t_max_m > 0.0f)) continue;
-            const world::RayHit h = ground.raycast(up);
-            if (h.hit && h.geometry_id == terrain_geometry_id) ++buried;
+            if (insideTerrain(ground, joints.back(), tolerance, b, terrain_geometry_id)) ++buried;
         }
         if (feet > 0 && buried == feet) lost.push_back({id, LostReason::kSunk, p});
     }
@@ -151,24 +171,71 @@ Status writeReport(const SimReport& report, const std::string& path) {
     return writeFileAtomic(path, reportToJson(report));
 }
 
-void FootTrace::addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd) {
-    char buf[160];
+namespace {
+
+// A CSV field: quoted when it holds a comma, a quote or a line break.
+std::string csvField(const std::string& s) {
+    if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) {
+        if (c == '"') q += '"';
+        q += c;
+    }
+    return q + "\"";
+}
+
+}  // namespace
+
+void PoseRecord::addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd,
+                          const std::function<std::string(loco::CreatureId)>& name) {
+    char buf[320];
     for (const loco::CreatureId id : crowd.ids()) {
         const loco::PoseView pose = crowd.pose(id);
-        for (size_t i = 0; i < pose.leg_count; ++i) {
-            const loco::LegPoseView leg = pose.leg(i);
-            if (leg.joints_ws.empty()) continue;
-            const vec3& f = leg.joints_ws.back();
-            const int n =
-                std::snprintf(buf, sizeof buf, "%llu,%.6f,%u,%zu,%.7g,%.7g,%.7g,%d\n",
-                              static_cast<unsigned long long>(frame), time_s, id, i, double(f.x),
-                              double(f.y), double(f.z), leg.in_stance ? 1 : 0);
+        char head[96];
+        std::snprintf(head, sizeof head, "%llu,%.6f,%u,", static_cast<unsigned long long>(frame),
+                      time_s, id);
+        const std::string who = std::string(head) + csvField(name ? name(id) : std::string());
+        vec3 goal(0.0f);
+        const bool has_goal = crowd.walkTarget(id, &goal);
+        for (size_t s = 0; s < pose.body.size(); ++s) {
+            const loco::BodyTransform& b = pose.body[s];
+            const quat& q = b.orientation_ws;
+            int n = std::snprintf(
+                buf, sizeof buf, ",body,%zu,,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,,,", s,
+                double(b.position_ws.x), double(b.position_ws.y), double(b.position_ws.z),
+                double(q.w), double(q.x), double(q.y), double(q.z));
+            if (s == 0 && has_goal)
+                n += std::snprintf(buf + n, sizeof buf - size_t(n), "%.7g,%.7g,%.7g\n",
+                                   double(goal.x), double(goal.y), double(goal.z));
+            else
+                n += std::snprintf(buf + n, sizeof buf - size_t(n), ",,\n");
+            text_ += who;
             text_.append(buf, size_t(n));
             ++rows_;
+        }
+        for (size_t i = 0; i < pose.leg_count; ++i) {
+            const loco::LegPoseView leg = pose.leg(i);
+            for (size_t k = 0; k < leg.joints_ws.size(); ++k) {
+                const vec3& p = leg.joints_ws[k];
+                int n = std::snprintf(buf, sizeof buf, ",joint,%zu,%zu,%.7g,%.7g,%.7g,", i, k,
+                                      double(p.x), double(p.y), double(p.z));
+                if (k < leg.frames_ws.size()) {
+                    const quat& q = leg.frames_ws[k];
+                    n += std::snprintf(buf + n, sizeof buf - size_t(n), "%.7g,%.7g,%.7g,%.7g,",
+                                       double(q.w), double(q.x), double(q.y), double(q.z));
+                } else {
+                    n += std::snprintf(buf + n, sizeof buf - size_t(n), ",,,,");
+                }
+                n += std::snprintf(buf + n, sizeof buf - size_t(n), "%.6f,%d,,,\n",
+                                   double(leg.phase), leg.in_stance ? 1 : 0);
+                text_ += who;
+                text_.append(buf, size_t(n));
+                ++rows_;
+            }
         }
     }
 }
 
-Status FootTrace::save(const std::string& path) const { return writeFileAtomic(path, text_); }
+Status PoseRecord::save(const std::string& path) const { return writeFileAtomic(path, text_); }
 
 }  // namespace tarsus::sim

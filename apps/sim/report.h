@@ -1,9 +1,10 @@
 #pragma once
 // tarsus-sim's outputs: the JSON report (issue 5: creatures, frames, seconds_simulated,
-// wall_seconds, pose_hash and the quality metrics) and the foot trace, a CSV with every
-// foot's position in every frame. Both are written atomically.
+// wall_seconds, pose_hash and the quality metrics) and the pose record, a CSV with every
+// body segment and joint in every frame. Both are written atomically.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,11 +27,12 @@ struct SimSample {
 
 /// Creatures that are lost: a body position or joint that is not finite, a body more
 /// than 1 m outside the terrain's bounds sideways or below them or more than 100 m above
-/// them, or sunk: every foot under the terrain (its geometry straight above the foot, by
-/// more than a tenth of the creature's extent). A body dipping into a bump, or standing
-/// in a crevasse with its centre inside a steep wall, keeps its feet on the surface and
-/// is not lost; obstacles above (a bridge, a crate held up) do not count. The world's up
-/// is +y (loaders convert).
+/// them, or sunk: every foot inside the terrain by more than a tenth of the creature's
+/// extent (an odd number of terrain surfaces straight above that point, and no terrain
+/// surface just below it). A body dipping into a bump, or standing in a crevasse with its
+/// centre inside a steep wall, keeps its feet on the surface and is not lost; nor is one
+/// standing under an overhang or a roof of the terrain; obstacles above (a bridge, a crate
+/// held up) do not count. The world's up is +y (loaders convert).
 size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& ground,
                           const world::Bounds& terrain_bounds, uint32_t terrain_geometry_id);
 
@@ -38,7 +40,7 @@ size_t countLostCreatures(const loco::Crowd& crowd, const world::GroundQuery& gr
 enum class LostReason : uint8_t {
     kNotFinite,  ///< a body position or joint is NaN or infinite
     kOutside,    ///< the body is outside the terrain's bounds (sideways, below, far above)
-    kSunk,       ///< every foot is under the terrain
+    kSunk,       ///< every foot is inside the terrain
 };
 const char* lostReasonName(LostReason reason);  ///< "not_finite", "outside", "sunk"
 
@@ -88,13 +90,22 @@ std::string reportToJson(const SimReport& report);
 /// Writes reportToJson atomically.
 Status writeReport(const SimReport& report, const std::string& path);
 
-/// Collects every foot's world position in every frame, then saves it as CSV:
-///   frame,time_s,creature,leg,x,y,z,stance
-/// with one row per foot per frame (creature is the CreatureId, leg the leg index).
-class FootTrace {
+/// Records the whole pose of every creature in every frame, then saves it as CSV (see
+/// docs/file-formats.md, "Record"), with which every metric can be recomputed:
+///   frame,time_s,creature,name,row,leg,joint,x,y,z,qw,qx,qy,qz,phase,stance,goal_x,goal_y,goal_z
+/// Per creature and frame: one `body` row per body segment (leg = segment index, x y z and
+/// the quaternion its pose; on segment 0 the goal it walks to, empty when none), then one
+/// `joint` row per joint of each leg (joint 0 the hip, the last the foot; the quaternion is
+/// the frame of the bone that starts there, empty on the foot; the leg's phase and stance).
+class PoseRecord {
 public:
-    /// Appends one frame of the crowd's current poses.
-    void addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd);
+    static constexpr const char* kHeader =
+        "frame,time_s,creature,name,row,leg,joint,x,y,z,qw,qx,qy,qz,phase,stance,goal_x,goal_y,"
+        "goal_z";
+    /// Appends one frame of the crowd's current poses; `name` gives each creature's name
+    /// (its spawn's creature name or file).
+    void addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd,
+                  const std::function<std::string(loco::CreatureId)>& name);
     /// Rows recorded so far (excluding the header).
     uint64_t rows() const { return rows_; }
     const std::string& text() const { return text_; }
@@ -102,7 +113,7 @@ public:
     Status save(const std::string& path) const;
 
 private:
-    std::string text_ = "frame,time_s,creature,leg,x,y,z,stance\n";
+    std::string text_ = std::string(kHeader) + "\n";
     uint64_t rows_ = 0;
 };
 

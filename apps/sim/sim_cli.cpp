@@ -38,7 +38,7 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
         ->check(apps::notEmpty());
     app.add_option("--json", o.json, "write the report to this JSON file");
     app.add_option("--record", o.record,
-                   "write every foot's position in every frame to this CSV");
+                   "write every body segment and joint in every frame to this CSV");
     app.add_option("--assets", o.assets,
                    "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
     app.add_option("--sample-every", o.sample_every,

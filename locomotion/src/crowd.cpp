@@ -495,6 +495,20 @@ uint64_t Crowd::stepsTaken(CreatureId id) const {
     return c ? c->steps : 0;
 }
 
+bool Crowd::walkTarget(CreatureId id, vec3* target_ws) const {
+    const Creature* c = impl_->find(id);
+    if (!c || !target_ws) return false;
+    if (c->ctrl.mode == DriveMode::kGoal) {
+        *target_ws = c->ctrl.goal_ws;
+        return true;
+    }
+    if (c->ctrl.mode == DriveMode::kPath && !c->path_ws.empty()) {
+        *target_ws = c->path_ws.back();
+        return true;
+    }
+    return false;
+}
+
 Metrics Crowd::metrics() const { return impl_->metrics.snapshot(); }
 void Crowd::resetMetrics() { impl_->metrics.reset(); }
 StageTimes Crowd::lastStageTimes() const { return impl_->last; }

@@ -128,6 +128,12 @@ void gaitPhaseOffsets(GaitPattern pattern, std::span<const LegDesc> legs,
     }
 }
 
+float reachableSpeed(const CreatureDesc& creature, const GaitDesc& gait) {
+    const GaitParams g = gaitParams(gait, legSpan(creature));
+    return std::min(creature.limits.max_speed_mps,
+                    kStrideSpeedFraction * g.stride_m * g.tempo_max_hz);
+}
+
 float gaitTempo(const GaitParams& g, float speed_mps) {
     const float s = std::isfinite(speed_mps) ? std::max(0.0f, speed_mps) : 0.0f;
     return std::clamp(s / std::max(1e-4f, g.stride_m), g.tempo_min_hz, g.tempo_max_hz);

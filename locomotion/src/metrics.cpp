@@ -30,6 +30,62 @@ double p99Of(const Bins& bins, double max) {
 double share(uint64_t part, uint64_t whole) { return whole ? double(part) / double(whole) : 0.0; }
 }  // namespace
 
+std::span<const MetricField> metricFields() {
+    static const MetricField kFields[] = {
+        {"stance_slide_mm_max", &Metrics::stance_slide_mm_max, nullptr},
+        {"stance_slide_mm_mean", &Metrics::stance_slide_mm_mean, nullptr},
+        {"penetration_mm_max", &Metrics::penetration_mm_max, nullptr},
+        {"penetration_vertical_mm_max", &Metrics::penetration_vertical_mm_max, nullptr},
+        {"ik_error_mm_p99", &Metrics::ik_error_mm_p99, nullptr},
+        {"ik_error_mm_max", &Metrics::ik_error_mm_max, nullptr},
+        {"overextension_count", nullptr, &Metrics::overextension_count},
+        {"footstep_failures", nullptr, &Metrics::footstep_failures},
+        {"steps_taken", nullptr, &Metrics::steps_taken},
+        {"distance_m", &Metrics::distance_m, nullptr},
+        {"nan_count", nullptr, &Metrics::nan_count},
+        {"joint_limit_leg_frames", nullptr, &Metrics::joint_limit_leg_frames},
+        {"joint_limit_violations", nullptr, &Metrics::joint_limit_violations},
+        {"joint_limit_violation_share", &Metrics::joint_limit_violation_share, nullptr},
+        {"joint_limit_beyond_2deg_share", &Metrics::joint_limit_beyond_2deg_share, nullptr},
+        {"joint_limit_beyond_2deg_count", nullptr, &Metrics::joint_limit_beyond_2deg_count},
+        {"joint_limit_deg_max", &Metrics::joint_limit_deg_max, nullptr},
+        {"joint_limit_cone_violations", nullptr, &Metrics::joint_limit_cone_violations},
+        {"joint_limit_cone_deg_max", &Metrics::joint_limit_cone_deg_max, nullptr},
+        {"joint_limit_twist_violations", nullptr, &Metrics::joint_limit_twist_violations},
+        {"joint_limit_twist_deg_max", &Metrics::joint_limit_twist_deg_max, nullptr},
+        {"joint_limit_hinge_violations", nullptr, &Metrics::joint_limit_hinge_violations},
+        {"joint_limit_hinge_deg_max", &Metrics::joint_limit_hinge_deg_max, nullptr},
+        {"leg_contact_creature_frames", nullptr, &Metrics::leg_contact_creature_frames},
+        {"leg_contact_share", &Metrics::leg_contact_share, nullptr},
+        {"leg_contact_depth_mm_max", &Metrics::leg_contact_depth_mm_max, nullptr},
+        {"foot_order_swap_share", &Metrics::foot_order_swap_share, nullptr},
+        {"foot_order_swap_mm_max", &Metrics::foot_order_swap_mm_max, nullptr},
+        {"body_frames", nullptr, &Metrics::body_frames},
+        {"tilt_rate_degps_p99", &Metrics::tilt_rate_degps_p99, nullptr},
+        {"tilt_rate_degps_max", &Metrics::tilt_rate_degps_max, nullptr},
+        {"vertical_accel_g_p99", &Metrics::vertical_accel_g_p99, nullptr},
+        {"vertical_accel_g_max", &Metrics::vertical_accel_g_max, nullptr},
+        {"vertical_accel_over_1g", nullptr, &Metrics::vertical_accel_over_1g},
+        {"vertical_accel_over_3g", nullptr, &Metrics::vertical_accel_over_3g},
+        {"height_jump_mm_max", &Metrics::height_jump_mm_max, nullptr},
+        {"support_creature_frames", nullptr, &Metrics::support_creature_frames},
+        {"few_planted_share", &Metrics::few_planted_share, nullptr},
+        {"body_overlap_pair_frames", nullptr, &Metrics::body_overlap_pair_frames},
+        {"body_overlap_depth_mm_max", &Metrics::body_overlap_depth_mm_max, nullptr},
+        {"joint_inside_pair_frames", nullptr, &Metrics::joint_inside_pair_frames},
+        {"joints_inside", nullptr, &Metrics::joints_inside},
+        {"joint_inside_depth_mm_max", &Metrics::joint_inside_depth_mm_max, nullptr},
+        {"feet_contact_pair_frames", nullptr, &Metrics::feet_contact_pair_frames},
+        {"goal_tasks", nullptr, &Metrics::goal_tasks},
+        {"goals_reached", nullptr, &Metrics::goals_reached},
+        {"goal_reached_share", &Metrics::goal_reached_share, nullptr},
+        {"progress_share", &Metrics::progress_share, nullptr},
+        {"stuck_s", &Metrics::stuck_s, nullptr},
+        {"stuck_share", &Metrics::stuck_share, nullptr},
+    };
+    return kFields;
+}
+
 int MetricsBlock::binOf(uint64_t nm) {
     if (nm < 1) return 0;
     const int b = 1 + int(std::floor(std::log2(double(nm)) * 8.0));

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -11,6 +13,7 @@
 
 #include "json_reader.h"
 #include "tarsus/core/atomic_file.h"
+#include "tarsus/locomotion/gait.h"
 #include "tarsus/scene/assets.h"
 
 namespace tarsus::scene {
@@ -498,6 +501,43 @@ float headingToward(const vec3& d) {
     return std::atan2(d.x, d.z);
 }
 
+// The ground at p's own height (up +y): the top-most surface at most `band_m` above p;
+// where there is none (p sits below the ground by more than that), the lowest surface above
+// that. A spawn point on a street under an overhang or a roof lands on the street (one ray
+// from 1000 m above found the roof, 12 m above a scan's street); one at a crate's foot, on
+// the crate's top, as before.
+world::RayHit groundNear(const world::GroundQuery& ground, const vec3& p, float band_m) {
+    constexpr int kMaxSurfaces = 32;
+    constexpr float kAbove_m = 1000.0f;
+    const vec3 up(0.0f, 1.0f, 0.0f);
+    const world::RayHit below = ground.groundBelow(p, up, band_m, kAbove_m);
+    if (below.hit) return below;
+    world::Ray ray;
+    ray.origin_ws = p + up * kAbove_m;
+    ray.direction_ws = -up;
+    ray.t_max_m = kAbove_m - band_m;
+    world::RayHit lowest;
+    for (int k = 0; k < kMaxSurfaces && ray.t_max_m > 0.0f; ++k) {
+        const world::RayHit h = ground.raycast(ray);
+        if (!h.hit) break;
+        lowest = h;
+        ray.origin_ws = h.point_ws - up * 1e-4f;
+        ray.t_max_m -= h.distance_m + 1e-4f;
+    }
+    return lowest;
+}
+
+// Whether something stands between two points (a horizontal ray).
+bool blocked(const world::GroundQuery& ground, const vec3& a, const vec3& b) {
+    const float d = glm::length(b - a);
+    if (!(d > 1e-6f)) return false;
+    world::Ray r;
+    r.origin_ws = a;
+    r.direction_ws = (b - a) / d;
+    r.t_max_m = d;
+    return ground.raycast(r).hit;
+}
+
 // Whether the ground from `from` to `to` (both above the ground, up +y) is one walkable
 // surface: every sample along the way has ground, and no two neighbouring samples, at
 // most half a leg's reach apart, differ in height by more than `max_rise` (a wall or a
@@ -505,16 +545,25 @@ float headingToward(const vec3& d) {
 // across a gap, from the group's centre fails.
 bool connectedGround(const world::GroundQuery& ground, const vec3& from, const vec3& to,
                      float max_rise) {
-    const vec3 up(0.0f, 1.0f, 0.0f);
     const float dist = glm::length(vec2(to.x - from.x, to.z - from.z));
     const int n = std::clamp(int(std::ceil(dist / (0.5f * max_rise))), 1, 256);
-    float last = 0.0f;
+    float last = from.y;
+    vec3 prev = from;
     for (int i = 0; i <= n; ++i) {
-        const vec3 q = glm::mix(from, to, float(i) / float(n));
-        const world::RayHit h = ground.groundBelow(q, up, 1000.0f, 1000.0f);
+        vec3 q = glm::mix(from, to, float(i) / float(n));
+        if (i > 0) {
+            // A face higher than max_rise above the ground walked on, between the samples,
+            // is a wall; a surface higher up with room beneath it (an overhang) is not.
+            if (blocked(ground, vec3(prev.x, last + max_rise, prev.z),
+                        vec3(q.x, last + max_rise, q.z)))
+                return false;
+            q.y = last;  // the surface walked on, not one above it
+        }
+        const world::RayHit h = groundNear(ground, q, max_rise);
         if (!h.hit) return false;
         if (i > 0 && std::abs(h.point_ws.y - last) > max_rise) return false;
         last = h.point_ws.y;
+        prev = q;
     }
     return true;
 }
@@ -524,13 +573,17 @@ bool connectedGround(const world::GroundQuery& ground, const vec3& from, const v
 // legs 0.2 m into the hillside from its first frame, for good. (A wall's face gets no
 // closer than 0.98 of the radius unseen, a right-angled corner 0.78.)
 bool clearFooting(const world::GroundQuery& ground, const vec3& at, float radius, float max_rise) {
-    const vec3 up(0.0f, 1.0f, 0.0f);
-    const world::RayHit c = ground.groundBelow(at, up, 1000.0f, 1000.0f);
+    const world::RayHit c = groundNear(ground, at, max_rise);
     if (!c.hit) return false;
+    const vec3 centre(at.x, c.point_ws.y + max_rise, at.z);
     for (int k = 0; k < 16; ++k) {
         const float a = kTwoPi * float(k) / 16.0f;
-        const vec3 q = at + vec3(std::cos(a), 0.0f, std::sin(a)) * radius;
-        const world::RayHit h = ground.groundBelow(q, up, 1000.0f, 1000.0f);
+        const vec3 d(std::cos(a), 0.0f, std::sin(a));
+        // A wall's face within the radius, or ground risen above it (a hillside).
+        if (blocked(ground, centre, centre + d * radius)) return false;
+        vec3 q = at + d * radius;
+        q.y = c.point_ws.y;
+        const world::RayHit h = groundNear(ground, q, max_rise);
         if (h.hit && h.point_ws.y - c.point_ws.y > max_rise) return false;
     }
     return true;
@@ -553,7 +606,7 @@ std::vector<vec3> groupOffsets(const world::GroundQuery& ground, const vec3& cen
     std::vector<vec3> out;
     out.reserve(size_t(count));
     for (int k = 0; k < count; ++k) out.push_back(at(k % cols, k / cols));
-    if (!check || !ground.groundBelow(centre, vec3(0, 1, 0), 1000.0f, 1000.0f).hit) return out;
+    if (!check || !groundNear(ground, centre, 2.0f * max_rise).hit) return out;
     const auto fine = [&](const vec3& offset) {
         return connectedGround(ground, centre, centre + offset, max_rise) &&
                clearFooting(ground, centre + offset, spacing / 3.0f, 0.5f * max_rise);
@@ -587,9 +640,11 @@ std::vector<vec3> groupOffsets(const world::GroundQuery& ground, const vec3& cen
 Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::Crowd& crowd,
                                                  const world::GroundQuery& ground,
                                                  const std::string& assets_dir,
-                                                 const std::string& gait_override) {
+                                                 const std::string& gait_override,
+                                                 Warnings* warnings) {
     const std::string& label = scene.source;
     std::vector<loco::CreatureId> ids;
+    std::set<std::pair<std::string, std::string>> speed_warned;  // (creature, gait)
     for (size_t i = 0; i < scene.spawns.size(); ++i) {
         const SceneSpawn& sp = scene.spawns[i];
         const std::string at = indexPath("spawns", i);
@@ -600,6 +655,24 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
             : !sp.gait.empty()     ? loadGaitRef(sp.gait, scene.base_dir, assets_dir)
                                : loadGaitRef(creature->default_gait, scene.base_dir, assets_dir);
         if (!gait.ok()) return Error{label + ": " + at + ".gait: " + gait.error()};
+        // A top speed the gait cannot give: the creature walks slower than its file says.
+        const float reachable = loco::reachableSpeed(*creature, *gait);
+        if (creature->limits.max_speed_mps > 1.001f * reachable &&
+            speed_warned.insert({sp.creature, gait->name}).second) {
+            const loco::GaitParams g = loco::gaitParams(*gait, loco::legSpan(*creature));
+            auto num = [](double v) {
+                char b[32];
+                std::snprintf(b, sizeof b, "%.3g", v);
+                return std::string(b);
+            };
+            emitWarning(warnings,
+                        creaturePath(sp.creature, scene.base_dir, assets_dir) +
+                            ": limits.max_speed_mps: " + num(creature->limits.max_speed_mps) +
+                            " m/s is more than gait " + gait->name + " reaches, " + num(reachable) +
+                            " m/s (a stride of " + num(g.stride_m) +
+                            " m per cycle at its top tempo of " + num(g.tempo_max_hz) +
+                            " Hz); it walks at most that fast");
+        }
         const float spacing =
             sp.spacing_m > 0.0f ? sp.spacing_m : 1.5f * footprintDiameter(*creature);
         // A drop of more than the longest leg's reach between neighbouring ground samples
@@ -608,6 +681,8 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
         for (const loco::LegDesc& leg : creature->legs)
             reach = std::max(reach, loco::legReach(leg));
         reach = std::max(reach, 1e-3f);
+        // A group stands on the ground at its position's own height, within this above it.
+        const float band = std::max(1.0f, 2.0f * reach);
         const std::vector<vec3> offsets =
             groupOffsets(ground, sp.position_ws, sp.count, spacing, reach, sp.place_on_ground);
         for (int k = 0; k < sp.count; ++k) {
@@ -615,7 +690,7 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
             vec3 p = sp.position_ws + offset;
             const vec3 up(0.0f, 1.0f, 0.0f);
             if (sp.place_on_ground) {
-                const world::RayHit hit = ground.groundBelow(p, up, 1000.0f, 1000.0f);
+                const world::RayHit hit = groundNear(ground, p, band);
                 if (!hit.hit)
                     return Error{label + ": " + at + ".position: no ground under (" +
                                  formatNumber(p.x) + ", " + formatNumber(p.z) + ")"};
@@ -642,11 +717,11 @@ Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::C
                 // nobody walks off the world or into a crevasse (the 2,000-creature soak
                 // lost some both ways).
                 vec3 goal_offset = offset;
-                const bool goal_ground = ground.groundBelow(*sp.goal_ws, up, 1000.0f, 1000.0f).hit;
+                const bool goal_ground = groundNear(ground, *sp.goal_ws, band).hit;
                 for (int tries = 0; tries < 8; ++tries) {
                     const vec3 g = *sp.goal_ws + goal_offset;
                     if (goal_ground ? connectedGround(ground, *sp.goal_ws, g, reach)
-                                    : ground.groundBelow(g, up, 1000.0f, 1000.0f).hit)
+                                    : groundNear(ground, g, band).hit)
                         break;
                     goal_offset *= tries < 7 ? 0.5f : 0.0f;
                 }

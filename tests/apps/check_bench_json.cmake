@@ -1,5 +1,6 @@
 # Checks tarsus-bench's JSON: a non-empty `runs` list whose entries hold the issue's
-# fields, with finite, positive step times and no NaN in the poses.
+# fields (the plausibility metrics too), with finite, positive step times and no NaN in the
+# poses.
 file(READ "${FILE}" text)
 string(JSON n LENGTH "${text}" runs)
 if(n LESS 1)
@@ -16,6 +17,20 @@ foreach(i RANGE ${last})
   string(JSON ms GET "${text}" runs ${i} step_ms_median)
   if(NOT ms GREATER 0)
     message(FATAL_ERROR "${FILE}: runs[${i}].step_ms_median: expected > 0, got ${ms}")
+  endif()
+  # The plausibility metrics, in every run.
+  foreach(key joint_limit_violation_share joint_limit_beyond_2deg_share joint_limit_deg_max
+              leg_contact_share foot_order_swap_share tilt_rate_degps_p99 vertical_accel_g_max
+              height_jump_mm_max few_planted_share body_overlap_pair_frames joints_inside
+              feet_contact_pair_frames progress_share stuck_s)
+    string(JSON v ERROR_VARIABLE err GET "${text}" runs ${i} metrics ${key})
+    if(err OR NOT v MATCHES "^-?[0-9]")
+      message(FATAL_ERROR "${FILE}: runs[${i}].metrics.${key}: expected a number, got '${v}'")
+    endif()
+  endforeach()
+  string(JSON frames GET "${text}" runs ${i} metrics joint_limit_leg_frames)
+  if(NOT frames GREATER 0)
+    message(FATAL_ERROR "${FILE}: runs[${i}].metrics.joint_limit_leg_frames: nothing measured")
   endif()
   string(JSON nan GET "${text}" runs ${i} metrics nan_count)
   if(NOT nan EQUAL 0)

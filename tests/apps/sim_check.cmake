@@ -1,5 +1,5 @@
 # Smoke tests of tarsus-sim, run by ctest as `cmake -DSIM=... -DMODE=... -P sim_check.cmake`.
-#   MODE=report   a short default run writes a valid report and a trace
+#   MODE=report   a short default run writes a valid report and a pose record
 #   MODE=bad      bad files and arguments exit with status 2 and a one-line error
 #   MODE=threads  --threads 1 and --threads 2 give the same pose_hash
 # OUT is a scratch path prefix; BAD a broken creature file.
@@ -50,18 +50,18 @@ if(MODE STREQUAL "report")
   if(NOT nans EQUAL 0)
     message(FATAL_ERROR "metrics.nan_count: ${nans} non-finite values in the poses")
   endif()
-  # The trace: a header, then every foot of every creature in frames 0..30.
+  # The record: a header, then every body segment and joint of every creature in frames 0..30.
   file(STRINGS ${OUT}.csv lines)
   list(LENGTH lines n)
   list(GET lines 0 header)
-  if(NOT header STREQUAL "frame,time_s,creature,leg,x,y,z,stance")
-    message(FATAL_ERROR "trace header: '${header}'")
+  if(NOT header STREQUAL "frame,time_s,creature,name,row,leg,joint,x,y,z,qw,qx,qy,qz,phase,stance,goal_x,goal_y,goal_z")
+    message(FATAL_ERROR "record header: '${header}'")
   endif()
   math(EXPR rows "${n} - 1")
   math(EXPR per_frame "${rows} / 31")
   math(EXPR rest "${rows} % 31")
   if(NOT rest EQUAL 0 OR per_frame LESS creatures)
-    message(FATAL_ERROR "trace: ${rows} rows is not every foot in each of 31 frames")
+    message(FATAL_ERROR "record: ${rows} rows is not every segment and joint in each of 31 frames")
   endif()
 elseif(MODE STREQUAL "bad")
   # A broken creature file: exit 2, one line naming the file, the JSON path and the rule.

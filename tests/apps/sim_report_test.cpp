@@ -14,6 +14,7 @@
 #include "tarsus/scene/creature_file.h"
 #include "tarsus/scene/gait_file.h"
 #include "tarsus/world/analytic_ground.h"
+#include "tarsus/world/world.h"
 #include "test_util.h"
 
 using namespace tarsus;
@@ -37,6 +38,13 @@ TEST_CASE("reportToJson", "[io][report]") {
             r.metrics.footstep_failures = rng.nextU64() >> 30;
             r.metrics.nan_count = rng.below(10);
             r.metrics.distance_m = rng.uniform(0, 1e4);
+            // Every field, plausibility included, with a value of its own.
+            for (const loco::MetricField& f : loco::metricFields()) {
+                if (f.real)
+                    r.metrics.*f.real = rng.uniform(0, 1e3);
+                else
+                    r.metrics.*f.count = rng.nextU64() >> 24;
+            }
             const size_t samples = rng.below(5);
             for (size_t i = 0; i < samples; ++i)
                 r.timeline.push_back({rng.uniform(0, 600), rng.uniform(0, 60),
@@ -91,6 +99,36 @@ TEST_CASE("reportToJson", "[io][report]") {
                                     "ik_error_mm_p99", "ik_error_mm_max", "overextension_count",
                                     "footstep_failures", "steps_taken", "distance_m", "nan_count"})
                 REQUIRE(m.contains(key));
+            for (const char* key : {"joint_limit_violation_share",
+                                    "joint_limit_beyond_2deg_share",
+                                    "joint_limit_deg_max",
+                                    "joint_limit_cone_deg_max",
+                                    "joint_limit_twist_deg_max",
+                                    "joint_limit_hinge_deg_max",
+                                    "leg_contact_share",
+                                    "leg_contact_depth_mm_max",
+                                    "foot_order_swap_share",
+                                    "tilt_rate_degps_p99",
+                                    "tilt_rate_degps_max",
+                                    "vertical_accel_g_max",
+                                    "height_jump_mm_max",
+                                    "few_planted_share",
+                                    "body_overlap_pair_frames",
+                                    "joint_inside_pair_frames",
+                                    "joints_inside",
+                                    "feet_contact_pair_frames",
+                                    "goal_reached_share",
+                                    "progress_share",
+                                    "stuck_s"})
+                REQUIRE(m.contains(key));
+            REQUIRE(m.size() == loco::metricFields().size());
+            for (const loco::MetricField& f : loco::metricFields()) {
+                INFO(f.name);
+                if (f.real)
+                    REQUIRE(m[f.name].get<double>() == r.metrics.*f.real);
+                else
+                    REQUIRE(m[f.name].get<uint64_t>() == r.metrics.*f.count);
+            }
             REQUIRE(m["stance_slide_mm_max"].get<double>() == r.metrics.stance_slide_mm_max);
             REQUIRE(m["ik_error_mm_p99"].get<double>() == r.metrics.ik_error_mm_p99);
             REQUIRE(m["footstep_failures"].get<uint64_t>() == r.metrics.footstep_failures);
@@ -110,47 +148,174 @@ TEST_CASE("reportToJson", "[io][report]") {
     }
 }
 
-TEST_CASE("FootTrace", "[io][report][trace]") {
-    SECTION("one row per foot per frame, each the foot's world position") {
+namespace {
+
+// A CSV line split at commas (the record's names hold none here).
+std::vector<std::string> fields(const std::string& line) {
+    std::vector<std::string> out(1);
+    for (char c : line) {
+        if (c == ',')
+            out.emplace_back();
+        else
+            out.back() += c;
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("PoseRecord", "[io][report][record]") {
+    SECTION("every body segment and joint of every creature, every frame, as the crowd has them") {
         const world::AnalyticGround ground = world::AnalyticGround::plane();
         loco::Crowd crowd(ground, loco::CrowdSettings{});
         auto spider = loadCreature(scene::test::sourcePath("assets/creatures/spider.json"));
-        auto ant = loadCreature(scene::test::sourcePath("assets/creatures/ant.json"));
+        auto centipede = loadCreature(scene::test::sourcePath("assets/creatures/centipede.json"));
         auto gait = loadGait(scene::test::sourcePath("assets/gaits/tripod.json"));
-        REQUIRE((spider.ok() && ant.ok() && gait.ok()));
-        REQUIRE(crowd.spawn(*spider, *gait, {vec3(0), 0.0f, vec3(0, 1, 0)}).ok());
-        REQUIRE(crowd.spawn(*ant, *gait, {vec3(2, 0, 0), 0.0f, vec3(0, 1, 0)}).ok());
-        FootTrace trace;
-        const int frames = 5;
+        auto wave = loadGait(scene::test::sourcePath("assets/gaits/metachronal.json"));
+        REQUIRE((spider.ok() && centipede.ok() && gait.ok() && wave.ok()));
+        auto a = crowd.spawn(*spider, *gait, {vec3(0), 0.0f, vec3(0, 1, 0)});
+        auto b = crowd.spawn(*centipede, *wave, {vec3(2, 0, 0), 0.0f, vec3(0, 1, 0)});
+        REQUIRE((a.ok() && b.ok()));
+        crowd.setGoal(*a, vec3(0, 0, 3));
+        PoseRecord record;
+        const auto name = [&](loco::CreatureId id) {
+            return std::string(id == *a ? "spider" : "centipede");
+        };
+        const int frames = 4;
         for (int f = 0; f < frames; ++f) {
             crowd.step(1.0f / 60.0f);
-            trace.addFrame(uint64_t(f), f / 60.0, crowd);
+            record.addFrame(uint64_t(f), f / 60.0, crowd, name);
         }
-        REQUIRE(trace.rows() == uint64_t(frames * (8 + 6)));
-        std::istringstream in(trace.text());
+        // Rows per frame: body segments, and every joint of every leg.
+        uint64_t per_frame = 0;
+        for (const loco::CreatureId id : crowd.ids()) {
+            const loco::PoseView p = crowd.pose(id);
+            per_frame += p.body.size();
+            for (size_t i = 0; i < p.leg_count; ++i) per_frame += p.leg(i).joints_ws.size();
+        }
+        REQUIRE(record.rows() == frames * per_frame);
+        std::istringstream in(record.text());
         std::string line;
         std::getline(in, line);
-        REQUIRE(line == "frame,time_s,creature,leg,x,y,z,stance");
-        // The last frame's rows match the crowd's poses.
-        std::vector<std::string> rows;
-        while (std::getline(in, line)) rows.push_back(line);
-        REQUIRE(rows.size() == trace.rows());
-        const loco::CreatureId first = crowd.ids()[0];
-        const vec3 foot = crowd.pose(first).leg(0).joints_ws.back();
-        const std::string& row = rows[rows.size() - 14];
-        double x = 0, y = 0, z = 0;
-        unsigned long long frame = 0;
-        unsigned id = 0, leg = 0;
-        double t = 0;
-        int stance = 0;
-        REQUIRE(std::sscanf(row.c_str(), "%llu,%lf,%u,%u,%lf,%lf,%lf,%d", &frame, &t, &id, &leg, &x,
-                            &y, &z, &stance) == 8);
-        REQUIRE(frame == uint64_t(frames - 1));
-        REQUIRE(id == first);
-        REQUIRE(leg == 0);
-        REQUIRE(x == Approx(foot.x).margin(1e-5));
-        REQUIRE(y == Approx(foot.y).margin(1e-5));
-        REQUIRE(z == Approx(foot.z).margin(1e-5));
+        REQUIRE(line == PoseRecord::kHeader);
+        const size_t columns = fields(line).size();
+        uint64_t rows = 0;
+        size_t checked_joints = 0, checked_bodies = 0;
+        while (std::getline(in, line)) {
+            ++rows;
+            const std::vector<std::string> f = fields(line);
+            REQUIRE(f.size() == columns);
+            if (std::stoull(f[0]) != uint64_t(frames - 1)) continue;
+            const loco::CreatureId id = loco::CreatureId(std::stoul(f[2]));
+            REQUIRE(f[3] == name(id));
+            const loco::PoseView p = crowd.pose(id);
+            const vec3 xyz(std::stof(f[7]), std::stof(f[8]), std::stof(f[9]));
+            if (f[4] == "body") {
+                const loco::BodyTransform& t = p.body[std::stoul(f[5])];
+                REQUIRE(glm::length(xyz - t.position_ws) < 1e-5f);
+                REQUIRE(std::abs(std::stof(f[10]) - t.orientation_ws.w) < 1e-6f);
+                // The goal on segment 0 of the creature walking to one, else empty.
+                if (f[5] == "0" && id == *a) {
+                    REQUIRE(std::stof(f[18]) == Approx(3.0f));
+                } else {
+                    REQUIRE(f[16].empty());
+                }
+                ++checked_bodies;
+            } else {
+                REQUIRE(f[4] == "joint");
+                const loco::LegPoseView leg = p.leg(std::stoul(f[5]));
+                const size_t k = std::stoul(f[6]);
+                REQUIRE(glm::length(xyz - leg.joints_ws[k]) < 1e-5f);
+                REQUIRE(f[10].empty() == (k == leg.frames_ws.size()));
+                if (k < leg.frames_ws.size())
+                    REQUIRE(std::abs(std::stof(f[13]) - leg.frames_ws[k].z) < 1e-6f);
+                REQUIRE(std::stof(f[14]) == Approx(leg.phase).margin(1e-5));
+                REQUIRE(f[15] == (leg.in_stance ? "1" : "0"));
+                ++checked_joints;
+            }
+        }
+        REQUIRE(rows == record.rows());
+        REQUIRE(checked_bodies > 2);
+        REQUIRE(checked_joints > 40);
+    }
+}
+
+namespace {
+
+// A quad at height y over [x0, x1] × [z0, z1], facing up.
+void addQuad(world::TriangleMesh& m, float y, float x0, float x1, float z0, float z1) {
+    const uint32_t b = uint32_t(m.positions.size());
+    m.positions.insert(m.positions.end(),
+                       {vec3(x0, y, z0), vec3(x1, y, z0), vec3(x1, y, z1), vec3(x0, y, z1)});
+    m.triangles.push_back({b, b + 2, b + 1});
+    m.triangles.push_back({b, b + 3, b + 2});
+}
+
+// A closed box.
+void addBox(world::TriangleMesh& m, const vec3& lo, const vec3& hi) {
+    const uint32_t b = uint32_t(m.positions.size());
+    for (int k = 0; k < 8; ++k)
+        m.positions.push_back(vec3(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z));
+    const int faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
+                             {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+    for (const auto& f : faces) {
+        m.triangles.push_back({b + uint32_t(f[0]), b + uint32_t(f[1]), b + uint32_t(f[2])});
+        m.triangles.push_back({b + uint32_t(f[0]), b + uint32_t(f[2]), b + uint32_t(f[3])});
+    }
+}
+
+}  // namespace
+
+TEST_CASE("findLostCreatures under the terrain's overhangs", "[io][report][lost]") {
+    auto spider = loadCreature(scene::test::sourcePath("assets/creatures/spider.json"));
+    auto gait = loadGait(scene::test::sourcePath("assets/gaits/tripod.json"));
+    REQUIRE((spider.ok() && gait.ok()));
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        // A street (y = 0) under a roof 4-6 m up: a closed slab, or a one-sided scan of it.
+        const float roof = rng.uniform(4.0f, 6.0f);
+        for (const bool closed : {true, false}) {
+            world::TriangleMesh mesh;
+            addQuad(mesh, 0.0f, -20, 20, -20, 20);
+            if (closed)
+                addBox(mesh, vec3(-10, roof, -10), vec3(10, roof + 0.5f, 10));
+            else
+                addQuad(mesh, roof, -10, 10, -10, 10);
+            world::World w;
+            REQUIRE(w.setTerrain(mesh).ok());
+            w.commit();
+            loco::Crowd crowd(w, loco::CrowdSettings{});
+            const size_t n = 2 + rng.below(4);
+            for (size_t i = 0; i < n; ++i)
+                REQUIRE(crowd
+                            .spawn(*spider, *gait,
+                                   {vec3(rng.uniform(-8, 8), 0, rng.uniform(-8, 8)), 0.0f,
+                                    vec3(0, 1, 0)})
+                            .ok());
+            crowd.step(1.0f / 60.0f);
+            const world::Bounds bounds = mesh.bounds();
+            CHECK(countLostCreatures(crowd, w, bounds, world::World::kTerrainId) == 0);
+        }
+        // Feet inside a closed block of terrain: sunk.
+        world::TriangleMesh block;
+        addQuad(block, 0.0f, -20, 20, -20, 20);
+        world::World w;
+        REQUIRE(w.setTerrain(block).ok());
+        w.commit();
+        loco::Crowd crowd(w, loco::CrowdSettings{});
+        REQUIRE(crowd.spawn(*spider, *gait, {vec3(0), 0.0f, vec3(0, 1, 0)}).ok());
+        crowd.step(1.0f / 60.0f);
+        // (A closed block that the ground's surface does not run through.)
+        world::TriangleMesh solid;
+        addBox(solid, vec3(-5, -1, -5), vec3(5, rng.uniform(0.3f, 2.0f), 5));
+        world::World inside;
+        REQUIRE(inside.setTerrain(solid).ok());
+        inside.commit();
+        const auto lost =
+            findLostCreatures(crowd, inside, solid.bounds(), world::World::kTerrainId);
+        REQUIRE(lost.size() == 1);
+        CHECK(lost[0].reason == LostReason::kSunk);
     }
 }
 

@@ -13,21 +13,25 @@
 //
 // Cases that do not meet a bar yet are listed in kKnownIssues with the measured number
 // and run only in the hidden test tagged [known-issue]; the rest must pass.
+//
+// TARSUS_SHIPPED_PLAUSIBILITY=1 also prints, per ground, a Markdown table of the
+// plausibility metrics of each creature over its seeds (the worst maximum, the mean share).
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "tarsus/core/rng.h"
-#include "tarsus/scene/assets.h"
-#include "tarsus/scene/creature_file.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
+#include "tarsus/scene/assets.h"
+#include "tarsus/scene/creature_file.h"
 #include "tarsus/world/terrain.h"
 #include "tarsus/world/world.h"
 
@@ -198,8 +202,66 @@ Run walk(const Shipped& sc, Ground g, uint64_t seed) {
     return r;
 }
 
-void check(const Shipped& sc, Ground g, uint64_t seed) {
+bool printPlausibility() {
+    static const bool on = std::getenv("TARSUS_SHIPPED_PLAUSIBILITY") != nullptr;
+    return on;
+}
+
+// One creature's plausibility over the seeds of one ground.
+struct Plausibility {
+    int runs = 0;
+    double beyond2 = 0, cone = 0, twist = 0, hinge = 0, contacts = 0, contact_mm = 0;
+    double swaps = 0, swap_mm = 0, tilt_p99 = 0, accel = 0, jump = 0, few = 0, progress = 0;
+    double stuck = 0, slide = 0, pen = 0, ik = 0;
+    uint64_t over3g = 0, reached = 0, tasks = 0;
+
+    void add(const Metrics& m) {
+        ++runs;
+        beyond2 += m.joint_limit_beyond_2deg_share;
+        cone = std::max(cone, m.joint_limit_cone_deg_max);
+        twist = std::max(twist, m.joint_limit_twist_deg_max);
+        hinge = std::max(hinge, m.joint_limit_hinge_deg_max);
+        contacts += m.leg_contact_share;
+        contact_mm = std::max(contact_mm, m.leg_contact_depth_mm_max);
+        swaps += m.foot_order_swap_share;
+        swap_mm = std::max(swap_mm, m.foot_order_swap_mm_max);
+        tilt_p99 = std::max(tilt_p99, m.tilt_rate_degps_p99);
+        accel = std::max(accel, m.vertical_accel_g_max);
+        over3g += m.vertical_accel_over_3g;
+        jump = std::max(jump, m.height_jump_mm_max);
+        few += m.few_planted_share;
+        reached += m.goals_reached;
+        tasks += m.goal_tasks;
+        progress += m.progress_share;
+        stuck += m.stuck_s;
+        slide = std::max(slide, m.stance_slide_mm_max);
+        pen = std::max(pen, m.penetration_mm_max);
+        ik = std::max(ik, m.ik_error_mm_p99);
+    }
+    void print(const std::string& creature, Ground g) const {
+        const double n = std::max(1, runs);
+        std::printf(
+            "| %s | %s | %d | %.1f%% | %.0f / %.0f / %.0f | %.1f%% | %.1f | %.1f%% | %.0f | %.0f | "
+            "%.2f | %llu | %.1f | %.1f%% | %llu/%llu | %.0f%% | %.1f | %.3f | %.2f | %.3f |\n",
+            creature.c_str(), groundName(g), runs, 100.0 * beyond2 / n, cone, twist, hinge,
+            100.0 * contacts / n, contact_mm, 100.0 * swaps / n, swap_mm, tilt_p99, accel,
+            static_cast<unsigned long long>(over3g), jump, 100.0 * few / n,
+            static_cast<unsigned long long>(reached), static_cast<unsigned long long>(tasks),
+            100.0 * progress / n, stuck / n, slide, pen, ik);
+    }
+};
+
+void printPlausibilityHeader() {
+    std::printf(
+        "| creature | ground | seeds | limits >2 deg | max deg cone / twist / hinge | leg contacts "
+        "| contact mm | foot swaps | swap mm | tilt p99 deg/s | accel max g | frames > 3 g | "
+        "jump mm | < 3 planted | goals | progress | stuck s | slide mm | pen mm | ik p99 mm |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+}
+
+void check(const Shipped& sc, Ground g, uint64_t seed, Plausibility* plausibility) {
     const Run r = walk(sc, g, seed);
+    if (plausibility) plausibility->add(r.metrics);
     const Metrics& m = r.metrics;
     INFO(sc.file << " on " << groundName(g) << ", seed " << seed << ": slide max "
                  << m.stance_slide_mm_max << " mm, penetration " << m.penetration_mm_max
@@ -237,15 +299,19 @@ const KnownIssue* knownIssue(const std::string& creature, Ground g, uint64_t see
 }
 
 void runGround(Ground g, bool known) {
-    for (const Shipped& sc : shipped())
+    if (printPlausibility()) printPlausibilityHeader();
+    for (const Shipped& sc : shipped()) {
+        Plausibility p;
         for (uint64_t seed = 1; seed <= uint64_t(seedCount()); ++seed) {
             const KnownIssue* k = knownIssue(sc.file, g, seed);
             if ((k != nullptr) != known) continue;
             if (k)
                 WARN(sc.file << " on " << groundName(g) << ", seed " << seed << ": "
                              << k->measured);
-            check(sc, g, seed);
+            check(sc, g, seed, &p);
         }
+        if (printPlausibility() && p.runs > 0) p.print(sc.file, g);
+    }
 }
 
 }  // namespace

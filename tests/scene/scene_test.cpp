@@ -9,6 +9,7 @@
 
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/rng.h"
+#include "tarsus/locomotion/gait.h"
 #include "tarsus/scene/assets.h"
 #include "tarsus/world/analytic_ground.h"
 #include "test_util.h"
@@ -415,6 +416,74 @@ TEST_CASE("spawnScene keeps a group off the foot of a wall beside it", "[io][sce
         moved += sp.position_ws.x + 0.5f * spacing * float(cols - 1) > x0 - clear;
     }
     CHECK(moved >= 6);
+}
+
+TEST_CASE("spawnScene stands a group on the ground at its own height", "[io][scene][spawn]") {
+    // A street under a roof 4-6 m up (a slab wider than the group, on pillars far away): the
+    // group stands on the street, walking to a goal under the roof, which stays where it is.
+    // A group whose position is above the roof stands on it.
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        world::AnalyticGround ground = world::AnalyticGround::plane();
+        const float roof = rng.uniform(4.0f, 6.0f);
+        ground.addBox(vec3(-15, roof, -15), vec3(15, roof + 0.3f, 15),
+                      world::SurfaceTag::kWalkable);
+        for (const bool on_roof : {false, true}) {
+            SceneDesc scene;
+            SceneSpawn sp;
+            sp.creature = rng.below(2) ? "spider" : "ant";
+            sp.count = 1 + int(rng.below(12));
+            sp.position_ws =
+                vec3(rng.uniform(-3, 3), on_roof ? roof + 1.0f : rng.uniform(-0.2f, 0.5f),
+                     rng.uniform(-3, 3));
+            const vec3 goal = sp.position_ws + vec3(rng.uniform(-4, 4), 0.0f, rng.uniform(-4, 4));
+            sp.goal_ws = goal;
+            scene.spawns.push_back(sp);
+            loco::Crowd crowd(ground, loco::CrowdSettings{});
+            auto ids = spawnScene(scene, crowd, ground, kAssets);
+            REQUIRE(ids.ok());
+            REQUIRE(ids->size() == size_t(sp.count));
+            for (const loco::CreatureId id : *ids) {
+                const float y = crowd.position(id).y;
+                CAPTURE(on_roof, y);
+                if (on_roof)
+                    CHECK(y > roof);
+                else
+                    CHECK(y < 1.0f);
+            }
+            if (sp.count == 1) {
+                vec3 target(0.0f);
+                REQUIRE(crowd.walkTarget(ids->front(), &target));
+                CHECK(glm::length(vec2(target.x - goal.x, target.z - goal.z)) < 1e-4f);
+            }
+        }
+    }
+}
+
+TEST_CASE("spawnScene warns of a top speed the gait cannot reach", "[io][scene][spawn]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    SceneDesc scene;
+    for (const char* c : {"centipede", "spider", "centipede"}) {
+        SceneSpawn sp;
+        sp.creature = c;
+        sp.position_ws = vec3(float(scene.spawns.size()) * 3.0f, 0, 0);
+        scene.spawns.push_back(sp);
+    }
+    loco::Crowd crowd(ground, loco::CrowdSettings{});
+    Warnings warnings;
+    REQUIRE(spawnScene(scene, crowd, ground, kAssets, {}, &warnings).ok());
+    // Once for the centipede (0.4 m/s asked, its metachronal gait gives about 0.14); the
+    // spider reaches its top speed.
+    REQUIRE(warnings.size() == 1);
+    const std::string& w = warnings.front();
+    CHECK(contains(w, "centipede.json: limits.max_speed_mps: 0.4 m/s"));
+    CHECK(contains(w, "reaches, 0.144 m/s"));
+    CHECK(w.find('\n') == std::string::npos);
+    auto centipede = loadCreatureRef("centipede", ".", kAssets);
+    auto gait = loadGaitRef(centipede->default_gait, ".", kAssets);
+    REQUIRE((centipede.ok() && gait.ok()));
+    CHECK(loco::reachableSpeed(*centipede, *gait) == Approx(0.1439).epsilon(1e-3));
 }
 
 TEST_CASE("spawnScene keeps a group out of a pit beside it", "[io][scene][spawn]") {

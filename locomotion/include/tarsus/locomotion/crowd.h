@@ -176,6 +176,11 @@ public:
     /// Footstep failures and steps of one creature so far.
     uint64_t stepsTaken(CreatureId id) const;
 
+    // Read-only, for recording runs (tarsus-sim --record) and measuring progress outside.
+    /// Where the creature is walking now: its goal (setGoal) or the last waypoint of its
+    /// path (setPath). False when it stands (arrived, or stopped) or is driven by velocity.
+    bool walkTarget(CreatureId id, vec3* target_ws) const;
+
     /// Quality metrics accumulated since construction (or resetMetrics()).
     Metrics metrics() const;
     void resetMetrics();

@@ -32,6 +32,13 @@ float legSpan(const CreatureDesc& creature);
 /// valid ranges (validateGait() reports them; this never produces NaN).
 GaitParams gaitParams(const GaitDesc& gait, float leg_span_m);
 
+/// The legs carry the body at most this fraction of one stride per cycle at top tempo.
+inline constexpr float kStrideSpeedFraction = 0.95f;
+
+/// The fastest a creature walks with a gait: kStrideSpeedFraction of one stride per cycle
+/// at the gait's top tempo, and no faster than the creature's own max_speed_mps. unit: m/s
+float reachableSpeed(const CreatureDesc& creature, const GaitDesc& gait);
+
 /// Phase offsets in [0, 1) for every leg of `legs` (lift-off happens at leg phase =
 /// duty factor; a larger offset lifts earlier). Works for any leg count and sides:
 /// legs are ranked front to back on each side by (body_segment, -hip_bs.z).

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <span>
 
 namespace tarsus::loco {
 
@@ -50,10 +51,12 @@ struct Metrics {
     double joint_limit_deg_max = 0;              ///< largest excess, any kind. unit: degree
     /// Per kind: a cone's (or elliptical cone's) direction limit, a twist limit, a hinge's
     /// plane and range. Joint-frames outside, and the largest excess in degrees.
-    uint64_t joint_limit_cone_violations = 0, joint_limit_twist_violations = 0,
-             joint_limit_hinge_violations = 0;
-    double joint_limit_cone_deg_max = 0, joint_limit_twist_deg_max = 0,
-           joint_limit_hinge_deg_max = 0;
+    uint64_t joint_limit_cone_violations = 0;   ///< joint-frames outside a cone
+    uint64_t joint_limit_twist_violations = 0;  ///< joint-frames outside a twist range
+    uint64_t joint_limit_hinge_violations = 0;  ///< joint-frames off a hinge's plane or range
+    double joint_limit_cone_deg_max = 0;        ///< unit: degree
+    double joint_limit_twist_deg_max = 0;       ///< unit: degree
+    double joint_limit_hinge_deg_max = 0;       ///< unit: degree
 
     /// Leg-leg contacts within a creature: segments as capsules of their radii; a contact
     /// is two segments of different legs deeper than their rest-pose overlap by more than 1%
@@ -108,6 +111,15 @@ struct Metrics {
 /// A joint-frame is outside its limit when a part of it is beyond by more than this (float
 /// noise of the constrained solve is far below it). unit: degree
 inline constexpr double kLimitToleranceDeg = 0.1;
+
+/// One field of Metrics as the reports name it: exactly one of `real` and `count` is set.
+struct MetricField {
+    const char* name;
+    double Metrics::*real;
+    uint64_t Metrics::*count;
+};
+/// Every field of Metrics, in the order tarsus-sim's report and tarsus-bench's JSON list them.
+std::span<const MetricField> metricFields();
 
 /// Per-stage wall time, summed over worker threads (CPU time), and rays cast.
 struct StageTimes {

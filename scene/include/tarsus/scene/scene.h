@@ -23,8 +23,8 @@
 
 #include "tarsus/core/math.h"
 #include "tarsus/core/result.h"
-#include "tarsus/scene/json_file.h"
 #include "tarsus/locomotion/crowd.h"
+#include "tarsus/scene/json_file.h"
 #include "tarsus/world/mesh_io.h"
 #include "tarsus/world/terrain.h"
 #include "tarsus/world/world.h"
@@ -64,8 +64,9 @@ struct SceneSpawn {
     std::string creature;
     /// A gait name or file; empty: the creature's default_gait.
     std::string gait;
-    /// Where the group stands; y is ignored when place_on_ground (the ground under x, z
-    /// is used). unit: meter
+    /// Where the group stands. With place_on_ground, on the top-most surface under x, z at
+    /// most max(1 m, twice the longest leg's reach) above y (so not on a roof or an
+    /// overhang above a street), or the lowest one above that when there is none. unit: m
     vec3 position_ws{0.0f};
     bool place_on_ground = true;  ///< false: position_ws.y is used as given
     /// Heading of every creature of the group (see loco::SpawnDesc); when absent, each
@@ -135,10 +136,14 @@ float footprintDiameter(const loco::CreatureDesc& creature);
 /// the scene) and spawns the groups, in file order, with their goals or paths.
 /// `gait_override`, when not empty, replaces every spawn's gait (a name or a file
 /// relative to the working folder). Errors name the spawn: "SCENE: spawns[1].creature:
-/// assets/creatures/nope.json: cannot open: No such file or directory".
+/// assets/creatures/nope.json: cannot open: No such file or directory". A creature whose
+/// max_speed_mps its gait cannot reach gets one warning (emitWarning) per creature and gait:
+/// "FILE: limits.max_speed_mps: 0.4 m/s is more than gait metachronal reaches, 0.144 m/s
+/// (...)".
 Result<std::vector<loco::CreatureId>> spawnScene(const SceneDesc& scene, loco::Crowd& crowd,
                                                  const world::GroundQuery& ground,
                                                  const std::string& assets_dir,
-                                                 const std::string& gait_override = {});
+                                                 const std::string& gait_override = {},
+                                                 Warnings* warnings = nullptr);
 
 }  // namespace tarsus::scene
