@@ -56,17 +56,90 @@ JointExcess jointExcess(const ik::JointConstraint& c, const quat& local_ls) {
     return e;
 }
 
+LimitCheck makeLimitCheck(const ik::JointConstraint& c, float tol) {
+    LimitCheck k;
+    k.c = c;
+    k.tolerance_rad = tol;
+    switch (c.type) {
+        case ik::ConstraintType::kNone: break;
+        case ik::ConstraintType::kCone:
+            k.cos_inside = std::cos(std::min(kPi, c.half_angle_rad + tol));
+            break;
+        case ik::ConstraintType::kEllipticalCone:
+            k.cos_inside =
+                std::cos(std::min(kPi, std::min(c.half_angle_rad, c.half_angle_b_rad) + tol));
+            break;
+        case ik::ConstraintType::kHinge: {
+            k.cos_inside = std::sin(tol);
+            const float mid = 0.5f * (c.min_rad + c.max_rad);
+            const float half = 0.5f * (c.max_rad - c.min_rad) + tol;
+            const vec3 b = glm::cross(c.axis_ps, c.ref_ps);
+            k.mid_ps = c.ref_ps * std::cos(mid) + b * std::sin(mid);
+            k.cos_range = half >= kPi ? -2.0f : std::cos(half);
+            break;
+        }
+    }
+    k.twist = hasTwistLimit(c);
+    if (k.twist) {
+        // The half twist angle is in [-pi/2, pi/2] and its sine grows with it.
+        k.sin_lo = std::sin(std::max(-0.5f * kPi, 0.5f * (c.twist_min_rad - tol)));
+        k.sin_hi = std::sin(std::min(0.5f * kPi, 0.5f * (c.twist_max_rad + tol)));
+    }
+    return k;
+}
+
+namespace {
+
+// The quick tests: true when the bone's direction (twist) is within the check's tolerance
+// of its limits.
+bool swingPasses(const LimitCheck& k, const vec3& dir_ps) {
+    const ik::JointConstraint& c = k.c;
+    switch (c.type) {
+        case ik::ConstraintType::kNone: return true;
+        case ik::ConstraintType::kCone:
+        case ik::ConstraintType::kEllipticalCone:
+            return glm::dot(dir_ps, c.axis_ps) >= k.cos_inside;
+        case ik::ConstraintType::kHinge: {
+            const float off = glm::dot(dir_ps, c.axis_ps);
+            if (std::abs(off) > k.cos_inside) return false;
+            const vec3 p = dir_ps - c.axis_ps * off;
+            return glm::dot(p, k.mid_ps) >= k.cos_range * std::sqrt(glm::dot(p, p));
+        }
+    }
+    return true;
+}
+
+bool twistPasses(const LimitCheck& k, const quat& local) {
+    if (!k.twist) return true;
+    const float s = local.w < 0.0f ? -1.0f : 1.0f;
+    const float r = std::sqrt(local.w * local.w + local.y * local.y);
+    const float y = s * local.y;
+    return r > 1e-12f && y >= k.sin_lo * r && y <= k.sin_hi * r;
+}
+
+}  // namespace
+
 void legJointExcess(std::span<const vec3> joints_ws, std::span<const quat> frames_ws,
-                    const quat& root_frame_ws, std::span<const ik::JointConstraint> constraints,
+                    const quat& root_frame_ws, std::span<const LimitCheck> checks,
                     std::span<JointExcess> out) {
     const size_t n = frames_ws.size();
-    if (joints_ws.size() != n + 1 || constraints.size() != n || out.size() != n) return;
+    if (joints_ws.size() != n + 1 || checks.size() != n || out.size() != n) return;
     quat parent = root_frame_ws;
     for (size_t k = 0; k < n; ++k) {
-        const vec3 y_old = frames_ws[k] * kUp_ls;
+        quat frame = frames_ws[k];
+        // The frame's +Y (its rotation's second column).
+        const vec3 y_old(2.0f * (frame.x * frame.y - frame.w * frame.z),
+                         1.0f - 2.0f * (frame.x * frame.x + frame.z * frame.z),
+                         2.0f * (frame.y * frame.z + frame.w * frame.x));
         const vec3 y_new = safeNormalize(joints_ws[k + 1] - joints_ws[k], y_old);
-        const quat frame = glm::normalize(rotationBetween(y_old, y_new) * frames_ws[k]);
-        out[k] = jointExcess(constraints[k], glm::conjugate(parent) * frame);
+        if (glm::dot(y_old, y_new) < 1.0f - 1e-7f)
+            frame = glm::normalize(rotationBetween(y_old, y_new) * frame);
+        const quat local = glm::conjugate(parent) * frame;
+        const vec3 dir_ps = glm::conjugate(parent) * y_new;
+        const bool swing = swingPasses(checks[k], dir_ps), twist = twistPasses(checks[k], local);
+        JointExcess e;
+        if (!swing || !twist) e = jointExcess(checks[k].c, local);
+        out[k] = {swing ? 0.0f : e.swing_rad, twist ? 0.0f : e.twist_rad};
         parent = frame;
     }
 }
@@ -128,31 +201,40 @@ size_t bonePairs(std::span<const vec3> rest_joints, std::span<const LegSpan> leg
 
 LegContacts legLegContacts(std::span<const vec3> joints_ws, std::span<const LegSpan> legs,
                            std::span<const float> radii_m, std::span<const BonePair> pairs) {
-    constexpr size_t kMaxLegs = 64;
+    constexpr size_t kMaxLegs = 64, kMaxBones = 512;
     Box boxes[kMaxLegs];
-    const bool broad = legs.size() <= kMaxLegs;
+    // Each bone's bounding sphere (centre, half its length plus its radius), by bone index.
+    vec4 spheres[kMaxBones];
+    const bool broad = legs.size() <= kMaxLegs && radii_m.size() <= kMaxBones;
     if (broad)
         for (size_t i = 0; i < legs.size(); ++i) {
             const LegSpan& l = legs[i];
-            float r = 0.0f;
-            for (uint32_t k = 0; k < l.bone_count; ++k) r = std::max(r, radii_m[l.bone_begin + k]);
-            for (uint32_t k = 0; k <= l.bone_count; ++k) {
-                boxes[i].lo = glm::min(boxes[i].lo, joints_ws[l.joint_begin + k] - r);
-                boxes[i].hi = glm::max(boxes[i].hi, joints_ws[l.joint_begin + k] + r);
+            for (uint32_t k = 0; k < l.bone_count; ++k) {
+                const vec3 a = joints_ws[l.joint_begin + k], b = joints_ws[l.joint_begin + k + 1];
+                const float r = radii_m[l.bone_begin + k];
+                spheres[l.bone_begin + k] = vec4(0.5f * (a + b), 0.5f * glm::length(b - a) + r);
+                boxes[i].lo = glm::min(boxes[i].lo, glm::min(a, b) - r);
+                boxes[i].hi = glm::max(boxes[i].hi, glm::max(a, b) + r);
             }
         }
     LegContacts out;
     // The pairs of two legs are contiguous (bonePairs' order): skip them together.
     for (size_t i = 0; i < pairs.size();) {
         const BonePair& first = pairs[i];
-        const size_t group = size_t(legs[first.leg_a].bone_count) * legs[first.leg_b].bone_count;
+        const size_t group = std::max<size_t>(
+            1, size_t(legs[first.leg_a].bone_count) * legs[first.leg_b].bone_count);
         if (broad && !overlaps(boxes[first.leg_a], boxes[first.leg_b])) {
-            i += std::max<size_t>(group, 1);
+            i += group;
             continue;
         }
-        const size_t end = std::min(pairs.size(), i + std::max<size_t>(group, 1));
+        const size_t end = std::min(pairs.size(), i + group);
         for (; i < end; ++i) {
             const BonePair& p = pairs[i];
+            if (broad) {
+                const vec4 sa = spheres[p.bone_a], sb = spheres[p.bone_b];
+                const vec3 d = vec3(sa) - vec3(sb);
+                if (glm::dot(d, d) >= (sa.w + sb.w) * (sa.w + sb.w)) continue;
+            }
             const LegSpan& a = legs[p.leg_a];
             const LegSpan& b = legs[p.leg_b];
             const uint32_t ja = a.joint_begin + (p.bone_a - a.bone_begin);
@@ -257,19 +339,38 @@ float largestRadius(const Ellipsoid& e) {
     return std::max({e.radii_m.x, e.radii_m.y, e.radii_m.z});
 }
 
+// The bounding sphere of some ellipsoids (centre of the first, every part inside).
+vec4 boundingSphere(std::span<const Ellipsoid> parts) {
+    if (parts.empty()) return vec4(0.0f, 0.0f, 0.0f, -1.0f);
+    const vec3 c = parts.front().center_ws;
+    float r = 0.0f;
+    for (const Ellipsoid& e : parts)
+        r = std::max(r, glm::length(e.center_ws - c) + largestRadius(e));
+    return vec4(c, r);
+}
+
+bool inSphere(const vec3& p, const vec4& s) {
+    const vec3 d = p - vec3(s);
+    return glm::dot(d, d) < s.w * s.w;
+}
+
 // Joints of `pose` inside the parts of `body`: the count and the deepest.
 void jointsInside(const BodyPose& pose, std::span<const Ellipsoid> body, CreatureContacts& out) {
-    for (const vec3& p : pose.joints_ws)
+    const vec4 bound = boundingSphere(body);
+    for (const vec3& p : pose.joints_ws) {
+        if (!inSphere(p, bound)) continue;
         for (const Ellipsoid& e : body) {
-            const float d = glm::length(p - e.center_ws);
-            if (d >= largestRadius(e)) continue;
+            const float r = largestRadius(e);
+            if (!inSphere(p, vec4(e.center_ws, r))) continue;
             const float level = ellipsoidLevel(e, p);
             if (level < 1.0f) {
                 ++out.joints_inside;
-                out.joint_depth_m = std::max(out.joint_depth_m, depthFromScale(level, d));
+                out.joint_depth_m = std::max(out.joint_depth_m,
+                                             depthFromScale(level, glm::length(p - e.center_ws)));
                 break;
             }
         }
+    }
 }
 
 }  // namespace
@@ -278,24 +379,38 @@ CreatureContacts creatureContacts(const BodyPose& a, const BodyPose& b) {
     CreatureContacts out;
     for (const Ellipsoid& x : a.parts)
         for (const Ellipsoid& y : b.parts) {
-            const float d = glm::length(y.center_ws - x.center_ws);
-            if (d >= largestRadius(x) + largestRadius(y)) continue;
+            const float reach = largestRadius(x) + largestRadius(y);
+            if (!inSphere(y.center_ws, vec4(x.center_ws, reach))) continue;
             const float s = ellipsoidContactScale(x, y);
             if (s < 1.0f) {
                 out.body_overlap = true;
-                out.body_depth_m = std::max(out.body_depth_m, depthFromScale(s, d));
+                out.body_depth_m = std::max(
+                    out.body_depth_m, depthFromScale(s, glm::length(y.center_ws - x.center_ws)));
             }
         }
     jointsInside(a, b.parts, out);
     jointsInside(b, a.parts, out);
     const size_t na = std::min(a.feet_ws.size(), a.foot_radii_m.size());
     const size_t nb = std::min(b.feet_ws.size(), b.foot_radii_m.size());
-    for (size_t i = 0; i < na && !out.feet_touch; ++i)
+    // Only feet near the other creature's feet at all (their bounding sphere) are paired.
+    vec4 feet_b(0.0f, 0.0f, 0.0f, -1.0f);
+    float rb = 0.0f;
+    if (nb > 0) {
+        feet_b = vec4(b.feet_ws[0], 0.0f);
+        for (size_t j = 0; j < nb; ++j) {
+            feet_b.w = std::max(feet_b.w, glm::length(b.feet_ws[j] - vec3(feet_b)));
+            rb = std::max(rb, b.foot_radii_m[j]);
+        }
+    }
+    for (size_t i = 0; i < na && !out.feet_touch; ++i) {
+        if (!inSphere(a.feet_ws[i], vec4(vec3(feet_b), feet_b.w + rb + a.foot_radii_m[i])))
+            continue;
         for (size_t j = 0; j < nb; ++j)
-            if (glm::length(a.feet_ws[i] - b.feet_ws[j]) < a.foot_radii_m[i] + b.foot_radii_m[j]) {
+            if (inSphere(a.feet_ws[i], vec4(b.feet_ws[j], a.foot_radii_m[i] + b.foot_radii_m[j]))) {
                 out.feet_touch = true;
                 break;
             }
+    }
     return out;
 }
 

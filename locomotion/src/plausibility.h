@@ -48,13 +48,34 @@ inline constexpr int kLimitKinds = 3;
 /// in-plane and out-of-plane angles of a hinge and a twist range's ends without wrapping).
 JointExcess jointExcess(const ik::JointConstraint& c, const quat& local_ls);
 
+/// A constraint with what a quick test of it needs, computed once per model: a bone
+/// within `tolerance_rad` of its limits passes with a few products, no trigonometry.
+struct LimitCheck {
+    ik::JointConstraint c;
+    float tolerance_rad = 0.0f;
+    /// Cones: dot(dir, axis) at or above this is inside (an elliptical cone's smaller
+    /// half-angle). Hinges: |dot(dir, axis)| at most this is on the plane.
+    float cos_inside = -2.0f;
+    /// Hinges: the range's middle direction and the cosine of its half width (with the
+    /// tolerance): dot(in-plane dir, mid) at or above it is within the range.
+    vec3 mid_ps{0.0f, 1.0f, 0.0f};
+    float cos_range = -2.0f;
+    bool twist = false;                   ///< has a twist limit
+    float sin_lo = -1.0f, sin_hi = 1.0f;  ///< sin of half the twist limits (tolerance added)
+};
+
+/// The quick test of `c`, passing a bone within `tolerance_rad` of its limits.
+LimitCheck makeLimitCheck(const ik::JointConstraint& c, float tolerance_rad);
+
 /// The joint-limit excess of every bone of one leg after its solve. Bone k's direction is
-/// joints_ws[k] → joints_ws[k+1]; its frame is frames_ws[k] turned onto that direction
-/// (the shortest arc, keeping its twist), so that a pose whose joints were moved after the
-/// last frame update is measured as drawn. Sizes: N+1 joints, N frames, N constraints,
-/// N outputs; mismatched sizes write nothing.
+/// joints_ws[k] → joints_ws[k+1]; its frame is frames_ws[k], turned onto that direction
+/// (the shortest arc, keeping its twist) when it lags the joints (a pose whose joints were
+/// moved after the last frame update is measured as drawn). A direction or twist that
+/// passes its check's quick test reads 0 (it is within about the tolerance); the others get
+/// jointExcess's. Sizes:
+/// N+1 joints, N frames, N checks, N outputs; mismatched sizes write nothing.
 void legJointExcess(std::span<const vec3> joints_ws, std::span<const quat> frames_ws,
-                    const quat& root_frame_ws, std::span<const ik::JointConstraint> constraints,
+                    const quat& root_frame_ws, std::span<const LimitCheck> checks,
                     std::span<JointExcess> out);
 
 /// Closest distance between segments [a0, a1] and [b0, b1] (either may be a point). unit: m

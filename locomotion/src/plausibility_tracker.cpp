@@ -12,8 +12,10 @@ namespace tarsus::loco {
 namespace {
 
 // Leg contacts and foot order are sampled: each creature every kContactStride-th of its
-// own frames, staggered by id (about 1.5 k instructions a sample for a spider).
-constexpr uint32_t kContactStride = 4;
+// own frames, staggered by id; joint limits each leg every kLimitStride-th frame, staggered
+// by leg and id. (A spider-step's share of instructions: see bench/results.)
+constexpr uint32_t kContactStride = 8;
+constexpr uint32_t kLimitStride = 2;
 // Stuck: a window of this much creature time in which the body moved less than this
 // fraction of what its top speed allows. unit: second
 constexpr float kStuckWindow_s = 0.5f;
@@ -29,15 +31,24 @@ uint64_t fixedPoint(double v, double unit) {
 
 float planar(const vec3& v, const vec3& up) { return glm::length(projectOnPlane(v, up)); }
 
-uint64_t cellKey(const vec3& p, float cell) {
-    const vec3 q = glm::floor(p / cell);
-    auto u = [](float v) { return uint64_t(uint32_t(int(v) + (1 << 20)) & 0x1FFFFFu); };
-    return (u(q.x) << 42) | (u(q.y) << 21) | u(q.z);
+uint64_t cellKey(int x, int y, int z) {
+    auto u = [](int v) { return uint64_t(uint32_t(v + (1 << 20)) & 0x1FFFFFu); };
+    return (u(x) << 42) | (u(y) << 21) | u(z);
+}
+
+// A full 64-bit mix (splitmix64's finaliser), for the cell table.
+uint64_t mix(uint64_t k) {
+    k ^= k >> 33;
+    k *= 0xFF51AFD7ED558CCDull;
+    k ^= k >> 33;
+    k *= 0xC4CEB9FE1A85EC53ull;
+    return k ^ (k >> 33);
 }
 
 }  // namespace
 
 struct PlausibilityTracker::Tables {
+    std::vector<plaus::LimitCheck> checks;  ///< every bone's constraint, with its quick test
     std::vector<plaus::LegSpan> legs;
     std::vector<plaus::BonePair> pairs;
     std::vector<plaus::FootPair> feet;
@@ -79,6 +90,8 @@ namespace {
 
 std::unique_ptr<PlausibilityTracker::Tables> buildTables(const CreatureModel& m) {
     auto t = std::make_unique<PlausibilityTracker::Tables>();
+    for (const ik::JointConstraint& c : m.constraints)
+        t->checks.push_back(plaus::makeLimitCheck(c, float(kLimitToleranceDeg * kPi / 180.0)));
     for (const LegModel& l : m.legs) t->legs.push_back({l.joint_begin, l.bone_begin, l.bone_count});
     t->pairs.resize(plaus::bonePairs(m.rest_joints_bs, t->legs, m.radii_m, {}));
     plaus::bonePairs(m.rest_joints_bs, t->legs, m.radii_m, t->pairs);
@@ -151,10 +164,15 @@ void PlausibilityTracker::measureCreature(size_t index, const Creature& c, float
         return r;
     };
     if (seeking) {
+        // The task: the goal, or the path (its size and ends; setPath copies a new one).
         Hasher key;
         key.value(mode);
         if (mode == DriveMode::kGoal) key.value(c.ctrl.goal_ws);
-        for (const vec3& p : c.path_ws) key.value(p);
+        key.value(c.path_ws.size());
+        if (!c.path_ws.empty()) {
+            key.value(c.path_ws.front());
+            key.value(c.path_ws.back());
+        }
         const uint64_t k = key.digest();
         const float left = remaining(mode);
         if (!h.task || k != h.task_key) {
@@ -223,10 +241,13 @@ void PlausibilityTracker::measureCreature(size_t index, const Creature& c, float
     }
 
     // Bounding sphere of the body parts and every joint, for the crowd pass.
-    float radius = t.body_radius_m;
     const size_t nj = m.joint_count;
-    for (size_t j = 0; j < nj; ++j)
-        radius = std::max(radius, glm::length(L.joints_ws[j] - body.position_ws));
+    float far2 = 0.0f;
+    for (size_t j = 0; j < nj; ++j) {
+        const vec3 d = L.joints_ws[j] - body.position_ws;
+        far2 = std::max(far2, glm::dot(d, d));
+    }
+    float radius = std::max(t.body_radius_m, std::sqrt(far2));
     for (uint32_t s = 1; s < m.segment_count; ++s)
         radius = std::max(radius,
                           glm::length(L.body[s].position_ws - body.position_ws) + t.body_radius_m);
@@ -246,16 +267,19 @@ void PlausibilityTracker::measureCreature(size_t index, const Creature& c, float
     constexpr double kTolRad = kLimitToleranceDeg * kPi / 180.0;
     constexpr double k2Rad = 2.0 * kPi / 180.0;
     for (size_t i = 0; i < m.legs.size(); ++i) {
+        if ((c.frame + c.id + uint32_t(i)) % kLimitStride != 0) continue;
         const LegModel& l = m.legs[i];
         plaus::JointExcess ex[8];
-        const ik::ChainView ch = c.chain(i);
         const size_t nb = std::min<size_t>(l.bone_count, 8);
-        plaus::legJointExcess(std::span<const vec3>(ch.joints_ws.data(), nb + 1),
-                              std::span<const quat>(ch.frames_ws.data(), nb), ch.root_frame_ws,
-                              ch.constraints.first(nb), std::span<plaus::JointExcess>(ex, nb));
+        const quat root = L.body[l.body_segment].orientation_ws * l.leg_frame_bs;
+        plaus::legJointExcess(
+            std::span<const vec3>(L.joints_ws + l.joint_begin, nb + 1),
+            std::span<const quat>(L.frames_ws + l.bone_begin, nb), root,
+            std::span<const plaus::LimitCheck>(t.checks).subspan(l.bone_begin, nb),
+            std::span<plaus::JointExcess>(ex, nb));
         bool violating = false, beyond = false;
         for (size_t b = 0; b < nb; ++b) {
-            const ik::ConstraintType type = ch.constraints[b].type;
+            const ik::ConstraintType type = m.constraints[l.bone_begin + b].type;
             const bool hinge = type == ik::ConstraintType::kHinge;
             if (ex[b].swing_rad > kTolRad) {
                 ++mb.sums[hinge ? B::kLimitHinge : B::kLimitCone];
@@ -313,8 +337,32 @@ void PlausibilityTracker::measureCrowd(std::span<const Creature> creatures,
     for (const vec4& b : bounds_) rmax = std::max(rmax, b.w);
     cell_m_ = 2.0f * rmax;
     grid_.resize(n);
-    for (size_t i = 0; i < n; ++i) grid_[i] = {cellKey(vec3(bounds_[i]), cell_m_), uint32_t(i)};
+    auto cellOf = [&](const vec4& b) { return glm::ivec3(glm::floor(vec3(b) / cell_m_)); };
+    for (size_t i = 0; i < n; ++i) {
+        const glm::ivec3 q = cellOf(bounds_[i]);
+        grid_[i] = {cellKey(q.x, q.y, q.z), uint32_t(i)};
+    }
     std::sort(grid_.begin(), grid_.end());
+    // Open addressing from a cell's key to its range in grid_.
+    size_t cap = 16;
+    while (cap < 2 * n) cap *= 2;
+    cells_.assign(cap, Cell{kNoCell, 0, 0});
+    const uint64_t mask = cap - 1;
+    for (size_t b = 0; b < n;) {
+        size_t e = b + 1;
+        while (e < n && grid_[e].first == grid_[b].first) ++e;
+        uint64_t h = mix(grid_[b].first) & mask;
+        while (cells_[h].key != kNoCell) h = (h + 1) & mask;
+        cells_[h] = Cell{grid_[b].first, uint32_t(b), uint32_t(e)};
+        b = e;
+    }
+    auto findCell = [&](uint64_t key) -> const Cell* {
+        for (uint64_t h = mix(key) & mask;; h = (h + 1) & mask) {
+            const Cell& c = cells_[h];
+            if (c.key == key) return &c;
+            if (c.key == kNoCell) return nullptr;
+        }
+    };
 
     // One creature's pose for creatureContacts, in caller-owned arrays.
     struct Scratch {
@@ -363,15 +411,14 @@ void PlausibilityTracker::measureCrowd(std::span<const Creature> creatures,
         const vec4 bi = bounds_[i];
         bool have_pose = false;
         plaus::BodyPose a;
-        const vec3 q = glm::floor(vec3(bi) / cell_m_);
+        const glm::ivec3 q = cellOf(bi);
         for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dz = -1; dz <= 1; ++dz) {
-                    const vec3 cell = (q + vec3(dx, dy, dz) + 0.5f) * cell_m_;
-                    const uint64_t key = cellKey(cell, cell_m_);
-                    auto it = std::lower_bound(grid_.begin(), grid_.end(),
-                                               std::pair<uint64_t, uint32_t>(key, 0));
-                    for (; it != grid_.end() && it->first == key; ++it) {
+                    const Cell* cell = findCell(cellKey(q.x + dx, q.y + dy, q.z + dz));
+                    if (!cell) continue;
+                    for (uint32_t g = cell->begin; g < cell->end; ++g) {
+                        const auto* it = &grid_[g];
                         const size_t j = it->second;
                         if (j <= i) continue;
                         const vec4 bj = bounds_[j];
@@ -395,10 +442,11 @@ void PlausibilityTracker::measureCrowd(std::span<const Creature> creatures,
 
 size_t PlausibilityTracker::bytes() const {
     size_t b = history_.capacity() * sizeof(History) + bounds_.capacity() * sizeof(vec4) +
-               grid_.capacity() * sizeof(grid_[0]);
+               grid_.capacity() * sizeof(grid_[0]) + cells_.capacity() * sizeof(Cell);
     for (const auto& [m, t] : tables_)
         b += sizeof(Tables) + t->legs.capacity() * sizeof(plaus::LegSpan) +
              t->pairs.capacity() * sizeof(plaus::BonePair) +
+             t->checks.capacity() * sizeof(plaus::LimitCheck) +
              t->feet.capacity() * sizeof(plaus::FootPair);
     return b;
 }

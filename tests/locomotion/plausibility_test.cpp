@@ -80,9 +80,15 @@ Leg straightLeg() {
     return l;
 }
 
+std::vector<LimitCheck> exactChecks(std::span<const ik::JointConstraint> constraints) {
+    std::vector<LimitCheck> out;
+    for (const ik::JointConstraint& c : constraints) out.push_back(makeLimitCheck(c, 0.0f));
+    return out;
+}
+
 std::vector<JointExcess> excess(const Leg& l) {
     std::vector<JointExcess> out(l.frames.size());
-    legJointExcess(l.joints, l.frames, quat(1, 0, 0, 0), l.constraints, out);
+    legJointExcess(l.joints, l.frames, quat(1, 0, 0, 0), exactChecks(l.constraints), out);
     return out;
 }
 
@@ -193,6 +199,45 @@ TEST_CASE("jointExcess", "[locomotion][plausibility][limits]") {
             CHECK(e.swing_rad < 2e-3f);
             CHECK(e.twist_rad < 2e-3f);
         }
+    }
+}
+
+TEST_CASE("makeLimitCheck", "[locomotion][plausibility][limits]") {
+    SECTION("the quick test passes only bones within about its tolerance; others get the excess") {
+        Rng rng(14);
+        const float tol = 0.1f * kDeg;
+        int passed = 0, measured = 0;
+        for (int n = 0; n < 3000; ++n) {
+            const ik::JointConstraint c = randomConstraint(rng, n);
+            // Near the limits half the time: a projected direction, nudged.
+            quat q = randomRotation(rng);
+            if (n % 2) {
+                const vec3 d = ik::constrainDirection(c, q * vec3(0, 1, 0), c.ref_ps);
+                q = boneRotation(glm::normalize(d + randomUnit(rng) * rng.uniform(0.0f, 0.004f)),
+                                 rng.uniform(c.twist_min_rad, c.twist_max_rad));
+            }
+            // One bone along the root's +Y, its frame the rotation itself.
+            const std::vector<vec3> joints = {vec3(0), q * vec3(0, 1, 0)};
+            const std::vector<quat> frames = {q};
+            const std::vector<LimitCheck> checks = {makeLimitCheck(c, tol)};
+            JointExcess e;
+            legJointExcess(joints, frames, quat(1, 0, 0, 0), checks, std::span<JointExcess>(&e, 1));
+            const JointExcess exact = jointExcess(c, q);
+            // Each part: passed (0, and within about the tolerance) or measured exactly.
+            if (e.swing_rad == 0.0f) {
+                CHECK(exact.swing_rad <= 1.5f * tol + 1e-4f);
+                ++passed;
+            } else {
+                CHECK(e.swing_rad == Approx(exact.swing_rad).margin(1e-4));
+                ++measured;
+            }
+            if (e.twist_rad == 0.0f)
+                CHECK(exact.twist_rad <= tol + 1e-4f);
+            else
+                CHECK(e.twist_rad == Approx(exact.twist_rad).margin(1e-4));
+        }
+        CHECK(passed > 300);
+        CHECK(measured > 300);
     }
 }
 
@@ -475,8 +520,8 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
                          << m.joint_limit_hinge_deg_max);
             // (Joint limits: the walk leaves them today, through the solve's unconstrained
             // fallback; standing, below, they hold.)
-            CHECK(m.joint_limit_leg_frames == 3u * 6u * 600u);
-            CHECK(m.leg_contact_creature_frames == 3u * 600u / 4u);
+            CHECK(m.joint_limit_leg_frames == 3u * 6u * 600u / 2u);  // every 2nd frame
+            CHECK(m.leg_contact_creature_frames == 3u * 600u / 8u);
             CHECK(m.leg_contact_share < 0.01);
             CHECK(m.foot_order_swap_share < 0.01);
             CHECK(m.vertical_accel_g_max < 1.0);
@@ -499,7 +544,7 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
             const Metrics m = crowd.metrics();
             INFO(d.name << ": " << m.joint_limit_violations << " violations, max "
                         << m.joint_limit_deg_max << " deg");
-            CHECK(m.joint_limit_leg_frames == 60u * d.legs.size());
+            CHECK(m.joint_limit_leg_frames == 30u * d.legs.size());
             CHECK(m.joint_limit_violations == 0);
             CHECK(m.joint_limit_deg_max < kLimitToleranceDeg);
             CHECK(m.leg_contact_share == 0.0);
@@ -595,8 +640,8 @@ TEST_CASE("legJointExcess of creature models", "[locomotion][plausibility][limit
                                           l.bone_count + 1),
                     std::span<const quat>(m.rest_frames_bs.data() + l.bone_begin, l.bone_count),
                     l.leg_frame_bs,
-                    std::span<const ik::JointConstraint>(m.constraints.data() + l.bone_begin,
-                                                         l.bone_count),
+                    exactChecks(std::span<const ik::JointConstraint>(
+                        m.constraints.data() + l.bone_begin, l.bone_count)),
                     e);
                 for (size_t k = 0; k < e.size(); ++k) {
                     INFO(d.name << " leg " << l.joint_begin << " bone " << k << ": "

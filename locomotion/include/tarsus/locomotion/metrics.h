@@ -41,7 +41,8 @@ struct Metrics {
     /// Joint limits after the final solve of each frame, against the joint constraints the
     /// solver uses, in each bone's parent frame. A joint-frame violates when a part of it
     /// (direction or twist) is more than kLimitToleranceDeg outside its limit.
-    uint64_t joint_limit_leg_frames = 0;  ///< leg-frames measured (every solved leg, every frame)
+    /// Leg-frames measured: every solved leg every 2nd frame (legs staggered).
+    uint64_t joint_limit_leg_frames = 0;
     uint64_t joint_limit_violations = 0;  ///< joint-frames outside a limit, all kinds
     /// Share of leg-frames with a joint outside its limits, [0, 1].
     double joint_limit_violation_share = 0;
@@ -60,7 +61,7 @@ struct Metrics {
 
     /// Leg-leg contacts within a creature: segments as capsules of their radii; a contact
     /// is two segments of different legs deeper than their rest-pose overlap by more than 1%
-    /// of their radii. Sampled: every creature every 4th frame (staggered by id).
+    /// of their radii. Sampled: every creature every 8th frame (staggered by id).
     uint64_t leg_contact_creature_frames = 0;  ///< creature-frames sampled
     double leg_contact_share = 0;              ///< share of them with a contact, [0, 1]
     double leg_contact_depth_mm_max = 0;       ///< deepest contact, less rest overlap. unit: mm
