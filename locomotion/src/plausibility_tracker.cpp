@@ -29,6 +29,8 @@ uint64_t fixedPoint(double v, double unit) {
     return uint64_t(std::min(v / unit, 1e18));
 }
 
+bool finite(const vec4& v) { return isFinite(vec3(v)) && std::isfinite(v.w); }
+
 float planar(const vec3& v, const vec3& up) { return glm::length(projectOnPlane(v, up)); }
 
 uint64_t cellKey(int x, int y, int z) {
@@ -333,11 +335,17 @@ void PlausibilityTracker::measureCrowd(std::span<const Creature> creatures,
                                        MetricsAccumulator& out) {
     const size_t n = creatures.size();
     if (n < 2 || bounds_.size() != n) return;
+    // (A non-finite bound, never expected, would make every cell huge or its index
+    // undefined: such creatures join no pair.)
     float rmax = 1e-3f;
-    for (const vec4& b : bounds_) rmax = std::max(rmax, b.w);
+    for (const vec4& b : bounds_)
+        if (finite(b)) rmax = std::max(rmax, b.w);
     cell_m_ = 2.0f * rmax;
     grid_.resize(n);
-    auto cellOf = [&](const vec4& b) { return glm::ivec3(glm::floor(vec3(b) / cell_m_)); };
+    auto cellOf = [&](const vec4& b) {
+        const vec3 q = glm::floor(vec3(b) / cell_m_);
+        return finite(b) ? glm::ivec3(glm::clamp(q, vec3(-1e6f), vec3(1e6f))) : glm::ivec3(1 << 20);
+    };
     for (size_t i = 0; i < n; ++i) {
         const glm::ivec3 q = cellOf(bounds_[i]);
         grid_[i] = {cellKey(q.x, q.y, q.z), uint32_t(i)};
@@ -422,7 +430,9 @@ void PlausibilityTracker::measureCrowd(std::span<const Creature> creatures,
                         const size_t j = it->second;
                         if (j <= i) continue;
                         const vec4 bj = bounds_[j];
-                        if (!(glm::length(vec3(bi) - vec3(bj)) < bi.w + bj.w)) continue;
+                        if (!finite(bi) || !finite(bj) ||
+                            !(glm::length(vec3(bi) - vec3(bj)) < bi.w + bj.w))
+                            continue;
                         if (!have_pose) a = poseOf(creatures[i], sa);
                         have_pose = true;
                         pair(a, j, sb, mb);

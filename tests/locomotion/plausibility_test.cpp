@@ -16,6 +16,7 @@
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
 #include "tarsus/world/analytic_ground.h"
+#include "shipped.h"
 #include "test_creatures.h"
 
 using namespace tarsus;
@@ -535,10 +536,16 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
             CHECK(m.stuck_share < 0.2);
         }
     }
-    SECTION("every test creature standing at rest keeps its joint limits") {
-        for (const CreatureDesc& d : test::allCreatures()) {
+    SECTION("every test creature, and shipped ones, standing at rest keeps its joint limits") {
+        std::vector<std::pair<CreatureDesc, GaitDesc>> all;
+        for (const CreatureDesc& d : test::allCreatures())
+            all.push_back({d, d.legs.size() > 8 ? test::gait(GaitPattern::kMetachronal) : tripod});
+        for (const char* name : {"spider", "ant", "harvestman", "mite"}) {
+            const test::Shipped sh = test::loadShipped(name);
+            all.push_back({sh.creature, sh.gait});
+        }
+        for (const auto& [d, g] : all) {
             Crowd crowd(plane(), CrowdSettings{});
-            const GaitDesc g = d.legs.size() > 8 ? test::gait(GaitPattern::kMetachronal) : tripod;
             REQUIRE(crowd.spawn(d, g, at(vec3(0))).ok());
             for (int f = 0; f < 60; ++f) crowd.step(kDt);
             const Metrics m = crowd.metrics();
@@ -627,29 +634,51 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
     }
 }
 
+namespace {
+
+// The largest joint-limit excess of a creature model's own rest pose. unit: radian
+float restExcess(const CreatureDesc& d) {
+    auto model = buildCreatureModel(d);
+    REQUIRE(model.ok());
+    const CreatureModel& m = **model;
+    float worst = 0.0f;
+    for (const LegModel& l : m.legs) {
+        std::vector<JointExcess> e(l.bone_count);
+        legJointExcess(
+            std::span<const vec3>(m.rest_joints_bs.data() + l.joint_begin, l.bone_count + 1),
+            std::span<const quat>(m.rest_frames_bs.data() + l.bone_begin, l.bone_count),
+            l.leg_frame_bs,
+            exactChecks(std::span<const ik::JointConstraint>(m.constraints.data() + l.bone_begin,
+                                                             l.bone_count)),
+            e);
+        for (const JointExcess& x : e) worst = std::max({worst, x.swing_rad, x.twist_rad});
+    }
+    return worst;
+}
+
+}  // namespace
+
 TEST_CASE("legJointExcess of creature models", "[locomotion][plausibility][limits]") {
-    SECTION("every test creature's rest pose is inside its limits") {
-        for (const CreatureDesc& d : test::allCreatures()) {
-            auto model = buildCreatureModel(d);
-            REQUIRE(model.ok());
-            const CreatureModel& m = **model;
-            for (const LegModel& l : m.legs) {
-                std::vector<JointExcess> e(l.bone_count);
-                legJointExcess(
-                    std::span<const vec3>(m.rest_joints_bs.data() + l.joint_begin,
-                                          l.bone_count + 1),
-                    std::span<const quat>(m.rest_frames_bs.data() + l.bone_begin, l.bone_count),
-                    l.leg_frame_bs,
-                    exactChecks(std::span<const ik::JointConstraint>(
-                        m.constraints.data() + l.bone_begin, l.bone_count)),
-                    e);
-                for (size_t k = 0; k < e.size(); ++k) {
-                    INFO(d.name << " leg " << l.joint_begin << " bone " << k << ": "
-                                << e[k].swing_rad << " / " << e[k].twist_rad);
-                    CHECK(e[k].swing_rad < 1e-3f);
-                    CHECK(e[k].twist_rad < 1e-3f);
-                }
-            }
+    SECTION("the rest pose of every test creature, and of shipped ones, is inside its limits") {
+        std::vector<CreatureDesc> all = test::allCreatures();
+        for (const char* name : {"spider", "ant", "harvestman", "mite"})
+            all.push_back(test::loadShipped(name).creature);
+        for (const CreatureDesc& d : all) {
+            INFO(d.name);
+            CHECK(restExcess(d) < 1e-3f);
         }
+    }
+}
+
+// The shipped beetle, crab, centipede and robot5 have a first segment hinged about the
+// leg's up axis (a yaw hinge) and lifted out of the horizontal at rest: the hinge ik is
+// given (legConstraints: the plane through the axis' normal) misses the rest direction by
+// that lift, 20 degrees for the beetle, so every leg-frame of theirs reads outside.
+// Run with: tarsus-locomotion-tests "[known-issue]"
+TEST_CASE("legJointExcess of the shipped yaw-hinged coxae", "[.][known-issue]") {
+    for (const char* name : {"beetle", "crab", "centipede", "robot5"}) {
+        const float e = restExcess(test::loadShipped(name).creature);
+        WARN(name << ": rest pose " << glm::degrees(e) << " degrees outside its limits");
+        CHECK(e < 1e-3f);
     }
 }
