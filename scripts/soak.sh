@@ -4,16 +4,16 @@
 #   - no NaN (report metrics.nan_count == 0);
 #   - no creature lost: the report's lost_count (tarsus-sim checks every body at every
 #     timeline sample: finite, inside the terrain's bounds, no terrain above it) is 0
-#     and, unless --no-trace, every foot of every frame is finite, inside the terrain's
-#     square and not below it (from the --record trace), and the report's
+#     and, unless --no-trace, every body segment and leg joint of every frame is finite,
+#     inside the terrain's square and not below it (from the --record file), and the report's
 #     deepest penetration (feet and leg joints below the surface) under
 #     --max-penetration-mm (default 1000: a leg a metre deep is a creature lost; more
 #     than 50 mm is printed as a note, a locomotion quality problem);
 #   - memory flat after warm-up: resident set size at 1/10 of the simulated time and at
 #     its end within 5 % (tarsus-sim's report timeline; the script also samples /proc
 #     while it runs, as a cross-check it prints).
-# The trace is recorded in a second, identical run (same seed: the pose hash must
-# match), because tarsus-sim keeps the trace in memory, which would grow the RSS.
+# The record is written in a second, identical run (same seed: the pose hash must
+# match), so that its buffers do not count in the memory check.
 #
 #   scripts/soak.sh [--sim PATH] [--creatures N] [--seconds S] [--threads T]
 #                   [--out DIR] [--result FILE.json] [--no-trace]
@@ -172,14 +172,14 @@ if [[ $trace -eq 1 ]]; then
     NR == 1 { next }
     {
       rows++
-      x = $5 + 0; y = $6 + 0; z = $7 + 0
-      bad = ($5 !~ /^-?[0-9]/ || $6 !~ /^-?[0-9]/ || $7 !~ /^-?[0-9]/)
+      x = $8 + 0; y = $9 + 0; z = $10 + 0
+      bad = ($8 !~ /^-?[0-9]/ || $9 !~ /^-?[0-9]/ || $10 !~ /^-?[0-9]/)
       if (bad || x < -half || x > half || z < -half || z > half || y < -5)
-        if (!seen[$3]++) { lost = lost (lost == "" ? "" : ";") $3 "@" $2 ":" $5 "," $6 "," $7 }
+        if (!seen[$3]++) { lost = lost (lost == "" ? "" : ";") $3 "@" $2 ":" $8 "," $9 "," $10 }
     }
     END { print rows + 0, (lost == "" ? "none" : lost) }' "$out/trace.csv")"
   check "no creature lost" "$([[ "$outside" == none ]] && echo 1 || echo 0)" \
-    "$trace_rows foot positions, creatures with a foot non-finite, outside the terrain or below it: $outside"
+    "$trace_rows body and joint positions, creatures with one non-finite, outside the terrain or below it: $outside"
   rm -f "$out/trace.csv"
 fi
 

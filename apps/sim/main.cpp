@@ -209,7 +209,10 @@ int main(int argc, char** argv) {
         const auto it = names.find(id);
         return it == names.end() ? std::string() : it->second;
     };
-    if (recording) trace.addFrame(0, 0.0, crowd, nameOf);
+    if (recording) {
+        if (Status st = trace.open(opt.record); !st) return fail(st.error());
+        trace.addFrame(0, 0.0, crowd, nameOf);
+    }
     // Timeline: every `sample_frames` frames and after the last one.
     const double period = opt.sample_every > 0.0 ? opt.sample_every : opt.seconds / 10.0;
     const uint64_t sample_frames =
@@ -332,7 +335,7 @@ int main(int argc, char** argv) {
         std::printf("  report: %s\n", opt.json.c_str());
     }
     if (recording) {
-        if (Status st = trace.save(opt.record); !st) return fail(st.error());
+        if (Status st = trace.save(); !st) return fail(st.error());
         std::printf("  record: %s (%llu rows)\n", opt.record.c_str(),
                     static_cast<unsigned long long>(trace.rows()));
     }

@@ -1,8 +1,13 @@
 #include "report.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/hash.h"
@@ -186,6 +191,54 @@ std::string csvField(const std::string& s) {
 
 }  // namespace
 
+PoseRecord::~PoseRecord() {
+    if (file_) {
+        std::fclose(file_);
+        ::unlink(tmp_.c_str());
+    }
+}
+
+Status PoseRecord::open(const std::string& path) {
+    if (path.empty()) return Error{"(empty path): cannot record to an empty file name"};
+    path_ = path;
+    tmp_ = path + ".tmp-XXXXXX";
+    const int fd = ::mkstemp(tmp_.data());
+    if (fd < 0) return Error{path + ": cannot create a temporary file: " + std::strerror(errno)};
+    ::fchmod(fd, 0644);
+    file_ = ::fdopen(fd, "wb");
+    if (!file_) {
+        ::close(fd);
+        ::unlink(tmp_.c_str());
+        return Error{path + ": cannot open: " + std::strerror(errno)};
+    }
+    buffer_ = std::string(kHeader) + "\n";
+    return {};
+}
+
+void PoseRecord::flush() {
+    if (file_ && !buffer_.empty() && error_.empty() &&
+        std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
+        error_ = path_ + ": write failed: " + std::strerror(errno);
+    buffer_.clear();
+}
+
+Status PoseRecord::save() {
+    if (!file_) return Error{path_ + ": the record was not opened"};
+    flush();
+    if (error_.empty() && (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0))
+        error_ = path_ + ": flush failed: " + std::strerror(errno);
+    if (std::fclose(file_) != 0 && error_.empty())
+        error_ = path_ + ": flush failed: " + std::strerror(errno);
+    file_ = nullptr;
+    if (error_.empty() && ::rename(tmp_.c_str(), path_.c_str()) != 0)
+        error_ = path_ + ": rename failed: " + std::strerror(errno);
+    if (!error_.empty()) {
+        ::unlink(tmp_.c_str());
+        return Error{error_};
+    }
+    return {};
+}
+
 void PoseRecord::addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd,
                           const std::function<std::string(loco::CreatureId)>& name) {
     char buf[320];
@@ -209,8 +262,8 @@ void PoseRecord::addFrame(uint64_t frame, double time_s, const loco::Crowd& crow
                                    double(goal.x), double(goal.y), double(goal.z));
             else
                 n += std::snprintf(buf + n, sizeof buf - size_t(n), ",,\n");
-            text_ += who;
-            text_.append(buf, size_t(n));
+            buffer_ += who;
+            buffer_.append(buf, size_t(n));
             ++rows_;
         }
         for (size_t i = 0; i < pose.leg_count; ++i) {
@@ -228,14 +281,13 @@ void PoseRecord::addFrame(uint64_t frame, double time_s, const loco::Crowd& crow
                 }
                 n += std::snprintf(buf + n, sizeof buf - size_t(n), "%.6f,%d,,,\n",
                                    double(leg.phase), leg.in_stance ? 1 : 0);
-                text_ += who;
-                text_.append(buf, size_t(n));
+                buffer_ += who;
+                buffer_.append(buf, size_t(n));
                 ++rows_;
             }
         }
     }
+    if (buffer_.size() >= (size_t(1) << 20)) flush();
 }
-
-Status PoseRecord::save(const std::string& path) const { return writeFileAtomic(path, text_); }
 
 }  // namespace tarsus::sim

@@ -4,6 +4,7 @@
 // body segment and joint in every frame. Both are written atomically.
 
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -90,30 +91,40 @@ std::string reportToJson(const SimReport& report);
 /// Writes reportToJson atomically.
 Status writeReport(const SimReport& report, const std::string& path);
 
-/// Records the whole pose of every creature in every frame, then saves it as CSV (see
+/// Records the whole pose of every creature in every frame into a CSV (see
 /// docs/file-formats.md, "Record"), with which every metric can be recomputed:
 ///   frame,time_s,creature,name,row,leg,joint,x,y,z,qw,qx,qy,qz,phase,stance,goal_x,goal_y,goal_z
 /// Per creature and frame: one `body` row per body segment (leg = segment index, x y z and
 /// the quaternion its pose; on segment 0 the goal it walks to, empty when none), then one
 /// `joint` row per joint of each leg (joint 0 the hip, the last the foot; the quaternion is
 /// the frame of the bone that starts there, empty on the foot; the leg's phase and stance).
+/// Rows stream to a temporary file beside the target (a long run of many creatures is
+/// gigabytes), which save() renames over it: a record that is not saved, or fails, leaves
+/// the target as it was.
 class PoseRecord {
 public:
     static constexpr const char* kHeader =
         "frame,time_s,creature,name,row,leg,joint,x,y,z,qw,qx,qy,qz,phase,stance,goal_x,goal_y,"
         "goal_z";
+    PoseRecord() = default;
+    ~PoseRecord();
+    PoseRecord(const PoseRecord&) = delete;
+    PoseRecord& operator=(const PoseRecord&) = delete;
+    /// Creates the temporary file for `path` and writes the header. Errors name the path.
+    Status open(const std::string& path);
     /// Appends one frame of the crowd's current poses; `name` gives each creature's name
     /// (its spawn's creature name or file).
     void addFrame(uint64_t frame, double time_s, const loco::Crowd& crowd,
                   const std::function<std::string(loco::CreatureId)>& name);
     /// Rows recorded so far (excluding the header).
     uint64_t rows() const { return rows_; }
-    const std::string& text() const { return text_; }
-    /// Writes the CSV atomically.
-    Status save(const std::string& path) const;
+    /// Flushes, closes and renames the file over the target; reports any write error.
+    Status save();
 
 private:
-    std::string text_ = std::string(kHeader) + "\n";
+    void flush();
+    std::string path_, tmp_, buffer_, error_;
+    std::FILE* file_ = nullptr;
     uint64_t rows_ = 0;
 };
 

@@ -177,7 +177,10 @@ TEST_CASE("PoseRecord", "[io][report][record]") {
         auto b = crowd.spawn(*centipede, *wave, {vec3(2, 0, 0), 0.0f, vec3(0, 1, 0)});
         REQUIRE((a.ok() && b.ok()));
         crowd.setGoal(*a, vec3(0, 0, 3));
+        const fs::path dir = scene::test::scratchDir("record");
+        const std::string path = (dir / "r.csv").string();
         PoseRecord record;
+        REQUIRE(record.open(path).ok());
         const auto name = [&](loco::CreatureId id) {
             return std::string(id == *a ? "spider" : "centipede");
         };
@@ -186,6 +189,10 @@ TEST_CASE("PoseRecord", "[io][report][record]") {
             crowd.step(1.0f / 60.0f);
             record.addFrame(uint64_t(f), f / 60.0, crowd, name);
         }
+        REQUIRE_FALSE(fs::exists(path));  // only once saved
+        REQUIRE(record.save().ok());
+        const auto text = readFile(path);
+        REQUIRE(text.ok());
         // Rows per frame: body segments, and every joint of every leg.
         uint64_t per_frame = 0;
         for (const loco::CreatureId id : crowd.ids()) {
@@ -194,7 +201,7 @@ TEST_CASE("PoseRecord", "[io][report][record]") {
             for (size_t i = 0; i < p.leg_count; ++i) per_frame += p.leg(i).joints_ws.size();
         }
         REQUIRE(record.rows() == frames * per_frame);
-        std::istringstream in(record.text());
+        std::istringstream in(*text);
         std::string line;
         std::getline(in, line);
         REQUIRE(line == PoseRecord::kHeader);
@@ -237,6 +244,28 @@ TEST_CASE("PoseRecord", "[io][report][record]") {
         REQUIRE(rows == record.rows());
         REQUIRE(checked_bodies > 2);
         REQUIRE(checked_joints > 40);
+        fs::remove_all(dir);
+    }
+    SECTION("a record that cannot be created says where; one not saved leaves the old file") {
+        const fs::path dir = scene::test::scratchDir("record-bad");
+        PoseRecord missing;
+        const Status st = missing.open((dir / "no-such-folder" / "r.csv").string());
+        REQUIRE_FALSE(st.ok());
+        CHECK(st.error().find("no-such-folder/r.csv") != std::string::npos);
+        const std::string path = (dir / "r.csv").string();
+        REQUIRE(writeFileAtomic(path, "old").ok());
+        {
+            const world::AnalyticGround ground = world::AnalyticGround::plane();
+            loco::Crowd crowd(ground, loco::CrowdSettings{});
+            PoseRecord unsaved;
+            REQUIRE(unsaved.open(path).ok());
+            unsaved.addFrame(0, 0.0, crowd, nullptr);
+        }
+        CHECK(*readFile(path) == "old");
+        size_t files = 0;
+        for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+        CHECK(files == 1);  // no temporary file left behind
+        fs::remove_all(dir);
     }
 }
 
