@@ -12,11 +12,11 @@
 #include <cmath>
 #include <vector>
 
+#include "shipped.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
 #include "tarsus/world/analytic_ground.h"
-#include "shipped.h"
 #include "test_creatures.h"
 
 using namespace tarsus;
@@ -615,9 +615,14 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
                 crowd.step(kDt);
                 if (f == 60) crowd.remove(crowd.ids()[3]);
             }
-            return crowd.metrics();
+            return std::pair{crowd.metrics(), crowd.poseHash()};
         };
-        const Metrics a = run(1, true), b = run(2, true), off = run(2, false);
+        const auto [a, hash_a] = run(1, true);
+        const auto [b, hash_b] = run(2, true);
+        const auto [off, hash_off] = run(2, false);
+        // Measuring changes no pose.
+        CHECK(hash_a == hash_b);
+        CHECK(hash_a == hash_off);
         CHECK(a.joint_limit_leg_frames == b.joint_limit_leg_frames);
         CHECK(a.joint_limit_violations == b.joint_limit_violations);
         CHECK(a.joint_limit_deg_max == b.joint_limit_deg_max);
