@@ -30,10 +30,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include "creature.h"
-#include "plausibility_tracker.h"
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
+#include "creature.h"
+#include "plausibility_tracker.h"
 
 namespace tarsus::loco {
 namespace {
