@@ -30,5 +30,7 @@ tarsus_library(locomotion SOURCES
   src/stage_metrics.cpp
   src/debug_draw.cpp
   src/crowd.cpp
+  src/plausibility.cpp
+  src/plausibility_tracker.cpp
 )
 target_link_libraries(tarsus_locomotion PUBLIC tarsus::core tarsus::world_query tarsus::ik TBB::tbb)

@@ -32,6 +32,7 @@
 #include "frame.h"
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
+#include "plausibility_tracker.h"
 
 namespace tarsus::loco {
 namespace {
@@ -124,6 +125,7 @@ struct Crowd::Impl {
     vec3 camera_ws{0.0f};
     DebugDraw* draw = nullptr;
     MetricsAccumulator metrics;
+    PlausibilityTracker plausibility;  // history and snapshot of the plausibility metrics
     StageTimes last, total;
     // Separation snapshot: (cell key, creature) sorted, and an open-addressing table from
     // cell key to its range in `grid` (hashing instead of binary searches keeps the
@@ -258,11 +260,19 @@ struct Crowd::Impl {
             kFrameStages[s].run(block, ctx);
             t[s] = w.elapsedNs();
         }
+        // Plausibility metrics: read each creature after its last stage.
+        if (measurePlausibility())
+            for (size_t i = begin; i < end; ++i)
+                plausibility.measureCreature(i, creatures[i], tables.legs(creatures[i]), dt, mb);
         metrics.merge(mb);
         for (size_t s = 0; s < kFrameStageCount; ++s) {
             stage_ns[s].fetch_add(t[s], std::memory_order_relaxed);
             stage_rays[s].fetch_add(rays[s], std::memory_order_relaxed);
         }
+    }
+
+    bool measurePlausibility() const {
+        return settings.quality_metrics && settings.plausibility_metrics;
     }
 
     float dt = 0.0f;
@@ -303,6 +313,7 @@ Result<CreatureId> Crowd::spawn(const CreatureDesc& creature, const GaitDesc& ga
     initCreature(c, im.tables.legs(c), gait, at, im.ground);
     im.index_of.push_back(uint32_t(im.creatures.size() - 1));
     im.ids.push_back(id);
+    im.plausibility.add();
     return id;
 }
 
@@ -317,6 +328,7 @@ void Crowd::remove(CreatureId id) {
         im.index_of[im.ids[idx]] = idx;
     }
     im.ids.pop_back();
+    im.plausibility.remove(idx, last);
     im.index_of[id] = Impl::kNone;
 }
 
@@ -436,6 +448,7 @@ void Crowd::step(float dt_s) {
                int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)),
                tbb::this_task_arena::max_concurrency())));
     const size_t block = std::clamp(n / (4 * workers), size_t(1), size_t(im.settings.block_size));
+    if (im.measurePlausibility()) im.plausibility.prepare(im.tables);
     if (im.draw) {
         for (size_t b = 0; b < n; b += block) im.runBlock(b, std::min(n, b + block), im.draw);
     } else {
@@ -444,6 +457,8 @@ void Crowd::step(float dt_s) {
             [&](const tbb::blocked_range<size_t>& r) { im.runBlock(r.begin(), r.end(), nullptr); },
             tbb::simple_partitioner());
     }
+    // Plausibility between creatures, over the poses this step left (read-only).
+    if (im.measurePlausibility()) im.plausibility.measureCrowd(im.tables, im.metrics);
     StageTimes l;
     for (size_t s = 0; s < kFrameStageCount; ++s) {
         l.stage_ns[s] = im.stage_ns[s].load();
@@ -521,6 +536,20 @@ uint64_t Crowd::stepsTaken(CreatureId id) const {
     return c ? c->steps : 0;
 }
 
+bool Crowd::walkTarget(CreatureId id, vec3* target_ws) const {
+    const Creature* c = impl_->find(id);
+    if (!c || !target_ws) return false;
+    if (c->ctrl.mode == DriveMode::kGoal) {
+        *target_ws = c->ctrl.goal_ws;
+        return true;
+    }
+    if (c->ctrl.mode == DriveMode::kPath && !c->path_ws.empty()) {
+        *target_ws = c->path_ws.back();
+        return true;
+    }
+    return false;
+}
+
 Metrics Crowd::metrics() const { return impl_->metrics.snapshot(); }
 void Crowd::resetMetrics() { impl_->metrics.reset(); }
 StageTimes Crowd::lastStageTimes() const { return impl_->last; }
@@ -544,7 +573,7 @@ size_t Crowd::stateBytes() const {
                im.positions.capacity() * sizeof(vec3) +
                im.cells.capacity() * sizeof(Impl::CellRange);
     for (const auto& [key, m] : im.models) b += m->bytes();
-    return b;
+    return b + im.plausibility.bytes();
 }
 
 const CrowdSettings& Crowd::settings() const { return impl_->settings; }

@@ -87,6 +87,9 @@ Status validateCreature(const CreatureDesc& desc) {
     }
     if (Status s = checkPositive("body.standing_height_m", b.standing_height_m); !s) return s;
     if (b.parts.empty()) return fieldError("body.parts", "must hold at least one part, got none");
+    if (b.parts.size() > kMaxBodyParts)
+        return fieldError("body.parts", "must hold at most " + std::to_string(kMaxBodyParts) +
+                                            " parts, got " + std::to_string(b.parts.size()));
     for (size_t i = 0; i < b.parts.size(); ++i) {
         const std::string p = "body.parts[" + std::to_string(i) + "]";
         const BodyPartDesc& part = b.parts[i];

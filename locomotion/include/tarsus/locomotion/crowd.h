@@ -65,6 +65,10 @@ struct CrowdSettings {
     /// Measure stance slide, penetration and IK error. Penetration costs rays: the joints
     /// of every leg are probed every 4th frame, legs staggered (see Metrics). default true
     bool quality_metrics = true;
+    /// With quality_metrics, also measure plausibility: joint limits, leg-leg contacts, foot
+    /// order, body kinematics, support, progress, and between creatures body overlaps,
+    /// joints inside other bodies and feet touching (see Metrics). default true
+    bool plausibility_metrics = true;
     /// Strength of the separation steering between creatures, >= 0 (0 = off). default 1
     float separation_gain = 1.0f;
     /// Creatures per parallel block, >= 1. Results never depend on it. default 64
@@ -187,6 +191,10 @@ public:
     /// valid until the next spawn(), remove() or setCreature(); nullptr for an unknown id.
     const CreatureDesc* description(CreatureId id) const;
     // --- end of exporter access ---
+    // Read-only, for recording runs (tarsus-sim --record) and measuring progress outside.
+    /// Where the creature is walking now: its goal (setGoal) or the last waypoint of its
+    /// path (setPath). False when it stands (arrived, or stopped) or is driven by velocity.
+    bool walkTarget(CreatureId id, vec3* target_ws) const;
 
     /// Quality metrics accumulated since construction (or resetMetrics()).
     Metrics metrics() const;

@@ -22,6 +22,7 @@ inline constexpr size_t kMinSegmentsPerLeg = 2;
 inline constexpr size_t kMaxSegmentsPerLeg = 6;
 inline constexpr size_t kMaxLegsPerCreature = 1024;
 inline constexpr size_t kMaxBodySegments = 256;
+inline constexpr size_t kMaxBodyParts = 256;
 
 enum class JointKind : uint8_t {
     kFree,   ///< no limit
