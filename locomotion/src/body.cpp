@@ -243,10 +243,13 @@ const LodProfile& lodProfile(LodLevel level) {
         LodProfile& reduced = p[size_t(LodLevel::kReduced)];
         reduced.planner = plannerEffortReduced();
         reduced.feeler_period = 2;
+        reduced.plans_per_frame = 2;
+        reduced.ground_probe_travel = 0.1f;
         reduced.swing_path_test = false;
         LodProfile& coarse = p[size_t(LodLevel::kCoarse)];
         coarse.planner = plannerEffortCoarse();
         coarse.planner_retry = true;
+        coarse.plans_per_frame = 1;
         coarse.feeler_period = 4;
         coarse.body_samples = 1;
         coarse.two_bone = true;

@@ -30,9 +30,9 @@
 #include <vector>
 
 #include "frame.h"
+#include "plausibility_tracker.h"
 #include "tarsus/core/hash.h"
 #include "tarsus/core/timer.h"
-#include "plausibility_tracker.h"
 
 namespace tarsus::loco {
 namespace {

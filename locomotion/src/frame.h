@@ -86,6 +86,7 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
 
 struct LodProfile {
     PlannerEffort planner;          ///< the footstep search
+    int plans_per_frame = 4;        ///< lift-off plans a creature makes in one frame, >= 1
     bool planner_retry = false;     ///< a failed coarse plan retries with the reduced search
     bool legs = true;               ///< legs step, plan and are solved at all
     int feelers = 1;                ///< avoidance feelers per frame (they scan the pattern in turn)
@@ -101,7 +102,10 @@ struct LodProfile {
     /// Legs solved every this many frames (staggered by creature); the frames between
     /// move the joints with the target, interpolated along the leg.
     uint32_t solve_period = 1;
-    bool ground_contact = true;   ///< interior joints kept out of the ground
+    bool ground_contact = true;  ///< interior joints kept out of the ground
+    /// A leg clear of the ground at its last probe is probed again once a joint has moved
+    /// by this fraction of the reach (or half its clearance, or after kMaxProbeAge frames).
+    float ground_probe_travel = 0.05f;
     bool swing_recheck = true;    ///< swing targets re-checked against the world
     bool swing_path_test = true;  ///< and the rest of their arc, every 8th frame
     bool quality_probes = true;   ///< penetration probes for the quality metrics
@@ -322,8 +326,10 @@ struct FrameScratch {
     std::vector<world::Ray> rays;
     std::vector<world::RayHit> hits;
     std::vector<float> above;
-    std::vector<LegPose> warm;  ///< each leg's pose before this frame's solve (block rows)
-    uint32_t first_leg = 0;     ///< leg row of warm[0]
+    std::vector<uint32_t> first_probe;  ///< per leg: its first ground probe in rays (or ~0)
+    std::vector<LegPose> warm;          ///< each leg's pose before this frame's solve (block rows)
+    std::vector<uint32_t> warm_begin;   ///< per creature of the block: its first warm start
+    uint32_t warm_first = 0;            ///< the block's first creature (warm_begin[0])
 };
 
 /// Everything a stage needs besides the tables.

@@ -63,6 +63,7 @@ std::span<const MetricField> metricFields() {
         {"plans", nullptr, &Metrics::plans},
         {"replans", nullptr, &Metrics::replans},
         {"plan_rays", nullptr, &Metrics::plan_rays},
+        {"plans_deferred", nullptr, &Metrics::plans_deferred},
         {"joint_limit_leg_frames", nullptr, &Metrics::joint_limit_leg_frames},
         {"joint_limit_violations", nullptr, &Metrics::joint_limit_violations},
         {"joint_limit_violation_share", &Metrics::joint_limit_violation_share, nullptr},
@@ -163,6 +164,7 @@ void MetricsAccumulator::merge(const MetricsBlock& b) {
     plans_.fetch_add(b.plans, r);
     replans_.fetch_add(b.replans, r);
     plan_rays_.fetch_add(b.plan_rays, r);
+    plans_deferred_.fetch_add(b.plans_deferred, r);
     for (int i = 0; i < MetricsBlock::kSums; ++i)
         if (b.sums[i]) sums_[size_t(i)].fetch_add(b.sums[i], r);
     for (int i = 0; i < MetricsBlock::kMaxes; ++i) atomicMax(maxes_[size_t(i)], b.maxes[i]);
@@ -191,6 +193,7 @@ Metrics MetricsAccumulator::snapshot() const {
     m.plans = plans_.load();
     m.replans = replans_.load();
     m.plan_rays = plan_rays_.load();
+    m.plans_deferred = plans_deferred_.load();
 
     using B = MetricsBlock;
     auto sum = [&](B::Sum k) { return sums_[size_t(k)].load(); };
@@ -259,7 +262,7 @@ void MetricsAccumulator::reset() {
     distance_um_ = 0;
     nan_ = 0;
     for (auto& a : recovery_) a = 0;
-    plans_ = replans_ = plan_rays_ = 0;
+    plans_ = replans_ = plan_rays_ = plans_deferred_ = 0;
     for (auto& v : sums_) v = 0;
     for (auto& v : maxes_) v = 0;
     for (auto& v : tilt_bins_) v = 0;

@@ -29,10 +29,20 @@ constexpr float kSwingLiftSlack = 0.25f;
 constexpr float kPinRoom = 0.97f;
 // A leg clear of the ground is probed again after at most this many frames...
 constexpr uint8_t kMaxProbeAge = 8;
-// ... or once one of its interior joints has moved by this fraction of the reach.
-constexpr float kProbeTravel = 0.05f;
 // No floor under a joint: a half-space every point is in.
 constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
+
+// The rays that probe the ground under a leg's interior joints (one per joint 1..N-1):
+// down from `above_m` over the joint to `below_m` under it.
+void groundProbes(const ik::ChainView& ch, const vec3& up, float above_m, float below_m,
+                  world::Ray* out) {
+    const size_t nb = ch.boneCount();
+    for (size_t k = 1; k < nb; ++k) {
+        out[k - 1].origin_ws = ch.joints_ws[k] + up * above_m;
+        out[k - 1].direction_ws = -up;
+        out[k - 1].t_max_m = above_m + below_m;
+    }
+}
 
 // After the ground-aware solve of leg i (`ground`: the tangent plane under each joint,
 // w = kNoFloor where none): may the body carry the hip farther from the planted foot? Not
@@ -86,7 +96,8 @@ void pinLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
 // effector's distance to the target afterwards.
 float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
               const vec3& target, const world::GroundQuery& g, float tolerance_m, uint64_t* rays,
-              const StageContext& ctx, float* clearance_m, bool* cleared) {
+              const StageContext& ctx, float* clearance_m, bool* cleared,
+              const world::RayHit* first_hits) {
     const CreatureModel& m = *c.model;
     const LegModel& l = m.legs[i];
     const vec3 up = c.ctrl.up_ws;
@@ -94,10 +105,10 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
     const float above = probeAbove(l);
     const float below = 0.5f * l.reach_m;
     const bool swinging = (L.flags[i] & kLegSwing) != 0;
-    float floor_m[7];
-    vec4 ground[7];
-    world::Ray r[6];
-    world::RayHit h[6];
+    float floor_m[kMaxSegmentsPerLeg + 1];
+    vec4 ground[kMaxSegmentsPerLeg + 1];
+    world::Ray r[kMaxSegmentsPerLeg];
+    world::RayHit h[kMaxSegmentsPerLeg];
     float err = glm::length(ch.joints_ws[nb] - target);
     L.flags[i] &= ~kLegBlocked;
     *cleared = false;
@@ -114,13 +125,14 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
     };
     for (int round = 0; round <= 3; ++round) {
         const size_t nr = nb - 1;
-        for (size_t k = 1; k < nb; ++k) {
-            r[k - 1].origin_ws = ch.joints_ws[k] + up * above;
-            r[k - 1].direction_ws = -up;
-            r[k - 1].t_max_m = above + below;
+        if (round == 0 && first_hits) {
+            // The first round's probes, cast with the creature's other legs' (groundOf).
+            std::copy(first_hits, first_hits + nr, h);
+        } else {
+            groundProbes(ch, up, above, below, r);
+            g.raycastBatch(std::span<const world::Ray>(r, nr), std::span<world::RayHit>(h, nr));
+            *rays += nr;
         }
-        g.raycastBatch(std::span<const world::Ray>(r, nr), std::span<world::RayHit>(h, nr));
-        *rays += nr;
         bool lift = false;
         depth_now = 0.0f;
         floor_m[0] = floor_m[nb] = kNoFloor;
@@ -320,13 +332,13 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
 
 // May leg i skip this frame's probes? It was clear at its last probe (every interior joint
 // above its floor by clearance_k), that probe is recent (kMaxProbeAge frames), and no
-// interior joint has moved since by more than half its clearance, nor by more than
-// kProbeTravel of the reach: a joint high above flat ground is probed a few times a
-// second, one near the ground (or a leg that had to be lifted) every frame.
+// interior joint has moved since by more than half its clearance, nor by more than the
+// LOD profile's ground_probe_travel of the reach: a joint high above flat ground is probed a few
+// times a second, one near the ground (or a leg that had to be lifted) every frame.
 bool groundStillClear(const Creature& c, const LegArrays& L, size_t i) {
     if (!(L.flags[i] & kLegGroundKnown) || L.probe_age[i] >= kMaxProbeAge) return false;
     const LegModel& l = c.model->legs[i];
-    const float cap = kProbeTravel * l.reach_m;
+    const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
     for (size_t k = 1; k < l.bone_count; ++k) {
         const uint32_t j = l.joint_begin + uint32_t(k);
         const float allowed = std::min(0.5f * L.probe_clear_m[j], cap);
@@ -340,12 +352,28 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     const LodProfile& lod = lodProfile(c.lod);
     if (!lod.legs) return;
     uint64_t rays = 0;
+    // The first probes of every leg that needs them, in one batch for the creature (its
+    // legs' rays are close together: Embree traces them as packets).
+    FrameScratch& s = *ctx.scratch;
+    s.rays.clear();
+    s.first_probe.assign(m.legs.size(), ~0u);
+    for (size_t i = 0; i < m.legs.size() && lod.ground_contact; ++i) {
+        if (!(L.flags[i] & kLegSolveDue) || groundStillClear(c, L, i)) continue;
+        const LegModel& l = m.legs[i];
+        s.first_probe[i] = uint32_t(s.rays.size());
+        s.rays.resize(s.rays.size() + l.bone_count - 1);
+        groundProbes(legChain(c, L, i), c.ctrl.up_ws, probeAbove(l), 0.5f * l.reach_m,
+                     s.rays.data() + s.first_probe[i]);
+    }
+    s.hits.resize(s.rays.size());
+    if (!s.rays.empty()) ctx.ground->raycastBatch(s.rays, s.hits);
+    rays += s.rays.size();
     for (size_t i = 0; i < m.legs.size(); ++i) {
         uint32_t& f = L.flags[i];
         const LegModel& l = m.legs[i];
         const ik::ChainView ch = legChain(c, L, i);
         if (f & kLegSolveDue) {
-            if (lod.ground_contact && groundStillClear(c, L, i)) {
+            if (lod.ground_contact && s.first_probe[i] == ~0u) {
                 // Clear at the last probe, and no joint has moved far enough since to reach
                 // the ground: nothing to probe, nothing to lift, nothing pressed.
                 ++L.probe_age[i];
@@ -357,8 +385,9 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
                 const float tol = (f & kLegSwing) ? 10.0f * kIkTolerance : kIkTolerance;
                 float clearance[kMaxSegmentsPerLeg + 1];
                 bool cleared = false;
-                const float err = liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays,
-                                          ctx, clearance, &cleared);
+                const float err =
+                    liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays, ctx, clearance,
+                            &cleared, s.hits.data() + s.first_probe[i]);
                 if (err > tol) f &= ~kLegReached;
                 if (cleared) {
                     for (size_t k = 1; k < l.bone_count; ++k) {

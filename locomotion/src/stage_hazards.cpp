@@ -37,7 +37,8 @@ void hazardsOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     // Only a hazard that can reach some foot of this creature within the lead time is
     // looked at leg by leg (the creature's extent is its farthest rest foot plus a leg).
     bool hazard_near = false;
-    const float horizon = kHazardLead * urgentSwingCycles(c.duty) / c.swing_tempo_hz + 2.0f * ctx.dt_s;
+    const float horizon =
+        kHazardLead * urgentSwingCycles(c.duty) / c.swing_tempo_hz + 2.0f * ctx.dt_s;
     float extent = m.radius_m;
     for (const LegModel& l : m.legs) extent = std::max(extent, m.radius_m + l.reach_m);
     const vec3 centre = L.body[0].position_ws;

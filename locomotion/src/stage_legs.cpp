@@ -26,7 +26,7 @@ LegSolve legSolveKind(IkSolverKind k) {
     return LegSolve::kConstrained;
 }
 
-void legsOf(Creature& c, const LegArrays& L, uint32_t first_leg, const StageContext& ctx) {
+void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     ++c.frame;
     const LodProfile& lod = lodProfile(c.lod);
@@ -35,7 +35,6 @@ void legsOf(Creature& c, const LegArrays& L, uint32_t first_leg, const StageCont
     ik::FabrikSettings fs = legFabrikSettings(c, s);
     const LegSolve kind = primaryLegSolve(c, s);
     const bool interpolate_frame = (c.frame + c.id) % lod.solve_period != 0;
-    FrameScratch& scratch = *ctx.scratch;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         const LegModel& l = m.legs[i];
         uint32_t& f = L.flags[i];
@@ -62,7 +61,7 @@ void legsOf(Creature& c, const LegArrays& L, uint32_t first_leg, const StageCont
                 leg_kind = LegSolve::kUnconstrained;
             ik::FabrikSettings leg_fs = fs;
             if (f & kLegSwing) leg_fs.tolerance_m *= 10.0f;
-            scratch.warm[c.leg_begin + i - first_leg].save(ch);
+            warm[i].save(ch);
             // Legs of the shape creatures have (a hip, then parallel hinges) are solved in
             // their bend plane, within their limits; other legs by the general FABRIK.
             ik::SolveResult r;
@@ -119,12 +118,18 @@ void stageLegs(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
     if (b.begin >= b.end) return;
     FrameScratch& scratch = *ctx.scratch;
-    const Creature& last = t.creatures[b.end - 1];
-    scratch.first_leg = t.creatures[b.begin].leg_begin;
-    const size_t rows = last.leg_begin + last.legCount() - scratch.first_leg;
+    // Each creature's warm starts in turn (a block's rows need not be in creature order).
+    size_t rows = 0;
+    scratch.warm_begin.resize(b.end - b.begin);
+    for (uint32_t k = b.begin; k < b.end; ++k) {
+        scratch.warm_begin[k - b.begin] = uint32_t(rows);
+        rows += t.creatures[k].legCount();
+    }
+    scratch.warm_first = b.begin;
     if (scratch.warm.size() < rows) scratch.warm.resize(rows);
     for (uint32_t k = b.begin; k < b.end; ++k)
-        legsOf(t.creatures[k], t.legs(t.creatures[k]), scratch.first_leg, ctx);
+        legsOf(t.creatures[k], t.legs(t.creatures[k]),
+               scratch.warm.data() + scratch.warm_begin[k - b.begin], ctx);
 }
 
 }  // namespace tarsus::loco

@@ -2,6 +2,7 @@
 // (planner.cpp) from where its foot is. A leg that must step anyway (out of reach, about
 // to be run over, blocked or pinned) takes a rescue step when the plan fails; a failed
 // plan otherwise keeps the foot planted, slows the body and retries shortly after.
+// The LOD profile bounds the plans a creature makes in one frame.
 
 #include <algorithm>
 
@@ -13,10 +14,17 @@ namespace {
 void plansOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     if (!lodProfile(c.lod).legs) return;
+    // At most the LOD's plans a frame: a leg over the budget lifts next frame instead (the
+    // gait asks again), which spreads the plans of a tripod's lift-off over two frames.
+    int budget = lodProfile(c.lod).plans_per_frame;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         uint32_t& f = L.flags[i];
         if (!(f & kLegLiftRequest)) continue;
         f &= ~kLegLiftRequest;
+        if (budget-- <= 0) {
+            if (ctx.metrics) ++ctx.metrics->plans_deferred;
+            continue;
+        }
         const LegModel& l = m.legs[i];
         // A foot planted out of reach (carried off, or left behind by a ride) lifts from
         // where the leg really holds it, not from the point it could not reach.

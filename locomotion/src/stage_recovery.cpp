@@ -99,11 +99,10 @@ bool finitePose(const ik::ChainView& ch) {
     return true;
 }
 
-void recoverOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
+void recoverOf(Creature& c, const LegArrays& L, const LegPose* warm, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     if (!lodProfile(c.lod).legs) return;
     const CrowdSettings& settings = *ctx.settings;
-    const FrameScratch& scratch = *ctx.scratch;
     const ik::FabrikSettings fs = legFabrikSettings(c, settings);
     int creature_budget = std::max(0, settings.recovery_rungs_per_creature);
     for (size_t i = 0; i < m.legs.size(); ++i) {
@@ -116,7 +115,7 @@ void recoverOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
                         L.ik_target_ws[i],
                         hipOf(m.legs[i], L),
                         fs,
-                        &scratch.warm[c.leg_begin + i - scratch.first_leg],
+                        &warm[i],
                         LegSolve::kConstrained,
                         ik::SolveResult{}};
         if (f & kLegSwing) s.settings.tolerance_m *= 10.0f;
@@ -159,8 +158,10 @@ void recoverOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
 
 void stageRecovery(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
+    const FrameScratch& s = *ctx.scratch;
     for (uint32_t k = b.begin; k < b.end; ++k)
-        recoverOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+        recoverOf(t.creatures[k], t.legs(t.creatures[k]),
+                  s.warm.data() + s.warm_begin[k - s.warm_first], ctx);
 }
 
 }  // namespace tarsus::loco

@@ -121,7 +121,9 @@ TEST_CASE("reportToJson", "[io][report]") {
                                     "progress_share",
                                     "stuck_s"})
                 REQUIRE(m.contains(key));
-            REQUIRE(m.size() == loco::metricFields().size());
+            REQUIRE(m.contains("recovery"));
+            REQUIRE(m["recovery"].size() == loco::kRecoveryRungs);
+            REQUIRE(m.size() == loco::metricFields().size() + 1);  // and "recovery"
             for (const loco::MetricField& f : loco::metricFields()) {
                 INFO(f.name);
                 if (f.real)

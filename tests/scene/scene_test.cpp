@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "tarsus/core/atomic_file.h"
 #include "tarsus/core/rng.h"
@@ -462,9 +463,22 @@ TEST_CASE("spawnScene stands a group on the ground at its own height", "[io][sce
 }
 
 TEST_CASE("spawnScene warns of a top speed the gait cannot reach", "[io][scene][spawn]") {
+    // The shipped centipede asks 0.14 m/s of a metachronal gait that reaches about 0.144;
+    // a copy of it asking 0.4 m/s is warned about, once, and the spider not at all.
     const world::AnalyticGround ground = world::AnalyticGround::plane();
+    const fs::path dir = scene::test::scratchDir("speed-warning");
+    std::string text;
+    {
+        std::ifstream in(fs::path(kAssets) / "creatures" / "centipede.json");
+        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const size_t at = text.find("\"max_speed_mps\": 0.14");
+    REQUIRE(at != std::string::npos);
+    text.replace(at, std::string("\"max_speed_mps\": 0.14").size(), "\"max_speed_mps\": 0.4");
+    const std::string fast = (dir / "fast-centipede.json").string();
+    std::ofstream(fast) << text;
     SceneDesc scene;
-    for (const char* c : {"centipede", "spider", "centipede"}) {
+    for (const std::string& c : {fast, std::string("spider"), fast}) {
         SceneSpawn sp;
         sp.creature = c;
         sp.position_ws = vec3(float(scene.spawns.size()) * 3.0f, 0, 0);
@@ -473,17 +487,24 @@ TEST_CASE("spawnScene warns of a top speed the gait cannot reach", "[io][scene][
     loco::Crowd crowd(ground, loco::CrowdSettings{});
     Warnings warnings;
     REQUIRE(spawnScene(scene, crowd, ground, kAssets, {}, &warnings).ok());
-    // Once for the centipede (0.4 m/s asked, its metachronal gait gives about 0.14); the
-    // spider reaches its top speed.
     REQUIRE(warnings.size() == 1);
     const std::string& w = warnings.front();
-    CHECK(contains(w, "centipede.json: limits.max_speed_mps: 0.4 m/s"));
+    CHECK(contains(w, "fast-centipede.json: limits.max_speed_mps: 0.4 m/s"));
     CHECK(contains(w, "reaches, 0.144 m/s"));
     CHECK(w.find('\n') == std::string::npos);
-    auto centipede = loadCreatureRef("centipede", ".", kAssets);
+    auto centipede = loadCreatureRef(fast, ".", kAssets);
     auto gait = loadGaitRef(centipede->default_gait, ".", kAssets);
     REQUIRE((centipede.ok() && gait.ok()));
     CHECK(loco::reachableSpeed(*centipede, *gait) == Approx(0.1439).epsilon(1e-3));
+    // Every shipped creature's file asks for a speed its default gait reaches.
+    for (const char* name :
+         {"spider", "ant", "beetle", "crab", "centipede", "harvestman", "robot5", "mite"}) {
+        auto c = loadCreatureRef(name, ".", kAssets);
+        auto g = loadGaitRef(c->default_gait, ".", kAssets);
+        REQUIRE((c.ok() && g.ok()));
+        INFO(name);
+        CHECK(c->limits.max_speed_mps <= loco::reachableSpeed(*c, *g));
+    }
 }
 
 TEST_CASE("spawnScene keeps a group out of a pit beside it", "[io][scene][spawn]") {

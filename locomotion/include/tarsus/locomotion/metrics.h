@@ -52,11 +52,14 @@ struct Metrics {
     uint64_t steps_taken = 0;          ///< completed swings (touch-downs)
     double distance_m = 0;             ///< distance travelled by all creatures' bodies. unit: meter
     uint64_t nan_count = 0;            ///< non-finite values found in poses (repaired)
-    uint64_t plans = 0;       ///< footstep plans made (lift-offs, re-plans and relaxed retries)
-    uint64_t replans = 0;     ///< of them, swings re-planned in flight
-    uint64_t plan_rays = 0;   ///< rays cast by those plans
+    uint64_t plans = 0;      ///< footstep plans made (lift-offs, re-plans and relaxed retries)
+    uint64_t replans = 0;    ///< of them, swings re-planned in flight
+    uint64_t plan_rays = 0;  ///< rays cast by those plans
+    /// Lift-offs put off to the next frame by the LOD's plans-per-frame budget.
+    uint64_t plans_deferred = 0;
     /// Leg-frames in which each rung of the recovery ladder ran, by RecoveryRung.
-    std::array<uint64_t, kRecoveryRungs> recovery{
+    std::array<uint64_t, kRecoveryRungs> recovery{};
+
     // Plausibility: what precision alone hides (locomotion/src/plausibility.h). Creatures
     // off screen (legs not solved) are not measured except for their progress.
 
@@ -144,8 +147,6 @@ struct MetricField {
 /// Every field of Metrics, in the order tarsus-sim's report and tarsus-bench's JSON list them.
 std::span<const MetricField> metricFields();
 
-};
-
 /// The stages of the frame, in order (docs/architecture.md).
 inline constexpr size_t kFrameStageCount = 12;
 /// Name of stage `index` of the frame: "controller", "gait", "support", "hazards",
@@ -177,7 +178,7 @@ struct MetricsBlock {
     uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
     uint32_t ik_bins[kBins] = {};
     uint64_t recovery[kRecoveryRungs] = {};
-    uint64_t plans = 0, replans = 0, plan_rays = 0;
+    uint64_t plans = 0, replans = 0, plan_rays = 0, plans_deferred = 0;
     bool any_ik = false;
 
     /// Plausibility sums (added) and maxima, in integers: counts, micro-degrees,
@@ -257,7 +258,7 @@ private:
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
     std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
     std::array<std::atomic<uint64_t>, kRecoveryRungs> recovery_{};
-    std::atomic<uint64_t> plans_{0}, replans_{0}, plan_rays_{0};
+    std::atomic<uint64_t> plans_{0}, replans_{0}, plan_rays_{0}, plans_deferred_{0};
     std::array<std::atomic<uint64_t>, MetricsBlock::kSums> sums_{};
     std::array<std::atomic<uint64_t>, MetricsBlock::kMaxes> maxes_{};
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> tilt_bins_{}, accel_bins_{};
