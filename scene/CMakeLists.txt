@@ -9,6 +9,7 @@ tarsus_library(scene SOURCES
   src/gait_file.cpp
   src/assets.cpp
   src/scene.cpp
+  src/spawn_groups.cpp
 )
 target_link_libraries(tarsus_scene
   PUBLIC tarsus::core tarsus::locomotion tarsus::world nlohmann_json::nlohmann_json)

@@ -55,7 +55,15 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     cli.add_option("--trajectories", traj_s, "swing trajectory tests: on,off")->delimiter(',');
     cli.add_option("--ik", ik_s, "leg solver: fabrik,fabrik-unconstrained,two-bone")
         ->delimiter(',');
-    cli.add_option("--species", o.species, "a creature name, or 'mixed'");
+    std::vector<std::string> spawns;
+    CLI::Option* creatures_opt = cli.get_option("--creatures");
+    cli.add_option("--spawn", spawns,
+                   std::string(apps::kSpawnHelp) +
+                       "; the crowd's species: with a COUNT on every one, the crowd is exactly "
+                       "those (not with --creatures); without, each --creatures size is shared "
+                       "equally among them");
+    CLI::Option* species_opt =
+        cli.add_option("--species", o.species, "a creature name, or 'mixed' (every shipped one)");
     cli.add_option("--seconds", o.seconds, "simulated seconds measured per configuration")
         ->check(CLI::Range(0.05, 600.0))
         ->check(apps::notEmpty());
@@ -64,8 +72,7 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
                    "least 20 steps once it is spent (0: no cap)")
         ->check(CLI::Range(0.0, 3600.0))
         ->check(apps::notEmpty());
-    cli.add_option("--seed", o.seed, "random seed")
-        ->check(apps::notEmpty());
+    cli.add_option("--seed", o.seed, "random seed")->check(apps::notEmpty());
     cli.add_option("--assets", o.assets_dir, "assets folder");
     cli.add_flag("--quick", o.quick, "a subset that runs in under a minute (CI smoke test)");
     cli.add_option("--json", o.json_path, "write results as JSON");
@@ -86,11 +93,37 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
         if (!(opt.budget_s >= 0.0f && opt.budget_s <= 3600.0f))
             throw apps::refuse("--budget", "must be in [0, 3600]");
         apps::requireNoControl("--species", opt.species);
-        if (opt.species.empty()) throw apps::refuse("--species", "must not be empty");
         apps::requireNoControl("--assets", opt.assets_dir);
         apps::requireNoControl("--json", opt.json_path);
         apps::requireNoControl("--csv", opt.csv_path);
         apps::requireNoControl("--plot", opt.plot_dir);
+        for (const std::string& s : spawns) {
+            apps::SpawnArg a = apps::parseSpawnArg(s, kMaxListCount);
+            for (const apps::SpawnArg& b : opt.spawns)
+                if (b.name == a.name)
+                    throw apps::refuse("--spawn " + a.text,
+                                       "names " + a.name + " again (give it once, with one count)");
+            if (!opt.spawns.empty() && (a.count > 0) != (opt.spawns.front().count > 0))
+                throw apps::refuse("--spawn " + a.text,
+                                   "give a COUNT on every --spawn, or on none");
+            opt.spawns.push_back(std::move(a));
+        }
+        if (!opt.spawns.empty() && species_opt->count() > 0)
+            throw CLI::ValidationError(
+                "--spawn and --species both name the crowd's species; give one");
+        if (!opt.spawns.empty() && opt.spawns.front().count > 0) {
+            if (creatures_opt->count() > 0)
+                throw CLI::ValidationError(
+                    "--spawn with a COUNT sets the crowd; drop --creatures or the counts");
+            long total = 0;
+            for (const apps::SpawnArg& a : opt.spawns) total += a.count;
+            if (total > kMaxListCount)
+                throw apps::refuse("--spawn", "the groups add up to " + std::to_string(total) +
+                                                  " creatures (limit " +
+                                                  std::to_string(kMaxListCount) + ")");
+            opt.counts = {int(total)};
+        }
+        if (opt.species.empty()) throw apps::refuse("--species", "must not be empty");
     });
 }
 

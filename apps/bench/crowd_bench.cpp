@@ -11,6 +11,7 @@
 #include "tarsus/core/memory.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/core/timer.h"
+#include "tarsus/scene/assets.h"
 #include "tarsus/scene/creature_file.h"
 #include "tarsus/scene/gait_file.h"
 #include "tarsus/world/terrain.h"
@@ -37,9 +38,9 @@ struct Species {
 };
 
 Result<Species> loadSpecies(const std::string& assets, const std::string& name) {
-    auto c = scene::loadCreature(assets + "/creatures/" + name + ".json");
+    auto c = scene::loadCreatureRef(name, ".", assets);
     if (!c) return Error{c.error()};
-    auto g = scene::loadGait(assets + "/gaits/" + c->default_gait + ".json");
+    auto g = scene::loadGaitRef(c->default_gait, ".", assets);
     if (!g) return Error{g.error()};
     Species s{std::move(c).value(), std::move(g).value(), 0.1f};
     for (const auto& leg : s.creature.legs)
@@ -71,12 +72,22 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
     Stopwatch total_wall;
     // Species.
     std::vector<Species> species;
-    const std::vector<std::string> names =
-        cfg.species == "mixed" ? shippedCreatures(assets) : std::vector<std::string>{cfg.species};
+    std::vector<std::string> names;
+    std::vector<int> weights;
+    if (!cfg.mix.empty()) {
+        for (const auto& [name, weight] : cfg.mix) {
+            names.push_back(name);
+            weights.push_back(std::max(1, weight));
+        }
+    } else {
+        names = cfg.species == "mixed" ? shippedCreatures(assets)
+                                       : std::vector<std::string>{cfg.species};
+        weights.assign(names.size(), 1);
+    }
     if (names.empty()) return Error{assets + "/creatures: no creature files found"};
     for (const auto& n : names) {
         auto s = loadSpecies(assets, n);
-        if (!s) return Error{s.error()};
+        if (!s) return Error{(cfg.mix.empty() ? "--species " : "--spawn ") + n + ": " + s.error()};
         species.push_back(std::move(s).value());
     }
     float span = 0.0f;
@@ -131,8 +142,15 @@ Result<BenchResult> runBench(const BenchConfig& cfg, const std::string& assets) 
     // Spawn on a jittered grid; each walks toward a goal across the terrain.
     const int per_row = std::max(1, int(std::ceil(std::sqrt(float(cfg.creatures)))));
     const float grid = spacing;
+    std::vector<int> spawned(species.size(), 0);
     for (int i = 0; i < cfg.creatures; ++i) {
-        const Species& s = species[size_t(i) % species.size()];
+        // The species furthest below its share (spawned / weight smallest; ties: first),
+        // compared exactly in integers.
+        size_t pick = 0;
+        for (size_t k = 1; k < species.size(); ++k)
+            if (int64_t(spawned[k]) * weights[pick] < int64_t(spawned[pick]) * weights[k]) pick = k;
+        ++spawned[pick];
+        const Species& s = species[pick];
         const float gx = (float(i % per_row) - 0.5f * float(per_row - 1)) * grid +
                          rng.uniform(-0.2f, 0.2f) * grid;
         const float gz = (float(i / per_row) - 0.5f * float(per_row - 1)) * grid +

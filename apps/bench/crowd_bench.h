@@ -6,6 +6,7 @@
 // metrics are read.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tarsus/locomotion/crowd.h"
@@ -17,7 +18,11 @@ struct BenchConfig {
     int threads = 1;                 ///< TBB worker limit (global_control), >= 1
     bool lod = false;                ///< level of detail on, camera as in the demo
     std::string species = "spider";  ///< a creature name, or "mixed" (all shipped ones)
-    bool trajectories = true;        ///< swing trajectory clearance tests in the planner
+    /// When not empty, the crowd's species instead (names or creature files) with their
+    /// weights (>= 1): creature i is of the species furthest below its share, so a crowd
+    /// of the weights' sum holds exactly that many of each. `species` is then its label.
+    std::vector<std::pair<std::string, int>> mix;
+    bool trajectories = true;  ///< swing trajectory clearance tests in the planner
     loco::IkSolverKind ik = loco::IkSolverKind::kConstrainedFabrik;
     float seconds = 2.0f;         ///< simulated time measured (after warm-up). unit: s
     float warmup_seconds = 0.5f;  ///< simulated, not measured. unit: s

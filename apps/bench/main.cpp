@@ -222,6 +222,13 @@ int main(int argc, char** argv) {
         c.seed = seed;
         c.max_wall_seconds = budget_s;
         c.max_warmup_wall_seconds = budget_s > 0.0f ? std::max(1.0f, 0.2f * budget_s) : 0.0f;
+        if (!o.spawns.empty()) {
+            c.species.clear();
+            for (const apps::SpawnArg& a : o.spawns) {
+                c.species += (c.species.empty() ? "" : "+") + a.name;
+                c.mix.emplace_back(a.name, std::max(1, a.count));
+            }
+        }
         return c;
     };
     if (quick) {
@@ -273,6 +280,7 @@ int main(int argc, char** argv) {
             }
             BenchConfig m = base(10000, 2, false);
             m.species = "mixed";
+            m.mix.clear();
             configs.push_back(m);
         }
     }

@@ -62,10 +62,10 @@ Result<std::unique_ptr<DemoApp>> DemoApp::create(const DemoOptions& options, int
     *exit_code = 2;
     Status st = app->loadScene();
     if (!st) return Error{st.error()};
-    for (const auto& [name, count] : options.spawns) {
-        const int s = app->speciesIndex(name);
-        if (s < 0) return Error{"--spawn " + name + ": " + app->status_line_};
-        app->spawnMany(s, app->camera_.target_ws, count);
+    for (const apps::SpawnArg& a : options.spawns) {
+        const int s = app->speciesIndex(a.name);
+        if (s < 0) return Error{"--spawn " + a.text + ": " + app->status_line_};
+        app->spawnMany(s, app->camera_.target_ws, a.count);
     }
     const auto ids = app->crowd_->ids();
     if (options.select >= 0) {

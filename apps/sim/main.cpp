@@ -1,16 +1,17 @@
 // tarsus-sim: runs a scene headless, prints a summary and optionally writes a JSON
 // report and a CSV trace of every foot in every frame.
 //
-//   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
-//              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
-//              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
-//              [--sample-every S]
+//   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S [--keep-obstacles]]
+//              [--spawn NAME[:COUNT]]... [--count N] [--gait NAME|FILE] [--seconds S]
+//              [--dt S] [--threads T] [--seed N] [--json REPORT] [--record TRACE.csv]
+//              [--assets DIR] [--sample-every S]
 //
-// Without arguments it runs assets/scenes/playground.json. --creature replaces the
-// scene's spawns by groups of --count (default 3) creatures standing side by side where
+// Without arguments it runs assets/scenes/playground.json. --spawn replaces the scene's
+// spawns by groups (COUNT creatures, default --count or 3) standing side by side where
 // the scene's first group stood, walking to its goal; --terrain replaces the terrain
-// (and drops the scene's obstacles, which were placed for the old one) and puts the
-// groups at the mesh's centre. Bad files or arguments exit with status 2 and one line
+// (and drops the scene's obstacles, which were placed for the old one, unless
+// --keep-obstacles) and puts the groups across the mesh's middle; alone, the scene's
+// species, as many as fit on the mesh. Bad files or arguments exit with status 2 and one line
 // on stderr. The report's timeline samples the resident memory, the creatures lost
 // (sim::countLostCreatures) and the NaN count every --sample-every simulated seconds
 // (default: a tenth of the run), and at the end. The command line is parsed by
@@ -21,23 +22,24 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "report.h"
 #include "sim_cli.h"
 #include "tarsus/core/log.h"
 #include "tarsus/core/memory.h"
 #include "tarsus/core/timer.h"
+#include "tarsus/locomotion/crowd.h"
 #include "tarsus/scene/assets.h"
 #include "tarsus/scene/creature_file.h"
-#include "report.h"
 #include "tarsus/scene/scene.h"
-#include "tarsus/locomotion/crowd.h"
+#include "tarsus/scene/spawn_groups.h"
 
 namespace {
 
@@ -58,37 +60,6 @@ int fail(const std::string& message) {
 std::string fromWorkingDir(const std::string& ref) {
     if (!scene::isFileReference(ref)) return ref;
     return fs::absolute(ref).lexically_normal().string();
-}
-
-// Replaces the scene's spawns with side-by-side groups of the given creatures, standing
-// at `anchor` and walking to `goal` (or along `path`).
-Status layoutGroups(scene::SceneDesc& desc, const std::vector<std::string>& creatures, int count,
-                    const std::string& assets_dir, const vec3& anchor,
-                    const std::optional<vec3>& goal, const std::vector<vec3>& path) {
-    std::vector<float> widths;
-    float total = 0.0f;
-    for (const std::string& ref : creatures) {
-        auto c = scene::loadCreatureRef(ref, ".", assets_dir);
-        if (!c.ok()) return Error{"--creature " + ref + ": " + c.error()};
-        const float d = scene::footprintDiameter(*c);
-        const int cols = int(std::ceil(std::sqrt(double(count))));
-        widths.push_back(1.5f * d * float(cols) + d);
-        total += widths.back();
-    }
-    desc.spawns.clear();
-    float x = -0.5f * total;
-    for (size_t i = 0; i < creatures.size(); ++i) {
-        scene::SceneSpawn sp;
-        sp.creature = creatures[i];
-        sp.count = count;
-        const vec3 offset(x + 0.5f * widths[i], 0.0f, 0.0f);
-        sp.position_ws = anchor + offset;
-        if (goal) sp.goal_ws = *goal + offset;
-        for (const vec3& p : path) sp.path_ws.push_back(p + offset);
-        x += widths[i];
-        desc.spawns.push_back(std::move(sp));
-    }
-    return {};
 }
 
 std::string fixed(double v, int digits) {
@@ -121,19 +92,11 @@ int main(int argc, char** argv) {
     if (!desc.ok()) return fail(desc.error());
 
     // Command-line groups: where the scene's first group stood, walking to its goal.
-    std::vector<std::string> creatures;
-    for (const std::string& c : opt.creatures) creatures.push_back(fromWorkingDir(c));
-    const bool relayout = !creatures.empty() || !opt.terrain.empty();
-    if (creatures.empty() && relayout) {
-        std::set<std::string> seen;
-        for (const scene::SceneSpawn& sp : desc->spawns) {
-            const std::string ref = scene::isFileReference(sp.creature)
-                                        ? scene::resolvePath(desc->base_dir, sp.creature)
-                                        : sp.creature;
-            if (seen.insert(ref).second) creatures.push_back(ref);
-        }
-        if (creatures.empty()) creatures.push_back("spider");
-    }
+    const int default_count = opt.count > 0 ? opt.count : 3;
+    std::vector<scene::SpawnGroup> groups;
+    for (const apps::SpawnArg& a : opt.spawns)
+        groups.push_back(
+            {fromWorkingDir(a.name), a.count > 0 ? a.count : default_count, "--spawn " + a.text});
     vec3 anchor(0.0f);
     std::optional<vec3> goal = vec3(0.0f, 0.0f, 10.0f);
     std::vector<vec3> path;
@@ -147,10 +110,9 @@ int main(int argc, char** argv) {
         desc->terrain.mesh_path = fs::absolute(opt.terrain).lexically_normal().string();
         desc->terrain.up = opt.up == "z" ? world::UpAxis::kZ : world::UpAxis::kY;
         desc->terrain.scale = opt.scale;
-        desc->obstacles.clear();
-    } else if (!opt.creatures.empty()) {
-        if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
-                                     anchor, goal, path);
+        if (!opt.keep_obstacles) desc->obstacles.clear();
+    } else if (!groups.empty()) {
+        if (Status st = scene::layoutSpawnGroups(*desc, groups, assets_dir, anchor, goal, path);
             !st)
             return fail(st.error());
     } else if (opt.count > 0) {
@@ -167,20 +129,26 @@ int main(int argc, char** argv) {
 
     Stopwatch setup;
     auto built = scene::buildWorld(*desc);
-    if (!built.ok()) return fail(built.error());
+    if (!built.ok()) {
+        // A bad --terrain mesh is the user's file, not the scene's: "--terrain FILE: ...".
+        const std::string prefix = desc->source + ": terrain.mesh: ";
+        if (!opt.terrain.empty() && built.error().rfind(prefix, 0) == 0)
+            return fail("--terrain " + opt.terrain + ": " + built.error().substr(prefix.size()));
+        return fail(built.error());
+    }
     world::World& world = *built->world;
     if (!opt.terrain.empty()) {
-        // Groups at the mesh's centre, walking across a third of it.
-        const world::Bounds& b = built->terrain_bounds;
-        const vec3 centre = 0.5f * (b.min_ws + b.max_ws);
-        const vec3 extent = b.max_ws - b.min_ws;
-        const vec3 walk = extent.x >= extent.z ? vec3(extent.x / 3.0f, 0.0f, 0.0f)
-                                               : vec3(0.0f, 0.0f, extent.z / 3.0f);
-        const vec3 start = vec3(centre.x, b.max_ws.y, centre.z) - 0.5f * walk;
-        if (Status st = layoutGroups(*desc, creatures, opt.count > 0 ? opt.count : 3, assets_dir,
-                                     start, start + walk, {});
-            !st)
-            return fail(st.error());
+        // The groups across the mesh's middle; without --spawn, the scene's species, as
+        // many as fit on the mesh.
+        const bool fit = groups.empty();
+        if (fit) {
+            groups = scene::sceneSpecies(*desc, default_count);
+            for (scene::SpawnGroup& g : groups)
+                g.label = "--terrain " + opt.terrain + " (default crowd, " + g.creature + ")";
+        }
+        auto laid = scene::layoutOnTerrain(*desc, groups, assets_dir, built->terrain_bounds, fit);
+        if (!laid.ok()) return fail(laid.error());
+        groups = std::move(laid).value();
     }
 
     loco::CrowdSettings settings;
@@ -188,7 +156,24 @@ int main(int argc, char** argv) {
     loco::Crowd crowd(world, settings);
     crowd.setCamera(desc->camera.position_ws);
     auto ids = scene::spawnScene(*desc, crowd, world, assets_dir, fromWorkingDir(opt.gait));
-    if (!ids.ok()) return fail(ids.error());
+    if (!ids.ok()) {
+        // Groups from the command line are named as the user wrote them, not as the
+        // scene's spawns[i] they replaced.
+        if (!groups.empty()) {
+            const std::string prefix = desc->source + ": spawns[";
+            const std::string& e = ids.error();
+            if (e.rfind(prefix, 0) == 0) {
+                const size_t close = e.find(']', prefix.size());
+                const size_t i = size_t(std::atoi(e.c_str() + prefix.size()));
+                if (close != std::string::npos && i < groups.size()) {
+                    std::string rest = e.substr(close + 1);
+                    if (!rest.empty() && rest[0] == '.') rest.erase(0, 1);
+                    return fail(groups[i].label + ": " + rest);
+                }
+            }
+        }
+        return fail(ids.error());
+    }
     const double setup_s = setup.elapsedS();
     // Which creature each id is, for the report's lost list (spawnScene spawns group by
     // group, in order).
@@ -215,7 +200,8 @@ int main(int argc, char** argv) {
         s.t_s = double(frame) * opt.dt;
         s.wall_s = wall.elapsedS();
         s.rss_kb = currentRssKb();
-        lost = sim::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
+        lost =
+            sim::findLostCreatures(crowd, world, built->terrain_bounds, world::World::kTerrainId);
         s.lost = lost.size();
         s.nan_count = crowd.metrics().nan_count;
         timeline.push_back(s);

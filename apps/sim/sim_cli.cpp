@@ -12,15 +12,20 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
                    "terrain mesh (.obj .off .ply .stl) replacing the scene's");
     CLI::Option* up = app.add_option("--up", o.up, "up axis of the --terrain mesh")
                           ->check(CLI::IsMember({"y", "z"}));
-    CLI::Option* scale =
-        app.add_option("--scale", o.scale, "scale of the --terrain mesh")
-            ->check(CLI::PositiveNumber)
-            ->check(apps::notEmpty());
-    app.add_option("--creature", o.creatures,
-                   "creature name (assets/creatures/NAME.json) or file; repeatable");
+    CLI::Option* scale = app.add_option("--scale", o.scale, "scale of the --terrain mesh")
+                             ->check(CLI::PositiveNumber)
+                             ->check(apps::notEmpty());
+    app.add_flag("--keep-obstacles", o.keep_obstacles,
+                 "with --terrain: keep the scene's obstacles (placed for its own terrain)");
+    std::vector<std::string> spawns, creatures;
+    app.add_option("--spawn", spawns,
+                   std::string(apps::kSpawnHelp) +
+                       "; replaces the scene's groups; COUNT defaults to --count, or 3");
+    // The older spelling of --spawn NAME, kept working for scripts (not in the help).
+    app.add_option("--creature", creatures)->group("");
     app.add_option("--count", o.count,
-                   "creatures per --creature (default 3); without "
-                   "--creature, the size of every scene group")
+                   "creatures of every --spawn without a COUNT (default 3); without --spawn, "
+                   "the size of every scene group")
         ->check(CLI::Range(1, 1000000))
         ->check(apps::notEmpty());
     app.add_option("--gait", o.gait,
@@ -34,11 +39,9 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     app.add_option("--threads", o.threads, "worker threads (default: all cores)")
         ->check(CLI::Range(1, 4096))
         ->check(apps::notEmpty());
-    app.add_option("--seed", o.seed, "crowd seed (default: the scene's)")
-        ->check(apps::notEmpty());
+    app.add_option("--seed", o.seed, "crowd seed (default: the scene's)")->check(apps::notEmpty());
     app.add_option("--json", o.json, "write the report to this JSON file");
-    app.add_option("--record", o.record,
-                   "write every foot's position in every frame to this CSV");
+    app.add_option("--record", o.record, "write every foot's position in every frame to this CSV");
     app.add_option("--assets", o.assets,
                    "assets folder (default: $TARSUS_ASSETS, or found from the executable)");
     app.add_option("--sample-every", o.sample_every,
@@ -64,10 +67,16 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
         apps::requireNoControl("--json", opt.json);
         apps::requireNoControl("--record", opt.record);
         apps::requireNoControl("--assets", opt.assets);
-        for (const std::string& c : opt.creatures) {
+        if (opt.keep_obstacles && opt.terrain.empty())
+            throw CLI::ValidationError(
+                "--keep-obstacles applies to a --terrain mesh; give --terrain too");
+        for (const std::string& c : creatures) {
             apps::requireNoControl("--creature", c);
             if (c.empty()) throw apps::refuse("--creature", "must not be empty");
+            opt.spawns.push_back({c, 0, c});
         }
+        for (const std::string& s : spawns)
+            opt.spawns.push_back(apps::parseSpawnArg(s, kMaxSpawnCount));
     });
 }
 

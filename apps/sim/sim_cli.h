@@ -1,7 +1,8 @@
 #pragma once
 // tarsus-sim's command line, parsed without I/O (see tarsus/apps/cli_support.h):
-//   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S] [--creature NAME|FILE]...
-//              [--count N] [--gait NAME|FILE] [--seconds S] [--dt S] [--threads T]
+//   tarsus-sim [--scene FILE] [--terrain MESH --up y|z --scale S [--keep-obstacles]]
+//              [--spawn NAME[:COUNT]]... [--count N] [--gait NAME|FILE] [--seconds S] [--dt S]
+//              [--threads T]
 //              [--seed N] [--json REPORT] [--record TRACE.csv] [--assets DIR]
 //              [--sample-every S]
 // Files and names are checked by main() (they need the file system).
@@ -12,20 +13,24 @@
 #include <vector>
 
 #include "tarsus/apps/cli_support.h"
+#include "tarsus/apps/spawn_arg.h"
 
 namespace tarsus::sim {
 
 struct Options {
     std::string scene;
     std::string terrain;
-    std::string up = "y";  ///< "y" or "z"; given only with --terrain
-    float scale = 1.0f;    ///< finite, > 0; given only with --terrain
-    std::vector<std::string> creatures;  ///< non-empty names or files
-    int count = 0;                       ///< [1, 1e6]; 0: not given
+    std::string up = "y";         ///< "y" or "z"; given only with --terrain
+    float scale = 1.0f;           ///< finite, > 0; given only with --terrain
+    bool keep_obstacles = false;  ///< with --terrain: keep the scene's obstacles
+    /// --spawn NAME[:COUNT] in order (and the older --creature NAME, as NAME without a
+    /// COUNT); counts in [1, kMaxSpawnCount], 0 where not given (then --count, or 3).
+    std::vector<apps::SpawnArg> spawns;
+    int count = 0;  ///< [1, 1e6]; 0: not given
     std::string gait;
-    double seconds = 10.0;      ///< finite, [0, 1e6]
-    double dt = 1.0 / 60.0;     ///< finite, [1e-5, 0.1]
-    int threads = 0;            ///< [1, 4096]; 0: all cores
+    double seconds = 10.0;   ///< finite, [0, 1e6]
+    double dt = 1.0 / 60.0;  ///< finite, [1e-5, 0.1]
+    int threads = 0;         ///< [1, 4096]; 0: all cores
     std::optional<uint64_t> seed;
     std::string json;
     std::string record;
@@ -33,6 +38,9 @@ struct Options {
     double sample_every = 0.0;  ///< finite, [0, 1e6]; 0: a tenth of the run
     // Every string above is free of control characters.
 };
+
+/// Largest COUNT of a --spawn group.
+inline constexpr int kMaxSpawnCount = 1000000;
 
 /// Errors start with this ("tarsus-sim: error: --dt: ...").
 inline constexpr const char* kProgram = "tarsus-sim: error";

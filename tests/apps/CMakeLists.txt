@@ -36,7 +36,7 @@ if(TARGET tarsus-demo)
   set_tests_properties(tarsus-demo:smoke-png PROPERTIES FIXTURES_REQUIRED demo_png)
   # Bad files and arguments: exit 2 and one line on stderr naming the problem.
   foreach(case "bad-scene|--scene|no-such-scene.json|no-such-scene.json"
-               "bad-spawn|--spawn|spider:lots|NAME:COUNT"
+               "bad-spawn|--spawn|spider:lots|spider:lots.*COUNT"
                "unknown-creature|--spawn|unicorn:2|unicorn")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 name)
@@ -70,11 +70,12 @@ if(TARGET tarsus-sim)
     LIBS tarsus_sim_report tarsus::scene)
   target_include_directories(tarsus-sim-report-tests PRIVATE "${PROJECT_SOURCE_DIR}/tests/scene")
   # Smoke tests of tarsus-sim (plain add_test: they run the program).
-  foreach(mode report bad threads)
+  foreach(mode report bad threads terrain)
     add_test(NAME tarsus-sim:${mode}
       COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:tarsus-sim> -DMODE=${mode}
               -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sim-${mode}
               -DBAD=${CMAKE_CURRENT_SOURCE_DIR}/data/bad_creature.json
+              -DTERRAIN=${PROJECT_SOURCE_DIR}/assets/terrains/stairs-8m.obj
               -P ${CMAKE_CURRENT_SOURCE_DIR}/sim_check.cmake)
     set_tests_properties(tarsus-sim:${mode} PROPERTIES TIMEOUT 300)
   endforeach()

@@ -34,9 +34,9 @@ struct Flag {
 };
 
 struct Program {
-    size_t index;                 ///< in kCliPrograms
-    Args base;                    ///< a valid command line before the flags (subcommand...)
-    std::vector<Flag> flags;      ///< flags of that command line
+    size_t index;                    ///< in kCliPrograms
+    Args base;                       ///< a valid command line before the flags (subcommand...)
+    std::vector<Flag> flags;         ///< flags of that command line
     std::vector<std::string> words;  ///< positionals and subcommands, for random lists
 };
 
@@ -50,20 +50,27 @@ std::vector<std::string> join(std::vector<std::string> a, const std::vector<std:
 std::vector<Program> programs() {
     std::vector<Program> p;
     // tarsus-terrain generate KIND ... --out FILE
-    p.push_back({0,
-                 {"generate", "hills"},
-                 {{"--seed", Kind::kValue, {"0", "7", "18446744073709551615"}, {"abc", "", "1.5"}},
-                  {"--size", Kind::kValue, {"1", "64", "0.5", "100000"},
-                   join(kNonFinite, {"0", "-1", "-0", "1e6", "100001", "abc", "", "1e-50"})},
-                  {"--cells", Kind::kValue, {"1", "256", "4096"},
-                   {"0", "-1", "4097", "99999999999", "abc", "", "nan", "2.5"}},
-                  {"--out", Kind::kValue, {"a.obj", "b.ply"}, {"t.txt", "obj", "", "a\nb.obj"}, true}},
-                 {"info", "generate", "flat", "playground", "unicorn", "m.obj"}});
+    p.push_back(
+        {0,
+         {"generate", "hills"},
+         {{"--seed", Kind::kValue, {"0", "7", "18446744073709551615"}, {"abc", "", "1.5"}},
+          {"--size",
+           Kind::kValue,
+           {"1", "64", "0.5", "100000"},
+           join(kNonFinite, {"0", "-1", "-0", "1e6", "100001", "abc", "", "1e-50"})},
+          {"--cells",
+           Kind::kValue,
+           {"1", "256", "4096"},
+           {"0", "-1", "4097", "99999999999", "abc", "", "nan", "2.5"}},
+          {"--out", Kind::kValue, {"a.obj", "b.ply"}, {"t.txt", "obj", "", "a\nb.obj"}, true}},
+         {"info", "generate", "flat", "playground", "unicorn", "m.obj"}});
     // tarsus-terrain info FILE ...
     p.push_back({0,
                  {"info", "mesh.obj"},
                  {{"--up", Kind::kValue, {"y", "z"}, {"x", "", "Y", "yz"}},
-                  {"--scale", Kind::kValue, {"1", "0.01", "2", "1e30"},
+                  {"--scale",
+                   Kind::kValue,
+                   {"1", "0.01", "2", "1e30"},
                    join(kNonFinite, {"0", "-1", "abc", "", "1e-50"})}},
                  {"info", "generate", "m.obj", "FILE"}});
     p.push_back({1,
@@ -80,12 +87,22 @@ std::vector<Program> programs() {
                   {"--threads", Kind::kList, {"1", "2"}, bad_counts},
                   {"--lod", Kind::kList, {"on", "off"}, {"maybe", "", "ON", "1"}},
                   {"--trajectories", Kind::kList, {"on", "off"}, {"yes", "", "Off"}},
-                  {"--ik", Kind::kList, {"fabrik", "fabrik-unconstrained", "two-bone"},
+                  {"--ik",
+                   Kind::kList,
+                   {"fabrik", "fabrik-unconstrained", "two-bone"},
                    {"ccd", "", "FABRIK"}},
                   {"--species", Kind::kValue, {"spider", "mixed", "ant"}, {"", "a\nb"}},
-                  {"--seconds", Kind::kValue, {"0.05", "2", "600"},
+                  {"--spawn",
+                   Kind::kValue,
+                   {"spider", "ant", "my/c.json"},
+                   {":3", "a:0", "a:lots", "a:1.5", "a:", "", "a:-2", "a\n"}},
+                  {"--seconds",
+                   Kind::kValue,
+                   {"0.05", "2", "600"},
                    join(kNonFinite, {"0", "0.01", "-1", "601", "abc", ""})},
-                  {"--budget", Kind::kValue, {"0", "20", "3600"},
+                  {"--budget",
+                   Kind::kValue,
+                   {"0", "20", "3600"},
                    join(kNonFinite, {"-1", "3601", "abc", ""})},
                   {"--seed", Kind::kValue, {"1", "99"}, {"abc", ""}},
                   {"--assets", Kind::kValue, {"assets"}, {"a\nb"}},
@@ -94,64 +111,138 @@ std::vector<Program> programs() {
                   {"--csv", Kind::kValue, {"r.csv"}, {"\tr.csv"}},
                   {"--plot", Kind::kValue, {"plots/"}, {"p\x7f"}}},
                  {"extra"}});
-    p.push_back({3,
-                 {},
-                 {{"--scene", Kind::kValue, {"assets/scenes/stairs.json"}, {"a\nb.json"}},
-                  {"--terrain", Kind::kValue, {"my-mesh.ply"}, {"m\r.ply"}},
-                  {"--up", Kind::kValue, {"y", "z"}, {"x", ""}},
-                  {"--scale", Kind::kValue, {"0.01", "1", "100"},
-                   join(kNonFinite, {"0", "-1", "abc", "", "1e-50"})},
-                  {"--assets", Kind::kValue, {"assets"}, {"\n"}},
-                  {"--frames", Kind::kValue, {"1", "240", "1000000"},
-                   {"0", "-1", "1000001", "nan", "abc", ""}},
-                  {"--screenshot", Kind::kValue, {"shot.png"}, {"s\n.png"}},
-                  {"--spawn", Kind::kValue, {"spider:10", "centipede:2", "ant", "a:b:3", "x:100000"},
-                   {":3", "a:0", "a:100001", "a:lots", "a:1.5", "a:", "", "a:-2", "a\n:2"}},
-                  {"--select", Kind::kValue, {"0", "5"}, {"-2", "abc", ""}},
-                  {"--panel", Kind::kValue, {"gait", "spawn", "obstacles"}, {"foo", "", "Gait"}},
-                  {"--width", Kind::kValue, {"64", "960", "8192"},
-                   {"10", "63", "8193", "abc", "", "nan"}},
-                  {"--height", Kind::kValue, {"64", "540", "8192"}, {"0", "8193", "abc", ""}},
-                  {"--threads", Kind::kValue, {"0", "2", "256"}, {"-1", "257", "abc", ""}},
-                  {"--seed", Kind::kValue, {"1", "5"}, {"abc", ""}}},
-                 {"extra"}});
+    p.push_back(
+        {3,
+         {},
+         {{"--scene", Kind::kValue, {"assets/scenes/stairs.json"}, {"a\nb.json"}},
+          {"--terrain", Kind::kValue, {"my-mesh.ply"}, {"m\r.ply"}},
+          {"--keep-obstacles", Kind::kSwitch, {}, {}},
+          {"--layout", Kind::kValue, {"layout.ini"}, {"l\n.ini"}},
+          {"--reset-layout", Kind::kSwitch, {}, {}},
+          {"--dump-ui", Kind::kValue, {"ui.json"}, {"u\t.json"}},
+          {"--up", Kind::kValue, {"y", "z"}, {"x", ""}},
+          {"--scale",
+           Kind::kValue,
+           {"0.01", "1", "100"},
+           join(kNonFinite, {"0", "-1", "abc", "", "1e-50"})},
+          {"--assets", Kind::kValue, {"assets"}, {"\n"}},
+          {"--frames",
+           Kind::kValue,
+           {"1", "240", "1000000"},
+           {"0", "-1", "1000001", "nan", "abc", ""}},
+          {"--screenshot", Kind::kValue, {"shot.png"}, {"s\n.png"}},
+          {"--spawn",
+           Kind::kValue,
+           {"spider:10", "centipede:2", "ant", "a:b:3", "x:100000"},
+           {":3", "a:0", "a:100001", "a:lots", "a:1.5", "a:", "", "a:-2", "a\n:2"}},
+          {"--select", Kind::kValue, {"0", "5"}, {"-2", "abc", ""}},
+          {"--panel",
+           Kind::kValue,
+           {"gait", "spawn", "obstacles", "inspector", "log"},
+           {"foo", "", "Gait"}},
+          {"--width", Kind::kValue, {"64", "960", "8192"}, {"10", "63", "8193", "abc", "", "nan"}},
+          {"--height", Kind::kValue, {"64", "540", "8192"}, {"0", "8193", "abc", ""}},
+          {"--threads", Kind::kValue, {"0", "2", "256"}, {"-1", "257", "abc", ""}},
+          {"--seed", Kind::kValue, {"1", "5"}, {"abc", ""}}},
+         {"extra"}});
     p.push_back({4,
                  {},
                  {{"--scene", Kind::kValue, {"assets/scenes/playground.json"}, {"a\nb.json"}},
-                  {"--creature", Kind::kValue, {"spider", "ant", "my/c.json"}, {"", "a\tb"}},
-                  {"--count", Kind::kValue, {"1", "20", "1000000"},
+                  {"--spawn",
+                   Kind::kValue,
+                   {"spider", "ant:20", "my/c.json:2", "a:b:1000000"},
+                   {"", "a\tb", ":2", "ant:0", "ant:1000001", "ant:x", "ant:"}},
+                  {"--count",
+                   Kind::kValue,
+                   {"1", "20", "1000000"},
                    {"0", "-1", "1000001", "99999999999", "nan", "abc", ""}},
                   {"--gait", Kind::kValue, {"tripod"}, {"t\n"}},
-                  {"--seconds", Kind::kValue, {"0", "30", "1000000"},
+                  {"--seconds",
+                   Kind::kValue,
+                   {"0", "30", "1000000"},
                    join(kNonFinite, {"-1", "1e7", "abc", ""})},
-                  {"--dt", Kind::kValue, {"0.00001", "0.0166", "0.1"},
+                  {"--dt",
+                   Kind::kValue,
+                   {"0.00001", "0.0166", "0.1"},
                    join(kNonFinite, {"0", "-1", "0.2", "1e-6", "abc", ""})},
                   {"--threads", Kind::kValue, {"1", "2", "4096"}, {"0", "-1", "4097", "abc", ""}},
                   {"--seed", Kind::kValue, {"0", "3", "18446744073709551615"}, {"abc", ""}},
                   {"--json", Kind::kValue, {"report.json"}, {"r\n.json"}},
                   {"--record", Kind::kValue, {"t.csv"}, {"\x01"}},
                   {"--assets", Kind::kValue, {"assets"}, {"a\rb"}},
-                  {"--sample-every", Kind::kValue, {"0", "1", "1000000"},
+                  {"--sample-every",
+                   Kind::kValue,
+                   {"0", "1", "1000000"},
                    join(kNonFinite, {"-1", "1e7", "abc", ""})}},
                  {"extra"}});
     // tarsus-sim with --terrain: --up and --scale apply.
     p.push_back({4,
                  {"--terrain", "assets/terrains/stairs-8m.obj"},
                  {{"--up", Kind::kValue, {"y", "z"}, {"x", ""}},
-                  {"--scale", Kind::kValue, {"0.01", "1", "100"},
+                  {"--scale",
+                   Kind::kValue,
+                   {"0.01", "1", "100"},
                    join(kNonFinite, {"0", "-1", "abc", "", "1e-50"})},
-                  {"--creature", Kind::kValue, {"ant"}, {""}}},
+                  {"--spawn", Kind::kValue, {"ant", "ant:5"}, {"", "ant:0"}},
+                  {"--keep-obstacles", Kind::kSwitch, {}, {}}},
                  {"extra"}});
     return p;
 }
 
 /// Values of every sort, for the random lists.
-const std::vector<std::string> kAnyValue = {
-    "nan", "NaN", "-nan", "inf", "-inf", "infinity", "1e999", "-1e999", "1e39", "1e-50",
-    "-1", "0", "-0", "1", "2", "64", "4096", "4097", "99999999999", "18446744073709551616",
-    "-9223372036854775809", "0x10", "1.5", " 5", "5 ", "", "abc", "1,2", "1,,2", ",", "on",
-    "off", "y", "z", "x", "spider:3", ":3", "a:", "--", "-", "-h", "\n", "a\tb", "\x1b",
-    "t.obj", "t.ply", "t.txt", "fabrik", "two-bone", "gait", "=", "--seed=3", "--size=nan"};
+const std::vector<std::string> kAnyValue = {"nan",
+                                            "NaN",
+                                            "-nan",
+                                            "inf",
+                                            "-inf",
+                                            "infinity",
+                                            "1e999",
+                                            "-1e999",
+                                            "1e39",
+                                            "1e-50",
+                                            "-1",
+                                            "0",
+                                            "-0",
+                                            "1",
+                                            "2",
+                                            "64",
+                                            "4096",
+                                            "4097",
+                                            "99999999999",
+                                            "18446744073709551616",
+                                            "-9223372036854775809",
+                                            "0x10",
+                                            "1.5",
+                                            " 5",
+                                            "5 ",
+                                            "",
+                                            "abc",
+                                            "1,2",
+                                            "1,,2",
+                                            ",",
+                                            "on",
+                                            "off",
+                                            "y",
+                                            "z",
+                                            "x",
+                                            "spider:3",
+                                            ":3",
+                                            "a:",
+                                            "--",
+                                            "-",
+                                            "-h",
+                                            "\n",
+                                            "a\tb",
+                                            "\x1b",
+                                            "t.obj",
+                                            "t.ply",
+                                            "t.txt",
+                                            "fabrik",
+                                            "two-bone",
+                                            "gait",
+                                            "=",
+                                            "--seed=3",
+                                            "--size=nan"};
 
 std::string pick(Rng& rng, const std::vector<std::string>& v) {
     return v[rng.below(uint32_t(v.size()))];
@@ -195,9 +286,12 @@ Args randomArgs(Rng& rng, const Program& p) {
             }
             std::string value;
             const uint32_t v = rng.below(4);
-            if (v == 0 && !f.good.empty()) value = pick(rng, f.good);
-            else if (v == 1 && !f.bad.empty()) value = pick(rng, f.bad);
-            else value = pick(rng, kAnyValue);
+            if (v == 0 && !f.good.empty())
+                value = pick(rng, f.good);
+            else if (v == 1 && !f.bad.empty())
+                value = pick(rng, f.bad);
+            else
+                value = pick(rng, kAnyValue);
             if (f.kind == Kind::kList && rng.below(3) == 0)
                 value += "," + (f.good.empty() ? std::string("1") : pick(rng, f.good));
             const uint32_t form = rng.below(8);
@@ -256,8 +350,7 @@ uint64_t baseSeed() {
 
 }  // namespace
 
-TEST_CASE("random argument lists: help, valid options or one line naming the flag",
-          "[apps][cli]") {
+TEST_CASE("random argument lists: help, valid options or one line naming the flag", "[apps][cli]") {
     for (const Program& p : programs()) {
         int accepted = 0, refused = 0;
         for (uint64_t seed = 0; seed < 1500; ++seed) {
@@ -278,8 +371,7 @@ TEST_CASE("random argument lists: help, valid options or one line naming the fla
     }
 }
 
-TEST_CASE("one bad value among good ones is refused in one line naming its flag",
-          "[apps][cli]") {
+TEST_CASE("one bad value among good ones is refused in one line naming its flag", "[apps][cli]") {
     for (const Program& p : programs()) {
         for (uint64_t seed = 0; seed < 400; ++seed) {
             Rng rng(baseSeed() * 31 + seed * 131 + p.index + p.base.size() * 17);
@@ -321,8 +413,9 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
         const float size = rng.uniform(1e-3f, 1e5f);
         const uint64_t seed = rng.nextU64();
         const std::string size_s = std::to_string(size);
-        Args args = {"tarsus-terrain", "generate", "ramp", "--cells", std::to_string(cells),
-                     "--size", size_s, "--seed", std::to_string(seed), "--out", "x.ply"};
+        Args args = {"tarsus-terrain",      "generate", "ramp", "--cells",
+                     std::to_string(cells), "--size",   size_s, "--seed",
+                     std::to_string(seed),  "--out",    "x.ply"};
         std::vector<const char*> argv;
         for (const auto& a : args) argv.push_back(a.c_str());
         const auto o = tarsus::terrain_app::parseCommandLine(int(argv.size()), argv.data());
@@ -344,7 +437,8 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
         }
         const float seconds = rng.uniform(0.05f, 600.0f);
         const std::string seconds_s = std::to_string(seconds);
-        Args args = {"tarsus-bench", "--creatures", list, "--seconds", seconds_s, "--lod", "on,off"};
+        Args args = {"tarsus-bench", "--creatures", list,    "--seconds",
+                     seconds_s,      "--lod",       "on,off"};
         std::vector<const char*> argv;
         for (const auto& a : args) argv.push_back(a.c_str());
         const auto o = tarsus::bench::parseCommandLine(int(argv.size()), argv.data());
@@ -358,9 +452,15 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
         const int width = 64 + int(rng.below(8192 - 64 + 1));
         const int count = 1 + int(rng.below(100000));
         const int threads = int(rng.below(257));
-        Args args = {"tarsus-demo", "--width", std::to_string(width), "--spawn",
-                     "beetle:" + std::to_string(count), "--threads", std::to_string(threads),
-                     "--screenshot", "s.png"};
+        Args args = {"tarsus-demo",
+                     "--width",
+                     std::to_string(width),
+                     "--spawn",
+                     "beetle:" + std::to_string(count),
+                     "--threads",
+                     std::to_string(threads),
+                     "--screenshot",
+                     "s.png"};
         std::vector<const char*> argv;
         for (const auto& a : args) argv.push_back(a.c_str());
         const auto o = tarsus::demo::parseCommandLine(int(argv.size()), argv.data());
@@ -369,7 +469,8 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
         CHECK(o.options.width == width);
         CHECK(o.options.threads == threads);
         REQUIRE(o.options.spawns.size() == 1);
-        CHECK(o.options.spawns[0] == std::pair<std::string, int>("beetle", count));
+        CHECK(o.options.spawns[0].name == "beetle");
+        CHECK(o.options.spawns[0].count == count);
         CHECK(o.options.frames == 120);  // a screenshot implies a headless run
     }
 }
@@ -429,8 +530,8 @@ TEST_CASE("fuzz-cli corpus and reproducers replayed through the parsers", "[apps
         const size_t index = data[0] % tarsus::fuzz::kCliProgramCount;
         std::string text;
         per_program[index]++;
-        accepted[index] += actionOf(index, tarsus::fuzz::cliArgsOf(data, bytes.size()), &text) ==
-                           CliAction::kRun;
+        accepted[index] +=
+            actionOf(index, tarsus::fuzz::cliArgsOf(data, bytes.size()), &text) == CliAction::kRun;
     }
     // The seed corpus is part of the tree: each program needs seeds, some of them valid
     // (or the fuzzer would explore error paths only).

@@ -2,6 +2,8 @@
 #   MODE=report   a short default run writes a valid report and a trace
 #   MODE=bad      bad files and arguments exit with status 2 and a one-line error
 #   MODE=threads  --threads 1 and --threads 2 give the same pose_hash
+#   MODE=terrain  --terrain MESH alone: a default crowd that fits on the mesh; --spawn
+#                 groups with their own counts; a missing mesh named as the user gave it
 # OUT is a scratch path prefix; BAD a broken creature file.
 
 function(run_sim)
@@ -65,7 +67,7 @@ if(MODE STREQUAL "report")
   endif()
 elseif(MODE STREQUAL "bad")
   # A broken creature file: exit 2, one line naming the file, the JSON path and the rule.
-  run_sim(--creature ${BAD} --seconds 0.1)
+  run_sim(--spawn ${BAD}:2 --seconds 0.1)
   string(STRIP "${err}" line)
   if(NOT rc EQUAL 2)
     message(FATAL_ERROR "bad creature: expected exit status 2, got ${rc}: ${err}")
@@ -78,7 +80,8 @@ elseif(MODE STREQUAL "bad")
   endif()
   # Bad arguments and missing files exit 2 as well.
   foreach(args "--dt;0" "--threads;0" "--seconds;abc" "--no-such-option" "--scene;${OUT}-missing.json"
-               "--creature;dragon" "--gait;trot" "--up;z" "--terrain;${OUT}-missing.obj")
+               "--creature;dragon" "--spawn;dragon:2" "--spawn;ant:0" "--spawn;ant:x"
+               "--gait;trot" "--up;z" "--keep-obstacles" "--terrain;${OUT}-missing.obj")
     run_sim(${args} --seconds 0.1)
     string(STRIP "${err}" line)
     if(NOT rc EQUAL 2 OR line STREQUAL "" OR line MATCHES "\n")
@@ -100,6 +103,36 @@ elseif(MODE STREQUAL "threads")
   endif()
   if(NOT hash_1 STREQUAL hash_2)
     message(FATAL_ERROR "pose_hash differs: ${hash_1} with 1 thread, ${hash_2} with 2")
+  endif()
+elseif(MODE STREQUAL "terrain")
+  # --terrain alone: the scene's species, as many groups as fit on the 8 m stairs.
+  run_sim(--terrain ${TERRAIN} --seconds 0.3 --json ${OUT}-alone.json)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "tarsus-sim --terrain ${TERRAIN} alone exited with ${rc}: ${err}")
+  endif()
+  file(READ ${OUT}-alone.json json)
+  json_get(alone "${json}" creatures)
+  json_get(lost "${json}" lost_count)
+  if(alone LESS 3 OR NOT lost EQUAL 0)
+    message(FATAL_ERROR "--terrain alone: ${alone} creatures, ${lost} lost; expected a crowd on the mesh")
+  endif()
+  # Groups with their own counts, and one taking --count.
+  run_sim(--terrain ${TERRAIN} --spawn ant:2 --spawn spider --count 4 --seconds 0.2
+          --json ${OUT}-groups.json)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "tarsus-sim --spawn ant:2 --spawn spider --count 4 exited with ${rc}: ${err}")
+  endif()
+  file(READ ${OUT}-groups.json json)
+  json_get(groups "${json}" creatures)
+  if(NOT groups EQUAL 6)
+    message(FATAL_ERROR "--spawn ant:2 --spawn spider --count 4: expected 6 creatures, got ${groups}")
+  endif()
+  # A missing mesh is named as given, not as the scene's terrain.mesh.
+  run_sim(--terrain no-such-mesh.ply --seconds 0.1)
+  string(STRIP "${err}" line)
+  if(NOT rc EQUAL 2 OR NOT line MATCHES "^tarsus-sim: error: --terrain no-such-mesh.ply: " OR
+     line MATCHES "playground")
+    message(FATAL_ERROR "missing --terrain: expected exit 2 naming --terrain no-such-mesh.ply, got ${rc}: ${line}")
   endif()
 else()
   message(FATAL_ERROR "unknown MODE '${MODE}'")

@@ -35,11 +35,24 @@ namespace tarsus::fuzz {
 
 /// The programs fuzz-cli drives, in the order byte 0 selects them (never reorder:
 /// the seed corpus depends on it; append new ones).
-inline constexpr const char* kCliPrograms[] = {"tarsus-terrain", "tarsus-ik-bench",
-                                               "tarsus-bench", "tarsus-demo", "tarsus-sim"};
+inline constexpr const char* kCliPrograms[] = {"tarsus-terrain", "tarsus-ik-bench", "tarsus-bench",
+                                               "tarsus-demo", "tarsus-sim"};
 inline constexpr size_t kCliProgramCount = sizeof(kCliPrograms) / sizeof(kCliPrograms[0]);
 
 inline bool cliHasControl(std::string_view s) { return apps::hasControl(s); }
+
+/// Every --spawn: a non-empty name without control characters, a count in [0, max]
+/// (0: not given) unless `resolved`, then in [1, max].
+inline std::string checkSpawns(const std::vector<apps::SpawnArg>& spawns, int max_count,
+                               const char* what, bool resolved = false) {
+    for (const apps::SpawnArg& a : spawns) {
+        if (a.name.empty() || cliHasControl(a.name))
+            return std::string(what) + ": bad name accepted";
+        if (a.count < (resolved ? 1 : 0) || a.count > max_count)
+            return std::string(what) + ": count out of range";
+    }
+    return {};
+}
 
 inline std::string checkTerrainOptions(const terrain_app::Options& o) {
     using terrain_app::Command;
@@ -80,6 +93,18 @@ inline std::string checkBenchOptions(const bench::Options& o) {
     if (!std::isfinite(o.budget_s) || o.budget_s < 0.0f || o.budget_s > 3600.0f)
         return "--budget not finite in [0, 3600]";
     if (o.species.empty() || cliHasControl(o.species)) return "bad --species accepted";
+    if (std::string bad = checkSpawns(o.spawns, bench::kMaxListCount, "--spawn"); !bad.empty())
+        return bad;
+    if (!o.spawns.empty()) {
+        const bool counted = o.spawns.front().count > 0;
+        long total = 0;
+        for (const apps::SpawnArg& a : o.spawns) {
+            if ((a.count > 0) != counted) return "--spawn: counts on some groups only accepted";
+            total += a.count;
+        }
+        if (counted && (o.counts.size() != 1 || o.counts[0] != total))
+            return "--spawn with counts: the crowd size is not their sum";
+    }
     for (const std::string* s : {&o.json_path, &o.csv_path, &o.plot_dir, &o.assets_dir})
         if (cliHasControl(*s)) return "control characters accepted in a path";
     return {};
@@ -90,17 +115,21 @@ inline std::string checkDemoOptions(const demo::DemoOptions& o) {
     if (!std::isfinite(o.scale) || !(o.scale > 0.0f)) return "--scale not finite > 0";
     if (o.frames < 0 || o.frames > 1000000) return "--frames out of range";
     if (!o.screenshot.empty() && o.frames <= 0) return "--screenshot without frames";
-    for (const auto& [name, count] : o.spawns) {
-        if (name.empty() || cliHasControl(name)) return "--spawn: bad name accepted";
-        if (count < 1 || count > demo::kMaxSpawnCount) return "--spawn: count out of range";
-    }
+    if (std::string bad = checkSpawns(o.spawns, demo::kMaxSpawnCount, "--spawn", true);
+        !bad.empty())
+        return bad;
+    if (o.keep_obstacles && o.terrain_path.empty()) return "--keep-obstacles without --terrain";
     if (o.select < -1) return "--select below -1";
-    if (!o.panel.empty() && o.panel != "gait" && o.panel != "spawn" && o.panel != "obstacles")
-        return "--panel unknown";
+    if (!o.panel.empty()) {
+        bool known = false;
+        for (const char* p : demo::kPanelNames) known |= o.panel == p;
+        if (!known) return "--panel unknown";
+    }
     if (o.width < 64 || o.width > 8192 || o.height < 64 || o.height > 8192)
         return "--width/--height out of range";
     if (o.threads < 0 || o.threads > 256) return "--threads out of range";
-    for (const std::string* s : {&o.scene_path, &o.terrain_path, &o.assets_dir, &o.screenshot})
+    for (const std::string* s : {&o.scene_path, &o.terrain_path, &o.assets_dir, &o.screenshot,
+                                 &o.layout_path, &o.dump_ui_path})
         if (cliHasControl(*s)) return "control characters accepted in a path";
     return {};
 }
@@ -117,8 +146,9 @@ inline std::string checkSimOptions(const sim::Options& o) {
     if (!std::isfinite(o.sample_every) || o.sample_every < 0.0 || o.sample_every > 1e6)
         return "--sample-every not finite in [0, 1e6]";
     if (o.threads < 0 || o.threads > 4096) return "--threads out of range";
-    for (const std::string& c : o.creatures)
-        if (c.empty() || cliHasControl(c)) return "--creature: bad name accepted";
+    if (std::string bad = checkSpawns(o.spawns, sim::kMaxSpawnCount, "--spawn"); !bad.empty())
+        return bad;
+    if (o.keep_obstacles && o.terrain.empty()) return "--keep-obstacles without --terrain";
     for (const std::string* s : {&o.scene, &o.terrain, &o.gait, &o.json, &o.record, &o.assets})
         if (cliHasControl(*s)) return "control characters accepted in a path or name";
     return {};
@@ -205,7 +235,8 @@ inline std::vector<std::string> cliArgsOf(const uint8_t* data, size_t size) {
     size_t start = 0;
     while (true) {
         const size_t nul = rest.find('\0', start);
-        args.emplace_back(rest.substr(start, nul == std::string_view::npos ? rest.npos : nul - start));
+        args.emplace_back(
+            rest.substr(start, nul == std::string_view::npos ? rest.npos : nul - start));
         if (nul == std::string_view::npos) break;
         start = nul + 1;
     }

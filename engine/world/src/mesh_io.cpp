@@ -75,6 +75,12 @@ struct HeaderInfo {
     std::vector<PlyElement> ply;
     uint64_t off_vertices = 0;  // OFF: the counts of line 2
     uint64_t off_faces = 0;
+    // PLY: header lines of no PLY keyword that exporters write (Blender 2.4x's bare
+    // "Created by Blender3D 247 - www.blender.org"): byte ranges [begin, end) with their
+    // newline, removed before OpenMesh reads the file.
+    std::vector<std::pair<size_t, size_t>> ply_ignored;
+    size_t ply_ignored_line = 0;   // line number of the first one
+    std::string ply_ignored_text;  // and its text (shortened)
 };
 
 Error fileError(const std::string& path, const std::string& problem) {
@@ -313,9 +319,11 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                          std::max<uint64_t>(1, current_props) * (ascii ? 2 : 1);
     };
     uint64_t other = 0;
-    size_t line_number = 0;
+    size_t line_number = 0, line_begin = 0, next_line = 0;
     while (std::getline(in, line)) {
         ++line_number;
+        line_begin = next_line;
+        next_line += line.size() + 1;
         std::istringstream ls(line);
         std::string key;
         ls >> key;
@@ -401,10 +409,22 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                     return fileError(path, "malformed PLY header: line " + countText(line_number) +
                                                ": obj_info holds the keyword '" + word + "'");
         } else if (!key.empty() && key != "ply" && key != "comment") {
-            return fileError(path, "malformed PLY header: line " + countText(line_number) +
-                                       ": unknown keyword '" + key.substr(0, 24) +
-                                       "' (expected format, element, property, comment, "
-                                       "obj_info or end_header)");
+            // A line of no PLY keyword: common exporters write such lines (Blender 2.4x a
+            // bare "Created by Blender3D 247 - www.blender.org") and other readers skip
+            // them. It is skipped too, with a warning: removed from what OpenMesh reads,
+            // which would take each of its words as a keyword. The magic word must come
+            // first, and lines of text only (binary bytes were refused above).
+            if (line_number == 1)
+                return fileError(path, "malformed PLY header: line 1: unknown keyword '" +
+                                           key.substr(0, 24) + "'");
+            if (info.ply_ignored.empty()) {
+                info.ply_ignored_line = line_number;
+                info.ply_ignored_text = line.substr(0, 48);
+                while (!info.ply_ignored_text.empty() &&
+                       std::isspace(static_cast<unsigned char>(info.ply_ignored_text.back())))
+                    info.ply_ignored_text.pop_back();
+            }
+            info.ply_ignored.emplace_back(line_begin, next_line);
         }
     }
     closeElement();
@@ -1031,6 +1051,9 @@ std::string MeshLoadReport::repairsText() const {
     auto line = [&](size_t n, const char* what) {
         if (n) s += std::to_string(n) + " " + what + "\n";
     };
+    if (ignored_header_lines)
+        s += std::to_string(ignored_header_lines) + " non-standard PLY header line" +
+             (ignored_header_lines > 1 ? "s" : "") + " ignored (" + ignored_header_example + ")\n";
     line(nonfinite_vertices, "vertices with NaN or infinite coordinates dropped");
     line(nonfinite_triangles, "triangles using them dropped");
     line(degenerate_triangles, "degenerate triangles dropped");
@@ -1106,10 +1129,27 @@ Result<LoadedMesh> loadMesh(const std::string& path, const MeshLoadSettings& s) 
     muteOpenMesh();
     OmPolyMesh om;
     OpenMesh::IO::Options opt;
-    if (!OpenMesh::IO::read_mesh(om, path, opt))
+    bool read = false;
+    if (!info.ply_ignored.empty()) {
+        // The file without its non-standard header lines, read from memory.
+        std::ifstream f(path, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        if (!f && !f.eof()) return fileError(path, "cannot read it");
+        for (auto it = info.ply_ignored.rbegin(); it != info.ply_ignored.rend(); ++it)
+            if (it->second <= bytes.size()) bytes.erase(it->first, it->second - it->first);
+        std::istringstream stream(std::move(bytes), std::ios::binary);
+        read = OpenMesh::IO::read_mesh(om, stream, ".ply", opt);
+    } else {
+        read = OpenMesh::IO::read_mesh(om, path, opt);
+    }
+    if (!read)
         return fileError(path, "OpenMesh could not read it (malformed or unsupported contents)");
     LoadedMesh out;
     MeshLoadReport& rep = out.report;
+    rep.ignored_header_lines = info.ply_ignored.size();
+    if (!info.ply_ignored.empty())
+        rep.ignored_header_example =
+            "line " + countText(info.ply_ignored_line) + ": '" + info.ply_ignored_text + "'";
     rep.file_vertices = om.n_vertices();
     rep.file_faces = om.n_faces();
     if (info.faces != kUnknown && info.faces > rep.file_faces)

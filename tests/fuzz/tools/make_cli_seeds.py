@@ -37,6 +37,9 @@ SEEDS = {
         "--ik fabrik,fabrik-unconstrained,two-bone --trajectories on,off --budget 0",
         "--species mixed --seconds 600 --budget 3600 --seed 9 --assets assets",
         "--lod maybe",
+        "--spawn spider:600 --spawn ant:400 --threads 2 --lod on",
+        "--creatures 100,1000 --spawn spider --spawn crab",
+        "--spawn spider:10 --spawn ant",
     ],
     "tarsus-demo": [
         "--help",
@@ -47,13 +50,20 @@ SEEDS = {
         "--frames 90 --width 960 --height 540 --spawn spider:3 --select 0 --panel gait --screenshot s.png",
         "--spawn :3",
         "--width 10 --threads 2 --seed 5",
+        "--terrain assets/terrains/stairs-8m.obj --keep-obstacles --spawn ant",
+        "--layout l.ini --reset-layout --dump-ui ui.json --panel inspector",
+        "--keep-obstacles",
     ],
     "tarsus-sim": [
         "--help",
-        "--creature spider --count 20 --seconds 30 --threads 2 --json report.json",
-        "--terrain assets/terrains/stairs-8m.obj --creature ant",
+        "--spawn spider:20 --seconds 30 --threads 2 --json report.json",
+        "--terrain assets/terrains/stairs-8m.obj --spawn ant",
         "--dt nan",
         "--scene assets/scenes/playground.json --seed 3",
+        "--terrain assets/terrains/stairs-8m.obj",
+        "--terrain t.ply --keep-obstacles --spawn ant:2 --spawn my/c.json --count 4",
+        "--creature spider --count 20",
+        "--spawn ant:0",
     ],
 }
 

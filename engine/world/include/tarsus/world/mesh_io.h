@@ -40,11 +40,16 @@ struct MeshLoadReport {
     /// Faces the file declares (OFF/PLY header, OBJ 'f' lines) that the reader dropped:
     /// invalid or repeated vertex indices. 0 when the format does not tell (STL).
     size_t faces_dropped = 0;
+    /// PLY header lines of no PLY keyword (exporters' notes such as Blender 2.4x's bare
+    /// "Created by Blender3D 247 - www.blender.org"), skipped as other readers do.
+    size_t ignored_header_lines = 0;
+    /// The first of them, e.g. "line 3: 'Created by Blender3D 247'"; empty if none.
+    std::string ignored_header_example;
     Bounds bounds;  ///< of the kept mesh, in world axes. unit: meter
     /// True when anything was dropped or noted.
     bool repaired() const {
         return nonfinite_vertices || degenerate_triangles || nonmanifold_edges || faces_dropped ||
-               nonfinite_triangles;
+               nonfinite_triangles || ignored_header_lines;
     }
     /// One line per repair, e.g. "dropped 3 degenerate triangles"; empty if none.
     std::string repairsText() const;
