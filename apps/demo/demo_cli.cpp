@@ -28,7 +28,7 @@ apps::CliOutcome<DemoOptions> parseCommandLine(int argc, const char* const* argv
     cli.add_option("--select", o.select, "select the I-th creature (and follow it)")
         ->check(CLI::NonNegativeNumber)
         ->check(apps::notEmpty());
-    cli.add_option("--panel", o.panel, "open a panel at start")
+    cli.add_option("--panel", o.panels, "open a panel at start; repeatable")
         ->check(CLI::IsMember(
             std::vector<std::string>(std::begin(kPanelNames), std::end(kPanelNames))));
     cli.add_option("--layout", o.layout_path,

@@ -1,10 +1,12 @@
 #include "demo_scene.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "tarsus/scene/assets.h"
 #include "tarsus/scene/scene.h"
+#include "tarsus/scene/spawn_groups.h"
 #include "tarsus/world/mesh_io.h"
 
 namespace tarsus::demo {
@@ -28,23 +30,48 @@ Status DemoApp::loadScene() {
     auto assets = scene::findAssetsDir(options_.assets_dir);
     if (!assets) return Error{assets.error()};
     options_.assets_dir = *assets;
+    {
+        std::error_code ec;
+        const auto canon = std::filesystem::weakly_canonical(*assets, ec);
+        shipped_dir_ = ec ? *assets : canon.string();
+    }
     const std::string scene_path =
         options_.scene_path.empty() ? *assets + "/scenes/playground.json" : options_.scene_path;
     auto desc = scene::loadScene(scene_path);
     if (!desc) return Error{desc.error()};
-    if (!options_.terrain_path.empty()) {
-        desc->terrain.mesh_path = options_.terrain_path;
+    const bool own_terrain = !options_.terrain_path.empty();
+    std::vector<scene::SpawnGroup> terrain_groups;
+    if (own_terrain) {
+        desc->terrain = scene::SceneTerrain{};
+        desc->terrain.mesh_path = std::filesystem::absolute(options_.terrain_path).string();
         desc->terrain.up = options_.up == "z" ? world::UpAxis::kZ : world::UpAxis::kY;
         desc->terrain.scale = options_.scale;
-        desc->base_dir.assign(1, '.');  // --terrain is relative to the working folder
+        // The scene's obstacles and spawns were placed for its own terrain.
+        if (!options_.keep_obstacles) desc->obstacles.clear();
+        // Without --spawn, the scene's species, as many as fit on the mesh.
+        if (options_.spawns.empty()) terrain_groups = scene::sceneSpecies(*desc, 3);
+        desc->spawns.clear();
     }
     // Every obstacle can be dragged in the demo: static ones become user-moved (the world
     // keeps only moving obstacles in its refitted geometries).
     for (scene::SceneObstacle& o : desc->obstacles)
         if (o.motion.kind == world::MotionKind::kStatic) o.motion.kind = world::MotionKind::kUser;
     auto built = scene::buildWorld(*desc);
-    if (!built) return Error{built.error()};
+    if (!built) {
+        // A bad --terrain mesh is the user's file, not the scene's: "--terrain FILE: ...".
+        const std::string prefix = desc->source + ": terrain.mesh: ";
+        if (own_terrain && built.error().rfind(prefix, 0) == 0)
+            return Error{"--terrain " + options_.terrain_path + ": " +
+                         built.error().substr(prefix.size())};
+        return Error{built.error()};
+    }
     world_ = std::move(built->world);
+    terrain_bounds_ = built->terrain_bounds;
+    if (own_terrain && !terrain_groups.empty()) {
+        auto laid =
+            scene::layoutOnTerrain(*desc, terrain_groups, *assets, built->terrain_bounds, true);
+        if (!laid) return Error{"--terrain " + options_.terrain_path + ": " + laid.error()};
+    }
 
     // The mesh to draw: the procedural terrain's, or the file's again.
     if (built->terrain) {
@@ -72,6 +99,7 @@ Status DemoApp::loadScene() {
         o.desc.motion = so.motion;
         o.desc.pose_ws = world_->geometryTransform(o.geometry_id);
         o.frozen_pose_ws = o.desc.pose_ws;
+        o.name = so.name.empty() ? "obstacle " + std::to_string(i) : so.name;
         obstacles_.push_back(std::move(o));
     }
 
@@ -104,13 +132,33 @@ Status DemoApp::loadScene() {
     }
     auto ids = scene::spawnScene(*desc, *crowd_, *world_, *assets);
     if (!ids) return Error{ids.error()};
+    // What each creature was sent to do, kept by the demo (to draw it): the group's goal
+    // or path plus the creature's offset in its group, as spawnScene gives it; the goal
+    // is given again so that what is drawn is exactly what the creature follows.
     size_t next = 0;
-    for (size_t g = 0; g < desc->spawns.size(); ++g)
-        for (int k = 0; k < desc->spawns[g].count && next < ids->size(); ++k, ++next) {
+    for (size_t g = 0; g < desc->spawns.size(); ++g) {
+        const scene::SceneSpawn& sp = desc->spawns[g];
+        for (int k = 0; k < sp.count && next < ids->size(); ++k, ++next) {
             const loco::CreatureId id = (*ids)[next];
-            if (species_of_.size() <= id) species_of_.resize(id + 1, -1);
-            species_of_[id] = group_species[g];
+            if (creatures_.size() <= id) creatures_.resize(id + 1);
+            DemoCreature& dc = creatures_[id];
+            dc.alive = true;
+            dc.species = group_species[g];
+            dc.gait = species_[size_t(dc.species)].gait;
+            const vec3 at = crowd_->position(id);
+            const vec3 offset(at.x - sp.position_ws.x, 0.0f, at.z - sp.position_ws.z);
+            if (sp.goal_ws) {
+                vec3 goal = *sp.goal_ws + offset;
+                // Off the terrain (a wide group at its edge): the group's goal itself.
+                if (!world_->groundBelow(goal, vec3(0, 1, 0), 1000.0f, 1000.0f).hit)
+                    goal = *sp.goal_ws;
+                setGoal(id, goal);
+            } else if (!sp.path_ws.empty()) {
+                for (const vec3& q : sp.path_ws) dc.path_ws.push_back(q + offset);
+                crowd_->setPath(id, dc.path_ws);
+            }
         }
+    }
     // Every shipped creature can be spawned from the panel.
     for (const char* name :
          {"spider", "ant", "beetle", "crab", "centipede", "harvestman", "robot5", "mite"}) {
@@ -122,12 +170,30 @@ Status DemoApp::loadScene() {
         }
     }
 
-    // Camera from the scene.
+    // Camera from the scene, or over a mesh given with --terrain.
+    if (own_terrain && !built->terrain_bounds.empty()) {
+        const world::Bounds& b = built->terrain_bounds;
+        const vec3 c = 0.5f * (b.min_ws + b.max_ws);
+        const float size = std::max({b.max_ws.x - b.min_ws.x, b.max_ws.z - b.min_ws.z, 1.0f});
+        desc->camera.target_ws = vec3(c.x, b.max_ws.y, c.z);
+        desc->camera.position_ws = desc->camera.target_ws + vec3(0.0f, 0.6f, -0.9f) * size;
+    }
     const vec3 d = desc->camera.position_ws - desc->camera.target_ws;
     camera_.target_ws = desc->camera.target_ws;
     camera_.distance_m = std::max(0.1f, glm::length(d));
     camera_.yaw_rad = std::atan2(d.x, d.z);
     camera_.pitch_rad = std::asin(std::clamp(d.y / camera_.distance_m, -0.99f, 0.99f));
+    return {};
+}
+
+}  // namespace tarsus::demo
+
+namespace tarsus::demo {
+
+Status DemoApp::loadSpecies(const std::string& name_or_path) {
+    auto loaded = loadSpeciesFiles(name_or_path, options_.assets_dir, "");
+    if (!loaded) return Error{loaded.error()};
+    species_.push_back(std::move(loaded).value());
     return {};
 }
 

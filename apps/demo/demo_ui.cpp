@@ -1,5 +1,7 @@
-// The demo's ImGui panels: spawn, gait tuning, planner debug toggles, obstacles, stats,
-// time controls and the Hildebrand gait diagram.
+// The demo's panels but the gait panel and the inspector: toolbar (modes, camera, time,
+// layout), stats (on wall and simulated time), spawn (with the creature list), obstacles,
+// log and the Hildebrand gait diagram (over the last 4 s of simulated time). Every
+// status line sits next to the control that caused it, and goes to the log too.
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
@@ -7,36 +9,110 @@
 #include <array>
 
 #include "demo_app.h"
-#include "tarsus/scene/creature_file.h"
-#include "tarsus/scene/gait_file.h"
 
 namespace tarsus::demo {
 namespace {
-const std::array<loco::GaitPattern, 5> kPatterns = {
-    loco::GaitPattern::kTripod, loco::GaitPattern::kTetrapod, loco::GaitPattern::kRipple,
-    loco::GaitPattern::kWave, loco::GaitPattern::kMetachronal};
+
+// A status line under its control: errors in red.
+void statusLine(const std::string& s) {
+    if (s.empty()) return;
+    const bool error = s.find(": ") != std::string::npos && s.rfind("spawned", 0) != 0 &&
+                       s.rfind("goal set", 0) != 0 && s.rfind("added", 0) != 0;
+    if (error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+    ImGui::PushTextWrapPos(0.0f);
+    ImGui::TextUnformatted(s.c_str());
+    ImGui::PopTextWrapPos();
+    if (error) ImGui::PopStyleColor();
+}
+
 }  // namespace
 
 void DemoApp::drawUi() {
     if (!window_->hasImGui()) return;
+    const ImGuiIO& io = ImGui::GetIO();
+    const float W = io.DisplaySize.x, H = io.DisplaySize.y;
+    // A resize re-anchors every panel (this frame only).
+    reanchor_ = layout_w_ > 0.0f && (W != layout_w_ || H != layout_h_);
+    old_w_ = layout_w_;
+    old_h_ = layout_h_;
+    if (reanchor_) log("window " + std::to_string(int(W)) + "x" + std::to_string(int(H)) +
+                       ": panels re-anchored");
+    uiToolbar();
     uiStats();
-    if (show_spawn_panel_) uiSpawn();
-    if (show_gait_panel_) uiGait();
-    if (show_obstacles_panel_) uiObstacles();
-    if (show_diagram_) uiGaitDiagram();
+    uiSpawn();
+    uiGait();
+    uiInspector();
+    uiObstacles();
+    uiGaitDiagram();
+    uiLog();
+    uiPathPrompt();
+    uiOverwritePrompt();
+    reset_layout_ = false;
+    reanchor_ = false;
+    layout_w_ = W;
+    layout_h_ = H;
+}
+
+void DemoApp::uiToolbar() {
+    if (!beginPanel(Panel::kToolbar, ImGuiWindowFlags_NoScrollbar)) return;
+    for (int m = 0; m < kClickModeCount; ++m) {
+        if (m > 0) ImGui::SameLine();
+        const bool on = int(click_mode_) == m;
+        if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.45f, 0.1f, 1.0f));
+        const char* label[] = {"select", "spawn", "goal", "drag", "crate"};
+        if (ImGui::Button(label[m])) click_mode_ = ClickMode(m);
+        if (on) ImGui::PopStyleColor();
+        noteItem(std::string("toolbar/") + label[m]);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("left click: %s (key %d)\nright-drag orbits, middle or shift-drag "
+                              "pans, the wheel zooms to the cursor",
+                              clickModeName(ClickMode(m)), m + 1);
+    }
+    if (ImGui::Button(paused_ ? "play" : "pause")) {
+        paused_ = !paused_;
+        ++pause_toggles_;
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("space");
+    ImGui::SameLine();
+    if (ImGui::Button("step")) step_once_ = true;
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("N: one step of 1/60 s");
+    ImGui::SameLine();
+    if (ImGui::Button("frame")) frameSelected();
+    noteItem("toolbar/frame");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("F: frame the selected creature");
+    ImGui::SameLine();
+    if (ImGui::Button("reset layout")) {
+        reset_layout_ = true;  // where panels are; which are open stays
+        log("layout reset");
+    }
+    noteItem("toolbar/reset layout");
+    endPanel();
 }
 
 void DemoApp::uiStats() {
-    ImGui::SetNextWindowPos(ImVec2(6, 6), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(250, 0), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.75f);
-    ImGui::Begin("tarsus");
-    const ImGuiIO& io = ImGui::GetIO();
-    ImGui::Text("%.1f fps  (%.2f ms)", double(io.Framerate),
-                1000.0 / double(std::max(io.Framerate, 1e-3f)));
+    if (!beginPanel(Panel::kStats)) return;
+    // Frame rate over the last second of wall time (not over a count of frames, which
+    // at 4 fps spans half a minute).
+    double fps = 0.0, frame_ms = 0.0;
+    if (frame_times_.size() >= 2) {
+        const double span_s = frame_times_.back() - frame_times_.front();
+        fps = span_s > 0.0 ? double(frame_times_.size() - 1) / span_s : 0.0;
+        frame_ms = fps > 0.0 ? 1000.0 / fps : 0.0;
+    }
+    double ratio = 0.0;
+    if (time_samples_.size() >= 2) {
+        const auto& a = time_samples_.front();
+        const auto& b = time_samples_.back();
+        ratio = b.first > a.first ? (b.second - a.second) / (b.first - a.first) : 0.0;
+    }
+    ImGui::Text("%.1f fps (%.1f ms), last 1 s", fps, frame_ms);
+    ImGui::Text("sim %.2f s; %.2fx real time, last 2 s", sim_time_s_, ratio);
+    if (!paused_ && ratio > 0.0 && ratio < 0.9 * double(time_scale_))
+        ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.3f, 1.0f), "slower than asked (%.2fx)",
+                           double(time_scale_));
     const loco::StageTimes st = crowd_->lastStageTimes();
-    ImGui::Text("creatures %zu   rays/frame %llu", crowd_->size(), (unsigned long long)st.rays);
-    if (ImGui::BeginTable("stages", 2)) {
+    ImGui::Text("creatures %zu   rays/step %llu", crowd_->size(), (unsigned long long)st.rays);
+    if (ImGui::BeginTable("stages", 2, ImGuiTableFlags_SizingFixedFit)) {
         auto row = [](const char* n, double ms) {
             ImGui::TableNextRow();
             ImGui::TableNextColumn();
@@ -53,275 +129,212 @@ void DemoApp::uiStats() {
         row("render", render_ms_);
         ImGui::EndTable();
     }
-    ImGui::TextDisabled("stages: CPU time summed over threads");
+    ImGui::TextDisabled("last step; stages in CPU time");
     size_t per_lod[4] = {0, 0, 0, 0};
     for (loco::CreatureId id : crowd_->ids()) ++per_lod[size_t(crowd_->pose(id).lod)];
-    ImGui::Text("LOD  full %zu  reduced %zu  coarse %zu  off %zu", per_lod[0], per_lod[1],
-                per_lod[2], per_lod[3]);
-    if (!ImGui::CollapsingHeader("controls",
-                                 ImGuiTreeNodeFlags_DefaultOpen * int(options_.frames <= 0))) {
-        ImGui::End();
-        return;
+    ImGui::Text("LOD full %zu  reduced %zu", per_lod[0], per_lod[1]);
+    ImGui::Text("    coarse %zu  off-screen %zu", per_lod[2], per_lod[3]);
+    if (ImGui::CollapsingHeader("time and display")) {
+        ImGui::PushItemWidth(-110.0f);
+        ImGui::SliderFloat("time scale", &time_scale_, 0.05f, 2.0f, "%.2fx",
+                           ImGuiSliderFlags_Logarithmic);
+        ImGui::PopItemWidth();
+        ImGui::Checkbox("candidate footprints", &draw_candidates_);
+        ImGui::Checkbox("chosen footprints, swings", &draw_chosen_);
+        ImGui::Checkbox("support polygon, plane", &draw_support_);
+        ImGui::Checkbox("goals and paths", &draw_goals_);
+        ImGui::Checkbox("LOD colours", &color_lod_);
+        ImGui::Checkbox("camera follows selection (C)", &follow_);
     }
-    ImGui::Checkbox("pause (space)", &paused_);
-    ImGui::SameLine();
-    if (ImGui::Button("step (N)")) step_once_ = true;
-    ImGui::SliderFloat("time scale", &time_scale_, 0.05f, 2.0f, "%.2fx",
-                       ImGuiSliderFlags_Logarithmic);
-    ImGui::Separator();
-    ImGui::TextUnformatted("show");
-    ImGui::Checkbox("candidate footprints", &draw_candidates_);
-    ImGui::Checkbox("chosen footprints + trajectories", &draw_chosen_);
-    ImGui::Checkbox("support polygon + ground plane", &draw_support_);
-    ImGui::Checkbox("LOD colours", &color_lod_);
-    ImGui::Separator();
-    ImGui::Checkbox("spawn", &show_spawn_panel_);
-    ImGui::SameLine();
-    ImGui::Checkbox("gait", &show_gait_panel_);
-    ImGui::SameLine();
-    ImGui::Checkbox("obstacles", &show_obstacles_panel_);
-    ImGui::SameLine();
-    ImGui::Checkbox("diagram", &show_diagram_);
-    ImGui::Checkbox("camera follows selection (F)", &follow_);
-    if (!status_line_.empty()) ImGui::TextWrapped("%s", status_line_.c_str());
-    ImGui::TextDisabled(
-        "right-drag orbit, middle/shift-drag pan, wheel zoom\n"
-        "WASD/arrows drive, Q/E strafe, click: select / goal");
-    ImGui::End();
+    if (ImGui::CollapsingHeader("crowd (every creature)")) {
+        loco::LodSettings lod = crowd_->settings().lod;
+        ImGui::PushItemWidth(-110.0f);
+        bool lod_changed = ImGui::Checkbox("level of detail", &lod.enabled);
+        lod_changed |= ImGui::SliderFloat("full to (m)", &lod.full_m, 0.5f, 200.0f, "%.1f");
+        lod_changed |= ImGui::SliderFloat("reduced to (m)", &lod.reduced_m, 0.5f, 400.0f, "%.1f");
+        lod_changed |= ImGui::SliderFloat("coarse to (m)", &lod.coarse_m, 0.5f, 1000.0f, "%.1f");
+        if (lod_changed) crowd_->setLodSettings(lod);
+        int iters = crowd_->settings().ik_iterations;
+        if (ImGui::SliderInt("IK iterations", &iters, 1, 50)) crowd_->setIkIterations(iters);
+        ImGui::PopItemWidth();
+    }
+    if (ImGui::CollapsingHeader("panels")) {
+        for (size_t p = 1; p < kPanelCount; ++p) {
+            if (p > 1 && p != 4) ImGui::SameLine();
+            ImGui::Checkbox(panelTitle(Panel(p)), &show_[p]);
+        }
+    }
+    statusLine(scene_status_);
+    endPanel();
 }
 
 void DemoApp::uiSpawn() {
-    ImGui::SetNextWindowPos(ImVec2(6, float(window_->framebufferHeight()) - 30),
-                            ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
-    ImGui::Begin("spawn");
+    if (!beginPanel(Panel::kSpawn)) return;
     std::vector<const char*> names;
     for (const Species& s : species_) names.push_back(s.creature.name.c_str());
+    ImGui::PushItemWidth(-80.0f);
     if (!names.empty()) {
         spawn_species_ = std::clamp(spawn_species_, 0, int(names.size()) - 1);
         ImGui::Combo("creature", &spawn_species_, names.data(), int(names.size()));
     }
     static std::string load_path;
-    ImGui::InputText("creature file", &load_path);
+    ImGui::InputTextWithHint("##file", "or a creature .json file", &load_path);
+    ImGui::PopItemWidth();
     ImGui::SameLine();
     if (ImGui::Button("load")) {
-        const int s = speciesIndex(load_path);
+        std::string error;
+        const int s = speciesIndex(load_path, &error);
         if (s >= 0) {
             spawn_species_ = s;
-            status_line_ = "loaded " + species_[size_t(s)].creature.name;
+            spawn_status_ = "loaded " + species_[size_t(s)].creature.name;
+        } else {
+            spawn_status_ = error;
         }
+        log(spawn_status_);
     }
-    ImGui::TextUnformatted("count:");
+    ImGui::TextUnformatted("count");
     for (int n : {1, 10, 100, 1000}) {
         ImGui::SameLine();
         ImGui::RadioButton(std::to_string(n).c_str(), &spawn_count_, n);
     }
-    int mode = int(click_mode_);
-    ImGui::TextUnformatted("left click:");
-    ImGui::RadioButton("select / goal", &mode, int(ClickMode::kSelect));
+    if (ImGui::Button("spawn mode (2)")) click_mode_ = ClickMode::kSpawn;
     ImGui::SameLine();
-    ImGui::RadioButton("spawn", &mode, int(ClickMode::kSpawn));
-    ImGui::SameLine();
-    ImGui::RadioButton("goal for all", &mode, int(ClickMode::kGoal));
-    click_mode_ = ClickMode(mode);
-    if (ImGui::Button("spawn here") && !species_.empty())
-        spawnMany(spawn_species_, camera_.target_ws, spawn_count_);
-    ImGui::SameLine();
-    if (ImGui::Button("remove selected") && selected_ != loco::kNoCreature) {
-        crowd_->remove(selected_);
-        select(loco::kNoCreature);
+    if (ImGui::Button("at the target") && !species_.empty()) {
+        Status st = spawnMany(spawn_species_, camera_.target_ws, spawn_count_);
+        spawn_status_ = st ? "spawned " + std::to_string(spawn_count_) + " " +
+                                 species_[size_t(spawn_species_)].creature.name
+                           : st.error();
+        log(spawn_status_);
     }
+    if (ImGui::Button("remove selected")) removeCreature(selected_);
     ImGui::SameLine();
     if (ImGui::Button("remove all")) {
-        std::vector<loco::CreatureId> ids(crowd_->ids().begin(), crowd_->ids().end());
-        for (auto id : ids) crowd_->remove(id);
-        select(loco::kNoCreature);
+        removeAll();
+        spawn_status_ = "removed every creature";
+        log(spawn_status_);
     }
-    ImGui::End();
-}
-
-void DemoApp::uiGait() {
-    ImGui::SetNextWindowPos(ImVec2(float(window_->framebufferWidth()) - 306, 6),
-                            ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowCollapsed(options_.panel != "gait" && options_.frames > 0,
-                                  ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.75f);
-    ImGui::Begin("gait");
-    if (selected_ == loco::kNoCreature || !crowd_->contains(selected_)) {
-        ImGui::TextWrapped("Select a creature (click it) to tune its gait.");
-        ImGui::End();
-        return;
-    }
-    Species& sp = species_[size_t(species_of_[selected_])];
-    loco::GaitDesc& g = sp.gait;
-    ImGui::Text("%s #%u", sp.creature.name.c_str(), selected_);
-    static bool apply_all = true;
-    ImGui::Checkbox("apply to every creature of this species", &apply_all);
-    bool changed = false;
-    int pat = 0;
-    for (size_t i = 0; i < kPatterns.size(); ++i)
-        if (kPatterns[i] == g.pattern) pat = int(i);
-    std::array<const char*, kPatterns.size()> pnames{};
-    for (size_t i = 0; i < kPatterns.size(); ++i) pnames[i] = loco::gaitPatternName(kPatterns[i]);
-    if (g.pattern == loco::GaitPattern::kExplicit)
-        ImGui::TextDisabled("pattern: explicit offsets (file)");
-    if (ImGui::Combo("pattern", &pat, pnames.data(), int(pnames.size()))) {
-        g.pattern = kPatterns[size_t(pat)];
-        g.name = loco::gaitPatternName(g.pattern);
-        g.phase_offsets.clear();
-        changed = true;
-    }
-    changed |= ImGui::SliderFloat("tempo min (Hz)", &g.tempo_min_hz, 0.05f, 10.0f, "%.2f");
-    changed |= ImGui::SliderFloat("tempo max (Hz)", &g.tempo_max_hz, 0.05f, 10.0f, "%.2f");
-    g.tempo_max_hz = std::max(g.tempo_max_hz, g.tempo_min_hz);
-    changed |= ImGui::SliderFloat("duty factor slow", &g.duty_factor_slow, 0.05f, 0.95f, "%.2f");
-    changed |= ImGui::SliderFloat("duty factor fast", &g.duty_factor_fast, 0.05f, 0.95f, "%.2f");
-    g.duty_factor_fast = std::min(g.duty_factor_fast, g.duty_factor_slow);
-    changed |= ImGui::SliderFloat("stride (× leg span)", &g.stride_scale, 0.05f, 4.0f, "%.2f");
-    changed |=
-        ImGui::SliderFloat("step height (× leg span)", &g.step_height_scale, 0.0f, 2.0f, "%.2f");
-    changed |= ImGui::SliderFloat("feet spacing", &g.feet_spacing_scale, 0.3f, 2.0f, "%.2f");
-    if (changed) {
-        Status st = crowd_->setGait(selected_, g);
-        if (st && apply_all)
-            for (loco::CreatureId id : crowd_->ids())
-                if (species_of_[id] == species_of_[selected_]) st = crowd_->setGait(id, g);
-        status_line_ = st ? "gait updated" : st.error();
-    }
+    statusLine(spawn_status_);
     ImGui::Separator();
-    loco::CreatureDesc& cd = sp.creature;
-    float turn_deg = cd.limits.max_turn_rate_radps * 180.0f / kPi;
-    bool body_changed = false;
-    body_changed |= ImGui::SliderFloat("max speed (m/s)", &cd.limits.max_speed_mps, 0.01f, 5.0f,
-                                       "%.2f", ImGuiSliderFlags_Logarithmic);
-    if (ImGui::SliderFloat("turn rate (deg/s)", &turn_deg, 5.0f, 720.0f, "%.0f")) {
-        cd.limits.max_turn_rate_radps = turn_deg * kPi / 180.0f;
-        body_changed = true;
-    }
-    body_changed |= ImGui::SliderFloat("body height (m)", &cd.body.standing_height_m, 0.001f, 2.0f,
-                                       "%.3f", ImGuiSliderFlags_Logarithmic);
-    if (body_changed) {
-        Status st;
-        for (loco::CreatureId id : crowd_->ids())
-            if (species_of_[id] == species_of_[selected_] && st) st = crowd_->setCreature(id, cd);
-        status_line_ = st ? "creature updated" : st.error();
-    }
-    ImGui::Separator();
-    loco::LodSettings lod = crowd_->settings().lod;
-    bool lod_changed = ImGui::Checkbox("level of detail", &lod.enabled);
-    lod_changed |= ImGui::SliderFloat("full up to (m)", &lod.full_m, 0.5f, 200.0f, "%.1f");
-    lod_changed |= ImGui::SliderFloat("reduced up to (m)", &lod.reduced_m, 0.5f, 400.0f, "%.1f");
-    lod_changed |= ImGui::SliderFloat("coarse up to (m)", &lod.coarse_m, 0.5f, 1000.0f, "%.1f");
-    if (lod_changed) crowd_->setLodSettings(lod);
-    int iters = crowd_->settings().ik_iterations;
-    if (ImGui::SliderInt("IK iterations", &iters, 1, 50)) crowd_->setIkIterations(iters);
-    const loco::PoseView pv = crowd_->pose(selected_);
-    ImGui::Text("tempo %.2f Hz   duty %.2f   speed %.2f m/s", double(pv.tempo_hz),
-                double(pv.duty_factor), double(glm::length(pv.velocity_ws)));
-    ImGui::Text("steps taken %llu", (unsigned long long)crowd_->stepsTaken(selected_));
-    ImGui::Separator();
-    static std::string gait_path, creature_path;
-    if (gait_path.empty()) gait_path = sp.gait_path.empty() ? g.name + ".json" : sp.gait_path;
-    if (creature_path.empty()) creature_path = sp.creature_path;
-    ImGui::InputText("gait file", &gait_path);
-    if (ImGui::Button("save gait")) {
-        Status st = scene::saveGait(g, gait_path);
-        status_line_ = st ? "saved " + gait_path : st.error();
-    }
-    ImGui::SameLine();
-    if (ImGui::Button("load gait")) {
-        auto lg = scene::loadGait(gait_path);
-        if (lg) {
-            g = *lg;
-            Status st = crowd_->setGait(selected_, g);
-            if (st && apply_all)
-                for (loco::CreatureId id : crowd_->ids())
-                    if (species_of_[id] == species_of_[selected_]) st = crowd_->setGait(id, g);
-            status_line_ = st ? "loaded " + gait_path : st.error();
-        } else {
-            status_line_ = lg.error();
+    ImGui::Text("creatures (%zu)", crowd_->size());
+    if (ImGui::BeginChild("list", ImVec2(0, 0), false)) {
+        size_t shown = 0;
+        for (loco::CreatureId id : crowd_->ids()) {
+            if (++shown > 500) {
+                ImGui::TextDisabled("... (first 500)");
+                break;
+            }
+            const DemoCreature& dc = creatures_[id];
+            char label[96];
+            std::snprintf(label, sizeof label, "%s #%u  %s%s",
+                          species_[size_t(dc.species)].creature.name.c_str(), id,
+                          loco::gaitPatternName(dc.gait.pattern), dc.goal_ws ? "  -> goal" : "");
+            const bool was_hovered = id == hovered_;
+            if (ImGui::Selectable(label, id == selected_ || was_hovered)) select(id);
+            if (ImGui::IsItemHovered()) hovered_ = id;
         }
     }
-    ImGui::InputText("creature file", &creature_path);
-    if (ImGui::Button("save creature")) {
-        Status st = scene::saveCreature(sp.creature, creature_path);
-        status_line_ = st ? "saved " + creature_path : st.error();
-    }
-    ImGui::End();
+    ImGui::EndChild();
+    endPanel();
 }
 
 void DemoApp::uiObstacles() {
-    ImGui::Begin("obstacles");
-    int mode = int(click_mode_);
-    ImGui::RadioButton("drag obstacles", &mode, int(ClickMode::kDrag));
-    ImGui::RadioButton("add crate on click", &mode, int(ClickMode::kCrate));
+    if (!beginPanel(Panel::kObstacles)) return;
+    if (ImGui::Button("drag mode (4)")) click_mode_ = ClickMode::kDrag;
     ImGui::SameLine();
-    ImGui::Checkbox("forbidden", &crate_forbidden_);
-    click_mode_ = ClickMode(mode);
+    if (ImGui::Button("crate mode (5)")) click_mode_ = ClickMode::kCrate;
+    ImGui::Checkbox("new crates are forbidden ground", &crate_forbidden_);
+    statusLine(obstacle_status_);
     for (size_t i = 0; i < obstacles_.size(); ++i) {
         DemoObstacle& o = obstacles_[i];
         ImGui::PushID(int(i));
         const char* tag = o.desc.tag == world::SurfaceTag::kForbidden ? "forbidden" : "walkable";
         const bool scripted = o.desc.motion.kind != world::MotionKind::kStatic &&
                               o.desc.motion.kind != world::MotionKind::kUser;
-        ImGui::Text("#%u %s", o.geometry_id, tag);
+        char label[128];
+        std::snprintf(label, sizeof label, "%s (%s)", o.name.c_str(), tag);
+        // Room for the checkbox after it: box, spacing, label.
+        const ImGuiStyle& style = ImGui::GetStyle();
+        const float box_w = ImGui::GetFrameHeight() + style.ItemInnerSpacing.x +
+                            ImGui::CalcTextSize("moving").x + style.ItemSpacing.x + 2.0f;
+        ImGui::Selectable(label, int(i) == hovered_obstacle_, 0,
+                          ImVec2(scripted ? ImGui::GetContentRegionAvail().x - box_w : 0.0f, 0));
+        if (ImGui::IsItemHovered()) hovered_obstacle_ = int(i);
         if (scripted) {
             ImGui::SameLine();
             bool on = o.motion_enabled;
-            if (ImGui::Checkbox("scripted motion", &on)) {
+            if (ImGui::Checkbox("moving", &on)) {
                 if (!on) o.frozen_pose_ws = world_->geometryTransform(o.geometry_id);
                 o.motion_enabled = on;
             }
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("its scripted motion, on or off");
         }
         ImGui::PopID();
     }
-    ImGui::End();
+    endPanel();
+}
+
+void DemoApp::uiLog() {
+    if (!beginPanel(Panel::kLog)) return;
+    if (ImGui::SmallButton("clear")) log_.clear();
+    ImGui::SameLine();
+    ImGui::TextDisabled("newest last");
+    if (ImGui::BeginChild("lines", ImVec2(0, 0), false)) {
+        ImGui::PushTextWrapPos(0.0f);
+        for (const std::string& l : log_) ImGui::TextUnformatted(l.c_str());
+        ImGui::PopTextWrapPos();
+        if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY() - 4.0f) ImGui::SetScrollHereY(1.0f);
+    }
+    ImGui::EndChild();
+    endPanel();
 }
 
 void DemoApp::uiGaitDiagram() {
-    if (selected_ == loco::kNoCreature || gait_history_.empty()) return;
-    const size_t legs = gait_history_.back().size();
-    if (legs == 0) return;
-    const float row_h = std::clamp(96.0f / float(legs), 2.0f, 12.0f);
-    const float width = 300.0f;
-    ImGui::SetNextWindowPos(ImVec2(float(window_->framebufferWidth()) - width - 60,
-                                   float(window_->framebufferHeight()) - 56 - row_h * float(legs)),
-                            ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.75f);
-    ImGui::Begin("gait diagram", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-    ImGui::TextDisabled("stance (dark), last 4 s");
+    if (!beginPanel(Panel::kDiagram, ImGuiWindowFlags_NoScrollbar)) return;
+    const DemoCreature* dc = creature(selected_);
+    if (!dc || gait_history_.empty() || gait_history_.back().second.empty()) {
+        ImGui::TextDisabled("select a creature: stance (dark)");
+        ImGui::TextDisabled("and swing, last 4 s of sim time");
+        endPanel();
+        return;
+    }
+    const size_t legs = gait_history_.back().second.size();
+    const auto& c = species_[size_t(dc->species)].creature;
+    ImGui::TextDisabled("stance (dark), last 4 s of sim time");
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    const float label_w = 40.0f;
+    const float width = std::max(40.0f, avail.x - label_w);
+    const float row_h = std::clamp((avail.y - 2.0f) / float(legs), 2.0f, 14.0f);
     const ImVec2 origin = ImGui::GetCursorScreenPos();
     ImDrawList* dl = ImGui::GetWindowDrawList();
-    const float col_w = width / float(gait_history_.size());
+    const double t1 = gait_history_.back().first, t0 = t1 - 4.0;
+    auto xOf = [&](double t) { return origin.x + float((t - t0) / 4.0) * width; };
     for (size_t leg = 0; leg < legs; ++leg) {
         const float y0 = origin.y + float(leg) * row_h;
         dl->AddRectFilled(ImVec2(origin.x, y0), ImVec2(origin.x + width, y0 + row_h - 1),
                           IM_COL32(235, 235, 235, 255));
-        // Merge runs of stance into single rectangles.
+        // Runs of stance, each from its first sample's time to the next sample's.
         size_t f = 0;
-        while (f < gait_history_.size()) {
-            if (leg >= gait_history_[f].size() || !gait_history_[f][leg]) {
+        const size_t n = gait_history_.size();
+        while (f < n) {
+            const auto& row = gait_history_[f].second;
+            if (leg >= row.size() || !row[leg]) {
                 ++f;
                 continue;
             }
             size_t e = f;
-            while (e < gait_history_.size() && leg < gait_history_[e].size() &&
-                   gait_history_[e][leg])
+            while (e < n && leg < gait_history_[e].second.size() && gait_history_[e].second[leg])
                 ++e;
-            dl->AddRectFilled(ImVec2(origin.x + float(f) * col_w, y0),
-                              ImVec2(origin.x + float(e) * col_w, y0 + row_h - 1),
-                              IM_COL32(40, 40, 60, 255));
+            const double end_t = e < n ? gait_history_[e].first : t1;
+            dl->AddRectFilled(ImVec2(xOf(std::max(gait_history_[f].first, t0)), y0),
+                              ImVec2(xOf(end_t), y0 + row_h - 1), IM_COL32(40, 40, 60, 255));
             f = e;
         }
+        if (row_h >= 9.0f && leg < c.legs.size())
+            dl->AddText(ImVec2(origin.x + width + 4, y0 - 2), IM_COL32(255, 255, 255, 255),
+                        c.legs[leg].name.c_str());
     }
-    const auto& c = species_[size_t(species_of_[selected_])].creature;
-    if (row_h >= 9.0f)
-        for (size_t leg = 0; leg < legs && leg < c.legs.size(); ++leg)
-            dl->AddText(ImVec2(origin.x + width + 4, origin.y + float(leg) * row_h - 2),
-                        IM_COL32(255, 255, 255, 255), c.legs[leg].name.c_str());
-    ImGui::Dummy(ImVec2(width + 24, row_h * float(legs)));
-    ImGui::End();
+    ImGui::Dummy(ImVec2(width + label_w - 4.0f, row_h * float(legs)));
+    endPanel();
 }
 
 }  // namespace tarsus::demo

@@ -120,9 +120,9 @@ inline std::string checkDemoOptions(const demo::DemoOptions& o) {
         return bad;
     if (o.keep_obstacles && o.terrain_path.empty()) return "--keep-obstacles without --terrain";
     if (o.select < -1) return "--select below -1";
-    if (!o.panel.empty()) {
+    for (const std::string& panel : o.panels) {
         bool known = false;
-        for (const char* p : demo::kPanelNames) known |= o.panel == p;
+        for (const char* p : demo::kPanelNames) known |= panel == p;
         if (!known) return "--panel unknown";
     }
     if (o.width < 64 || o.width > 8192 || o.height < 64 || o.height > 8192)

@@ -46,11 +46,16 @@ Result<std::unique_ptr<Window>> Window::create(const WindowSettings& s) {
 
     std::unique_ptr<Window> win(new Window());
     win->window_ = w;
+    // Ours first: ImGui's backend chains to the callbacks installed before it.
+    glfwSetWindowUserPointer(w, win.get());
+    glfwSetKeyCallback(w, &Window::onKey);
     if (s.imgui) {
         IMGUI_CHECKVERSION();
         ImGui::CreateContext();
         ImGuiIO& io = ImGui::GetIO();
-        io.IniFilename = nullptr;  // no imgui.ini written next to the user's files
+        // No imgui.ini next to the user's files: a program that keeps a layout loads and
+        // saves it itself (ImGui::LoadIniSettingsFromMemory / SaveIniSettingsToMemory).
+        io.IniFilename = nullptr;
         ImGui::StyleColorsDark();
         ImGui_ImplGlfw_InitForOpenGL(w, true);
         ImGui_ImplOpenGL3_Init("#version 330 core");
@@ -72,8 +77,15 @@ Window::~Window() {
 bool Window::shouldClose() const { return glfwWindowShouldClose(window_) != 0; }
 void Window::requestClose() { glfwSetWindowShouldClose(window_, GLFW_TRUE); }
 
+void Window::onKey(GLFWwindow* w, int key, int /*scancode*/, int action, int mods) {
+    auto* self = static_cast<Window*>(glfwGetWindowUserPointer(w));
+    if (self) self->pending_keys_.push_back({key, action, mods});
+}
+
 void Window::beginFrame() {
+    pending_keys_.clear();
     glfwPollEvents();
+    key_events_.swap(pending_keys_);
     if (imgui_) {
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();

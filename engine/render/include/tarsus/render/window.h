@@ -3,7 +3,9 @@
 // the frame loop of ImGui's example_glfw_opengl3: poll, newFrame, draw, render, swap.
 
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "tarsus/core/result.h"
 
@@ -21,6 +23,14 @@ struct WindowSettings {
     int msaa_samples = 4;  ///< multisampling of the default framebuffer; 0 = off
 };
 
+/// A key event as GLFW reports it, kept in order between two frames, so that a program
+/// sees every press at any frame rate (polling key state loses a tap shorter than a frame).
+struct KeyEvent {
+    int key = 0;     ///< GLFW_KEY_*
+    int action = 0;  ///< GLFW_PRESS, GLFW_RELEASE or GLFW_REPEAT (auto-repeat while held)
+    int mods = 0;    ///< GLFW_MOD_* bits
+};
+
 class Window {
 public:
     /// Opens a window. Fails with a clear message when there is no display or no
@@ -32,8 +42,11 @@ public:
 
     bool shouldClose() const;
     void requestClose();
-    /// Polls events and starts an ImGui frame when ImGui is on.
+    /// Polls events and starts an ImGui frame when ImGui is on. The key events of this
+    /// poll replace the previous frame's (keyEvents()).
     void beginFrame();
+    /// Every key event since the previous beginFrame(), in order.
+    std::span<const KeyEvent> keyEvents() const { return key_events_; }
     /// Renders ImGui's draw data (when on) into the back buffer. Call before swap.
     void renderUi();
     void swap();
@@ -48,8 +61,10 @@ public:
 
 private:
     Window() = default;
+    static void onKey(GLFWwindow* w, int key, int scancode, int action, int mods);
     GLFWwindow* window_ = nullptr;
     bool imgui_ = false;
+    std::vector<KeyEvent> key_events_, pending_keys_;
 };
 
 }  // namespace tarsus::render
