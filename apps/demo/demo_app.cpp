@@ -241,7 +241,8 @@ Status DemoApp::run() {
         const float frame_dt = headless ? kFixedDt : float(std::clamp(now - last, 0.0, 1.0));
         last = now;
         frame_times_.push_back(now);
-        while (frame_times_.size() > 2 && frame_times_.front() < now - 1.0) frame_times_.pop_front();
+        while (frame_times_.size() > 2 && frame_times_.front() < now - 1.0)
+            frame_times_.pop_front();
         items_.clear();
         if (window_->hasImGui()) {
             handleKeys();

@@ -35,7 +35,7 @@ namespace tarsus::demo {
 /// A loaded species: its description, its default gait, and where they came from.
 struct Species {
     loco::CreatureDesc creature;
-    loco::GaitDesc gait;       ///< the species default every creature starts from
+    loco::GaitDesc gait;        ///< the species default every creature starts from
     std::string creature_path;  ///< the file it was loaded from
     std::string gait_path;      ///< the file the default gait was loaded from
 };
@@ -44,12 +44,12 @@ struct Species {
 struct DemoCreature {
     bool alive = false;
     int species = -1;
-    loco::GaitDesc gait;            ///< its own gait: the species' plus its overrides
-    std::optional<vec3> goal_ws;    ///< the goal it was sent to (none: standing or driven)
-    std::vector<vec3> path_ws;      ///< or the waypoints it was sent along
-    bool driving = false;           ///< keyboard-driven right now
-    std::string gait_file;          ///< the file its gait was last saved to / opened from
-    loco::GaitDesc gait_saved;      ///< the gait as in that file (for "modified")
+    loco::GaitDesc gait;          ///< its own gait: the species' plus its overrides
+    std::optional<vec3> goal_ws;  ///< the goal it was sent to (none: standing or driven)
+    std::vector<vec3> path_ws;    ///< or the waypoints it was sent along
+    bool driving = false;         ///< keyboard-driven right now
+    std::string gait_file;        ///< the file its gait was last saved to / opened from
+    loco::GaitDesc gait_saved;    ///< the gait as in that file (for "modified")
 };
 
 /// An obstacle as the demo knows it (for drawing and dragging).
@@ -181,7 +181,7 @@ private:
     float time_scale_ = 1.0f;
     double sim_time_s_ = 0.0;
     double wall_time_s_ = 0.0;
-    double sim_debt_s_ = 0.0;      // simulated time asked for but not run yet
+    double sim_debt_s_ = 0.0;  // simulated time asked for but not run yet
     std::deque<std::pair<double, double>> time_samples_;  // (wall, sim) of the last 2 s
     std::deque<double> frame_times_;                      // wall time of the last 1 s of frames
     int pause_toggles_ = 0;                               // for --dump-ui
@@ -215,6 +215,7 @@ private:
     enum class PromptKind { kNone, kSaveGait, kOpenGait, kSaveCreature };
     PromptKind prompt_ = PromptKind::kNone;
     bool prompt_open_request_ = false;
+    int prompt_serial_ = 0;  // a fresh path field each time the prompt opens
     std::string prompt_dir_, prompt_path_;
     std::string overwrite_path_;  // a shipped asset about to be written: asks first
     PromptKind overwrite_kind_ = PromptKind::kNone;

@@ -32,7 +32,7 @@ struct DemoOptions {
     std::string screenshot;       ///< PNG of the last frame (implies frames = 120 if unset)
     /// --spawn NAME[:COUNT], in order; every count resolved (1 when not given), in [1, 1e5].
     std::vector<apps::SpawnArg> spawns;
-    int select = -1;    ///< creature index to select at start
+    int select = -1;                  ///< creature index to select at start
     std::vector<std::string> panels;  ///< panels to open at start, each one of kPanelNames
     /// Where the panel layout is kept (Dear ImGui's ini file); empty: demo-layout.ini in
     /// the user's config folder ($XDG_CONFIG_HOME/tarsus, or ~/.config/tarsus).

@@ -188,8 +188,8 @@ void DemoApp::uiGait() {
             pending_edit_->before.emplace_back(id, before);
         }
         if (ImGui::IsItemDeactivatedAfterEdit() && pending_edit_) {
-            pending_edit_->what = std::string(label) + " of " + sp.creature.name + " #" +
-                                  std::to_string(id);
+            pending_edit_->what =
+                std::string(label) + " of " + sp.creature.name + " #" + std::to_string(id);
             pending_edit_->after = {{id, g}};
             undo_.push_back(std::move(*pending_edit_));
             redo_.clear();
@@ -200,7 +200,8 @@ void DemoApp::uiGait() {
     ImGui::PushItemWidth(-150.0f);
     {
         const bool over = !samePattern(g, base);
-        ImGui::PushStyleColor(ImGuiCol_Text, over ? kOverrideColor : ImGui::GetStyleColorVec4(ImGuiCol_Text));
+        ImGui::PushStyleColor(ImGuiCol_Text,
+                              over ? kOverrideColor : ImGui::GetStyleColorVec4(ImGuiCol_Text));
         ImGui::TextUnformatted("pattern");
         ImGui::PopStyleColor();
         if (over) {
@@ -274,9 +275,10 @@ void DemoApp::uiGait() {
     }
     if (ImGui::Button("apply to species")) applyToSpecies(id);
     if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("make this gait the %s default: every %s follows it where it has no "
-                          "override of its own",
-                          sp.creature.name.c_str(), sp.creature.name.c_str());
+        ImGui::SetTooltip(
+            "make this gait the %s default: every %s follows it where it has no "
+            "override of its own",
+            sp.creature.name.c_str(), sp.creature.name.c_str());
     noteItem("gait/apply to species");
     ImGui::SameLine();
     if (ImGui::Button("revert all")) revertToSpecies(id);
@@ -347,7 +349,9 @@ void DemoApp::uiGaitFiles(DemoCreature& dc) {
     if (dc.gait_file.empty())
         ImGui::TextDisabled("gait: the species' (%s)", fs::path(sp.gait_path).filename().c_str());
     else
-        ImGui::Text("gait file: %s", dc.gait_file.c_str());
+        ImGui::Text("gait file: %s", fs::path(dc.gait_file).filename().c_str());
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s", dc.gait_file.empty() ? sp.gait_path.c_str() : dc.gait_file.c_str());
     if (modified) {
         ImGui::SameLine();
         ImGui::TextColored(kModifiedColor, "modified");
@@ -358,12 +362,11 @@ void DemoApp::uiGaitFiles(DemoCreature& dc) {
     auto prompt = [&](PromptKind kind) {
         prompt_ = kind;
         prompt_dir_ = cwd;
-        prompt_path_ =
-            kind == PromptKind::kSaveGait
-                ? (fs::path(cwd) /
-                   (sp.creature.name + "-" + loco::gaitPatternName(dc.gait.pattern) + ".json"))
-                      .string()
-                : cwd + "/";
+        prompt_path_ = kind == PromptKind::kSaveGait
+                           ? (fs::path(cwd) / (sp.creature.name + "-" +
+                                               loco::gaitPatternName(dc.gait.pattern) + ".json"))
+                                 .string()
+                           : cwd + "/";
         prompt_open_request_ = true;
     };
     if (ImGui::Button("save")) {
@@ -377,8 +380,10 @@ void DemoApp::uiGaitFiles(DemoCreature& dc) {
         }
     }
     if (ImGui::IsItemHovered()) {
-        if (can_save) ImGui::SetTooltip("over %s", dc.gait_file.c_str());
-        else ImGui::SetTooltip("to a new file (save as)");
+        if (can_save)
+            ImGui::SetTooltip("over %s", dc.gait_file.c_str());
+        else
+            ImGui::SetTooltip("to a new file (save as)");
     }
     ImGui::SameLine();
     if (ImGui::Button("save as...")) prompt(PromptKind::kSaveGait);
@@ -398,6 +403,7 @@ void DemoApp::uiPathPrompt() {
     if (prompt_open_request_) {
         ImGui::OpenPopup("file");
         prompt_open_request_ = false;
+        ++prompt_serial_;
     }
     const ImGuiIO& io = ImGui::GetIO();
     ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f, io.DisplaySize.y * 0.5f),
@@ -413,7 +419,12 @@ void DemoApp::uiPathPrompt() {
     ImGui::TextUnformatted(title);
     if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
     ImGui::SetNextItemWidth(-1.0f);
+    // A new field each time the prompt opens: ImGui then selects its text when it takes the
+    // keyboard, and typing replaces the suggestion (the same field again would keep the
+    // cursor where the last edit left it).
+    ImGui::PushID(prompt_serial_);
     bool accept = ImGui::InputText("##path", &prompt_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    ImGui::PopID();
     noteItem("prompt/path");
     // The folder of what is typed, listed: folders, then .json files.
     {
@@ -421,7 +432,9 @@ void DemoApp::uiPathPrompt() {
         fs::path dir = fs::path(prompt_path_);
         if (!fs::is_directory(dir, ec)) dir = dir.parent_path();
         if (dir.empty() || !fs::is_directory(dir, ec)) dir = prompt_dir_;
+        ImGui::PushTextWrapPos(0.0f);
         ImGui::TextDisabled("in %s", dir.string().c_str());
+        ImGui::PopTextWrapPos();
         if (ImGui::BeginChild("entries", ImVec2(0, 180), true)) {
             std::vector<fs::directory_entry> entries;
             for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -453,15 +466,17 @@ void DemoApp::uiPathPrompt() {
         ImGui::TextColored(kModifiedColor, "inside the shipped assets (%s)", shipped_dir_.c_str());
     accept |= ImGui::Button(prompt_ == PromptKind::kOpenGait ? "open" : "save");
     ImGui::SameLine();
-    const bool cancel = ImGui::Button("cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape));
+    const bool cancel =
+        ImGui::Button("cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape));
     if (cancel) {
         prompt_ = PromptKind::kNone;
         ImGui::CloseCurrentPopup();
     } else if (accept) {
         // Relative to the working folder (the field starts there; typing may replace it).
         std::error_code aec;
-        const std::string path = prompt_path_.empty() ? prompt_path_
-                                 : fs::absolute(prompt_path_, aec).lexically_normal().string();
+        const std::string path = prompt_path_.empty()
+                                     ? prompt_path_
+                                     : fs::absolute(prompt_path_, aec).lexically_normal().string();
         DemoCreature* dc = creature(selected_);
         std::error_code ec;
         if (prompt_ == PromptKind::kOpenGait) {
@@ -486,7 +501,8 @@ void DemoApp::uiPathPrompt() {
             }
             log(gait_file_status_);
         } else if (fs::is_directory(path, ec) || path.empty() || path.back() == '/') {
-            gait_file_status_ = (path.empty() ? std::string("\"\"") : path) + ": a folder; name a file";
+            gait_file_status_ =
+                (path.empty() ? std::string("\"\"") : path) + ": a folder; name a file";
             log(gait_file_status_);
         } else if (isInside(path, shipped_dir_) && fs::exists(path, ec)) {
             overwrite_path_ = path;  // asks first (uiOverwritePrompt)
@@ -508,8 +524,10 @@ void DemoApp::uiOverwritePrompt() {
         DemoCreature* dc = creature(selected_);
         Status st;
         if (overwrite_kind_ == PromptKind::kSaveCreature) {
-            if (dc) st = scene::saveCreature(species_[size_t(dc->species)].creature, overwrite_path_);
-            else st = Error{"nothing selected"};
+            if (dc)
+                st = scene::saveCreature(species_[size_t(dc->species)].creature, overwrite_path_);
+            else
+                st = Error{"nothing selected"};
         } else if (dc) {
             st = scene::saveGait(dc->gait, overwrite_path_);
             if (st) {
@@ -528,9 +546,11 @@ void DemoApp::uiOverwritePrompt() {
         write();
         return;
     }
-    if (!ImGui::IsPopupOpen("overwrite a shipped asset?")) ImGui::OpenPopup("overwrite a shipped asset?");
-    if (ImGui::BeginPopupModal("overwrite a shipped asset?", nullptr,
-                               ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings)) {
+    if (!ImGui::IsPopupOpen("overwrite a shipped asset?"))
+        ImGui::OpenPopup("overwrite a shipped asset?");
+    if (ImGui::BeginPopupModal(
+            "overwrite a shipped asset?", nullptr,
+            ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings)) {
         ImGui::Text("%s", overwrite_path_.c_str());
         ImGui::Text("is shipped with tarsus (in %s).", shipped_dir_.c_str());
         ImGui::TextUnformatted("Overwrite it? Every scene that uses it changes.");

@@ -44,10 +44,14 @@ void DemoApp::handleKeys() {
         const bool ctrl = (e.mods & GLFW_MOD_CONTROL) != 0;
         // Undo / redo work unless a text field has the keyboard.
         if (ctrl && !io.WantTextInput) {
-            if (e.key == GLFW_KEY_Q) window_->requestClose();
-            else if (e.key == GLFW_KEY_Z && (e.mods & GLFW_MOD_SHIFT)) redo();
-            else if (e.key == GLFW_KEY_Z) undo();
-            else if (e.key == GLFW_KEY_Y) redo();
+            if (e.key == GLFW_KEY_Q)
+                window_->requestClose();
+            else if (e.key == GLFW_KEY_Z && (e.mods & GLFW_MOD_SHIFT))
+                redo();
+            else if (e.key == GLFW_KEY_Z)
+                undo();
+            else if (e.key == GLFW_KEY_Y)
+                redo();
             ++key_presses_;
             continue;
         }
@@ -62,8 +66,10 @@ void DemoApp::handleKeys() {
             case GLFW_KEY_F: frameSelected(); break;
             case GLFW_KEY_C: follow_ = !follow_; break;
             case GLFW_KEY_ESCAPE:
-                if (click_mode_ != ClickMode::kSelect) click_mode_ = ClickMode::kSelect;
-                else select(loco::kNoCreature);
+                if (click_mode_ != ClickMode::kSelect)
+                    click_mode_ = ClickMode::kSelect;
+                else
+                    select(loco::kNoCreature);
                 break;
             case GLFW_KEY_DELETE: removeCreature(selected_); break;
             case GLFW_KEY_1: click_mode_ = ClickMode::kSelect; break;
@@ -127,8 +133,8 @@ void DemoApp::addCrate(const vec3& at_ws) {
         log(obstacle_status_);
         return;
     }
-    const std::string name = std::string(crate_forbidden_ ? "forbidden" : "walkable") +
-                             " crate " + std::to_string(obstacles_.size());
+    const std::string name = std::string(crate_forbidden_ ? "forbidden" : "walkable") + " crate " +
+                             std::to_string(obstacles_.size());
     obstacles_.push_back({*id, d, name, true, d.pose_ws});
     world_->commit();
     obstacle_status_ = "added " + name;
@@ -169,8 +175,10 @@ void DemoApp::handleMouse() {
             case ClickMode::kSelect: {
                 const loco::CreatureId id = pickCreature(m.x, m.y);
                 // A miss selects nothing else and sets no goal (that is the goal mode's).
-                if (id != loco::kNoCreature) select(id);
-                else scene_status_ = "no creature there (goals: set goal mode, key 3)";
+                if (id != loco::kNoCreature)
+                    select(id);
+                else
+                    scene_status_ = "no creature there (goals: set goal mode, key 3)";
                 break;
             }
             case ClickMode::kSpawn:

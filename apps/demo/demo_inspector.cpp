@@ -56,11 +56,15 @@ void DemoApp::uiInspector() {
             ImGui::TableNextColumn();
             ImGui::Text("%.2f", double(leg.phase));
             ImGui::TableNextColumn();
-            if (leg.in_stance) ImGui::TextUnformatted("stance");
-            else ImGui::Text("swing %2.0f%%", double(leg.swing_progress * 100.0f));
+            if (leg.in_stance)
+                ImGui::TextUnformatted("stance");
+            else
+                ImGui::Text("swing %2.0f%%", double(leg.swing_progress * 100.0f));
             ImGui::TableNextColumn();
-            if (reach > 1.0f) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%3.0f%%", double(reach * 100));
-            else ImGui::Text("%3.0f%%", double(reach * 100.0f));
+            if (reach > 1.0f)
+                ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%3.0f%%", double(reach * 100));
+            else
+                ImGui::Text("%3.0f%%", double(reach * 100.0f));
             ImGui::TableNextColumn();
             ImGui::Text("%.1f mm", double(err_mm));
             ImGui::TableNextColumn();

@@ -174,6 +174,7 @@ void DemoApp::dumpUi() {
     j["panels_shown"] = shown;
     j["layout_file"] = layout_path_;
     j["mode"] = clickModeName(click_mode_);
+    j["text_input"] = io.WantTextInput;  // a text field has the keyboard
     j["paused"] = paused_;
     j["pause_toggles"] = pause_toggles_;
     j["key_presses"] = key_presses_;
@@ -198,15 +199,17 @@ void DemoApp::dumpUi() {
         const DemoCreature& dc = creatures_[id];
         vec2 px(0.0f);
         const bool front = render::projectToScreen(camera_, crowd_->position(id), fw, fh, &px);
-        creatures.push_back({{"id", id},
-                             {"species", species_[size_t(dc.species)].creature.name},
-                             {"pattern", loco::gaitPatternName(dc.gait.pattern)},
-                             {"screen", {px.x, px.y}},
-                             {"on_screen", front && px.x >= 0 && px.y >= 0 && px.x < fw && px.y < fh},
-                             {"goal", dc.goal_ws.has_value()}});
+        creatures.push_back(
+            {{"id", id},
+             {"species", species_[size_t(dc.species)].creature.name},
+             {"pattern", loco::gaitPatternName(dc.gait.pattern)},
+             {"screen", {px.x, px.y}},
+             {"on_screen", front && px.x >= 0 && px.y >= 0 && px.x < fw && px.y < fh},
+             {"goal", dc.goal_ws.has_value()}});
     }
     j["creatures"] = creatures;
     j["creature_count"] = crowd_->size();
+    j["obstacle_count"] = obstacles_.size();
     vec2 tp(0.0f);
     render::projectToScreen(camera_, camera_.target_ws, fw, fh, &tp);
     j["camera_target_screen"] = {tp.x, tp.y};
@@ -219,8 +222,10 @@ void DemoApp::dumpUi() {
     for (size_t k = log_.size() > 8 ? log_.size() - 8 : 0; k < log_.size(); ++k)
         tail.push_back(log_[k]);
     j["log_tail"] = tail;
-    j["status"] = {{"spawn", spawn_status_}, {"gait", gait_status_},
-                   {"gait_file", gait_file_status_}, {"obstacles", obstacle_status_},
+    j["status"] = {{"spawn", spawn_status_},
+                   {"gait", gait_status_},
+                   {"gait_file", gait_file_status_},
+                   {"obstacles", obstacle_status_},
                    {"scene", scene_status_}};
     j["overwrite_prompt"] = overwrite_path_;
     const std::string text = j.dump(1) + "\n";

@@ -35,8 +35,9 @@ void DemoApp::drawUi() {
     reanchor_ = layout_w_ > 0.0f && (W != layout_w_ || H != layout_h_);
     old_w_ = layout_w_;
     old_h_ = layout_h_;
-    if (reanchor_) log("window " + std::to_string(int(W)) + "x" + std::to_string(int(H)) +
-                       ": panels re-anchored");
+    if (reanchor_)
+        log("window " + std::to_string(int(W)) + "x" + std::to_string(int(H)) +
+            ": panels re-anchored");
     uiToolbar();
     uiStats();
     uiSpawn();
@@ -64,9 +65,10 @@ void DemoApp::uiToolbar() {
         if (on) ImGui::PopStyleColor();
         noteItem(std::string("toolbar/") + label[m]);
         if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("left click: %s (key %d)\nright-drag orbits, middle or shift-drag "
-                              "pans, the wheel zooms to the cursor",
-                              clickModeName(ClickMode(m)), m + 1);
+            ImGui::SetTooltip(
+                "left click: %s (key %d)\nright-drag orbits, middle or shift-drag "
+                "pans, the wheel zooms to the cursor",
+                clickModeName(ClickMode(m)), m + 1);
     }
     if (ImGui::Button(paused_ ? "play" : "pause")) {
         paused_ = !paused_;

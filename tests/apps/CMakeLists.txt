@@ -11,7 +11,7 @@ if(NOT TARGET tarsus_terrain_cli)
   add_subdirectory("${PROJECT_SOURCE_DIR}/apps" "${PROJECT_BINARY_DIR}/apps-cli")
 endif()
 tarsus_test(tarsus-apps-cli-tests
-  SOURCES cli_parse_test.cpp
+  SOURCES cli_parse_test.cpp demo_layout_test.cpp
   LIBS tarsus_terrain_cli tarsus_ik_bench_cli tarsus_bench_cli tarsus_demo_cli tarsus_sim_cli)
 target_include_directories(tarsus-apps-cli-tests PRIVATE "${PROJECT_SOURCE_DIR}/tests/fuzz")
 
@@ -28,16 +28,37 @@ if(TARGET tarsus-demo)
                    --color ff00ff --tolerance 30 --min-pixels 20)
   set_tests_properties(tarsus-demo:smoke-run PROPERTIES TIMEOUT 300 FIXTURES_SETUP demo_png
                                                    RESOURCE_LOCK xvfb)
+  set_tests_properties(tarsus-demo:smoke-png PROPERTIES FIXTURES_REQUIRED demo_png)
+  # The demo driven like a user (demo_user_test.py): xdotool clicks and keys, ImageMagick
+  # screenshots, Dear ImGui's window rectangles from --dump-ui. A 1920x1080 screen: the
+  # window starts at 1280x720 and is resized to 1920x1080.
+  find_program(XDOTOOL xdotool REQUIRED)
+  find_program(IMPORT import REQUIRED)
+  add_test(NAME tarsus-demo:user
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1920x1080x24" /usr/bin/python3
+                   ${CMAKE_CURRENT_SOURCE_DIR}/demo_user_test.py --demo $<TARGET_FILE:tarsus-demo>
+                   --png-check $<TARGET_FILE:tarsus-png-check>
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/demo-user --assets ${PROJECT_SOURCE_DIR}/assets)
+  set_tests_properties(tarsus-demo:user PROPERTIES TIMEOUT 600 RESOURCE_LOCK xvfb)
   if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
     # Mesa's unloaded driver leaks unattributable bytes: see tests/engine/render/CMakeLists.txt.
-    set_tests_properties(tarsus-demo:smoke-run PROPERTIES
+    set_tests_properties(tarsus-demo:smoke-run tarsus-demo:user tarsus-demo:terrain PROPERTIES
                          ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
-  set_tests_properties(tarsus-demo:smoke-png PROPERTIES FIXTURES_REQUIRED demo_png)
+  # --terrain MESH alone: a default crowd on the mesh, the scene's obstacles only with
+  # --keep-obstacles.
+  add_test(NAME tarsus-demo:terrain
+           COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${XVFB_RUN} -DDEMO=$<TARGET_FILE:tarsus-demo>
+                   -DTERRAIN=${PROJECT_SOURCE_DIR}/assets/terrains/stairs-8m.obj
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo-terrain
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_terrain_check.cmake)
+  set_tests_properties(tarsus-demo:terrain PROPERTIES TIMEOUT 300 RESOURCE_LOCK xvfb)
   # Bad files and arguments: exit 2 and one line on stderr naming the problem.
   foreach(case "bad-scene|--scene|no-such-scene.json|no-such-scene.json"
                "bad-spawn|--spawn|spider:lots|spider:lots.*COUNT"
-               "unknown-creature|--spawn|unicorn:2|unicorn")
+               "unknown-creature|--spawn|unicorn:2|unicorn"
+               "missing-terrain|--terrain|no-such-mesh.ply|^tarsus-demo: --terrain no-such-mesh.ply: "
+               "keep-obstacles-alone|--keep-obstacles|--reset-layout|--keep-obstacles applies to a --terrain")
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 name)
     list(GET parts 3 regex)

@@ -218,7 +218,8 @@ def main():
         demo.click(*creature_at(demo.read(), first)["screen"])
         demo.wait(lambda u: u["selected"] == first, f"#{first} selected again")
         demo.click_item("gait/save as")
-        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]), "the save prompt")
+        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
+                  "the save prompt, its path field focused")
         demo.hold("Return")
         saved = out / "spider-wave.json"
         demo.wait(lambda u: u["gait_panel"]["file"] == str(saved), "the gait saved")
@@ -230,7 +231,10 @@ def main():
         demo.click(*creature_at(demo.read(), second)["screen"])
         demo.wait(lambda u: u["selected"] == second, f"#{second} selected again")
         demo.click_item("gait/open")
-        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]), "the open prompt")
+        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
+                  "the open prompt, its path field focused")
+        time.sleep(0.5)
+        # The suggested path is selected: typing replaces it (relative to the working folder).
         run("xdotool", "type", "--delay", "60", saved.name)
         time.sleep(0.5)
         demo.hold("Return")
@@ -242,8 +246,9 @@ def main():
 
         # Saving over a shipped gait asks first; cancel keeps it.
         demo.click_item("gait/save as")
-        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]), "the save prompt")
-        demo.hold("ctrl+a", 0.6)
+        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
+                  "the save prompt, its path field focused")
+        time.sleep(0.5)
         run("xdotool", "type", "--delay", "40", str(tripod))
         time.sleep(0.5)
         demo.hold("Return")
