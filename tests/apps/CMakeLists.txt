@@ -40,11 +40,6 @@ if(TARGET tarsus-demo)
                    --png-check $<TARGET_FILE:tarsus-png-check>
                    --out ${CMAKE_CURRENT_BINARY_DIR}/demo-user --assets ${PROJECT_SOURCE_DIR}/assets)
   set_tests_properties(tarsus-demo:user PROPERTIES TIMEOUT 600 RESOURCE_LOCK xvfb)
-  if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
-    # Mesa's unloaded driver leaks unattributable bytes: see tests/engine/render/CMakeLists.txt.
-    set_tests_properties(tarsus-demo:smoke-run tarsus-demo:user tarsus-demo:terrain PROPERTIES
-                         ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
-  endif()
   # --terrain MESH alone: a default crowd on the mesh, the scene's obstacles only with
   # --keep-obstacles.
   add_test(NAME tarsus-demo:terrain
@@ -53,6 +48,11 @@ if(TARGET tarsus-demo)
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo-terrain
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_terrain_check.cmake)
   set_tests_properties(tarsus-demo:terrain PROPERTIES TIMEOUT 300 RESOURCE_LOCK xvfb)
+  if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+    # Mesa's unloaded driver leaks unattributable bytes: see tests/engine/render/CMakeLists.txt.
+    set_tests_properties(tarsus-demo:smoke-run tarsus-demo:user tarsus-demo:terrain PROPERTIES
+                         ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
   # Bad files and arguments: exit 2 and one line on stderr naming the problem.
   foreach(case "bad-scene|--scene|no-such-scene.json|no-such-scene.json"
                "bad-spawn|--spawn|spider:lots|spider:lots.*COUNT"

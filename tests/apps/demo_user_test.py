@@ -214,6 +214,18 @@ def main():
                           f"{creature_at(u, first)['pattern']}: expected tripod and wave")
         print(f"#{first} walks wave, #{second}'s panel shows its own tripod")
 
+        # A goal for #second (goal mode), drawn and kept; the mode goes back to select.
+        demo.click_item("toolbar/goal")
+        demo.wait(lambda u: u["mode"] == "set goal", "goal mode")
+        demo.click(cx, cy + 90)
+        demo.wait(lambda u: creature_at(u, second)["goal"], f"a goal for #{second}")
+        run("xdotool", "key", "1")
+        demo.wait(lambda u: u["mode"] == "select", "select mode again (key 1)")
+        # Hover: the creature under the cursor.
+        demo.move(*creature_at(demo.read(), first)["screen"])
+        demo.wait(lambda u: u["hovered"] == first, f"#{first} hovered")
+        print(f"#{second} has a goal; #{first} is highlighted under the cursor")
+
         # Save #first's gait as a file: the prompt starts in the working folder.
         demo.click(*creature_at(demo.read(), first)["screen"])
         demo.wait(lambda u: u["selected"] == first, f"#{first} selected again")
@@ -271,6 +283,21 @@ def main():
         if u["pause_toggles"] != t0 + 7:
             raise Failure(f"a held space toggled pause {u['pause_toggles'] - t0 - 6} times")
         print("six quick taps: six toggles; a held key: one")
+
+        # Orbit the camera down as far as it goes: it stays above the ground.
+        demo.move(cx, cy)
+        run("xdotool", "mousedown", "3")
+        for step in range(1, 9):
+            run("xdotool", "mousemove", "--window", demo.wid, str(int(cx)), str(int(cy - 40 * step)))
+            time.sleep(0.25)
+        run("xdotool", "mouseup", "3")
+        time.sleep(1.0)
+        u = demo.read()
+        if u["camera_ground_y"] is not None and u["camera_eye"][1] <= u["camera_ground_y"]:
+            raise Failure(f"the camera went below the ground: eye y {u['camera_eye'][1]:.2f}, "
+                          f"ground {u['camera_ground_y']:.2f}")
+        print(f"orbited down: the eye stays {u['camera_eye'][1] - (u['camera_ground_y'] or 0):.2f} m "
+              "above the ground")
 
         # Resize: the layout follows.
         run("xdotool", "windowsize", demo.wid, "1920", "1080")

@@ -47,6 +47,12 @@ set(cases
   "bench-unknown-species|unicorn|tarsus-bench|--species|unicorn|--creatures|1|--threads|1|--lod|off"
   "demo-width-tiny|--width|tarsus-demo|--width|10"
   "demo-bad-spawn|--spawn|tarsus-demo|--spawn|:3"
+  "sim-spawn-zero|--spawn ant:0|tarsus-sim|--spawn|ant:0"
+  "sim-spawn-unknown|--spawn unicorn:2: unknown creature|tarsus-sim|--spawn|unicorn:2"
+  "sim-missing-terrain|--terrain no-such-mesh.ply: |tarsus-sim|--terrain|no-such-mesh.ply"
+  "sim-keep-obstacles-alone|--keep-obstacles|tarsus-sim|--keep-obstacles"
+  "bench-spawn-some-counts|COUNT on every|tarsus-bench|--spawn|spider:10|--spawn|ant"
+  "demo-missing-terrain|--terrain no-such-mesh.ply: |tarsus-demo|--terrain|no-such-mesh.ply"
   "ik-bench-unknown-flag|--bogus|tarsus-ik-bench|--bogus")
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" parts "${case}")
