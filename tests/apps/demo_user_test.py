@@ -97,6 +97,18 @@ class Demo:
     def click_item(self, name):
         self.click(*self.item(name))
 
+    def select(self, cid):
+        """Clicks creature `cid` where it is now (select mode)."""
+        self.click(*creature_at(self.read(), cid)["screen"])
+        self.wait(lambda u: u["selected"] == cid, f"#{cid} selected")
+
+    def prompt(self, item, what):
+        """Clicks `item`, waits for the path prompt with its field taking the keyboard."""
+        self.click_item(item)
+        self.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
+                  f"the {what} prompt, its path field focused")
+        time.sleep(0.5)
+
     def hold(self, key, seconds=0.6):
         # ImGui 1.86 polls key state once a frame: a key held over several frames.
         run("xdotool", "keydown", key)
@@ -200,15 +212,14 @@ def main():
         # Select the first (select mode), switch it to wave.
         demo.click_item("toolbar/select")
         demo.wait(lambda u: u["mode"] == "select", "select mode")
-        demo.click(*creature_at(demo.read(), first)["screen"])
-        demo.wait(lambda u: u["selected"] == first, f"#{first} selected")
+        demo.select(first)
         demo.click_item("gait/pattern/wave")
         u = demo.wait(lambda u: u["gait_panel"]["pattern"] == "wave", f"#{first} in wave")
         if u["gait_panel"]["species_pattern"] != "tripod":
             raise Failure("switching one creature changed its species default")
         # The other spider's panel shows its own gait.
-        demo.click(*creature_at(demo.read(), second)["screen"])
-        u = demo.wait(lambda u: u["selected"] == second, f"#{second} selected")
+        demo.select(second)
+        u = demo.read()
         if u["gait_panel"]["pattern"] != "tripod" or creature_at(u, first)["pattern"] != "wave":
             raise Failure(f"#{second}'s panel shows {u['gait_panel']['pattern']}, #{first} walks "
                           f"{creature_at(u, first)['pattern']}: expected tripod and wave")
@@ -227,11 +238,8 @@ def main():
         print(f"#{second} has a goal; #{first} is highlighted under the cursor")
 
         # Save #first's gait as a file: the prompt starts in the working folder.
-        demo.click(*creature_at(demo.read(), first)["screen"])
-        demo.wait(lambda u: u["selected"] == first, f"#{first} selected again")
-        demo.click_item("gait/save as")
-        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
-                  "the save prompt, its path field focused")
+        demo.select(first)
+        demo.prompt("gait/save as", "save")
         demo.hold("Return")
         saved = out / "spider-wave.json"
         demo.wait(lambda u: u["gait_panel"]["file"] == str(saved), "the gait saved")
@@ -240,12 +248,8 @@ def main():
         print(f"saved {saved.name} in the working folder")
 
         # Open it for #second, then undo.
-        demo.click(*creature_at(demo.read(), second)["screen"])
-        demo.wait(lambda u: u["selected"] == second, f"#{second} selected again")
-        demo.click_item("gait/open")
-        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
-                  "the open prompt, its path field focused")
-        time.sleep(0.5)
+        demo.select(second)
+        demo.prompt("gait/open", "open")
         # The suggested path is selected: typing replaces it (relative to the working folder).
         run("xdotool", "type", "--delay", "60", saved.name)
         time.sleep(0.5)
@@ -257,10 +261,7 @@ def main():
         print(f"opened {saved.name} for #{second}, and undone")
 
         # Saving over a shipped gait asks first; cancel keeps it.
-        demo.click_item("gait/save as")
-        demo.wait(lambda u: any(p["name"] == "file" for p in u["popups"]) and u["text_input"],
-                  "the save prompt, its path field focused")
-        time.sleep(0.5)
+        demo.prompt("gait/save as", "save")
         run("xdotool", "type", "--delay", "40", str(tripod))
         time.sleep(0.5)
         demo.hold("Return")
@@ -318,7 +319,9 @@ def main():
                 str(int(log["y"] + 8 - 24 * step)))
             time.sleep(0.3)
         run("xdotool", "mouseup", "1")
-        moved = demo.wait(lambda u: window(u, "log")["y"] < log["y"] - 60, "the log panel moved")
+        demo.wait(lambda u: window(u, "log")["y"] < log["y"] - 60, "the log panel moved")
+        time.sleep(1.5)  # the last motion events reach ImGui a frame or two later
+        moved = demo.read()
         moved_log = window(moved, "log")
         check_layout(moved, 1920, 1080, "after moving the log panel")
         demo.quit()
