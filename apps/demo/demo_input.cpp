@@ -201,7 +201,7 @@ void DemoApp::handleMouse() {
                         setGoal(selected_, hit->point_ws);
                         scene_status_ = "goal set for #" + std::to_string(selected_);
                     } else {
-                        scene_status_ = "select a creature first (or ctrl+click: every creature)";
+                        scene_status_ = "select a creature first (ctrl: all)";
                     }
                     log(scene_status_);
                 }
@@ -300,6 +300,7 @@ void DemoApp::keepCameraAboveGround() {
 void DemoApp::frameSelected() {
     if (!creature(selected_)) {
         scene_status_ = "nothing selected to frame";
+        log(scene_status_);
         return;
     }
     camera_.target_ws = crowd_->position(selected_);

@@ -39,7 +39,7 @@ std::array<PanelRect, kPanelCount> defaultLayout(float width_px, float height_px
     const float h = std::max(height_px, kLayoutMinHeight);
     const float left_w = std::min(300.0f + 0.05f * (w - kLayoutMinWidth), 380.0f);
     const float right_w = std::min(400.0f + 0.08f * (w - kLayoutMinWidth), 520.0f);
-    const float toolbar_h = 76.0f;  // two rows of buttons
+    const float toolbar_h = 96.0f;  // two rows of buttons and the scene clicks' status
     std::array<PanelRect, kPanelCount> r{};
     auto at = [&](Panel p) -> PanelRect& { return r[size_t(p)]; };
 

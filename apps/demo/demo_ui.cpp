@@ -13,11 +13,11 @@
 namespace tarsus::demo {
 namespace {
 
-// A status line under its control: errors in red.
+// A status line under its control: errors (which name a file or field, "X: problem")
+// in red.
 void statusLine(const std::string& s) {
     if (s.empty()) return;
-    const bool error = s.find(": ") != std::string::npos && s.rfind("spawned", 0) != 0 &&
-                       s.rfind("goal set", 0) != 0 && s.rfind("added", 0) != 0;
+    const bool error = s.find(": ") != std::string::npos;
     if (error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
     ImGui::PushTextWrapPos(0.0f);
     ImGui::TextUnformatted(s.c_str());
@@ -88,6 +88,11 @@ void DemoApp::uiToolbar() {
         log("layout reset");
     }
     noteItem("toolbar/reset layout");
+    // What the last click in the scene did (a miss, a goal...), under the modes.
+    if (scene_status_.empty())
+        ImGui::TextDisabled("%s: left click", clickModeName(click_mode_));
+    else
+        ImGui::TextUnformatted(scene_status_.c_str());
     endPanel();
 }
 
@@ -166,7 +171,6 @@ void DemoApp::uiStats() {
             ImGui::Checkbox(panelTitle(Panel(p)), &show_[p]);
         }
     }
-    statusLine(scene_status_);
     endPanel();
 }
 
