@@ -16,11 +16,17 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     CLI::Option* scale = app.add_option("--scale", o.scale, "scale of the --terrain mesh")
                              ->check(CLI::PositiveNumber)
                              ->check(apps::notEmpty());
-    app.add_option("--creature", o.creatures,
-                   "creature name (assets/creatures/NAME.json) or file; repeatable");
+    app.add_flag("--keep-obstacles", o.keep_obstacles,
+                 "with --terrain: keep the scene's obstacles (placed for its own terrain)");
+    std::vector<std::string> spawns, creatures;
+    app.add_option("--spawn", spawns,
+                   std::string(apps::kSpawnHelp) +
+                       "; replaces the scene's groups; COUNT defaults to --count, or 3");
+    // The older spelling of --spawn NAME, kept working for scripts (not in the help).
+    app.add_option("--creature", creatures)->group("");
     app.add_option("--count", o.count,
-                   "creatures per --creature (default 3); without "
-                   "--creature, the size of every scene group")
+                   "creatures of every --spawn without a COUNT (default 3); without --spawn, "
+                   "the size of every scene group")
         ->check(CLI::Range(1, 1000000))
         ->check(apps::notEmpty());
     app.add_option("--gait", o.gait,
@@ -65,7 +71,7 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     CLI::Option* rig =
         app.add_option("--rig", o.rig,
                        "a rigged glTF model (.glb, .gltf) walked as one more group of --count "
-                       "creatures (replaces the scene's groups unless --creature is given)");
+                       "creatures (replaces the scene's groups unless --spawn is given)");
     CLI::Option* rig_map = app.add_option(
         "--rig-map", o.rig_map,
         "with --rig: the JSON map naming its body and leg bones (default: the auto-map)");
@@ -105,10 +111,16 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
         apps::requireNoControl("--gltf", opt.gltf);
         apps::requireNoControl("--rig", opt.rig);
         apps::requireNoControl("--rig-map", opt.rig_map);
-        for (const std::string& c : opt.creatures) {
+        if (opt.keep_obstacles && opt.terrain.empty())
+            throw CLI::ValidationError(
+                "--keep-obstacles applies to a --terrain mesh; give --terrain too");
+        for (const std::string& c : creatures) {
             apps::requireNoControl("--creature", c);
             if (c.empty()) throw apps::refuse("--creature", "must not be empty");
+            opt.spawns.push_back({c, 0, c});
         }
+        for (const std::string& s : spawns)
+            opt.spawns.push_back(apps::parseSpawnArg(s, kMaxSpawnCount));
     });
 }
 

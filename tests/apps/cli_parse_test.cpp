@@ -92,6 +92,10 @@ std::vector<Program> programs() {
                    {"fabrik", "fabrik-unconstrained", "two-bone"},
                    {"ccd", "", "FABRIK"}},
                   {"--species", Kind::kValue, {"spider", "mixed", "ant"}, {"", "a\nb"}},
+                  {"--spawn",
+                   Kind::kValue,
+                   {"spider", "ant", "my/c.json"},
+                   {":3", "a:0", "a:lots", "a:1.5", "a:", "", "a:-2", "a\n"}},
                   {"--seconds",
                    Kind::kValue,
                    {"0.05", "2", "600"},
@@ -112,6 +116,10 @@ std::vector<Program> programs() {
          {},
          {{"--scene", Kind::kValue, {"assets/scenes/stairs.json"}, {"a\nb.json"}},
           {"--terrain", Kind::kValue, {"my-mesh.ply"}, {"m\r.ply"}},
+          {"--keep-obstacles", Kind::kSwitch, {}, {}},
+          {"--layout", Kind::kValue, {"layout.ini"}, {"l\n.ini"}},
+          {"--reset-layout", Kind::kSwitch, {}, {}},
+          {"--dump-ui", Kind::kValue, {"ui.json"}, {"u\t.json"}},
           {"--up", Kind::kValue, {"y", "z"}, {"x", ""}},
           {"--scale",
            Kind::kValue,
@@ -128,7 +136,10 @@ std::vector<Program> programs() {
            {"spider:10", "centipede:2", "ant", "a:b:3", "x:100000"},
            {":3", "a:0", "a:100001", "a:lots", "a:1.5", "a:", "", "a:-2", "a\n:2"}},
           {"--select", Kind::kValue, {"0", "5"}, {"-2", "abc", ""}},
-          {"--panel", Kind::kValue, {"gait", "spawn", "obstacles"}, {"foo", "", "Gait"}},
+          {"--panel",
+           Kind::kValue,
+           {"gait", "spawn", "obstacles", "inspector", "log"},
+           {"foo", "", "Gait"}},
           {"--width", Kind::kValue, {"64", "960", "8192"}, {"10", "63", "8193", "abc", "", "nan"}},
           {"--height", Kind::kValue, {"64", "540", "8192"}, {"0", "8193", "abc", ""}},
           {"--threads", Kind::kValue, {"0", "2", "256"}, {"-1", "257", "abc", ""}},
@@ -137,7 +148,10 @@ std::vector<Program> programs() {
     p.push_back({4,
                  {},
                  {{"--scene", Kind::kValue, {"assets/scenes/playground.json"}, {"a\nb.json"}},
-                  {"--creature", Kind::kValue, {"spider", "ant", "my/c.json"}, {"", "a\tb"}},
+                  {"--spawn",
+                   Kind::kValue,
+                   {"spider", "ant:20", "my/c.json:2", "a:b:1000000"},
+                   {"", "a\tb", ":2", "ant:0", "ant:1000001", "ant:x", "ant:"}},
                   {"--count",
                    Kind::kValue,
                    {"1", "20", "1000000"},
@@ -186,7 +200,8 @@ std::vector<Program> programs() {
                    Kind::kValue,
                    {"0.01", "1", "100"},
                    join(kNonFinite, {"0", "-1", "abc", "", "1e-50"})},
-                  {"--creature", Kind::kValue, {"ant"}, {""}}},
+                  {"--spawn", Kind::kValue, {"ant", "ant:5"}, {"", "ant:0"}},
+                  {"--keep-obstacles", Kind::kSwitch, {}, {}}},
                  {"extra"}});
     return p;
 }
@@ -471,7 +486,8 @@ TEST_CASE("good values are accepted and kept exactly", "[apps][cli]") {
         CHECK(o.options.width == width);
         CHECK(o.options.threads == threads);
         REQUIRE(o.options.spawns.size() == 1);
-        CHECK(o.options.spawns[0] == std::pair<std::string, int>("beetle", count));
+        CHECK(o.options.spawns[0].name == "beetle");
+        CHECK(o.options.spawns[0].count == count);
         CHECK(o.options.frames == 120);  // a screenshot implies a headless run
     }
 }
