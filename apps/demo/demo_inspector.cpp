@@ -1,10 +1,12 @@
 // The per-leg inspector of the selected creature: from its pose (Crowd::pose, one
 // LegPoseView per leg) and its description: phase, stance or swing and swing progress,
 // reach used (hip to IK target over the leg's length), IK error (foot to target after
-// the solve), the target itself and the joint count.
+// the solve), why its last footstep plan refused candidates, and the target itself.
 #include <imgui.h>
 
 #include <algorithm>
+#include <string>
+#include <utility>
 
 #include "demo_app.h"
 
@@ -33,13 +35,14 @@ void DemoApp::uiInspector() {
     }
     const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV |
                                   ImGuiTableFlags_ScrollY | ImGuiTableFlags_SizingFixedFit;
-    if (ImGui::BeginTable("legs", 6, flags, ImVec2(0, ImGui::GetContentRegionAvail().y - 22))) {
+    if (ImGui::BeginTable("legs", 7, flags, ImVec2(0, ImGui::GetContentRegionAvail().y - 22))) {
         ImGui::TableSetupScrollFreeze(0, 1);
         ImGui::TableSetupColumn("leg");
         ImGui::TableSetupColumn("phase");
         ImGui::TableSetupColumn("state");
         ImGui::TableSetupColumn("reach");
         ImGui::TableSetupColumn("IK err");
+        ImGui::TableSetupColumn("last plan refused");
         ImGui::TableSetupColumn("target (m)", ImGuiTableColumnFlags_WidthStretch);
         ImGui::TableHeadersRow();
         for (size_t i = 0; i < pv.leg_count && i < c.legs.size(); ++i) {
@@ -67,6 +70,19 @@ void DemoApp::uiInspector() {
                 ImGui::Text("%3.0f%%", double(reach * 100.0f));
             ImGui::TableNextColumn();
             ImGui::Text("%.1f mm", double(err_mm));
+            ImGui::TableNextColumn();
+            const loco::RejectCounts& r = leg.last_plan_rejected;
+            const std::pair<const char*, int> reasons[] = {
+                {"gap", r.gap},        {"forbidden", r.forbidden}, {"steep", r.steep},
+                {"reach", r.reach},    {"feet", r.foot_circle},    {"side", r.side},
+                {"arc", r.trajectory}, {"shin", r.shin},           {"knee", r.knee},
+                {"hazard", r.hazard}};
+            std::string refused;
+            for (const auto& [name, n] : reasons)
+                if (n > 0)
+                    refused +=
+                        (refused.empty() ? "" : " ") + std::string(name) + " " + std::to_string(n);
+            ImGui::TextUnformatted(refused.empty() ? "-" : refused.c_str());
             ImGui::TableNextColumn();
             ImGui::Text("%.2f %.2f %.2f", double(leg.target_ws.x), double(leg.target_ws.y),
                         double(leg.target_ws.z));

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <limits>
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 
 #include "tarsus/scene/assets.h"
 #include "tarsus/scene/scene.h"

@@ -242,18 +242,18 @@ int main(int argc, char** argv) {
             for (scene::SpawnGroup& g : groups)
                 g.label = "--terrain " + opt.terrain + " (default crowd, " + g.creature + ")";
         }
-        auto laid = scene::layoutOnTerrain(*desc, groups, assets_dir, built->terrain_bounds, fit,
-                                           anchor.y);
+        auto laid =
+            scene::layoutOnTerrain(*desc, groups, assets_dir, built->terrain_bounds, fit, anchor.y);
         if (!laid.ok()) return fail(laid.error());
         groups = std::move(laid).value();
         const world::Bounds& b = built->terrain_bounds;
         const vec3 extent = b.max_ws - b.min_ws;
         const vec3 walk = extent.x >= extent.z ? vec3(extent.x / 3.0f, 0.0f, 0.0f)
                                                : vec3(0.0f, 0.0f, extent.z / 3.0f);
-        anchor = vec3(0.5f * (b.min_ws.x + b.max_ws.x),
-                      std::clamp(anchor.y, b.min_ws.y, b.max_ws.y),
-                      0.5f * (b.min_ws.z + b.max_ws.z)) -
-                 0.5f * walk;
+        anchor =
+            vec3(0.5f * (b.min_ws.x + b.max_ws.x), std::clamp(anchor.y, b.min_ws.y, b.max_ws.y),
+                 0.5f * (b.min_ws.z + b.max_ws.z)) -
+            0.5f * walk;
         goal = anchor + walk;
         path.clear();
     }
@@ -285,7 +285,8 @@ int main(int argc, char** argv) {
     std::vector<loco::CreatureId> rig_ids;
     if (rig) {
         const int n = opt.count > 0 ? opt.count : 3;
-        const vec3 ahead = goal ? *goal - anchor : (path.empty() ? vec3(0, 0, 1) : path[0] - anchor);
+        const vec3 ahead =
+            goal ? *goal - anchor : (path.empty() ? vec3(0, 0, 1) : path[0] - anchor);
         const vec3 across = safeNormalize(glm::cross(vec3(0, 1, 0), ahead), vec3(1, 0, 0));
         float side = 0.0f;
         for (const scene::SceneSpawn& sp : desc->spawns) {
@@ -293,8 +294,7 @@ int main(int argc, char** argv) {
             const float half = c.ok() ? 0.5f * scene::groupWidth(*c, sp.count) : 0.0f;
             side = std::max(side, std::abs(glm::dot(sp.position_ws - anchor, across)) + half);
         }
-        if (!desc->spawns.empty())
-            side += 0.5f * scene::groupWidth(rig->creature(), n) + 0.5f;
+        if (!desc->spawns.empty()) side += 0.5f * scene::groupWidth(rig->creature(), n) + 0.5f;
         const vec3 shift = across * side;
         std::vector<vec3> rig_path;
         for (const vec3& p : path) rig_path.push_back(p + shift);

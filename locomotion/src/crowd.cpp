@@ -110,6 +110,7 @@ LegPoseView PoseView::leg(size_t i) const {
     const float blend = smoothstep01(c->gait_blend);
     v.phase = wrap01(c->phase + blendPhase(L.offset_from[i], L.offset_to[i], blend));
     v.swing_progress = v.in_stance ? 0.0f : std::clamp(L.swing_progress[i], 0.0f, 1.0f);
+    v.last_plan_rejected = L.rejected[i];
     return v;
 }
 

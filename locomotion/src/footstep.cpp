@@ -91,6 +91,7 @@ FootstepPlan planLeg(Creature& c, const LegArrays& L, size_t i, const vec3& star
         p = planFootstep(g, r, ctx.draw);
         p.rays += first;
     }
+    L.rejected[i] = p.rejected;
     ctx.countRays(p.rays);
     if (ctx.metrics) {
         ++ctx.metrics->plans;

@@ -182,8 +182,9 @@ struct LegArrays {
     /// GroundQuery::staticVersion() when the swing was planned: while it holds, nothing
     /// static under the swing has changed.
     uint32_t* plan_version = nullptr;
-    uint8_t* probe_age = nullptr;  ///< frames since the leg's joints were last probed
-    ik::LegState* bend = nullptr;  ///< the leg solver's bend plane (its warm start)
+    uint8_t* probe_age = nullptr;      ///< frames since the leg's joints were last probed
+    ik::LegState* bend = nullptr;      ///< the leg solver's bend plane (its warm start)
+    RejectCounts* rejected = nullptr;  ///< the last plan's refused candidates, by reason
     /// Per joint (joint rows; interior joints only): where it was at the leg's last probe,
     /// and how far above its floor it stood then (kLegGroundKnown). unit: meter
     vec3* probe_ws = nullptr;
@@ -247,6 +248,7 @@ struct CrowdTables {
     std::vector<uint32_t> plan_version;
     std::vector<uint8_t> probe_age;
     std::vector<ik::LegState> bend;
+    std::vector<RejectCounts> rejected;
     std::vector<vec3> planted_ws, planted_ls, target_ls, ik_target_ws, prev_target_ws, clear_hip_ws,
         pin_hip_ws;
     std::vector<SwingCurve> curve;

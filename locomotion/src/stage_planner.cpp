@@ -21,14 +21,18 @@ void plansOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         uint32_t& f = L.flags[i];
         if (!(f & kLegLiftRequest)) continue;
         f &= ~kLegLiftRequest;
-        if (budget-- <= 0) {
+        const LegModel& l = m.legs[i];
+        const float extension = glm::length(L.planted_ws[i] - hipOf(l, L)) / l.reach_m;
+        // (A leg near the end of its reach, out of it, blocked or pinned never waits: a
+        // planted foot the body pulls away slides.)
+        const bool pressing = extension > 0.9f || (f & (kLegUrgentLift | kLegBlocked | kLegPinned));
+        if (!pressing && budget <= 0) {
             if (ctx.metrics) ++ctx.metrics->plans_deferred;
             continue;
         }
-        const LegModel& l = m.legs[i];
+        --budget;
         // A foot planted out of reach (carried off, or left behind by a ride) lifts from
         // where the leg really holds it, not from the point it could not reach.
-        const float extension = glm::length(L.planted_ws[i] - hipOf(l, L)) / l.reach_m;
         const vec3 start =
             extension > 1.0f ? L.joints_ws[l.joint_begin + l.bone_count] : L.planted_ws[i];
         Rng rng = legRng(c, i);

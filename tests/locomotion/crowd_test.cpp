@@ -669,3 +669,31 @@ TEST_CASE("Crowd shares one model between equal creatures", "[locomotion][crowd]
     // several kilobytes.)
     CHECK(two - one <= three - two + 1024);
 }
+
+TEST_CASE("Crowd pose: each leg's last plan's refusals", "[locomotion][crowd][planner]") {
+    for (int seed = 0; seed < 3; ++seed) {
+        // Forbidden slabs all around: some plan refuses candidates on them, and the pose
+        // says so for the leg that planned.
+        Rng rng(uint64_t(71 + seed));
+        world::AnalyticGround ground = world::AnalyticGround::plane();
+        for (int k = 0; k < 30; ++k) {
+            const vec3 c(rng.uniform(-0.4f, 0.4f), 0.0f, rng.uniform(0.0f, 2.0f));
+            ground.addBox(c - vec3(0.04f, 0, 0.04f), c + vec3(0.04f, 0.005f, 0.04f),
+                          world::SurfaceTag::kForbidden);
+        }
+        Crowd crowd(ground, CrowdSettings{});
+        auto id = crowd.spawn(test::spider(), test::gait(GaitPattern::kTripod), at(vec3(0)));
+        REQUIRE(id.ok());
+        for (size_t i = 0; i < crowd.pose(*id).leg_count; ++i)
+            CHECK(crowd.pose(*id).leg(i).last_plan_rejected.forbidden == 0);
+        crowd.setGoal(*id, vec3(0, 0, 2));
+        int forbidden = 0;
+        for (int f = 0; f < 600; ++f) {
+            crowd.step(kDt);
+            const PoseView p = crowd.pose(*id);
+            for (size_t i = 0; i < p.leg_count; ++i)
+                forbidden = std::max(forbidden, int(p.leg(i).last_plan_rejected.forbidden));
+        }
+        CHECK(forbidden > 0);
+    }
+}

@@ -27,6 +27,7 @@
 #include "tarsus/locomotion/lod.h"
 #include "tarsus/locomotion/metrics.h"
 #include "tarsus/locomotion/morphology.h"
+#include "tarsus/locomotion/planner.h"
 #include "tarsus/world/ground_query.h"
 
 namespace tarsus::loco {
@@ -104,6 +105,9 @@ struct LegPoseView {
     bool in_stance = true;  ///< foot planted (stance) or swinging
     float phase = 0.0f;     ///< leg phase in [0, 1): stance in [0, duty), swing after
     float swing_progress = 0.0f;  ///< in [0, 1] while swinging, 0 in stance
+    /// Why the candidates of this leg's last footstep plan were refused, by reason (all
+    /// zero before its first plan).
+    RejectCounts last_plan_rejected;
     /// Local rotation of bone `bone` relative to its parent (conj(parent) * frame).
     quat localRotation(size_t bone) const;
 };
