@@ -8,6 +8,6 @@ if(TARSUS_BUILD_APPS)
   find_package(TBB REQUIRED)
   tarsus_app(tarsus-demo SOURCES main.cpp demo_app.cpp demo_scene.cpp demo_input.cpp demo_draw.cpp
                                  demo_ui.cpp demo_gait_panel.cpp demo_inspector.cpp demo_panels.cpp)
-  target_link_libraries(tarsus-demo PRIVATE tarsus_demo_cli tarsus::render tarsus::scene
+  target_link_libraries(tarsus-demo PRIVATE tarsus_demo_cli tarsus::render tarsus::scene tarsus::gltf
                         tarsus::world tarsus::locomotion TBB::tbb)
 endif()

@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 
@@ -27,6 +28,14 @@ constexpr size_t kLogLines = 200;
 
 DemoApp::~DemoApp() {
     saveLayoutIfNeeded(true);
+    // A recording still running is written, not lost.
+    if (recorder_.recording()) {
+        auto st = recorder_.stop();
+        if (st.ok())
+            logInfo("tarsus-demo: saved " + st->path);
+        else
+            logWarning("tarsus-demo: record: " + st.error());
+    }
     // GL objects go before the context.
     renderer_.reset();
     window_.reset();
@@ -217,8 +226,27 @@ void DemoApp::simulate(float dt_s) {
     // (which then runs serially).
     crowd_->setDebugDraw(draw_candidates_ ? &debug_ : nullptr);
     crowd_->step(dt_s);
+    if (recorder_.recording()) recorder_.recordFrame(*crowd_, sim_time_s_, world_.get());
     recordGaitHistory();
     sim_ms_ = sw.elapsedMs();
+}
+
+void DemoApp::toggleRecording() {
+    if (!recorder_.recording()) {
+        // A new file in the working folder, named by the time it started.
+        char name[64];
+        const std::time_t now = std::time(nullptr);
+        std::strftime(name, sizeof name, "walk-%Y%m%d-%H%M%S.glb", std::localtime(&now));
+        recorder_.start(name);
+        log(std::string("recording to ") + name);
+        return;
+    }
+    auto st = recorder_.stop();
+    if (st.ok())
+        log("saved " + st->path + " (" + std::to_string(st->frames) + " frames, " +
+            std::to_string(st->creatures) + " creatures)");
+    else
+        log("record: " + st.error());
 }
 
 void DemoApp::recordGaitHistory() {

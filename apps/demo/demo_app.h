@@ -21,6 +21,7 @@
 
 #include "demo_cli.h"
 #include "demo_layout.h"
+#include "tarsus/gltf/recorder.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/render/camera.h"
 #include "tarsus/render/debug_draw_gl.h"
@@ -157,6 +158,11 @@ private:
     world::TriangleMesh terrain_mesh_;
     world::Bounds terrain_bounds_;
     std::unique_ptr<loco::Crowd> crowd_;
+    // The toolbar's record toggle: every creature's walk as glTF 2.0, written on stop (and
+    // at exit) into the working folder, at 30 Hz (memory grows by about 16 bytes per moving
+    // bone per recorded frame).
+    gltf::Recorder recorder_{gltf::ExportSettings{30.0f, 0.0f, 0}};
+    void toggleRecording();
     std::vector<Species> species_;
     std::vector<DemoCreature> creatures_;  // by creature id
     std::vector<DemoObstacle> obstacles_;

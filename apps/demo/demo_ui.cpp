@@ -82,6 +82,22 @@ void DemoApp::uiToolbar() {
     if (ImGui::Button("frame")) frameSelected();
     noteItem("toolbar/frame");
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("F: frame the selected creature");
+    {
+        // (A row of its own: the toolbar is as narrow as its row of modes.)
+        const bool rec = recorder_.recording();
+        if (rec) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.8f, 0.15f, 0.15f, 1.0f));
+        if (ImGui::Button(rec ? "stop recording" : "record")) toggleRecording();
+        if (rec) ImGui::PopStyleColor();
+        noteItem("toolbar/record");
+        if (ImGui::IsItemHovered() && rec)
+            ImGui::SetTooltip("%s: %zu frames, %.1f MB so far; click to write it",
+                              recorder_.path().c_str(), recorder_.frames(),
+                              double(recorder_.memoryBytes()) / 1e6);
+        else if (ImGui::IsItemHovered())
+            ImGui::SetTooltip(
+                "every creature's walk as glTF 2.0 (.glb) in the working folder, written "
+                "when you stop (or quit)");
+    }
     ImGui::SameLine();
     if (ImGui::Button("reset layout")) {
         reset_layout_ = true;  // where panels are; which are open stays

@@ -345,6 +345,18 @@ def main():
         demo.click_item("toolbar/reset layout")
         u = demo.wait(lambda u: window(u, "log")["y"] > moved_log["y"] + 40, "the reset layout")
         check_layout(u, 1920, 1080, "after reset layout")
+        # Record the walk for a second and a half: a .glb in the working folder.
+        demo.click_item("toolbar/record")
+        demo.wait(lambda u: any("recording to walk-" in l for l in u["log_tail"]),
+                  "the recording to start")
+        time.sleep(1.5)
+        demo.click_item("toolbar/record")
+        demo.wait(lambda u: any("saved walk-" in l for l in u["log_tail"]),
+                  "the recording to be written")
+        glbs = sorted(out.glob("walk-*.glb"))
+        if not glbs or glbs[-1].read_bytes()[:4] != b"glTF":
+            raise Failure(f"no glTF binary written by the record toggle (found {glbs})")
+        print(f"recorded: {glbs[-1].name}, {glbs[-1].stat().st_size} bytes")
         demo.quit()
     finally:
         demo.kill()
