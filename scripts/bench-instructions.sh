@@ -30,7 +30,7 @@ valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" "$bench" --creatures "$
   --threads 1 --lod off --species "$species" --seconds "$seconds" --budget 0 \
   --json "$tmp/bench.json" >"$tmp/log" 2>&1 || { cat "$tmp/log" >&2; exit 1; }
 callgrind_annotate --inclusive=yes --threshold=100 "$tmp/cg" >"$tmp/annotate" 2>/dev/null
-python3 - "$tmp/annotate" "$tmp/bench.json" "$json" "$species" "$(git -C "$here/.." rev-parse --short HEAD 2>/dev/null || echo unknown)" "$(bash "$here/machine-info.sh" 2>/dev/null | head -1 || true)" <<'PY'
+python3 - "$tmp/annotate" "$tmp/bench.json" "$json" "$species" "$(git -C "$here/.." rev-parse --short HEAD 2>/dev/null || echo unknown)" "$(bash "$here/machine-info.sh" 2>/dev/null | grep -E '^(cpu|cores|memory|os):' | paste -sd ';' || true)" <<'PY'
 import json, re, sys
 annotate, bench_json, out, species, commit, machine = sys.argv[1:7]
 text = open(annotate).read()
@@ -45,10 +45,16 @@ steps, n = run["steps"], run["creatures"]
 # Crowd::step also runs the measured warm-up; the bench reports how many steps it took.
 calls = steps + run.get("warmup_steps", 0)
 total = inclusive("tarsus::loco::Crowd::step")
+plaus = inclusive("tarsus::loco::PlausibilityTracker::measureCreature") + inclusive(
+    "tarsus::loco::PlausibilityTracker::measureCrowd")
 per = lambda ir: ir / (calls * n)
 stages = run.get("frame_stages", {})
+# In the frame's order (the JSON object lists them by name).
+order = ["controller", "gait", "support", "hazards", "planner", "swing", "pelvis", "legs",
+         "recovery", "ground", "metrics", "debug"]
 rows = []
-for name, v in stages.items():
+for name in sorted(stages, key=lambda k: order.index(k) if k in order else len(order)):
+    v = stages[name]
     fn = {"legs": "stageLegs", "ground": "stageGroundContact", "debug": "stageDebugDraw"}.get(
         name, "stage" + name.capitalize())
     rows.append((name, per(inclusive("tarsus::loco::" + fn)), v["rays"] / n))
@@ -58,12 +64,14 @@ print(f"{per(total):,.0f} instructions and {rays:.1f} rays per {species}-step "
 print(f"{'stage':<12}{'instructions':>14}{'rays':>8}")
 for name, ir, r in rows:
     print(f"{name:<12}{ir:>14,.0f}{r:>8.2f}")
+print(f"{'plausibility':<12}{per(plaus):>14,.0f}{0:>8.2f}   (the plausibility metrics' passes)")
 if out:
     json.dump({"commit": commit, "machine": machine, "species": species, "creatures": n,
                "steps": calls, "instructions_per_step": round(per(total)),
                "rays_per_step": round(rays, 2),
                "stages": {name: {"instructions": round(ir), "rays": round(r, 2)}
-                          for name, ir, r in rows}},
+                          for name, ir, r in rows},
+               "plausibility_instructions": round(per(plaus))},
               open(out, "w"), indent=2)
     print(f"written: {out}")
 PY
