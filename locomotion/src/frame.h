@@ -409,6 +409,10 @@ inline constexpr Stage kFrameStages[] = {
 };
 static_assert(std::size(kFrameStages) == kFrameStageCount);
 
+/// Could a moving obstacle reach any part of this creature within `horizon_s`? (Bounding
+/// spheres, no rays; stage_hazards.cpp.)
+bool hazardNearCreature(const Creature& c, const LegArrays& L,
+                        std::span<const world::MovingHazard> hazards, float horizon_s);
 /// Will a moving obstacle run over planted leg i's foot or last segment before it could
 /// lift out of the way? (stage_hazards.cpp; the planner asks too, after a failed plan.)
 bool legThreatened(const Creature& c, const LegArrays& L, size_t i, const StageContext& ctx);

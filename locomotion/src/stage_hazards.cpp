@@ -35,18 +35,10 @@ void hazardsOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     vec3 carried(0.0f);
     int on_moving = 0, planted = 0;
     // Only a hazard that can reach some foot of this creature within the lead time is
-    // looked at leg by leg (the creature's extent is its farthest rest foot plus a leg).
-    bool hazard_near = false;
+    // looked at leg by leg.
     const float horizon =
         kHazardLead * urgentSwingCycles(c.duty) / c.swing_tempo_hz + 2.0f * ctx.dt_s;
-    float extent = m.radius_m;
-    for (const LegModel& l : m.legs) extent = std::max(extent, m.radius_m + l.reach_m);
-    const vec3 centre = L.body[0].position_ws;
-    for (const world::MovingHazard& h : g.movingHazards()) {
-        const float reach = glm::length(h.pointVelocity(centre)) * horizon + h.radius_m + extent +
-                            float(m.segment_count - 1) * m.desc.body.segment_spacing_m;
-        if (!(glm::length(h.center_ws - centre) > reach)) hazard_near = true;
-    }
+    const bool hazard_near = hazardNearCreature(c, L, g.movingHazards(), horizon);
     for (size_t i = 0; i < n; ++i) {
         if (hazard_near && !(L.flags[i] & (kLegSwing | kLegLiftRequest)) &&
             legThreatened(c, L, i, ctx))
@@ -89,6 +81,21 @@ void hazardsOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
 }
 
 }  // namespace
+
+bool hazardNearCreature(const Creature& c, const LegArrays& L,
+                        std::span<const world::MovingHazard> hazards, float horizon_s) {
+    const CreatureModel& m = *c.model;
+    // The creature's extent: its farthest rest foot plus a leg, and the body behind.
+    float extent = m.radius_m;
+    for (const LegModel& l : m.legs) extent = std::max(extent, m.radius_m + l.reach_m);
+    extent += float(m.segment_count - 1) * m.desc.body.segment_spacing_m;
+    const vec3 centre = L.body[0].position_ws;
+    for (const world::MovingHazard& h : hazards) {
+        const float reach = glm::length(h.pointVelocity(centre)) * horizon_s + h.radius_m + extent;
+        if (!(glm::length(h.center_ws - centre) > reach)) return true;
+    }
+    return false;
+}
 
 bool legThreatened(const Creature& c, const LegArrays& L, size_t i, const StageContext& ctx) {
     const world::GroundQuery& g = *ctx.ground;

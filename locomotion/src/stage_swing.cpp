@@ -41,13 +41,14 @@ bool movingGeometryNear(const Creature& c, const LegArrays& L, size_t i,
 
 // Can leg i's swing go on as planned?
 bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carried_away,
-                      float target_ext, const StageContext& ctx) {
+                      float target_ext, bool hazard_near, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     const LegModel& l = m.legs[i];
     const world::GroundQuery& g = *ctx.ground;
     const LodProfile& lod = lodProfile(c.lod);
     if (carried_away) return false;
-    const std::span<const world::MovingHazard> hazards = g.movingHazards();
+    const std::span<const world::MovingHazard> hazards =
+        hazard_near ? g.movingHazards() : std::span<const world::MovingHazard>{};
     const float left_s = swingTimeLeft(c, L, i);
     // Only moving geometry, or static geometry added since the plan, can make a target or
     // an arc that the planner found clear unusable: the ray checks run only then.
@@ -95,6 +96,10 @@ bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carr
 void swingOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     if (!lodProfile(c.lod).legs) return;
+    // Moving geometry is looked at leg by leg only when it can reach the creature within a
+    // swing and the half stance after it.
+    const bool hazard_near = hazardNearCreature(c, L, ctx.ground->movingHazards(),
+                                                (1.0f + c.duty) / c.swing_tempo_hz + ctx.dt_s);
     for (size_t i = 0; i < m.legs.size(); ++i) {
         uint32_t& f = L.flags[i];
         const bool planned_now = (f & kLegPlannedNow) != 0;
@@ -110,7 +115,7 @@ void swingOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
             const float target_ext = glm::length(L.curve[i].target_ws - hip) / l.reach_m;
             const bool carried_away =
                 ((f & kLegTargetMoving) || c.riding) && target_ext > kCarriedAwayReach;
-            if (!swingStillUsable(c, L, i, carried_away, target_ext, ctx)) {
+            if (!swingStillUsable(c, L, i, carried_away, target_ext, hazard_near, ctx)) {
                 const float remaining = std::max(0.3f * L.swing_cycles[i],
                                                  (1.0f - L.swing_progress[i]) * L.swing_cycles[i]);
                 // From where the foot is on the arc, or where the leg holds it when that
