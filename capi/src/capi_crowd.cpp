@@ -432,6 +432,14 @@ tarsus_status tarsus_crowd_metrics(const tarsus_crowd* crowd, tarsus_metrics* ou
         c.steps_taken = m.steps_taken;
         c.distance_m = m.distance_m;
         c.nan_count = m.nan_count;
+        c.joint_limit_beyond_2deg_share = m.joint_limit_beyond_2deg_share;
+        c.joint_limit_deg_max = m.joint_limit_deg_max;
+        c.leg_contact_share = m.leg_contact_share;
+        c.foot_order_swap_share = m.foot_order_swap_share;
+        c.vertical_accel_g_max = m.vertical_accel_g_max;
+        c.body_overlap_pair_frames = m.body_overlap_pair_frames;
+        c.goal_reached_share = m.goal_reached_share;
+        c.progress_share = m.progress_share;
         return capi::writeSized(fn, "out", out, kMetricsMin, c);
     });
 }

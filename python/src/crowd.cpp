@@ -120,12 +120,20 @@ void bindCrowd(py::module_& m) {
         {"ik_error_mm_p99", &tarsus_metrics::ik_error_mm_p99},
         {"ik_error_mm_max", &tarsus_metrics::ik_error_mm_max},
         {"distance_m", &tarsus_metrics::distance_m},
+        {"joint_limit_beyond_2deg_share", &tarsus_metrics::joint_limit_beyond_2deg_share},
+        {"joint_limit_deg_max", &tarsus_metrics::joint_limit_deg_max},
+        {"leg_contact_share", &tarsus_metrics::leg_contact_share},
+        {"foot_order_swap_share", &tarsus_metrics::foot_order_swap_share},
+        {"vertical_accel_g_max", &tarsus_metrics::vertical_accel_g_max},
+        {"goal_reached_share", &tarsus_metrics::goal_reached_share},
+        {"progress_share", &tarsus_metrics::progress_share},
     };
     static constexpr std::pair<const char*, uint64_t tarsus_metrics::*> kCount[] = {
         {"overextension_count", &tarsus_metrics::overextension_count},
         {"footstep_failures", &tarsus_metrics::footstep_failures},
         {"steps_taken", &tarsus_metrics::steps_taken},
         {"nan_count", &tarsus_metrics::nan_count},
+        {"body_overlap_pair_frames", &tarsus_metrics::body_overlap_pair_frames},
     };
     auto metrics = py::class_<tarsus_metrics>(m, "Metrics",
                                               "Quality metrics since the crowd's start or last "

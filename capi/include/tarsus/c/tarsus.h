@@ -470,6 +470,15 @@ typedef struct tarsus_metrics {
     uint64_t steps_taken;               /* completed swings, all creatures */
     double distance_m;                  /* distance walked by all bodies. unit: meter */
     uint64_t nan_count;                 /* non-finite pose values found (and repaired) */
+    /* Plausibility (0.1.0 and later; see the README's tarsus-sim section). */
+    double joint_limit_beyond_2deg_share; /* leg-frames with a joint > 2 deg outside, [0, 1] */
+    double joint_limit_deg_max;           /* largest excess over a joint limit. unit: degree */
+    double leg_contact_share;    /* creature-frames with two legs of one creature touching */
+    double foot_order_swap_share; /* creature-frames with neighbouring feet out of order */
+    double vertical_accel_g_max;  /* the body's largest vertical acceleration. unit: g */
+    uint64_t body_overlap_pair_frames; /* pair-frames of two creatures' bodies overlapping */
+    double goal_reached_share;    /* goals (or paths' ends) reached, of those set, [0, 1] */
+    double progress_share;        /* distance made good over what top speed allows */
 } tarsus_metrics;
 
 TARSUS_C_API tarsus_status tarsus_crowd_metrics(const tarsus_crowd* crowd, tarsus_metrics* out);
