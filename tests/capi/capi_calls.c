@@ -5,6 +5,7 @@
 #include "capi_calls.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -448,7 +449,14 @@ int capi_struct_sizes(char* failure, size_t capacity) {
              newer.m.struct_size, sizeof(tarsus_metrics));
     if (newer.m.steps_taken != 0 || newer.m.nan_count != 0)
         FAIL("crowd_metrics(newer): fields not filled");
-    shorter.struct_size = sizeof shorter - sizeof shorter.nan_count; /* older than any version */
+    /* The first version's struct ended at nan_count: such a caller gets just those fields. */
+    shorter.struct_size = offsetof(tarsus_metrics, nan_count) + sizeof shorter.nan_count;
+    shorter.joint_limit_deg_max = -1.0;
+    if (tarsus_crowd_metrics(crowd, &shorter) != TARSUS_OK)
+        FAIL("crowd_metrics(first version's size): %s", tarsus_last_error());
+    if (shorter.joint_limit_deg_max != -1.0)
+        FAIL("crowd_metrics(first version's size): wrote past its struct_size");
+    shorter.struct_size = offsetof(tarsus_metrics, nan_count); /* older than any version */
     if (tarsus_crowd_metrics(crowd, &shorter) != TARSUS_ERROR_INVALID_ARGUMENT)
         FAIL("crowd_metrics(too short): accepted");
     ok = 1;
