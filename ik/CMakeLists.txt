@@ -20,4 +20,4 @@ target_link_libraries(tarsus_ik PUBLIC tarsus::core glm::glm PRIVATE $<BUILD_INT
 # 8-float vector values never cross a translation unit, so the AVX argument-passing ABI
 # note (-Wpsabi) does not apply.
 set_source_files_properties(src/leg.cpp src/leg_batch.cpp PROPERTIES COMPILE_OPTIONS
-                            "-fno-math-errno;-Wno-psabi")
+                            "-fno-math-errno;-ffp-contract=off;-Wno-psabi")

@@ -127,9 +127,11 @@ namespace {
 
 // The kernel on eight lanes, compiled twice on x86-64: for x86-64-v3 (AVX2 and FMA: one
 // register per lane vector) and for the baseline (two SSE registers per lane vector); the loader
-// picks the one the CPU runs.
+// picks the one the CPU runs. `flatten` inlines the whole kernel into each clone: a kernel
+// function left out of line would be built for the baseline only (and an F8 passed to it
+// by value would cross the two targets' calling conventions).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
 #endif
 void solveBlock(const LegGroup::Block& blk, LegShape shape, const FabrikSettings& settings,
                 detail::LegLanes<F8>& io) {
@@ -165,7 +167,7 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
         for (size_t l = 0; l < count; ++l)
             if (!valid[l]) results[c0 + l] = {SolveStatus::kInvalidInput, 0, 0.0f};
         if (any_valid == kLegLanes) continue;
-        detail::LegLanes<F8> io;
+        alignas(32) detail::LegLanes<F8> io;  // see LegBlock: read by the AVX2 kernel
         vec3 warm[kLegLanes][kMaxLegBones + 1];
         for (size_t l = 0; l < kLegLanes; ++l) {
             src[l] = c0 + (valid[l] ? l : any_valid);

@@ -22,6 +22,7 @@
 // puts the twist on its limit is a 2-vector normalisation. Lanes still outside a hip limit
 // after three rounds are flagged for the general path.
 
+#include <cstddef>
 #include <type_traits>
 
 #include "leg_lanes.h"
@@ -29,10 +30,11 @@
 
 namespace tarsus::ik::detail {
 
-/// Eight lanes of LegPlanarParams (see leg.h for the fields' meaning).
-struct LegBlock {
-    uint8_t planar_bones = 0, cone = 0;
-    bool twist_limited = false;
+/// Eight lanes of LegPlanarParams (see leg.h for the fields' meaning). Aligned to 32 bytes
+/// with every lane vector at a multiple of 32 (the small fields last): code built for the
+/// baseline target aligns F8 to 16 only, and the AVX2 build of the kernel, which reads
+/// blocks built by the baseline code, loads F8 with 32-byte aligned moves.
+struct alignas(32) LegBlock {
     F8 len[kMaxLegBones];
     F8 reach_m;
     F8 rel_cx[kMaxLegBones], rel_cy[kMaxLegBones], rel_cos_hw[kMaxLegBones];
@@ -46,7 +48,11 @@ struct LegBlock {
     V3<F8> yaw_u_rs, yaw_m_par_rs, yaw_m_perp_rs, yaw_w_rs, yaw_coxa_rs;
     F8 yaw_k, yaw_len;
     F8 yaw_cx, yaw_cy, yaw_cos_hw, yaw_lox, yaw_loy, yaw_hix, yaw_hiy;
+    uint8_t planar_bones = 0, cone = 0;
+    bool twist_limited = false;
 };
+static_assert(sizeof(V3<F8>) % 32 == 0 && offsetof(LegBlock, yaw_hiy) % 32 == 0,
+              "every lane vector of a LegBlock at a multiple of 32 bytes");
 
 /// Whether every field of a goal is finite (the per-solve check of the leg handle).
 inline bool finiteGoal(const LegGoal& g) {
@@ -69,6 +75,8 @@ struct LegLanes {
     F error, iterations, status;     // status: 0 reached, 1 unreachable, 2 iteration limit
     MaskOf<F> fallback;              // a hip limit is still violated: take the general path
 };
+static_assert(offsetof(LegLanes<F8>, fallback) % 32 == 0,
+              "every lane vector of LegLanes<F8> at a multiple of 32 bytes (see LegBlock)");
 
 /// An arc of allowed directions: centre, cosine of the half-width (< -1: no limit), ends.
 template <class F>
