@@ -319,38 +319,31 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
         return {SolveStatus::kInvalidInput, 0, 0.0f};
     // The warm start follows the hip (the body moved since the last frame).
     const vec3 shift = goal.hip_ws - joints_ws[0];
-    for (vec3& p : joints_ws) p += shift;
     if (!model.isPlanar()) {
         if (!model.constraints().empty() && frames_ws.size() != n)
             return {SolveStatus::kInvalidInput, 0, 0.0f};
+        for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
-    vec3 warm[kMaxLegBones + 1];
-    std::copy(joints_ws.begin(), joints_ws.end(), warm);
-    const LegState warm_state = state;
+    // The kernel works on its own copy: joints_ws and state are written once, at the end
+    // (or, for the general path, left as the shifted warm start).
     detail::LegLanes<float> io;
     io.hip = v3(goal.hip_ws);
     io.target = v3(goal.target_ws);
     io.pole = v3(goal.pole_ws);
     const quat r = goal.root_frame_ws;
     io.root = {r.w, r.x, r.y, r.z};
-    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k]);
+    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k] + shift);
     io.normal_rs = v3(state.normal_rs);
-    detail::solvePlanarLanes(model.planar(), model.shape(), settings, io);
-    if (io.fallback && !general_fallback) {
-        for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
-        state.normal_rs = g3(io.normal_rs);
-        if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
-        return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
-    }
-    if (io.fallback) {
-        std::copy(warm, warm + n + 1, joints_ws.begin());
-        state = warm_state;
+    detail::solvePlanar(model.planar(), model.shape(), settings, io);
+    if (io.fallback && general_fallback) {
+        for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
     for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
     state.normal_rs = g3(io.normal_rs);
     if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
+    if (io.fallback) return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
     const SolveStatus st = io.status == 0.0f   ? SolveStatus::kReached
                            : io.status == 1.0f ? SolveStatus::kUnreachable
                                                : SolveStatus::kIterationLimit;

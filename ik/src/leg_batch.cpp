@@ -135,7 +135,7 @@ __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
 #endif
 void solveBlock(const LegGroup::Block& blk, LegShape shape, const FabrikSettings& settings,
                 detail::LegLanes<F8>& io) {
-    detail::solvePlanarLanes(blk, shape, settings, io);
+    detail::solvePlanar(blk, shape, settings, io);
 }
 
 }  // namespace

@@ -158,14 +158,16 @@ inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& 
     return phi * phi * (qx * qx + qy * qy) <= r2 * splat<F>(1.0f - 1e-5f);
 }
 
-/// Solves one or eight legs in their bend planes (see the design note).
-template <class F, class P>
+/// Solves one or eight legs in their bend planes (see the design note). `kBones` > 0 is the
+/// planar bone count known at compile time (the passes unroll and their points stay in
+/// registers); 0 reads it from `p`.
+template <class F, int kBones, class P>
 void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
     using M = MaskOf<F>;
     const F zero = splat<F>(0.0f), one = splat<F>(1.0f);
     const F tol = splat<F>(s.tolerance_m);
     const F min_progress = splat<F>(s.min_progress_fraction * s.tolerance_m);
-    const int m = p.planar_bones;
+    const int m = kBones > 0 ? kBones : p.planar_bones;
     const bool yaw = shape == LegShape::kYawHip;
     const bool ball = shape == LegShape::kBallHip;
     const int j0 = yaw ? 1 : 0;  // first planar joint
@@ -485,6 +487,18 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     if (!ball) beyond = mOr(beyond, lAbs(dot(reach_v, nrm)) > tol);
     io.status = sel(io.error <= tol, zero, sel(beyond, one, splat<F>(2.0f)));
     io.fallback = bad;
+}
+
+/// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled.
+template <class F, class P>
+inline void solvePlanar(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
+    switch (p.planar_bones) {
+        case 2: return solvePlanarLanes<F, 2>(p, shape, s, io);
+        case 3: return solvePlanarLanes<F, 3>(p, shape, s, io);
+        case 4: return solvePlanarLanes<F, 4>(p, shape, s, io);
+        case 5: return solvePlanarLanes<F, 5>(p, shape, s, io);
+        default: return solvePlanarLanes<F, 0>(p, shape, s, io);
+    }
 }
 
 }  // namespace tarsus::ik::detail
