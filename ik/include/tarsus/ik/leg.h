@@ -125,6 +125,10 @@ struct LegPlanarParams {
     float base_cos_hw = -2.0f;
     vec3 normal_rest_rs{0.0f, 0.0f, 1.0f};  ///< bend plane normal at rest, root space
     vec3 plane_axis_ls{0.0f, 0.0f, 1.0f};   ///< bone 1's hinge axis in bone 0's frame
+    /// plane_axis_ls made normal to bone 0's +Y (the hip frame's axis pair for legFrames)
+    vec3 plane_axis_o_ls{0.0f, 0.0f, 1.0f};
+    /// Bone i's rest direction in bone i-1's frame (bone 0: in the root frame). Unit.
+    vec3 rest_dir_ps[kMaxLegBones] = {};
     // Ball hip cone (root space): axis, ref, ref2 = axis × ref, half-angles, cos of the
     // circular half-angle; twist half-angle limits as (cos, sin).
     vec3 cone_axis_rs{0.0f, 1.0f, 0.0f}, cone_ref_rs{1.0f, 0.0f, 0.0f}, cone_ref2_rs{0.0f};
