@@ -51,6 +51,14 @@ inline vec3 normalizeOr(const vec3& v, const vec3& fallback) {
     return v * (1.0f / std::sqrt(l2));
 }
 
+/// normalizeOr whose fallback is computed only when it is used (a rotation, say).
+template <class Fallback>
+inline vec3 normalizeOrElse(const vec3& v, Fallback fallback) {
+    const float l2 = glm::dot(v, v);
+    if (!(l2 > 1e-18f) || !std::isfinite(l2)) return fallback();
+    return v * (1.0f / std::sqrt(l2));
+}
+
 inline bool hasTwistLimit(const JointConstraint& c) {
     return c.type != ConstraintType::kHinge &&
            (c.twist_min_rad > -kPi + 1e-6f || c.twist_max_rad < kPi - 1e-6f);

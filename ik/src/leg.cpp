@@ -245,15 +245,6 @@ namespace {
 detail::V3<float> v3(const vec3& v) { return {v.x, v.y, v.z}; }
 vec3 g3(const detail::V3<float>& v) { return {v.x, v.y, v.z}; }
 
-/// v / |v|, or fallback() (evaluated only then) where |v| is tiny or not finite: the
-/// test and the arithmetic of detail::normalizeOr.
-template <class Fallback>
-vec3 normalizeOrElse(const vec3& v, Fallback fallback) {
-    const float l2 = glm::dot(v, v);
-    if (!(l2 > 1e-18f) || !std::isfinite(l2)) return fallback();
-    return v * (1.0f / std::sqrt(l2));
-}
-
 /// Frames of a planar leg (see legFrames), into `frames` (N). The directions the model
 /// keeps (the rest directions, the hip's axis made normal to +Y) are precomputed at build,
 /// and the fallbacks of degenerate bones are computed only for them.
@@ -263,19 +254,20 @@ void planarFrames(const LegModel& model, const quat& root, const LegState& state
     const auto rest = model.restLocals();
     const auto cs = model.constraints();
     const LegPlanarParams& pp = model.planar();
-    const vec3 d0 = normalizeOrElse(j[1] - j[0], [&] { return root * pp.rest_dir_ps[0]; });
+    const vec3 d0 = detail::normalizeOrElse(j[1] - j[0], [&] { return root * pp.rest_dir_ps[0]; });
     const vec3 nrm = root * state.normal_rs;
     // The coxa may sit off the plane (yaw hips): both pairs orthogonalised alike.
     const vec3 no =
-        normalizeOrElse(nrm - d0 * glm::dot(d0, nrm), [&] { return anyPerpendicular(d0); });
+        detail::normalizeOrElse(nrm - d0 * glm::dot(d0, nrm), [&] { return anyPerpendicular(d0); });
     const quat inv_root = glm::conjugate(root);
     const auto q = detail::hipLocal(v3(inv_root * d0), v3(inv_root * no), v3(pp.plane_axis_o_ls));
     frames[0] = glm::normalize(root * quat(q.w, q.x, q.y, q.z));
     for (size_t i = 1; i < n; ++i) {
         const quat parent = frames[i - 1];
         const vec3 rest_dir = pp.rest_dir_ps[i];
-        const vec3 dir_ps = glm::conjugate(parent) *
-                            normalizeOrElse(j[i + 1] - j[i], [&] { return parent * rest_dir; });
+        const vec3 dir_ps = glm::conjugate(parent) * detail::normalizeOrElse(j[i + 1] - j[i], [&] {
+                                return parent * rest_dir;
+                            });
         const vec3 axis = cs[i].axis_ps;
         const vec3 in_plane = detail::normalizeOr(dir_ps - axis * glm::dot(dir_ps, axis), rest_dir);
         const quat arc = glm::dot(rest_dir, in_plane) <= -1.0f + 1e-6f

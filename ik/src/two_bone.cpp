@@ -90,9 +90,10 @@ SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
         // carried direction to its new one (the parent-space recovery, written in world).
         quat* f = chain.frames_ws.data();
         const vec3 d0 = detail::normalizeOr(j[1] - root, dir);
-        const vec3 o0 = detail::normalizeOr(old_d0, f[0] * kBoneAxis_ls);
+        const vec3 o0 = detail::normalizeOrElse(old_d0, [&] { return f[0] * kBoneAxis_ls; });
         const quat g = detail::shortestArc(o0, d0);
-        const vec3 carried = g * detail::normalizeOr(old_d1, f[1] * kBoneAxis_ls);
+        const vec3 carried =
+            g * detail::normalizeOrElse(old_d1, [&] { return f[1] * kBoneAxis_ls; });
         const vec3 d1 = detail::normalizeOr(j[2] - j[1], carried);
         f[0] = glm::normalize(g * f[0]);
         f[1] = glm::normalize(detail::shortestArc(carried, d1) * (g * f[1]));
