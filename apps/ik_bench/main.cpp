@@ -235,9 +235,10 @@ std::vector<vec3> walkPath(const vec3& foot, size_t frames) {
 }
 
 /// The yardstick: textbook FABRIK on positions (Aristidou & Lasenby 2011, algorithm 1),
-/// warm-started, with nothing else.
-SolveResult bareFabrik(vec3* j, const float* len, size_t n, const vec3& target, float tol,
-                       int max_iterations) {
+/// warm-started, with nothing else. Out of line, as are the rows' solves below, so that
+/// callgrind gives each row's instructions per call (see docs/ik.md, "Instructions").
+[[gnu::noinline]] SolveResult bareFabrik(vec3* j, const float* len, size_t n, const vec3& target,
+                                         float tol, int max_iterations) {
     float total = 0.0f;
     for (size_t i = 0; i < n; ++i) total += len[i];
     const vec3 root = j[0];
@@ -256,6 +257,27 @@ SolveResult bareFabrik(vec3* j, const float* len, size_t n, const vec3& target, 
         err = glm::distance(j[n], target);
     }
     return {err <= tol ? SolveStatus::kReached : SolveStatus::kIterationLimit, it, err};
+}
+
+[[gnu::noinline]] SolveResult rowLeg(const LegModel& m, const FabrikSettings& s, const LegGoal& g,
+                                     std::span<vec3> joints, LegState& state) {
+    return solveLeg(m, s, g, joints, state);
+}
+[[gnu::noinline]] SolveResult rowLegFrames(const LegModel& m, const FabrikSettings& s,
+                                           const LegGoal& g, std::span<vec3> joints,
+                                           LegState& state, std::span<quat> frames) {
+    return solveLeg(m, s, g, joints, state, frames);
+}
+[[gnu::noinline]] void rowLegBatch8(const LegGroup& group, const FabrikSettings& s,
+                                    std::span<const LegGoal> goals, std::span<vec3> joints,
+                                    std::span<LegState> states, std::span<SolveResult> results) {
+    solveLegs(group, s, goals, joints, states, results);
+}
+[[gnu::noinline]] SolveResult rowTwoBone(const ChainView& c, const vec3& t) {
+    return solveTwoBone(c, t);
+}
+[[gnu::noinline]] SolveResult rowTwoBonePositions(const ChainView& c, const vec3& t) {
+    return solveTwoBone(c, t);
 }
 
 LegGoal legGoal(const ChainModel& leg, const vec3& target) {
@@ -285,7 +307,7 @@ Row runLegBatch(const std::string& name, const ChainModel& leg, const LegGroup& 
     };
     for (int k = 0; k < 5; ++k) {
         frameGoals(0);
-        solveLegs(group, fs, goals, joints, states, results);
+        rowLegBatch8(group, fs, goals, joints, states, results);
     }
     Sampler sm;
     constexpr size_t kCalls = kBatch / kLegs;  // solves per timed batch, as for the others
@@ -294,7 +316,7 @@ Row runLegBatch(const std::string& name, const ChainModel& leg, const LegGroup& 
         const auto t0 = Clock::now();
         for (size_t c = 0; c < kCalls; ++c) {
             frameGoals(b0 + c);
-            solveLegs(group, fs, goals, joints, states, results);
+            rowLegBatch8(group, fs, goals, joints, states, results);
             std::copy(results.begin(), results.end(), all.begin() + std::ptrdiff_t(c * kLegs));
         }
         sm.batch_ns.push_back(nsSince(t0) / double(kCalls * kLegs));
@@ -439,11 +461,13 @@ int main(int argc, char** argv) {
         for (bool frames : {false, true}) {
             LegState state = model.restState();
             std::vector<quat> out(frames ? leg.lengths_m.size() : 0);
-            rows.push_back(runWarm("spider_leg_walk", frames ? "leg_frames" : "leg", leg, path,
-                                   [&](const ChainView& c, const vec3& t) {
-                                       return solveLeg(model, fs, legGoal(leg, t), c.joints_ws,
-                                                       state, out);
-                                   }));
+            rows.push_back(runWarm(
+                "spider_leg_walk", frames ? "leg_frames" : "leg", leg, path,
+                [&](const ChainView& c, const vec3& t) {
+                    return frames
+                               ? rowLegFrames(model, fs, legGoal(leg, t), c.joints_ws, state, out)
+                               : rowLeg(model, fs, legGoal(leg, t), c.joints_ws, state);
+                }));
             printRow(rows.back());
         }
         auto group = LegGroup::build(std::span<const LegModel>(&model, 1));
@@ -493,12 +517,12 @@ int main(int argc, char** argv) {
         leg.pole_ws = vec3(0.1f, 0.5f, 0.0f);
         leg.use_pole = true;
         const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
-        rows.push_back(runWarm("two_bone_leg_walk", "two_bone", leg, path, solveTwoBone));
+        rows.push_back(runWarm("two_bone_leg_walk", "two_bone", leg, path, rowTwoBone));
         printRow(rows.back());
         ChainModel positions = leg;  // no frames: what the yardstick computes
         positions.frames_ws.clear();
-        rows.push_back(
-            runWarm("two_bone_leg_walk", "two_bone_positions", positions, path, solveTwoBone));
+        rows.push_back(runWarm("two_bone_leg_walk", "two_bone_positions", positions, path,
+                               rowTwoBonePositions));
         printRow(rows.back());
         FabrikSettings fs;
         rows.push_back(
