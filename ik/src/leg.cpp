@@ -146,6 +146,9 @@ Result<LegModel> buildLegModel(const LegModelDesc& desc) {
     }
     p.normal_rest_rs = normal;
     p.plane_axis_ls = a0;
+    p.plane_axis_o_ls =
+        detail::normalizeOr(a0 - kBoneAxis_ls * glm::dot(kBoneAxis_ls, a0), vec3(0, 0, 1));
+    for (size_t i = 0; i < n; ++i) p.rest_dir_ps[i] = rest[i] * kBoneAxis_ls;
     const size_t first = shape == LegShape::kYawHip ? 1 : 0;
     p.planar_bones = uint8_t(n - first);
     for (size_t k = 0; k < p.planar_bones; ++k) {
@@ -242,28 +245,30 @@ namespace {
 detail::V3<float> v3(const vec3& v) { return {v.x, v.y, v.z}; }
 vec3 g3(const detail::V3<float>& v) { return {v.x, v.y, v.z}; }
 
-/// Frames of a planar leg (see legFrames), into `frames` (N).
+/// Frames of a planar leg (see legFrames), into `frames` (N). The directions the model
+/// keeps (the rest directions, the hip's axis made normal to +Y) are precomputed at build,
+/// and the fallbacks of degenerate bones are computed only for them.
 void planarFrames(const LegModel& model, const quat& root, const LegState& state, const vec3* j,
                   quat* frames) {
     const size_t n = model.boneCount();
     const auto rest = model.restLocals();
     const auto cs = model.constraints();
-    const vec3 a0 = model.planar().plane_axis_ls;
-    const vec3 y = kBoneAxis_ls;
-    const vec3 d0 = detail::normalizeOr(j[1] - j[0], root * (rest[0] * y));
+    const LegPlanarParams& pp = model.planar();
+    const vec3 d0 = detail::normalizeOrElse(j[1] - j[0], [&] { return root * pp.rest_dir_ps[0]; });
     const vec3 nrm = root * state.normal_rs;
     // The coxa may sit off the plane (yaw hips): both pairs orthogonalised alike.
-    const vec3 a0o = detail::normalizeOr(a0 - y * glm::dot(y, a0), vec3(0, 0, 1));
-    const vec3 no = detail::normalizeOr(nrm - d0 * glm::dot(d0, nrm), anyPerpendicular(d0));
+    const vec3 no =
+        detail::normalizeOrElse(nrm - d0 * glm::dot(d0, nrm), [&] { return anyPerpendicular(d0); });
     const quat inv_root = glm::conjugate(root);
-    const auto q = detail::hipLocal(v3(inv_root * d0), v3(inv_root * no), v3(a0o));
+    const auto q = detail::hipLocal(v3(inv_root * d0), v3(inv_root * no), v3(pp.plane_axis_o_ls));
     frames[0] = glm::normalize(root * quat(q.w, q.x, q.y, q.z));
     for (size_t i = 1; i < n; ++i) {
         const quat parent = frames[i - 1];
-        const vec3 fb = parent * (rest[i] * y);
-        const vec3 dir_ps = glm::conjugate(parent) * detail::normalizeOr(j[i + 1] - j[i], fb);
+        const vec3 rest_dir = pp.rest_dir_ps[i];
+        const vec3 dir_ps = glm::conjugate(parent) * detail::normalizeOrElse(j[i + 1] - j[i], [&] {
+                                return parent * rest_dir;
+                            });
         const vec3 axis = cs[i].axis_ps;
-        const vec3 rest_dir = rest[i] * y;
         const vec3 in_plane = detail::normalizeOr(dir_ps - axis * glm::dot(dir_ps, axis), rest_dir);
         const quat arc = glm::dot(rest_dir, in_plane) <= -1.0f + 1e-6f
                              ? quat(0.0f, axis.x, axis.y, axis.z)
@@ -319,38 +324,31 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
         return {SolveStatus::kInvalidInput, 0, 0.0f};
     // The warm start follows the hip (the body moved since the last frame).
     const vec3 shift = goal.hip_ws - joints_ws[0];
-    for (vec3& p : joints_ws) p += shift;
     if (!model.isPlanar()) {
         if (!model.constraints().empty() && frames_ws.size() != n)
             return {SolveStatus::kInvalidInput, 0, 0.0f};
+        for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
-    vec3 warm[kMaxLegBones + 1];
-    std::copy(joints_ws.begin(), joints_ws.end(), warm);
-    const LegState warm_state = state;
+    // The kernel works on its own copy: joints_ws and state are written once, at the end
+    // (or, for the general path, left as the shifted warm start).
     detail::LegLanes<float> io;
     io.hip = v3(goal.hip_ws);
     io.target = v3(goal.target_ws);
     io.pole = v3(goal.pole_ws);
     const quat r = goal.root_frame_ws;
     io.root = {r.w, r.x, r.y, r.z};
-    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k]);
+    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k] + shift);
     io.normal_rs = v3(state.normal_rs);
-    detail::solvePlanarLanes(model.planar(), model.shape(), settings, io);
-    if (io.fallback && !general_fallback) {
-        for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
-        state.normal_rs = g3(io.normal_rs);
-        if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
-        return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
-    }
-    if (io.fallback) {
-        std::copy(warm, warm + n + 1, joints_ws.begin());
-        state = warm_state;
+    detail::solvePlanar(model.planar(), model.shape(), settings, io);
+    if (io.fallback && general_fallback) {
+        for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
     for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
     state.normal_rs = g3(io.normal_rs);
     if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
+    if (io.fallback) return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
     const SolveStatus st = io.status == 0.0f   ? SolveStatus::kReached
                            : io.status == 1.0f ? SolveStatus::kUnreachable
                                                : SolveStatus::kIterationLimit;

@@ -22,6 +22,7 @@
 // puts the twist on its limit is a 2-vector normalisation. Lanes still outside a hip limit
 // after three rounds are flagged for the general path.
 
+#include <cstddef>
 #include <type_traits>
 
 #include "leg_lanes.h"
@@ -29,10 +30,11 @@
 
 namespace tarsus::ik::detail {
 
-/// Eight lanes of LegPlanarParams (see leg.h for the fields' meaning).
-struct LegBlock {
-    uint8_t planar_bones = 0, cone = 0;
-    bool twist_limited = false;
+/// Eight lanes of LegPlanarParams (see leg.h for the fields' meaning). Aligned to 32 bytes
+/// with every lane vector at a multiple of 32 (the small fields last): code built for the
+/// baseline target aligns F8 to 16 only, and the AVX2 build of the kernel, which reads
+/// blocks built by the baseline code, loads F8 with 32-byte aligned moves.
+struct alignas(32) LegBlock {
     F8 len[kMaxLegBones];
     F8 reach_m;
     F8 rel_cx[kMaxLegBones], rel_cy[kMaxLegBones], rel_cos_hw[kMaxLegBones];
@@ -46,7 +48,11 @@ struct LegBlock {
     V3<F8> yaw_u_rs, yaw_m_par_rs, yaw_m_perp_rs, yaw_w_rs, yaw_coxa_rs;
     F8 yaw_k, yaw_len;
     F8 yaw_cx, yaw_cy, yaw_cos_hw, yaw_lox, yaw_loy, yaw_hix, yaw_hiy;
+    uint8_t planar_bones = 0, cone = 0;
+    bool twist_limited = false;
 };
+static_assert(sizeof(V3<F8>) % 32 == 0 && offsetof(LegBlock, yaw_hiy) % 32 == 0,
+              "every lane vector of a LegBlock at a multiple of 32 bytes");
 
 /// Whether every field of a goal is finite (the per-solve check of the leg handle).
 inline bool finiteGoal(const LegGoal& g) {
@@ -69,6 +75,8 @@ struct LegLanes {
     F error, iterations, status;     // status: 0 reached, 1 unreachable, 2 iteration limit
     MaskOf<F> fallback;              // a hip limit is still violated: take the general path
 };
+static_assert(offsetof(LegLanes<F8>, fallback) % 32 == 0,
+              "every lane vector of LegLanes<F8> at a multiple of 32 bytes (see LegBlock)");
 
 /// An arc of allowed directions: centre, cosine of the half-width (< -1: no limit), ends.
 template <class F>
@@ -150,14 +158,16 @@ inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& 
     return phi * phi * (qx * qx + qy * qy) <= r2 * splat<F>(1.0f - 1e-5f);
 }
 
-/// Solves one or eight legs in their bend planes (see the design note).
-template <class F, class P>
+/// Solves one or eight legs in their bend planes (see the design note). `kBones` > 0 is the
+/// planar bone count known at compile time (the passes unroll and their points stay in
+/// registers); 0 reads it from `p`.
+template <class F, int kBones, class P>
 void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
     using M = MaskOf<F>;
     const F zero = splat<F>(0.0f), one = splat<F>(1.0f);
     const F tol = splat<F>(s.tolerance_m);
     const F min_progress = splat<F>(s.min_progress_fraction * s.tolerance_m);
-    const int m = p.planar_bones;
+    const int m = kBones > 0 ? kBones : p.planar_bones;
     const bool yaw = shape == LegShape::kYawHip;
     const bool ball = shape == LegShape::kBallHip;
     const int j0 = yaw ? 1 : 0;  // first planar joint
@@ -477,6 +487,18 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     if (!ball) beyond = mOr(beyond, lAbs(dot(reach_v, nrm)) > tol);
     io.status = sel(io.error <= tol, zero, sel(beyond, one, splat<F>(2.0f)));
     io.fallback = bad;
+}
+
+/// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled.
+template <class F, class P>
+inline void solvePlanar(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
+    switch (p.planar_bones) {
+        case 2: return solvePlanarLanes<F, 2>(p, shape, s, io);
+        case 3: return solvePlanarLanes<F, 3>(p, shape, s, io);
+        case 4: return solvePlanarLanes<F, 4>(p, shape, s, io);
+        case 5: return solvePlanarLanes<F, 5>(p, shape, s, io);
+        default: return solvePlanarLanes<F, 0>(p, shape, s, io);
+    }
 }
 
 }  // namespace tarsus::ik::detail
