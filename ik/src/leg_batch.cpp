@@ -8,7 +8,7 @@
 // until every lane is done), and scatters the poses back. This file is compiled without
 // errno for sqrt so that square roots stay vector instructions. Lanes that the planar
 // solve leaves outside a hip limit are finished one by one on the general path, as
-// solveLeg does.
+// solveLeg does (unless the caller opts out: it has its own recovery).
 
 #include <algorithm>
 #include <numeric>
@@ -142,7 +142,7 @@ void solveBlock(const LegGroup::Block& blk, LegShape shape, const FabrikSettings
 
 void solveLegs(const LegGroup& group, const FabrikSettings& settings,
                std::span<const LegGoal> goals, std::span<vec3> joints_ws,
-               std::span<LegState> states, std::span<SolveResult> results) {
+               std::span<LegState> states, std::span<SolveResult> results, bool general_fallback) {
     const size_t legs = goals.size();
     const size_t n = group.boneCount();
     const size_t stride = n + 1;
@@ -192,7 +192,7 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
             if (!valid[l]) continue;
             const size_t leg = c0 + l;
             vec3* j = joints_ws.data() + leg * stride;
-            if (io.fallback[l]) {
+            if (io.fallback[l] && general_fallback) {
                 std::copy(warm[l], warm[l] + stride, j);
                 results[leg] = detail::solveLegGeneral(group.model(leg), settings, goals[leg],
                                                        std::span<vec3>(j, stride), states[leg], {});
@@ -202,6 +202,10 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
                 j[k] = vec3(io.joints[k].x[l], io.joints[k].y[l], io.joints[k].z[l]);
             states[leg].normal_rs = vec3(io.normal_rs.x[l], io.normal_rs.y[l], io.normal_rs.z[l]);
             const float st = io.status[l];
+            if (io.fallback[l]) {
+                results[leg] = {SolveStatus::kIterationLimit, int(io.iterations[l]), io.error[l]};
+                continue;
+            }
             results[leg] = {st == 0.0f   ? SolveStatus::kReached
                             : st == 1.0f ? SolveStatus::kUnreachable
                                          : SolveStatus::kIterationLimit,

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -61,6 +62,10 @@ struct CreatureModel {
     /// Every leg as the ik leg solver's model (validated once; legs of a shape it does not
     /// take are kGeneral and keep the general constrained FABRIK).
     std::vector<ik::LegModel> ik_legs;
+    /// The legs as one batch of the leg solver, when they all have one planar shape (same
+    /// bone count, hip and cone kind): solved eight at a time. Their joints and frames lie
+    /// leg after leg (joint_begin = leg × (N+1)), as the batch reads them.
+    std::optional<ik::LegGroup> leg_group;
     uint32_t joint_count = 0, bone_count = 0, segment_count = 1;
     float leg_span_m = 0.1f;     ///< mean horizontal hip → rest foot. unit: meter
     float turn_radius_m = 0.1f;  ///< mean horizontal body origin → rest foot. unit: meter
@@ -328,10 +333,12 @@ struct FrameScratch {
     std::vector<world::Ray> rays;
     std::vector<world::RayHit> hits;
     std::vector<float> above;
-    std::vector<uint32_t> first_probe;  ///< per leg: its first ground probe in rays (or ~0)
-    std::vector<LegPose> warm;          ///< each leg's pose before this frame's solve (block rows)
-    std::vector<uint32_t> warm_begin;   ///< per creature of the block: its first warm start
-    uint32_t warm_first = 0;            ///< the block's first creature (warm_begin[0])
+    std::vector<uint32_t> first_probe;   ///< per leg: its first ground probe in rays (or ~0)
+    std::vector<LegPose> warm;           ///< each leg's pose before this frame's solve (block rows)
+    std::vector<uint32_t> warm_begin;    ///< per creature of the block: its first warm start
+    uint32_t warm_first = 0;             ///< the block's first creature (warm_begin[0])
+    std::vector<ik::LegGoal> leg_goals;  ///< one creature's legs (batch solve)
+    std::vector<ik::SolveResult> leg_results;
 };
 
 /// Everything a stage needs besides the tables.

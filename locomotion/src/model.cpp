@@ -86,6 +86,7 @@ Result<std::shared_ptr<const CreatureModel>> buildCreatureModel(const CreatureDe
         turn += across;
         radius = std::max(radius, across);
     }
+    if (auto group = ik::LegGroup::build(m->ik_legs); group.ok()) m->leg_group = std::move(*group);
     m->leg_span_m = legSpan(desc);
     m->turn_radius_m = std::max(0.01f, float(turn / double(desc.legs.size())));
     m->radius_m = std::max(0.01f, float(radius));

@@ -1,13 +1,15 @@
 // Stage 8, legs: every leg's chain is moved with its hip and solved toward its IK target
 // from last frame's pose (warm start), with the solver the LOD profile gives: FABRIK with
 // the creature's joint limits at full detail, two-bone at coarse detail (FABRIK for legs
-// of other shapes), solved every other frame there and interpolated between. A leg whose
+// of other shapes), solved every other frame there and interpolated between. A creature
+// whose legs all have one planar shape has them solved eight at a time, within the
+// limits (the leg solver's batch, vectorised across legs). Otherwise a leg whose
 // hip and target did not move and whose last solve converged is not solved again. The
 // pose before the solve is kept for the recovery ladder (stage_recovery.cpp), which runs
 // for the legs this solve left off their target.
 //
-// A leg whose constrained solve stalled recently retries the limits only every 8th frame
-// (the fallback would win anyway), backing off to every 64th while the retries keep
+// Solved one by one, a leg whose constrained solve stalled recently retries the limits only every
+// 8th frame (the fallback would win anyway), backing off to every 64th while the retries keep
 // stalling (a failed retry costs a full constrained solve plus the fallback).
 
 #include <algorithm>
@@ -26,6 +28,49 @@ LegSolve legSolveKind(IkSolverKind k) {
     return LegSolve::kConstrained;
 }
 
+// A leg's result: flags and the error the recovery ladder starts from.
+void recordSolve(uint32_t& f, uint8_t& stall_level, float& error, LegSolve kind,
+                 const ik::SolveResult& r) {
+    f |= kLegSolveDue;
+    if (kind == LegSolve::kConstrained)
+        f |= kLegTriedLimits;
+    else
+        f &= ~kLegTriedLimits;
+    if (r.status == ik::SolveStatus::kReached) {
+        f |= kLegReached;
+        if (kind == LegSolve::kConstrained) {
+            f &= ~kLegLimitsStalled;
+            stall_level = 0;
+        }
+    }
+    error = r.error_m;
+}
+
+// Every leg of a creature whose legs form one batch group, eight at a time, within the
+// limits (lanes the limits hold go to the recovery ladder, as in the one-leg solve). The
+// whole creature is solved when any leg is due: a lane costs less than the bookkeeping
+// that would skip it, and a converged leg's warm start gives its pose back. Stalled legs
+// try their limits every frame here: the lane is computed anyway.
+void solveBatch(const Creature& c, const LegArrays& L, const ik::FabrikSettings& fs,
+                FrameScratch& scratch) {
+    const CreatureModel& m = *c.model;
+    const size_t legs = m.legs.size();
+    const size_t stride = m.legs[0].bone_count + 1;
+    std::span<const ik::LegGoal> goals(scratch.leg_goals.data(), legs);
+    std::span<ik::SolveResult> results(scratch.leg_results.data(), legs);
+    ik::solveLegs(*m.leg_group, fs, goals,
+                  std::span<vec3>(L.joints_ws + m.legs[0].joint_begin, legs * stride),
+                  std::span<ik::LegState>(L.bend, legs), results, false);
+    for (size_t i = 0; i < legs; ++i) {
+        const LegModel& l = m.legs[i];
+        (void)ik::legFrames(m.ik_legs[i], goals[i].root_frame_ws, L.bend[i],
+                            std::span<const vec3>(L.joints_ws + l.joint_begin, stride),
+                            std::span<quat>(L.frames_ws + l.bone_begin, l.bone_count));
+        recordSolve(L.flags[i], L.stall_level[i], L.solve_error_m[i], LegSolve::kConstrained,
+                    results[i]);
+    }
+}
+
 void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
     ++c.frame;
@@ -35,6 +80,14 @@ void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& 
     ik::FabrikSettings fs = legFabrikSettings(c, s);
     const LegSolve kind = primaryLegSolve(c, s);
     const bool interpolate_frame = (c.frame + c.id) % lod.solve_period != 0;
+    const bool batch =
+        kind == LegSolve::kConstrained && m.leg_group.has_value() && !interpolate_frame;
+    FrameScratch& scratch = *ctx.scratch;
+    if (batch && scratch.leg_goals.size() < m.legs.size()) {
+        scratch.leg_goals.resize(m.legs.size());
+        scratch.leg_results.resize(m.legs.size());
+    }
+    bool batch_due = false;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         const LegModel& l = m.legs[i];
         uint32_t& f = L.flags[i];
@@ -47,10 +100,21 @@ void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& 
         const size_t nb = l.bone_count;
         for (size_t k = 0; k <= nb; ++k) ch.joints_ws[k] += dhip;
         const bool solved_before = (f & kLegSolved) != 0;
+        const vec3 prev_target = L.prev_target_ws[i];
         const bool moved = !solved_before || glm::length(dhip) > 1e-7f ||
-                           glm::length(target - L.prev_target_ws[i]) > 1e-7f;
+                           glm::length(target - prev_target) > 1e-7f;
+        L.prev_target_ws[i] = target;
+        f |= kLegSolved;
+        if (batch) {
+            // The pose before the solve (the ladder's warm start) and the goal, for every
+            // leg: the batch solves them all when one is due.
+            warm[i].save(ch);
+            scratch.leg_goals[i] = ik::LegGoal{hip, ch.root_frame_ws, target, ch.pole_ws};
+            batch_due = batch_due || moved || !(f & kLegIkConverged);
+            continue;
+        }
         if (interpolate_frame && solved_before) {
-            const vec3 dt = target - L.prev_target_ws[i];
+            const vec3 dt = target - prev_target;
             for (size_t k = 1; k <= nb; ++k) ch.joints_ws[k] += dt * (float(k) / float(nb));
         } else if (moved || !(f & kLegIkConverged)) {
             LegSolve leg_kind = kind;
@@ -78,23 +142,10 @@ void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& 
             } else {
                 r = solveLegOnce(leg_kind, leg_fs, ch, target);
             }
-            f |= kLegSolveDue;
-            if (leg_kind == LegSolve::kConstrained)
-                f |= kLegTriedLimits;
-            else
-                f &= ~kLegTriedLimits;
-            if (r.status == ik::SolveStatus::kReached) {
-                f |= kLegReached;
-                if (leg_kind == LegSolve::kConstrained) {
-                    f &= ~kLegLimitsStalled;
-                    L.stall_level[i] = 0;
-                }
-            }
-            L.solve_error_m[i] = r.error_m;
+            recordSolve(f, L.stall_level[i], L.solve_error_m[i], leg_kind, r);
         }
-        L.prev_target_ws[i] = target;
-        f |= kLegSolved;
     }
+    if (batch_due) solveBatch(c, L, fs, scratch);
 }
 
 }  // namespace

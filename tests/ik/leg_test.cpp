@@ -310,49 +310,52 @@ TEST_CASE("solveLeg follows a walking foot exactly", "[ik][leg]") {
 }
 
 TEST_CASE("solveLegs solves eight legs as solveLeg does", "[ik][leg][batch]") {
-    for (Hip hip : kPlanarHips) {
-        for (size_t legs : {size_t(8), size_t(6), size_t(19)}) {
-            Rng rng(uint64_t(hip) * 17u + legs);
-            const size_t n = 3 + rng.below(3);
-            std::vector<TestLeg> t;
-            std::vector<LegModel> models;
-            for (size_t l = 0; l < legs; ++l) {
-                Rng leg_rng(rng.below(1u << 30));
-                t.push_back(makeLeg(leg_rng, hip, n));
-                // One shape per group: same hip kind and bone count, own lengths and limits.
-                models.push_back(t.back().model);
-            }
-            auto group = LegGroup::build(models);
-            REQUIRE(group.ok());
-            std::vector<vec3> batch_j, single_j;
-            std::vector<LegState> batch_s, single_s;
-            for (const TestLeg& leg : t) {
-                const std::vector<vec3> r = restJoints(leg);
-                batch_j.insert(batch_j.end(), r.begin(), r.end());
-                batch_s.push_back(leg.model.restState());
-            }
-            single_j = batch_j;
-            single_s = batch_s;
-            std::vector<LegGoal> goals(legs);
-            std::vector<SolveResult> results(legs);
-            for (int frame = 0; frame < 24; ++frame) {
-                for (size_t l = 0; l < legs; ++l)
-                    goals[l] = t[l].goal(walk(t[l], 24)[size_t(frame)]);
-                solveLegs(*group, FabrikSettings{}, goals, batch_j, batch_s, results);
+    // With and without the general fallback for lanes a hip limit holds (a caller with
+    // its own recovery opts out of it, in both solvers alike).
+    for (bool general : {true, false})
+        for (Hip hip : kPlanarHips) {
+            for (size_t legs : {size_t(8), size_t(6), size_t(19)}) {
+                Rng rng(uint64_t(hip) * 17u + legs);
+                const size_t n = 3 + rng.below(3);
+                std::vector<TestLeg> t;
+                std::vector<LegModel> models;
                 for (size_t l = 0; l < legs; ++l) {
-                    std::span<vec3> sj(single_j.data() + l * (n + 1), n + 1);
-                    const SolveResult r =
-                        solveLeg(t[l].model, FabrikSettings{}, goals[l], sj, single_s[l]);
-                    INFO("hip " << int(hip) << " legs " << legs << " frame " << frame << " leg "
-                                << l);
-                    REQUIRE(results[l].status == r.status);
-                    REQUIRE(results[l].error_m == Approx(r.error_m).margin(2e-5));
-                    for (size_t k = 0; k <= n; ++k)
-                        REQUIRE(glm::distance(batch_j[l * (n + 1) + k], sj[k]) < 1e-4f);
+                    Rng leg_rng(rng.below(1u << 30));
+                    t.push_back(makeLeg(leg_rng, hip, n));
+                    // One shape per group: same hip kind and bone count, own lengths and limits.
+                    models.push_back(t.back().model);
+                }
+                auto group = LegGroup::build(models);
+                REQUIRE(group.ok());
+                std::vector<vec3> batch_j, single_j;
+                std::vector<LegState> batch_s, single_s;
+                for (const TestLeg& leg : t) {
+                    const std::vector<vec3> r = restJoints(leg);
+                    batch_j.insert(batch_j.end(), r.begin(), r.end());
+                    batch_s.push_back(leg.model.restState());
+                }
+                single_j = batch_j;
+                single_s = batch_s;
+                std::vector<LegGoal> goals(legs);
+                std::vector<SolveResult> results(legs);
+                for (int frame = 0; frame < 24; ++frame) {
+                    for (size_t l = 0; l < legs; ++l)
+                        goals[l] = t[l].goal(walk(t[l], 24)[size_t(frame)]);
+                    solveLegs(*group, FabrikSettings{}, goals, batch_j, batch_s, results, general);
+                    for (size_t l = 0; l < legs; ++l) {
+                        std::span<vec3> sj(single_j.data() + l * (n + 1), n + 1);
+                        const SolveResult r = solveLeg(t[l].model, FabrikSettings{}, goals[l], sj,
+                                                       single_s[l], {}, general);
+                        INFO("general " << general << " hip " << int(hip) << " legs " << legs
+                                        << " frame " << frame << " leg " << l);
+                        REQUIRE(results[l].status == r.status);
+                        REQUIRE(results[l].error_m == Approx(r.error_m).margin(2e-5));
+                        for (size_t k = 0; k <= n; ++k)
+                            REQUIRE(glm::distance(batch_j[l * (n + 1) + k], sj[k]) < 1e-4f);
+                    }
                 }
             }
         }
-    }
     SECTION("mismatched sizes and shapes are refused") {
         Rng rng(3);
         const TestLeg a = makeLeg(rng, Hip::kCone, 3);

@@ -285,6 +285,66 @@ TEST_CASE("stageLegs and stageRecovery put feet on their targets with exact bone
     }
 }
 
+TEST_CASE(
+    "stageLegs solves a creature of one leg shape eight at a time, as the leg solver "
+    "solves each leg",
+    "[locomotion][stages]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    int batched = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::allCreatures()[seed % test::allCreatures().size()], GaitDesc{},
+                              at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        if (!m.leg_group) continue;
+        ++batched;
+        // Targets anywhere around the planted feet, some beyond what the limits allow, with
+        // the body turned and moved: the batch must match the one-leg solve everywhere.
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const vec3 hip = hipOf(m.legs[i], L);
+            vec3 t = L.planted_ws[i] +
+                     vec3(rng.uniform(-1, 1), rng.uniform(-0.5f, 0.5f), rng.uniform(-1, 1)) *
+                         (0.4f * m.legs[i].reach_m);
+            if (glm::length(t - hip) > 1.1f * m.legs[i].reach_m)
+                t = hip + (t - hip) * (1.1f * m.legs[i].reach_m / glm::length(t - hip));
+            L.ik_target_ws[i] = t;
+        }
+        L.body[0].position_ws += vec3(rng.uniform(-0.01f, 0.01f), 0.0f, rng.uniform(-0.01f, 0.01f));
+        // The expected poses: each leg alone, from the same warm start moved with its hip.
+        std::vector<std::vector<vec3>> joints(c.legCount());
+        std::vector<std::vector<quat>> frames(c.legCount());
+        std::vector<ik::SolveResult> expected(c.legCount());
+        const ik::FabrikSettings fs = legFabrikSettings(c, b.settings);
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const LegModel& l = m.legs[i];
+            const ik::ChainView ch = legChain(c, L, i);
+            joints[i].assign(ch.joints_ws.begin(), ch.joints_ws.end());
+            frames[i].resize(l.bone_count);
+            ik::LegState state = L.bend[i];
+            const ik::LegGoal goal{hipOf(l, L), ch.root_frame_ws, L.ik_target_ws[i], ch.pole_ws};
+            expected[i] = ik::solveLeg(m.ik_legs[i], fs, goal, joints[i], state, frames[i], false);
+        }
+        b.run(stageLegs);
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const LegModel& l = m.legs[i];
+            INFO("seed " << seed << " leg " << i);
+            CHECK(L.flags[i] & kLegSolveDue);
+            CHECK(bool(L.flags[i] & kLegReached) ==
+                  (expected[i].status == ik::SolveStatus::kReached));
+            CHECK(L.solve_error_m[i] == Approx(expected[i].error_m).margin(1e-5));
+            for (size_t k = 0; k <= l.bone_count; ++k)
+                CHECK(glm::distance(L.joints_ws[l.joint_begin + k], joints[i][k]) <
+                      1e-4f * l.reach_m);
+            // The frames follow the new joints (recovered after the batch).
+            for (size_t k = 0; k < l.bone_count; ++k)
+                CHECK(std::abs(glm::dot(L.frames_ws[l.bone_begin + k], frames[i][k])) > 0.9999f);
+        }
+    }
+    CHECK(batched >= 10);
+}
+
 TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][stages]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
     for (uint64_t seed = 1; seed <= 10; ++seed) {

@@ -224,7 +224,7 @@ public:
 
 private:
     friend void solveLegs(const LegGroup&, const FabrikSettings&, std::span<const LegGoal>,
-                          std::span<vec3>, std::span<LegState>, std::span<SolveResult>);
+                          std::span<vec3>, std::span<LegState>, std::span<SolveResult>, bool);
     std::vector<LegModel> models_;
     std::vector<Block> blocks_;  // lcm(size, 8) / 8 blocks: block b serves legs 8b .. 8b+7
 };
@@ -233,9 +233,11 @@ private:
 /// group.model(j), its joints are joints_ws[j·(N+1) .. j·(N+1)+N], its state states[j],
 /// its result results[j]. Same answers as solveLeg (to float rounding). Never allocates.
 /// Sizes that do not match leave everything untouched and set every result to
-/// kInvalidInput.
+/// kInvalidInput. `general_fallback` is solveLeg's: false returns a lane the planar solve
+/// left outside a hip limit as its planar pose with kIterationLimit.
 void solveLegs(const LegGroup& group, const FabrikSettings& settings,
                std::span<const LegGoal> goals, std::span<vec3> joints_ws,
-               std::span<LegState> states, std::span<SolveResult> results);
+               std::span<LegState> states, std::span<SolveResult> results,
+               bool general_fallback = true);
 
 }  // namespace tarsus::ik
