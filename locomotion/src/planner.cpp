@@ -129,11 +129,12 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
         pts[n++] = p;
     }
     // The first segment leaves the ground the foot stands on (perhaps against a riser):
-    // only its axis is tested, so that a foot can always lift. Every other segment,
-    // including the landing, keeps the full radius, so no foot lands against a wall.
+    // only its axis is tested (one ray), so that a foot can always lift. Every other
+    // segment, including the landing, keeps the full radius, so no foot lands against a
+    // wall. Segment by segment: the first blocked one ends the test.
     for (int i = 0; i + 1 < n; ++i) {
         const float r = (i == 0 && u0 <= 0.0f) ? 0.0f : radius;
-        if (rays) *rays += 5;
+        if (rays) *rays += r > 0.0f ? uint32_t(world::kCapsuleRays) : 1u;
         if (!g.segmentClearance(pts[i], pts[i + 1], r).clear) return false;
     }
     return true;

@@ -35,7 +35,8 @@ AnalyticGround::AnalyticGround(std::vector<vec2> knots, const vec3& up, const ve
 }
 
 AnalyticGround AnalyticGround::plane(const vec3& up, float height_m) {
-    return AnalyticGround({vec2(0.0f, height_m)}, up, anyPerpendicular(safeNormalize(up, vec3(0, 1, 0))));
+    return AnalyticGround({vec2(0.0f, height_m)}, up,
+                          anyPerpendicular(safeNormalize(up, vec3(0, 1, 0))));
 }
 
 AnalyticGround AnalyticGround::step(float at_m, float rise_m, const vec3& up, const vec3& along) {
@@ -175,10 +176,10 @@ RayHit AnalyticGround::raycast(const Ray& ray) const {
 Clearance AnalyticGround::segmentClearance(const vec3& a_ws, const vec3& b_ws,
                                            float radius_m) const {
     Clearance c;
-    Ray rays[5];
-    capsuleRays(a_ws, b_ws, radius_m, rays);
+    Ray rays[kCapsuleRays];
+    const int n = capsuleRays(a_ws, b_ws, radius_m, rays);
     const float len = rays[0].t_max_m;
-    for (const Ray& r : rays) {
+    for (const Ray& r : std::span<const Ray>(rays, size_t(n))) {
         const RayHit h = raycast(r);
         if (h.hit) {
             const float f = len > 0.0f ? h.distance_m / len : 0.0f;

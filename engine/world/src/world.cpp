@@ -704,12 +704,12 @@ void World::raycastBatch(std::span<const Ray> rays, std::span<RayHit> out) const
 
 Clearance World::segmentClearance(const vec3& a_ws, const vec3& b_ws, float radius_m) const {
     Clearance c;
-    Ray rays[5];
-    capsuleRays(a_ws, b_ws, radius_m, rays);
-    RayHit hits[5];
-    raycastBatch(std::span<const Ray>(rays, 5), std::span<RayHit>(hits, 5));
+    Ray rays[kCapsuleRays];
+    const int n = capsuleRays(a_ws, b_ws, radius_m, rays);
+    RayHit hits[kCapsuleRays];
+    raycastBatch(std::span<const Ray>(rays, size_t(n)), std::span<RayHit>(hits, size_t(n)));
     const float len = rays[0].t_max_m;
-    for (const RayHit& h : hits) {
+    for (const RayHit& h : std::span<const RayHit>(hits, size_t(n))) {
         if (!h.hit) continue;
         const float f = len > 0.0f ? h.distance_m / len : 0.0f;
         if (c.clear || f < c.hit_fraction) {

@@ -462,6 +462,33 @@ TEST_CASE("World::segmentClearance", "[world][clearance]") {
         CHECK_FALSE(lc.clear);
         CHECK(lc.geometry_id == *id);
     }
+    SECTION("with no radius the capsule is its axis: one ray, the same answer as a raycast") {
+        Rng rng(17);
+        int blocked = 0;
+        for (int i = 0; i < 200; ++i) {
+            const vec3 a(rng.uniform(-2, 2), rng.uniform(0.1f, 1.5f), rng.uniform(-2, 2));
+            const vec3 b(rng.uniform(-2, 2), rng.uniform(-0.5f, 1.5f), rng.uniform(-2, 2));
+            Ray rays[kCapsuleRays];
+            REQUIRE(capsuleRays(a, b, 0.0f, rays) == 1);
+            REQUIRE(capsuleRays(a, b, 0.01f, rays) == kCapsuleRays);
+            Ray axis;
+            axis.origin_ws = a;
+            axis.direction_ws = glm::normalize(b - a);
+            axis.t_max_m = glm::length(b - a);
+            const RayHit h = w.raycast(axis);
+            const Clearance c = w.segmentClearance(a, b, 0.0f);
+            INFO("segment " << i);
+            CHECK(c.clear == !h.hit);
+            if (h.hit) {
+                ++blocked;
+                // (Where the crate stands on the ground both are hit at once: the
+                // packet and the single ray may name either, at the same distance.)
+                CHECK(c.hit_fraction == Approx(h.distance_m / axis.t_max_m).margin(1e-5));
+            }
+        }
+        CHECK(blocked > 20);
+        CHECK(blocked < 180);
+    }
     SECTION("zero-length segment is clear, not NaN") {
         const Clearance c = w.segmentClearance(vec3(3, 1, 0), vec3(3, 1, 0), 0.1f);
         CHECK(c.clear);

@@ -50,20 +50,26 @@ struct Clearance {
 };
 
 /// The rays by which every implementation approximates a capsule of `radius_m` around
-/// a→b: the axis and four parallel rays offset by the radius, perpendicular to it.
-/// Writes 5 rays to out. A zero-length segment gives rays of zero length (t_max 0).
-inline void capsuleRays(const vec3& a_ws, const vec3& b_ws, float radius_m, Ray out[5]) {
+/// a→b: the axis and, when the radius is above zero, four parallel rays offset by it,
+/// perpendicular to it (with no radius they would all be the axis). Writes that many rays
+/// to out (at most kCapsuleRays) and returns how many: 5, or 1. A zero-length segment
+/// gives rays of zero length (t_max 0).
+inline constexpr int kCapsuleRays = 5;
+inline int capsuleRays(const vec3& a_ws, const vec3& b_ws, float radius_m, Ray out[kCapsuleRays]) {
     const vec3 d = b_ws - a_ws;
     const float len = glm::length(d);
     const vec3 dir = safeNormalize(d, vec3(0.0f, -1.0f, 0.0f));
-    const vec3 p = anyPerpendicular(dir);
+    const int n = radius_m > 0.0f ? kCapsuleRays : 1;
+    const vec3 p = n > 1 ? anyPerpendicular(dir) : vec3(0.0f);
     const vec3 q = glm::cross(dir, p);
-    const vec3 offsets[5] = {vec3(0.0f), p * radius_m, -p * radius_m, q * radius_m, -q * radius_m};
-    for (int i = 0; i < 5; ++i) {
+    const vec3 offsets[kCapsuleRays] = {vec3(0.0f), p * radius_m, -p * radius_m, q * radius_m,
+                                        -q * radius_m};
+    for (int i = 0; i < n; ++i) {
         out[i].origin_ws = a_ws + offsets[i];
         out[i].direction_ws = dir;
         out[i].t_max_m = len;
     }
+    return n;
 }
 
 /// A moving geometry as creatures see it coming: its bounding sphere now and its rigid
