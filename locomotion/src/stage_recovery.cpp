@@ -7,8 +7,9 @@
 // in one frame. The ground rungs (joints lifted out of the ground) follow in the ground
 // contact stage, which needs the probes.
 //
-//   free_fallback  the constrained solve stalled against its limits: the unconstrained
-//                  solve from the same warm start, so that a planted foot never slides
+//   free_fallback  the constrained solve stalled against its limits more than
+//                  kLimitsSlackTolerances off: the unconstrained solve from the same warm
+//                  start, so that a planted foot never slides
 //   cold_restart   still far off from the warm start (a folded configuration): a solve
 //                  from the rest pose, moved with the body
 //   long_stance    a planted foot still off its target: a longer unconstrained solve
@@ -42,6 +43,11 @@ struct SolveRung {
     bool ties_win;
 };
 
+// The limits win over precision: a constrained pose within this many solve tolerances of
+// its target is kept (a few hundredths of a millimetre, far below what a planted foot may
+// slide), and only a leg the limits hold farther off gives them up.
+constexpr float kLimitsSlackTolerances = 2.0f;
+
 float reachOf(const LegSolveState& s) { return s.c.model->legs[s.leg].reach_m; }
 bool tooFar(const LegSolveState& s, float tolerances) {
     return s.result.status != ik::SolveStatus::kReached &&
@@ -50,7 +56,7 @@ bool tooFar(const LegSolveState& s, float tolerances) {
 
 bool freeFallbackApplies(const LegSolveState& s) {
     return s.kind == LegSolve::kConstrained && !s.chain.constraints.empty() &&
-           s.result.status != ik::SolveStatus::kReached;
+           tooFar(s, kLimitsSlackTolerances);
 }
 ik::SolveResult freeFallback(LegSolveState& s) {
     s.warm->restore(s.chain);

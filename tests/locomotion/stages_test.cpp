@@ -345,6 +345,49 @@ TEST_CASE(
     CHECK(batched >= 10);
 }
 
+TEST_CASE("stageRecovery keeps a constrained pose a hair off its target, within the limits",
+          "[locomotion][stages]") {
+    // The limits win over precision: a pose the limits hold within two solve tolerances of
+    // its target is kept as solved; only one farther off runs the unconstrained rung.
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    int kept = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        for (size_t i = 0; i < c.legCount(); ++i) L.ik_target_ws[i] = L.planted_ws[i];
+        b.run(stageLegs);
+        std::vector<std::vector<vec3>> before(c.legCount());
+        std::vector<float> error(c.legCount());
+        int expected_fallbacks = 0;
+        const float tol = legFabrikSettings(c, b.settings).tolerance_m;
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const LegModel& l = m.legs[i];
+            // As if the limits had held the foot this far off.
+            L.flags[i] = (L.flags[i] | kLegSolveDue | kLegTriedLimits) & ~(kLegReached | kLegSwing);
+            error[i] = L.solve_error_m[i] = rng.uniform(0.1f, 4.0f) * tol;
+            if (error[i] > 2.0f * tol) ++expected_fallbacks;
+            before[i].assign(L.joints_ws + l.joint_begin,
+                             L.joints_ws + l.joint_begin + l.bone_count + 1);
+        }
+        b.metrics = MetricsBlock{};
+        b.run(stageRecovery);
+        CHECK(int(b.metrics.recovery[size_t(Rung::kFreeFallback)]) == expected_fallbacks);
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            if (error[i] > 2.0f * tol) continue;
+            ++kept;
+            const LegModel& l = m.legs[i];
+            for (size_t k = 0; k <= l.bone_count; ++k)
+                CHECK(L.joints_ws[l.joint_begin + k] == before[i][k]);
+            CHECK(L.solve_error_m[i] == error[i]);
+            CHECK(!(L.flags[i] & kLegReached));
+        }
+    }
+    CHECK(kept > 40);
+}
+
 TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][stages]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
     for (uint64_t seed = 1; seed <= 10; ++seed) {
