@@ -178,6 +178,8 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     V3<F> base_c{zero, zero, zero}, base_lo = base_c, base_hi = base_c;
     F base_cos_hw = splat<F>(-2.0f);
     M no_exact = maskFalse(M{});
+    // The target's offset from the origin within the plane (set below for ball hips).
+    V3<F> in_plane_ball{zero, zero, zero};
     if (ball) {
         const V3<F> h = io.target - io.hip, q = io.pole - io.hip;
         const V3<F> prev = rotate(root, io.normal_rs);
@@ -188,8 +190,16 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
             const V3<F> hn = normalizeOr(h, prev);
             c = sel(degenerate, prev - hn * dot(prev, hn), c);
         }
-        nrm = normalizeOr(c, prev);
-        nrm = sel(dot(nrm, prev) < zero, -nrm, nrm);
+        // The normal's sign from c itself (same sign as the unit normal's), so that the
+        // normal's square root runs beside the in-plane direction's instead of before it.
+        const F c2 = dot(c, c);
+        const auto has_c = c2 > splat<F>(1e-24f);
+        const F sc = sel(dot(c, prev) < zero, -one, one) / lSqrt(sel(has_c, c2, one));
+        nrm = sel(has_c, c * sc, prev);
+        // c is normal to h by construction (both branches above), so h is already in the
+        // plane; only a lane that fell back to last frame's normal needs the projection.
+        in_plane_ball = h;
+        if (anyOf(mNot(has_c))) in_plane_ball = sel(has_c, h, h - nrm * dot(h, nrm));
     } else if (shape == LegShape::kPitchHip) {
         nrm = rotate(root, ld(p.normal_rest_rs));
         base_c = rotate(root, ld(p.base_c_rs));
@@ -240,7 +250,7 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
 
     // ---- 2. The plane's basis: e1 toward the target (in the plane), e2 = n × e1 ----
     const V3<F> to_t = io.target - origin;
-    const V3<F> in_plane = to_t - nrm * dot(to_t, nrm);
+    const V3<F> in_plane = ball ? in_plane_ball : to_t - nrm * dot(to_t, nrm);
     const auto at_origin = dot(in_plane, in_plane) <= splat<F>(1e-24f);
     V3<F> fb1{one, zero, zero};
     if (anyOf(at_origin)) {
@@ -294,19 +304,26 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     const auto coneArc = [&](const V3<F>& e2_now, M lanes) {
         const V2<F> c2 = project2(ca, e1, e2_now);
         const F cp2 = dot(c2, c2);
-        const V2<F> centre = normalizeOr(c2, V2<F>{one, zero});
         Arc<F> a;
         if (p.cone == 1) {
+            // The arc's half-width w: cos w = cos h / cp, cp = |c2| (the axis' projection).
+            // The range test is kept scaled by cp (dot(r, c2) >= cos h, the same test as
+            // dot(r, centre) >= cos w), so that it waits on no square root or division;
+            // only the ends, needed when a bone is clamped, do.
             const F cos_h = ld(p.cone_cos_h);
-            const F cp = lSqrt(cp2);
+            const auto meets = cp2 > splat<F>(1e-18f);
+            const F inv_cp = one / lSqrt(sel(meets, cp2, one));
+            const V2<F> centre = sel(meets, c2 * inv_cp, V2<F>{one, zero});
             // Plane outside the cone (cp < cos h): the nearest direction, flagged later.
-            F cos_hw = sel(cp > splat<F>(1e-9f), cos_h / lMax(cp, splat<F>(1e-9f)),
-                           sel(cos_h > zero, splat<F>(2.0f), splat<F>(-2.0f)));
-            cos_hw = lMin(cos_hw, one);
-            const F sin_hw = lSqrt(lMax(zero, one - cos_hw * cos_hw));
-            a = {centre, sel(cos_hw < splat<F>(-1.0f + 1e-6f), splat<F>(-2.0f), cos_hw),
+            const F cos_hw =
+                lMin(sel(meets, cos_h * inv_cp, sel(cos_h > zero, splat<F>(2.0f), splat<F>(-2.0f))),
+                     one);
+            const F sin_hw = sel(meets, lSqrt(lMax(zero, cp2 - cos_h * cos_h)) * inv_cp, zero);
+            const auto whole = cos_hw < splat<F>(-1.0f + 1e-6f);
+            a = {sel(meets, c2, centre), sel(whole, splat<F>(-2.0f), sel(meets, cos_h, cos_hw)),
                  rot2(centre, cos_hw, -sin_hw), rot2(centre, cos_hw, sin_hw)};
         } else {
+            const V2<F> centre = normalizeOr(c2, V2<F>{one, zero});
             // Elliptical: bisect each end between the centre (inside when the plane meets
             // the cone) and the direction a quarter turn away (outside: half-angles < pi/2).
             const auto dir3 = [&](const V2<F>& v) { return e1 * v.x + e2_now * v.y; };
@@ -337,7 +354,8 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     // ---- 3. Planar FABRIK with the limits as clamps ----
     F len[kMaxLegBones];
     for (int k = 0; k < m; ++k) len[k] = ld(p.len[k]);
-    const V2<F> t_dir = normalizeOr(t2, V2<F>{one, zero});
+    // t2 lies on the plane's x axis: its direction is the sign of x (+x when tiny).
+    const V2<F> t_dir{sel(t2.x < splat<F>(-1e-12f), -one, one), zero};
     const auto forward = [&]() {
         V2<F> prev = t_dir;
         for (int k = 0; k < m; ++k) {
@@ -364,15 +382,24 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     };
     F iterations = zero;
     F error = zero;
+    // Every run starts with a full iteration (backward, then forward): the target moved,
+    // so a forward pass alone over the warm start would rarely be within the tolerance,
+    // and one pass fewer on the critical path is the cheaper order. Before the first
+    // backward pass of a solve, the directions (fallbacks of degenerate bones only) are the
+    // target's.
+    for (int k = 0; k < m; ++k) dir[k] = t_dir;
     // Runs the passes on `lanes` from their current pt (others keep theirs).
+    // (settings.max_iterations >= 1: validated by the callers.)
     constexpr bool kOneLane = std::is_same_v<F, float>;
     const auto run = [&](M lanes) {
         if constexpr (kOneLane) {
             // One lane: no masks to keep, stop as soon as it is done.
+            backward();
             forward();
             error = err2();
+            iterations += 1.0f;
             float prev_error = error;
-            for (int it = 0; it < s.max_iterations && error > tol; ++it) {
+            for (int it = 1; it < s.max_iterations && error > tol; ++it) {
                 backward();
                 forward();
                 error = err2();
@@ -388,13 +415,15 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
         V2<F> keep_dir[kMaxLegBones];
         for (int k = 0; k <= m; ++k) keep[k] = pt[k];
         for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
+        backward();
         forward();
         F err = err2();
         for (int k = 0; k <= m; ++k) pt[k] = sel(lanes, pt[k], keep[k]);
         for (int k = 0; k < m; ++k) dir[k] = sel(lanes, dir[k], keep_dir[k]);
         error = sel(lanes, err, error);
+        iterations = iterations + sel(lanes, one, zero);
         M active = mAnd(lanes, err > tol);
-        for (int it = 0; it < s.max_iterations && anyOf(active); ++it) {
+        for (int it = 1; it < s.max_iterations && anyOf(active); ++it) {
             for (int k = 0; k <= m; ++k) keep[k] = pt[k];
             for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
             backward();
