@@ -277,6 +277,16 @@ void planarFrames(const LegModel& model, const quat& root, const LegState& state
     }
 }
 
+// The one-lane kernel with its helpers and passes inlined (`flatten`), so that their
+// points stay in registers instead of going through the passes' captures in memory.
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
+void solvePlanarOne(const LegPlanarParams& p, LegShape shape, const FabrikSettings& s,
+                    detail::LegLanes<float>& io) {
+    detail::solvePlanar(p, shape, s, io);
+}
+
 }  // namespace
 
 namespace detail {
@@ -340,7 +350,7 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
     io.root = {r.w, r.x, r.y, r.z};
     for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k] + shift);
     io.normal_rs = v3(state.normal_rs);
-    detail::solvePlanar(model.planar(), model.shape(), settings, io);
+    solvePlanarOne(model.planar(), model.shape(), settings, io);
     if (io.fallback && general_fallback) {
         for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
