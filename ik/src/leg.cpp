@@ -277,9 +277,14 @@ void planarFrames(const LegModel& model, const quat& root, const LegState& state
     }
 }
 
-// The one-lane kernel with its helpers and passes inlined (`flatten`), so that their
-// points stay in registers instead of going through the passes' captures in memory.
-#if defined(__GNUC__)
+// The one-lane kernel, compiled twice on x86-64 as solveLegs' is (see leg_batch.cpp): for
+// x86-64-v3 (three-operand AVX forms: no register copies around each scalar operation)
+// and for the baseline; the loader picks the one the CPU runs. `flatten` inlines its
+// helpers and passes into each clone, so that their points stay in registers. Rounding is
+// the same in both clones: the file's options keep contraction off.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#elif defined(__GNUC__)
 __attribute__((flatten))
 #endif
 void solvePlanarOne(const LegPlanarParams& p, LegShape shape, const FabrikSettings& s,
