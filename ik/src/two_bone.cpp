@@ -23,20 +23,26 @@ namespace {
 
 constexpr float kTwoBoneTolerance_m = 1e-4f;
 
-bool unitQuat(const quat& q) {
+inline bool unitQuat(const quat& q) {
     const float n = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
     return n > 0.998f && n < 1.002f;  // also false for NaN
 }
 
+/// x · 0 is 0 for a finite x and NaN for an infinite or NaN one, so a sum of these is 0
+/// exactly when every term is finite: one test for many values, no branch per value.
+inline float zeroIfFinite(const vec3& v) { return v.x * 0.0f + v.y * 0.0f + v.z * 0.0f; }
+
 /// What a two-bone solve can check in O(1) without isValid's loops; constrained chains
 /// (rare at this level of detail) still get the full check of their constraints.
-bool validTwoBone(const ChainView& c, const vec3& target) {
+inline bool validTwoBone(const ChainView& c, const vec3& target) {
     if (c.lengths_m.size() != 2 || c.joints_ws.size() != 3) return false;
     const float l1 = c.lengths_m[0], l2 = c.lengths_m[1];
-    if (!(l1 >= 0.0f) || !(l2 >= 0.0f) || !isFinite(l1) || !isFinite(l2)) return false;
+    if (!(l1 >= 0.0f) || !(l2 >= 0.0f)) return false;
     const vec3* j = c.joints_ws.data();
-    if (!isFinite(target) || !isFinite(j[0]) || !isFinite(j[1]) || !isFinite(j[2])) return false;
-    if (c.use_pole && !isFinite(c.pole_ws)) return false;
+    const vec3 pole = c.use_pole ? c.pole_ws : vec3(0.0f);
+    const float z = zeroIfFinite(target) + zeroIfFinite(j[0]) + zeroIfFinite(j[1]) +
+                    zeroIfFinite(j[2]) + zeroIfFinite(pole) + (l1 + l2) * 0.0f;
+    if (!(z == 0.0f)) return false;
     if (!unitQuat(c.root_frame_ws)) return false;
     if (!c.constraints.empty()) return isValid(c);
     if (!c.frames_ws.empty())
@@ -44,10 +50,111 @@ bool validTwoBone(const ChainView& c, const vec3& target) {
     return true;
 }
 
+/// q v q* for any quaternion q (not only unit ones): |q|² times v rotated by q.
+inline vec3 sandwich(const quat& q, const vec3& v) {
+    const vec3 u(q.x, q.y, q.z);
+    return v * (q.w * q.w - glm::dot(u, u)) + u * (2.0f * glm::dot(u, v)) +
+           glm::cross(u, v) * (2.0f * q.w);
+}
+
+/// q · (0, 1, 0) for a unit q (a bone's direction from its frame).
+inline vec3 axisY(const quat& q) {
+    return {2.0f * (q.x * q.y - q.w * q.z), 1.0f - 2.0f * (q.x * q.x + q.z * q.z),
+            2.0f * (q.y * q.z + q.w * q.x)};
+}
+
+/// The shortest arc from `a` to unit `b` scaled by |a| (|a| + a · b, a × b), unnormalised.
+inline quat arcScaled(const vec3& a, float a_len, const vec3& b) {
+    const vec3 c = glm::cross(a, b);
+    return quat(a_len + glm::dot(a, b), c.x, c.y, c.z);
+}
+
+inline quat normalized(const quat& q) { return q * (1.0f / std::sqrt(glm::dot(q, q))); }
+
+enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
+
+/// The checks, then the unconstrained solve when the triangle exists (target strictly
+/// between |l1 - l2| and l1 + l2 from the root, a bend direction, no opposite arcs): the
+/// same pose and frames as the general form below, with the square roots off each
+/// other's paths. The knee is root + t·x + b̂·h with t the reach vector,
+/// x = (l1² + d² - l2²) / 2d² (no |t| needed) and b the hint's part normal to t scaled by
+/// d² (no division); the foot is at l2 from the knee along the line to the target, whose
+/// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
+/// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
+/// general recovery) to its new direction; the arcs are kept unnormalised, so that each
+/// frame is normalised once. Returns kGeneral, with nothing written, for constrained
+/// chains and the cases the general form handles.
+//
+// Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
+// forms) and for the baseline, picked by the loader. Contraction stays off in both, so
+// that both clones round alike.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
+#endif
+Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult& result) {
+    if (!validTwoBone(chain, target_ws)) return Fast::kInvalid;
+    if (!chain.constraints.empty()) return Fast::kGeneral;
+    vec3* j = chain.joints_ws.data();
+    const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
+    const vec3 root = j[0];
+    const vec3 t = target_ws - root;
+    const float d2 = glm::dot(t, t);
+    const float lo = l1 - l2, hi = l1 + l2;
+    if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
+        return Fast::kGeneral;
+    const vec3 hint = chain.use_pole ? chain.pole_ws - root : j[1] - root;
+    const vec3 bend = hint * d2 - t * glm::dot(hint, t);
+    const float b2 = glm::dot(bend, bend);
+    if (!(b2 >= 1e-12f * d2 * d2)) return Fast::kGeneral;
+    const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
+    const float h = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2));
+    const vec3 knee_off = t * x + bend * (h / std::sqrt(b2));
+    const vec3 knee = root + knee_off;
+    const vec3 v = target_ws - knee;
+    const float r2 = glm::dot(v, v);
+    const float inv_l2 = 1.0f / l2;
+    const float q = r2 * inv_l2 * inv_l2;
+    float inv_r;
+    if (std::abs(q - 1.0f) < 1e-3f)
+        inv_r = inv_l2 * (1.5f - 0.5f * q);  // relative error below 4e-7
+    else if (r2 > 1e-18f)
+        inv_r = 1.0f / std::sqrt(r2);
+    else
+        return Fast::kGeneral;
+    const vec3 d1 = v * inv_r;
+    quat f0, f1;
+    const bool frames = !chain.frames_ws.empty();
+    if (frames) {
+        const quat* f = chain.frames_ws.data();
+        const vec3 d0 = knee_off * (1.0f / l1);
+        const quat a = arcScaled(axisY(f[0]), 1.0f, d0);
+        if (!(a.w > 1e-6f)) return Fast::kGeneral;  // opposite directions: the general form's axis
+        const float a2 = glm::dot(a, a);
+        // Bone 1's old direction carried by bone 0's arc, scaled by |a|².
+        const vec3 carried = sandwich(a, axisY(f[1]));
+        const quat b = arcScaled(carried, a2, d1);
+        if (!(b.w > 1e-6f * a2)) return Fast::kGeneral;
+        f0 = normalized(a * f[0]);
+        f1 = normalized(b * (a * f[1]));
+    }
+    j[1] = knee;
+    j[2] = knee + d1 * l2;
+    if (frames) {
+        chain.frames_ws[0] = f0;
+        chain.frames_ws[1] = f1;
+    }
+    const float error = glm::distance(j[2], target_ws);
+    result = {detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi), 1, error};
+    return Fast::kSolved;
+}
+
 }  // namespace
 
 SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
-    if (!validTwoBone(chain, target_ws)) return {SolveStatus::kInvalidInput, 0, 0.0f};
+    SolveResult fast;
+    const Fast f = solveTwoBoneFast(chain, target_ws, fast);
+    if (f == Fast::kInvalid) return {SolveStatus::kInvalidInput, 0, 0.0f};
+    if (f == Fast::kSolved) return fast;
     vec3* j = chain.joints_ws.data();
     const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
     const vec3 root = j[0];
