@@ -48,11 +48,6 @@
 
 namespace tarsus::ik {
 
-bool detail::isValidSettings(const FabrikSettings& settings) {
-    return settings.max_iterations >= 1 && settings.tolerance_m > 0.0f &&
-           isFinite(settings.tolerance_m) && settings.min_progress_fraction >= 0.0f;
-}
-
 SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
                         const vec3& target_ws) {
     if (!isFinite(target_ws) || !detail::isValidSettings(settings) || !isValid(chain))

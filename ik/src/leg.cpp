@@ -333,9 +333,8 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
                      std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws,
                      bool general_fallback) {
     const size_t n = model.boneCount();
-    if (n == 0 || joints_ws.size() != n + 1 || !detail::finiteGoal(goal) ||
-        !detail::isValidSettings(settings) || (!frames_ws.empty() && frames_ws.size() != n) ||
-        !isFinite(state.normal_rs))
+    if (n == 0 || joints_ws.size() != n + 1 || !detail::finiteGoalAndState(goal, state) ||
+        !detail::isValidSettings(settings) || (!frames_ws.empty() && frames_ws.size() != n))
         return {SolveStatus::kInvalidInput, 0, 0.0f};
     // The warm start follows the hip (the body moved since the last frame).
     const vec3 shift = goal.hip_ws - joints_ws[0];

@@ -160,8 +160,7 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
         size_t src[kLegLanes];  // the leg each lane computes (padding lanes repeat one)
         size_t any_valid = kLegLanes;
         for (size_t l = 0; l < kLegLanes; ++l) {
-            valid[l] = l < count && detail::finiteGoal(goals[c0 + l]) &&
-                       isFinite(states[c0 + l].normal_rs);
+            valid[l] = l < count && detail::finiteGoalAndState(goals[c0 + l], states[c0 + l]);
             if (valid[l] && any_valid == kLegLanes) any_valid = l;
         }
         for (size_t l = 0; l < count; ++l)

@@ -54,10 +54,17 @@ struct alignas(32) LegBlock {
 static_assert(sizeof(V3<F8>) % 32 == 0 && offsetof(LegBlock, yaw_hiy) % 32 == 0,
               "every lane vector of a LegBlock at a multiple of 32 bytes");
 
-/// Whether every field of a goal is finite (the per-solve check of the leg handle).
-inline bool finiteGoal(const LegGoal& g) {
-    return isFinite(g.hip_ws) && isFinite(g.target_ws) && isFinite(g.pole_ws) &&
-           isFinite(g.root_frame_ws);
+/// x · 0 is 0 for a finite x and NaN for an infinite or NaN one, so a sum of these is 0
+/// exactly when every term is finite: one test for many values, no branch per value.
+inline float zeroIfFinite(const vec3& v) { return v.x * 0.0f + v.y * 0.0f + v.z * 0.0f; }
+
+/// Whether every field of a goal and the state is finite (the per-solve check of the leg
+/// handle).
+inline bool finiteGoalAndState(const LegGoal& g, const LegState& s) {
+    const quat& r = g.root_frame_ws;
+    const float z = zeroIfFinite(g.hip_ws) + zeroIfFinite(g.target_ws) + zeroIfFinite(g.pole_ws) +
+                    zeroIfFinite(vec3(r.x, r.y, r.z)) + r.w * 0.0f + zeroIfFinite(s.normal_rs);
+    return z == 0.0f;
 }
 
 inline float ld(float x) { return x; }
