@@ -126,9 +126,12 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
     const bool frames = !chain.frames_ws.empty();
     if (frames) {
         const quat* f = chain.frames_ws.data();
-        const vec3 d0 = knee_off * (1.0f / l1);
-        const quat a = arcScaled(axisY(f[0]), 1.0f, d0);
-        if (!(a.w > 1e-6f)) return Fast::kGeneral;  // opposite directions: the general form's axis
+        // The arc from bone 0's unit axis to knee_off (length l1), scaled by l1.
+        const vec3 a0 = axisY(f[0]);
+        const vec3 ac = glm::cross(a0, knee_off);
+        const quat a(l1 + glm::dot(a0, knee_off), ac.x, ac.y, ac.z);
+        // Opposite directions: the general form's axis.
+        if (!(a.w > 1e-6f * l1)) return Fast::kGeneral;
         const float a2 = glm::dot(a, a);
         // Bone 1's old direction carried by bone 0's arc, scaled by |a|².
         const vec3 carried = sandwich(a, axisY(f[1]));
