@@ -168,15 +168,15 @@ inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& 
 /// Solves one or eight legs in their bend planes (see the design note). `kBones` > 0 is the
 /// planar bone count known at compile time (the passes unroll and their points stay in
 /// registers); 0 reads it from `p`.
-template <class F, int kBones, class P>
-void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
+template <class F, int kBones, LegShape kShape, class P>
+void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     using M = MaskOf<F>;
     const F zero = splat<F>(0.0f), one = splat<F>(1.0f);
     const F tol = splat<F>(s.tolerance_m);
     const F min_progress = splat<F>(s.min_progress_fraction * s.tolerance_m);
     const int m = kBones > 0 ? kBones : p.planar_bones;
-    const bool yaw = shape == LegShape::kYawHip;
-    const bool ball = shape == LegShape::kBallHip;
+    constexpr bool yaw = kShape == LegShape::kYawHip;
+    constexpr bool ball = kShape == LegShape::kBallHip;
     const int j0 = yaw ? 1 : 0;  // first planar joint
     const Q4<F>& root = io.root;
 
@@ -187,7 +187,7 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     M no_exact = maskFalse(M{});
     // The target's offset from the origin within the plane (set below for ball hips).
     V3<F> in_plane_ball{zero, zero, zero};
-    if (ball) {
+    if constexpr (ball) {
         const V3<F> h = io.target - io.hip, q = io.pole - io.hip;
         const V3<F> prev = rotate(root, io.normal_rs);
         V3<F> c = cross(h, q);
@@ -207,7 +207,7 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
         // plane; only a lane that fell back to last frame's normal needs the projection.
         in_plane_ball = h;
         if (anyOf(mNot(has_c))) in_plane_ball = sel(has_c, h, h - nrm * dot(h, nrm));
-    } else if (shape == LegShape::kPitchHip) {
+    } else if constexpr (kShape == LegShape::kPitchHip) {
         nrm = rotate(root, ld(p.normal_rest_rs));
         base_c = rotate(root, ld(p.base_c_rs));
         base_lo = rotate(root, ld(p.base_lo_rs));
@@ -525,15 +525,24 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     io.fallback = bad;
 }
 
-/// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled.
+/// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled, and
+/// the hip kind known at compile time (the other kinds' set-up is not compiled in).
+template <class F, LegShape kShape, class P>
+inline void solvePlanarShape(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
+    switch (p.planar_bones) {
+        case 2: return solvePlanarLanes<F, 2, kShape>(p, s, io);
+        case 3: return solvePlanarLanes<F, 3, kShape>(p, s, io);
+        case 4: return solvePlanarLanes<F, 4, kShape>(p, s, io);
+        case 5: return solvePlanarLanes<F, 5, kShape>(p, s, io);
+        default: return solvePlanarLanes<F, 0, kShape>(p, s, io);
+    }
+}
 template <class F, class P>
 inline void solvePlanar(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
-    switch (p.planar_bones) {
-        case 2: return solvePlanarLanes<F, 2>(p, shape, s, io);
-        case 3: return solvePlanarLanes<F, 3>(p, shape, s, io);
-        case 4: return solvePlanarLanes<F, 4>(p, shape, s, io);
-        case 5: return solvePlanarLanes<F, 5>(p, shape, s, io);
-        default: return solvePlanarLanes<F, 0>(p, shape, s, io);
+    switch (shape) {
+        case LegShape::kBallHip: return solvePlanarShape<F, LegShape::kBallHip>(p, s, io);
+        case LegShape::kYawHip: return solvePlanarShape<F, LegShape::kYawHip>(p, s, io);
+        default: return solvePlanarShape<F, LegShape::kPitchHip>(p, s, io);
     }
 }
 
