@@ -106,12 +106,22 @@ inline V2<F> clampArc(const Arc<F>& a, const V2<F>& r) {
     const auto hi_side = cross(a.c, r) >= splat<F>(0.0f);
     return sel(inside, r, sel(hi_side, a.hi, a.lo));
 }
-/// Direction `d` clamped so that its angle from `parent` lies in `a`.
+/// Direction `d` clamped so that its angle from `parent` lies in `a`: `d` itself when
+/// inside (turning r back by parent would give d again, up to rounding, one step later on
+/// the passes' critical path), else the nearer end turned back by parent.
 template <class F>
 inline V2<F> clampRelative(const Arc<F>& a, const V2<F>& parent, const V2<F>& d) {
     const V2<F> r{dot(parent, d), cross(parent, d)};
-    const V2<F> c = clampArc(a, r);
-    return {parent.x * c.x - parent.y * c.y, parent.y * c.x + parent.x * c.y};
+    const auto back = [&](const V2<F>& c) {
+        return V2<F>{parent.x * c.x - parent.y * c.y, parent.y * c.x + parent.x * c.y};
+    };
+    if constexpr (std::is_same_v<F, float>) {
+        if (dot(r, a.c) >= a.cos_hw) return d;
+        return back(cross(a.c, r) >= 0.0f ? a.hi : a.lo);
+    }
+    const auto inside = dot(r, a.c) >= a.cos_hw;
+    const auto hi_side = cross(a.c, r) >= splat<F>(0.0f);
+    return sel(inside, d, back(sel(hi_side, a.hi, a.lo)));
 }
 /// The arc of angles from the child back to the parent (the mirror of `a`).
 template <class F>
@@ -278,12 +288,14 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     pt[0] = {zero, zero};
     for (int k = 1; k <= m; ++k) pt[k] = project2(io.joints[j0 + k] - origin, e1, e2);
 
-    Arc<F> rel[kMaxLegBones];
-    for (int k = 1; k < m; ++k)
-        rel[k] = {{ld(p.rel_cx[k]), ld(p.rel_cy[k])},
-                  ld(p.rel_cos_hw[k]),
-                  {ld(p.rel_lox[k]), ld(p.rel_loy[k])},
-                  {ld(p.rel_hix[k]), ld(p.rel_hiy[k])}};
+    // Knee arcs and lengths are read from the parameters where the passes use them (not
+    // copied to locals first): fewer values live across the passes, fewer spills.
+    const auto rel = [&](int k) {
+        return Arc<F>{{ld(p.rel_cx[k]), ld(p.rel_cy[k])},
+                      ld(p.rel_cos_hw[k]),
+                      {ld(p.rel_lox[k]), ld(p.rel_loy[k])},
+                      {ld(p.rel_hix[k]), ld(p.rel_hiy[k])}};
+    };
     Arc<F> base;
     const auto setBaseFromWorld = [&](const V3<F>& e2_now) {
         base = {normalizeOr(project2(base_c, e1, e2_now), V2<F>{one, zero}), base_cos_hw,
@@ -359,16 +371,15 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     if (has_cone && p.cone == 1) base = coneArc(e2, all);
 
     // ---- 3. Planar FABRIK with the limits as clamps ----
-    F len[kMaxLegBones];
-    for (int k = 0; k < m; ++k) len[k] = ld(p.len[k]);
+    const auto len = [&](int k) { return ld(p.len[k]); };
     // t2 lies on the plane's x axis: its direction is the sign of x (+x when tiny).
     const V2<F> t_dir{sel(t2.x < splat<F>(-1e-12f), -one, one), zero};
     const auto forward = [&]() {
         V2<F> prev = t_dir;
         for (int k = 0; k < m; ++k) {
             V2<F> d = normalizeOr(pt[k + 1] - pt[k], prev);
-            d = k == 0 ? clampArc(base, d) : clampRelative(rel[k], prev, d);
-            pt[k + 1] = pt[k] + d * len[k];
+            d = k == 0 ? clampArc(base, d) : clampRelative(rel(k), prev, d);
+            pt[k + 1] = pt[k] + d * len(k);
             dir[k] = d;
             prev = d;
         }
@@ -378,8 +389,8 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
         V2<F> child = dir[m - 1];
         for (int k = m - 1; k >= 1; --k) {
             V2<F> d = normalizeOr(pt[k + 1] - pt[k], dir[k]);
-            if (k + 1 < m) d = clampRelative(mirrored(rel[k + 1]), child, d);
-            pt[k] = pt[k + 1] - d * len[k];
+            if (k + 1 < m) d = clampRelative(mirrored(rel(k + 1)), child, d);
+            pt[k] = pt[k + 1] - d * len(k);
             child = d;
         }
     };
@@ -394,7 +405,7 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     // and one pass fewer on the critical path is the cheaper order. Before the first
     // backward pass of a solve, the directions (fallbacks of degenerate bones only) are the
     // target's.
-    for (int k = 0; k < m; ++k) dir[k] = t_dir;
+    for (int k = 0; k < (kBones > 0 ? kBones : int(kMaxLegBones)); ++k) dir[k] = t_dir;
     // Runs the passes on `lanes` from their current pt (others keep theirs).
     // (settings.max_iterations >= 1: validated by the callers.)
     constexpr bool kOneLane = std::is_same_v<F, float>;
