@@ -50,16 +50,15 @@ inline bool validTwoBone(const ChainView& c, const vec3& target) {
     return true;
 }
 
-/// q v q* for any quaternion q (not only unit ones): |q|² times v rotated by q.
-inline vec3 sandwich(const quat& q, const vec3& v) {
-    const vec3 u(q.x, q.y, q.z);
-    return v * (q.w * q.w - glm::dot(u, u)) + u * (2.0f * glm::dot(u, v)) +
-           glm::cross(u, v) * (2.0f * q.w);
-}
-
 /// q · (0, 1, 0) for a unit q (a bone's direction from its frame).
 inline vec3 axisY(const quat& q) {
     return {2.0f * (q.x * q.y - q.w * q.z), 1.0f - 2.0f * (q.x * q.x + q.z * q.z),
+            2.0f * (q.y * q.z + q.w * q.x)};
+}
+
+/// q (0, 1, 0) q* for any quaternion q: |q|² times +Y rotated by q.
+inline vec3 axisYScaled(const quat& q) {
+    return {2.0f * (q.x * q.y - q.w * q.z), q.w * q.w - q.x * q.x + q.y * q.y - q.z * q.z,
             2.0f * (q.y * q.z + q.w * q.x)};
 }
 
@@ -133,12 +132,14 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
         // Opposite directions: the general form's axis.
         if (!(a.w > 1e-6f * l1)) return Fast::kGeneral;
         const float a2 = glm::dot(a, a);
-        // Bone 1's old direction carried by bone 0's arc, scaled by |a|².
-        const vec3 carried = sandwich(a, axisY(f[1]));
+        // Bone 1's old direction carried by bone 0's arc, scaled by |a|²: the +Y of the
+        // carried frame a · f1 (needed for the new frame anyway).
+        const quat af1 = a * f[1];
+        const vec3 carried = axisYScaled(af1);
         const quat b = arcScaled(carried, a2, d1);
         if (!(b.w > 1e-6f * a2)) return Fast::kGeneral;
         f0 = normalized(a * f[0]);
-        f1 = normalized(b * (a * f[1]));
+        f1 = normalized(b * af1);
     }
     j[1] = knee;
     j[2] = knee + d1 * l2;
