@@ -247,7 +247,11 @@ vec3 g3(const detail::V3<float>& v) { return {v.x, v.y, v.z}; }
 
 /// Frames of a planar leg (see legFrames), into `frames` (N). The directions the model
 /// keeps (the rest directions, the hip's axis made normal to +Y) are precomputed at build,
-/// and the fallbacks of degenerate bones are computed only for them.
+/// and the fallbacks of degenerate bones are computed only for them. Built for x86-64-v3
+/// too, as the kernel is (see solvePlanarOne below).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 void planarFrames(const LegModel& model, const quat& root, const LegState& state, const vec3* j,
                   quat* frames) {
     const size_t n = model.boneCount();
