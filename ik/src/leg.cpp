@@ -266,18 +266,22 @@ void planarFrames(const LegModel& model, const quat& root, const LegState& state
     const quat inv_root = glm::conjugate(root);
     const auto q = detail::hipLocal(v3(inv_root * d0), v3(inv_root * no), v3(pp.plane_axis_o_ls));
     frames[0] = glm::normalize(root * quat(q.w, q.x, q.y, q.z));
+    // Each knee: its bone's direction in the parent frame, made normal to the hinge axis and
+    // normalised once (its length does not matter before that), and the shortest arc from
+    // the rest direction left unnormalised: the frame is normalised once, at the end.
     for (size_t i = 1; i < n; ++i) {
         const quat parent = frames[i - 1];
         const vec3 rest_dir = pp.rest_dir_ps[i];
-        const vec3 dir_ps = glm::conjugate(parent) * detail::normalizeOrElse(j[i + 1] - j[i], [&] {
-                                return parent * rest_dir;
-                            });
+        const vec3 bone = j[i + 1] - j[i];
+        const vec3 dir_ps =
+            glm::dot(bone, bone) > 1e-18f ? glm::conjugate(parent) * bone : rest_dir;
         const vec3 axis = cs[i].axis_ps;
         const vec3 in_plane = detail::normalizeOr(dir_ps - axis * glm::dot(dir_ps, axis), rest_dir);
-        const quat arc = glm::dot(rest_dir, in_plane) <= -1.0f + 1e-6f
-                             ? quat(0.0f, axis.x, axis.y, axis.z)
-                             : detail::shortestArc(rest_dir, in_plane);
-        frames[i] = glm::normalize(parent * glm::normalize(arc * rest[i]));
+        const float c = glm::dot(rest_dir, in_plane);
+        const vec3 x = glm::cross(rest_dir, in_plane);
+        const quat arc =
+            c <= -1.0f + 1e-6f ? quat(0.0f, axis.x, axis.y, axis.z) : quat(1.0f + c, x.x, x.y, x.z);
+        frames[i] = glm::normalize(parent * (arc * rest[i]));
     }
 }
 
