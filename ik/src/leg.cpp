@@ -285,19 +285,44 @@ void planarFrames(const LegModel& model, const quat& root, const LegState& state
     }
 }
 
-// The one-lane kernel, compiled twice on x86-64 as solveLegs' is (see leg_batch.cpp): for
-// x86-64-v3 (three-operand AVX forms: no register copies around each scalar operation)
-// and for the baseline; the loader picks the one the CPU runs. `flatten` inlines its
-// helpers and passes into each clone, so that their points stay in registers. Rounding is
-// the same in both clones: the file's options keep contraction off.
+// The planar solve of one leg, from the goal and the warm start to the pose: the kernel
+// works on its own copy of the warm start, shifted to the hip, and `joints` and `state`
+// are written only when the pose is kept; returns false, with both untouched, when a hip
+// limit is left violated and `general_fallback` asks for the general path.
+//
+// Compiled twice on x86-64 as solveLegs' kernel is (see leg_batch.cpp): for x86-64-v3
+// (three-operand AVX forms: no register copies around each scalar operation) and for the
+// baseline; the loader picks the one the CPU runs. `flatten` inlines the kernel, its
+// helpers and passes into each clone, so that their points, and the copy they work on,
+// stay in registers. Rounding is the same in both clones: the file's options keep
+// contraction off.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
 #elif defined(__GNUC__)
 __attribute__((flatten))
 #endif
-void solvePlanarOne(const LegPlanarParams& p, LegShape shape, const FabrikSettings& s,
-                    detail::LegLanes<float>& io) {
-    detail::solvePlanar(p, shape, s, io);
+bool solvePlanarOne(const LegModel& model, const FabrikSettings& settings, const LegGoal& goal,
+                    vec3* joints, LegState& state, bool general_fallback, SolveResult& result) {
+    const size_t n = model.boneCount();
+    const vec3 shift = goal.hip_ws - joints[0];
+    detail::LegLanes<float> io;
+    io.hip = v3(goal.hip_ws);
+    io.target = v3(goal.target_ws);
+    io.pole = v3(goal.pole_ws);
+    const quat& r = goal.root_frame_ws;
+    io.root = {r.w, r.x, r.y, r.z};
+    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints[k] + shift);
+    io.normal_rs = v3(state.normal_rs);
+    detail::solvePlanar(model.planar(), model.shape(), settings, io);
+    if (io.fallback && general_fallback) return false;
+    for (size_t k = 0; k <= n; ++k) joints[k] = g3(io.joints[k]);
+    state.normal_rs = g3(io.normal_rs);
+    const SolveStatus st = io.fallback         ? SolveStatus::kIterationLimit
+                           : io.status == 0.0f ? SolveStatus::kReached
+                           : io.status == 1.0f ? SolveStatus::kUnreachable
+                                               : SolveStatus::kIterationLimit;
+    result = {st, int(io.iterations), io.error};
+    return true;
 }
 
 }  // namespace
@@ -352,29 +377,14 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
         for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
-    // The kernel works on its own copy: joints_ws and state are written once, at the end
-    // (or, for the general path, left as the shifted warm start).
-    detail::LegLanes<float> io;
-    io.hip = v3(goal.hip_ws);
-    io.target = v3(goal.target_ws);
-    io.pole = v3(goal.pole_ws);
-    const quat r = goal.root_frame_ws;
-    io.root = {r.w, r.x, r.y, r.z};
-    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k] + shift);
-    io.normal_rs = v3(state.normal_rs);
-    solvePlanarOne(model.planar(), model.shape(), settings, io);
-    if (io.fallback && general_fallback) {
+    SolveResult result;
+    if (!solvePlanarOne(model, settings, goal, joints_ws.data(), state, general_fallback, result)) {
         for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
-    for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
-    state.normal_rs = g3(io.normal_rs);
-    if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
-    if (io.fallback) return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
-    const SolveStatus st = io.status == 0.0f   ? SolveStatus::kReached
-                           : io.status == 1.0f ? SolveStatus::kUnreachable
-                                               : SolveStatus::kIterationLimit;
-    return {st, int(io.iterations), io.error};
+    if (!frames_ws.empty())
+        planarFrames(model, goal.root_frame_ws, state, joints_ws.data(), frames_ws.data());
+    return result;
 }
 
 bool legFrames(const LegModel& model, const quat& root_frame_ws, const LegState& state,
