@@ -400,24 +400,18 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     };
     F iterations = zero;
     F error = zero;
-    // Every run starts with a full iteration (backward, then forward): the target moved,
-    // so a forward pass alone over the warm start would rarely be within the tolerance,
-    // and one pass fewer on the critical path is the cheaper order. Before the first
-    // backward pass of a solve, the directions (fallbacks of degenerate bones only) are the
-    // target's.
-    for (int k = 0; k < (kBones > 0 ? kBones : int(kMaxLegBones)); ++k) dir[k] = t_dir;
-    // Runs the passes on `lanes` from their current pt (others keep theirs).
-    // (settings.max_iterations >= 1: validated by the callers.)
+    // Runs the passes on `lanes` from their current pt (others keep theirs). A run starts
+    // with a forward pass over the warm start, so that the pose stays nearest the warm start
+    // (callers that steer the knees through it rely on that) and a converged leg solved
+    // again keeps its pose with no iteration.
     constexpr bool kOneLane = std::is_same_v<F, float>;
     const auto run = [&](M lanes) {
         if constexpr (kOneLane) {
             // One lane: no masks to keep, stop as soon as it is done.
-            backward();
             forward();
             error = err2();
-            iterations += 1.0f;
             float prev_error = error;
-            for (int it = 1; it < s.max_iterations && error > tol; ++it) {
+            for (int it = 0; it < s.max_iterations && error > tol; ++it) {
                 backward();
                 forward();
                 error = err2();
@@ -433,15 +427,13 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
         V2<F> keep_dir[kMaxLegBones];
         for (int k = 0; k <= m; ++k) keep[k] = pt[k];
         for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
-        backward();
         forward();
         F err = err2();
         for (int k = 0; k <= m; ++k) pt[k] = sel(lanes, pt[k], keep[k]);
         for (int k = 0; k < m; ++k) dir[k] = sel(lanes, dir[k], keep_dir[k]);
         error = sel(lanes, err, error);
-        iterations = iterations + sel(lanes, one, zero);
         M active = mAnd(lanes, err > tol);
-        for (int it = 1; it < s.max_iterations && anyOf(active); ++it) {
+        for (int it = 0; it < s.max_iterations && anyOf(active); ++it) {
             for (int k = 0; k <= m; ++k) keep[k] = pt[k];
             for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
             backward();

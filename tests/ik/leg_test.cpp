@@ -309,6 +309,30 @@ TEST_CASE("solveLeg follows a walking foot exactly", "[ik][leg]") {
     }
 }
 
+TEST_CASE("solveLeg keeps a converged pose when solved again", "[ik][leg]") {
+    // Callers solve every leg of a creature when one is due: a leg already on its target
+    // must come back unchanged, with no iteration. (Twist-limited hips are left out: their
+    // bend plane is turned to the twist limit from the goal's plane, so a second solve may
+    // start from another plane than the one the pose is in.)
+    for (Hip hip : {Hip::kCone, Hip::kYaw, Hip::kPitch}) {
+        for (int seed = 0; seed < 60; ++seed) {
+            Rng rng(uint64_t(seed) * 613u + uint64_t(hip));
+            const TestLeg t = makeLeg(rng, hip, 2 + rng.below(5));
+            std::vector<vec3> j = restJoints(t);
+            LegState state = t.model.restState();
+            const LegGoal goal = t.goal(reachableTarget(rng, t));
+            if (solveLeg(t.model, FabrikSettings{}, goal, j, state).status != SolveStatus::kReached)
+                continue;
+            const std::vector<vec3> before = j;
+            const SolveResult again = solveLeg(t.model, FabrikSettings{}, goal, j, state);
+            INFO("hip " << int(hip) << " seed " << seed);
+            REQUIRE(again.status == SolveStatus::kReached);
+            REQUIRE(again.iterations == 0);
+            for (size_t k = 0; k < j.size(); ++k) REQUIRE(glm::distance(j[k], before[k]) < 1e-5f);
+        }
+    }
+}
+
 TEST_CASE("solveLegs solves eight legs as solveLeg does", "[ik][leg][batch]") {
     // With and without the general fallback for lanes a hip limit holds (a caller with
     // its own recovery opts out of it, in both solvers alike).
