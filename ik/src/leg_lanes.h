@@ -140,11 +140,13 @@ inline V3<F> normalizeOr(const V3<F>& v, const V3<F>& fallback) {
     const F inv = splat<F>(1.0f) / lSqrt(sel(ok, l2, splat<F>(1.0f)));
     return sel(ok, v * inv, fallback);
 }
+/// (The square root is taken of l2 as it is: a lane whose l2 is tiny or NaN gets an
+/// infinite or NaN quotient, which the select replaces, so no select waits before it.)
 template <class F>
 inline V2<F> normalizeOr(const V2<F>& v, const V2<F>& fallback) {
     const F l2 = dot(v, v);
     const auto ok = l2 > splat<F>(1e-24f);
-    const F inv = splat<F>(1.0f) / lSqrt(sel(ok, l2, splat<F>(1.0f)));
+    const F inv = splat<F>(1.0f) / lSqrt(l2);
     return sel(ok, v * inv, fallback);
 }
 
