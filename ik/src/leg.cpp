@@ -247,7 +247,11 @@ vec3 g3(const detail::V3<float>& v) { return {v.x, v.y, v.z}; }
 
 /// Frames of a planar leg (see legFrames), into `frames` (N). The directions the model
 /// keeps (the rest directions, the hip's axis made normal to +Y) are precomputed at build,
-/// and the fallbacks of degenerate bones are computed only for them.
+/// and the fallbacks of degenerate bones are computed only for them. Built for x86-64-v3
+/// too, as the kernel is (see solvePlanarOne below).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 void planarFrames(const LegModel& model, const quat& root, const LegState& state, const vec3* j,
                   quat* frames) {
     const size_t n = model.boneCount();
@@ -262,19 +266,63 @@ void planarFrames(const LegModel& model, const quat& root, const LegState& state
     const quat inv_root = glm::conjugate(root);
     const auto q = detail::hipLocal(v3(inv_root * d0), v3(inv_root * no), v3(pp.plane_axis_o_ls));
     frames[0] = glm::normalize(root * quat(q.w, q.x, q.y, q.z));
+    // Each knee: its bone's direction in the parent frame, made normal to the hinge axis and
+    // normalised once (its length does not matter before that), and the shortest arc from
+    // the rest direction left unnormalised: the frame is normalised once, at the end.
     for (size_t i = 1; i < n; ++i) {
         const quat parent = frames[i - 1];
         const vec3 rest_dir = pp.rest_dir_ps[i];
-        const vec3 dir_ps = glm::conjugate(parent) * detail::normalizeOrElse(j[i + 1] - j[i], [&] {
-                                return parent * rest_dir;
-                            });
+        const vec3 bone = j[i + 1] - j[i];
+        const vec3 dir_ps =
+            glm::dot(bone, bone) > 1e-18f ? glm::conjugate(parent) * bone : rest_dir;
         const vec3 axis = cs[i].axis_ps;
         const vec3 in_plane = detail::normalizeOr(dir_ps - axis * glm::dot(dir_ps, axis), rest_dir);
-        const quat arc = glm::dot(rest_dir, in_plane) <= -1.0f + 1e-6f
-                             ? quat(0.0f, axis.x, axis.y, axis.z)
-                             : detail::shortestArc(rest_dir, in_plane);
-        frames[i] = glm::normalize(parent * glm::normalize(arc * rest[i]));
+        const float c = glm::dot(rest_dir, in_plane);
+        const vec3 x = glm::cross(rest_dir, in_plane);
+        const quat arc =
+            c <= -1.0f + 1e-6f ? quat(0.0f, axis.x, axis.y, axis.z) : quat(1.0f + c, x.x, x.y, x.z);
+        frames[i] = glm::normalize(parent * (arc * rest[i]));
     }
+}
+
+// The planar solve of one leg, from the goal and the warm start to the pose: the kernel
+// works on its own copy of the warm start, shifted to the hip, and `joints` and `state`
+// are written only when the pose is kept; returns false, with both untouched, when a hip
+// limit is left violated and `general_fallback` asks for the general path.
+//
+// Compiled twice on x86-64 as solveLegs' kernel is (see leg_batch.cpp): for x86-64-v3
+// (three-operand AVX forms: no register copies around each scalar operation) and for the
+// baseline; the loader picks the one the CPU runs. `flatten` inlines the kernel, its
+// helpers and passes into each clone, so that their points, and the copy they work on,
+// stay in registers. Rounding is the same in both clones: the file's options keep
+// contraction off.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#elif defined(__GNUC__)
+__attribute__((flatten))
+#endif
+bool solvePlanarOne(const LegModel& model, const FabrikSettings& settings, const LegGoal& goal,
+                    vec3* joints, LegState& state, bool general_fallback, SolveResult& result) {
+    const size_t n = model.boneCount();
+    const vec3 shift = goal.hip_ws - joints[0];
+    detail::LegLanes<float> io;
+    io.hip = v3(goal.hip_ws);
+    io.target = v3(goal.target_ws);
+    io.pole = v3(goal.pole_ws);
+    const quat& r = goal.root_frame_ws;
+    io.root = {r.w, r.x, r.y, r.z};
+    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints[k] + shift);
+    io.normal_rs = v3(state.normal_rs);
+    detail::solvePlanar(model.planar(), model.shape(), settings, io);
+    if (io.fallback && general_fallback) return false;
+    for (size_t k = 0; k <= n; ++k) joints[k] = g3(io.joints[k]);
+    state.normal_rs = g3(io.normal_rs);
+    const SolveStatus st = io.fallback         ? SolveStatus::kIterationLimit
+                           : io.status == 0.0f ? SolveStatus::kReached
+                           : io.status == 1.0f ? SolveStatus::kUnreachable
+                                               : SolveStatus::kIterationLimit;
+    result = {st, int(io.iterations), io.error};
+    return true;
 }
 
 }  // namespace
@@ -318,9 +366,8 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
                      std::span<vec3> joints_ws, LegState& state, std::span<quat> frames_ws,
                      bool general_fallback) {
     const size_t n = model.boneCount();
-    if (n == 0 || joints_ws.size() != n + 1 || !detail::finiteGoal(goal) ||
-        !detail::isValidSettings(settings) || (!frames_ws.empty() && frames_ws.size() != n) ||
-        !isFinite(state.normal_rs))
+    if (n == 0 || joints_ws.size() != n + 1 || !detail::finiteGoalAndState(goal, state) ||
+        !detail::isValidSettings(settings) || (!frames_ws.empty() && frames_ws.size() != n))
         return {SolveStatus::kInvalidInput, 0, 0.0f};
     // The warm start follows the hip (the body moved since the last frame).
     const vec3 shift = goal.hip_ws - joints_ws[0];
@@ -330,29 +377,14 @@ SolveResult solveLeg(const LegModel& model, const FabrikSettings& settings, cons
         for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
-    // The kernel works on its own copy: joints_ws and state are written once, at the end
-    // (or, for the general path, left as the shifted warm start).
-    detail::LegLanes<float> io;
-    io.hip = v3(goal.hip_ws);
-    io.target = v3(goal.target_ws);
-    io.pole = v3(goal.pole_ws);
-    const quat r = goal.root_frame_ws;
-    io.root = {r.w, r.x, r.y, r.z};
-    for (size_t k = 0; k <= n; ++k) io.joints[k] = v3(joints_ws[k] + shift);
-    io.normal_rs = v3(state.normal_rs);
-    detail::solvePlanar(model.planar(), model.shape(), settings, io);
-    if (io.fallback && general_fallback) {
+    SolveResult result;
+    if (!solvePlanarOne(model, settings, goal, joints_ws.data(), state, general_fallback, result)) {
         for (vec3& p : joints_ws) p += shift;
         return detail::solveLegGeneral(model, settings, goal, joints_ws, state, frames_ws);
     }
-    for (size_t k = 0; k <= n; ++k) joints_ws[k] = g3(io.joints[k]);
-    state.normal_rs = g3(io.normal_rs);
-    if (!frames_ws.empty()) planarFrames(model, r, state, joints_ws.data(), frames_ws.data());
-    if (io.fallback) return {SolveStatus::kIterationLimit, int(io.iterations), io.error};
-    const SolveStatus st = io.status == 0.0f   ? SolveStatus::kReached
-                           : io.status == 1.0f ? SolveStatus::kUnreachable
-                                               : SolveStatus::kIterationLimit;
-    return {st, int(io.iterations), io.error};
+    if (!frames_ws.empty())
+        planarFrames(model, goal.root_frame_ws, state, joints_ws.data(), frames_ws.data());
+    return result;
 }
 
 bool legFrames(const LegModel& model, const quat& root_frame_ws, const LegState& state,

@@ -54,10 +54,17 @@ struct alignas(32) LegBlock {
 static_assert(sizeof(V3<F8>) % 32 == 0 && offsetof(LegBlock, yaw_hiy) % 32 == 0,
               "every lane vector of a LegBlock at a multiple of 32 bytes");
 
-/// Whether every field of a goal is finite (the per-solve check of the leg handle).
-inline bool finiteGoal(const LegGoal& g) {
-    return isFinite(g.hip_ws) && isFinite(g.target_ws) && isFinite(g.pole_ws) &&
-           isFinite(g.root_frame_ws);
+/// x · 0 is 0 for a finite x and NaN for an infinite or NaN one, so a sum of these is 0
+/// exactly when every term is finite: one test for many values, no branch per value.
+inline float zeroIfFinite(const vec3& v) { return v.x * 0.0f + v.y * 0.0f + v.z * 0.0f; }
+
+/// Whether every field of a goal and the state is finite (the per-solve check of the leg
+/// handle).
+inline bool finiteGoalAndState(const LegGoal& g, const LegState& s) {
+    const quat& r = g.root_frame_ws;
+    const float z = zeroIfFinite(g.hip_ws) + zeroIfFinite(g.target_ws) + zeroIfFinite(g.pole_ws) +
+                    zeroIfFinite(vec3(r.x, r.y, r.z)) + r.w * 0.0f + zeroIfFinite(s.normal_rs);
+    return z == 0.0f;
 }
 
 inline float ld(float x) { return x; }
@@ -99,12 +106,22 @@ inline V2<F> clampArc(const Arc<F>& a, const V2<F>& r) {
     const auto hi_side = cross(a.c, r) >= splat<F>(0.0f);
     return sel(inside, r, sel(hi_side, a.hi, a.lo));
 }
-/// Direction `d` clamped so that its angle from `parent` lies in `a`.
+/// Direction `d` clamped so that its angle from `parent` lies in `a`: `d` itself when
+/// inside (turning r back by parent would give d again, up to rounding, one step later on
+/// the passes' critical path), else the nearer end turned back by parent.
 template <class F>
 inline V2<F> clampRelative(const Arc<F>& a, const V2<F>& parent, const V2<F>& d) {
     const V2<F> r{dot(parent, d), cross(parent, d)};
-    const V2<F> c = clampArc(a, r);
-    return {parent.x * c.x - parent.y * c.y, parent.y * c.x + parent.x * c.y};
+    const auto back = [&](const V2<F>& c) {
+        return V2<F>{parent.x * c.x - parent.y * c.y, parent.y * c.x + parent.x * c.y};
+    };
+    if constexpr (std::is_same_v<F, float>) {
+        if (dot(r, a.c) >= a.cos_hw) return d;
+        return back(cross(a.c, r) >= 0.0f ? a.hi : a.lo);
+    }
+    const auto inside = dot(r, a.c) >= a.cos_hw;
+    const auto hi_side = cross(a.c, r) >= splat<F>(0.0f);
+    return sel(inside, d, back(sel(hi_side, a.hi, a.lo)));
 }
 /// The arc of angles from the child back to the parent (the mirror of `a`).
 template <class F>
@@ -161,15 +178,15 @@ inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& 
 /// Solves one or eight legs in their bend planes (see the design note). `kBones` > 0 is the
 /// planar bone count known at compile time (the passes unroll and their points stay in
 /// registers); 0 reads it from `p`.
-template <class F, int kBones, class P>
-void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
+template <class F, int kBones, LegShape kShape, class P>
+void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     using M = MaskOf<F>;
     const F zero = splat<F>(0.0f), one = splat<F>(1.0f);
     const F tol = splat<F>(s.tolerance_m);
     const F min_progress = splat<F>(s.min_progress_fraction * s.tolerance_m);
     const int m = kBones > 0 ? kBones : p.planar_bones;
-    const bool yaw = shape == LegShape::kYawHip;
-    const bool ball = shape == LegShape::kBallHip;
+    constexpr bool yaw = kShape == LegShape::kYawHip;
+    constexpr bool ball = kShape == LegShape::kBallHip;
     const int j0 = yaw ? 1 : 0;  // first planar joint
     const Q4<F>& root = io.root;
 
@@ -178,7 +195,9 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     V3<F> base_c{zero, zero, zero}, base_lo = base_c, base_hi = base_c;
     F base_cos_hw = splat<F>(-2.0f);
     M no_exact = maskFalse(M{});
-    if (ball) {
+    // The target's offset from the origin within the plane (set below for ball hips).
+    V3<F> in_plane_ball{zero, zero, zero};
+    if constexpr (ball) {
         const V3<F> h = io.target - io.hip, q = io.pole - io.hip;
         const V3<F> prev = rotate(root, io.normal_rs);
         V3<F> c = cross(h, q);
@@ -188,9 +207,17 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
             const V3<F> hn = normalizeOr(h, prev);
             c = sel(degenerate, prev - hn * dot(prev, hn), c);
         }
-        nrm = normalizeOr(c, prev);
-        nrm = sel(dot(nrm, prev) < zero, -nrm, nrm);
-    } else if (shape == LegShape::kPitchHip) {
+        // The normal's sign from c itself (same sign as the unit normal's), so that the
+        // normal's square root runs beside the in-plane direction's instead of before it.
+        const F c2 = dot(c, c);
+        const auto has_c = c2 > splat<F>(1e-24f);
+        const F sc = sel(dot(c, prev) < zero, -one, one) / lSqrt(sel(has_c, c2, one));
+        nrm = sel(has_c, c * sc, prev);
+        // c is normal to h by construction (both branches above), so h is already in the
+        // plane; only a lane that fell back to last frame's normal needs the projection.
+        in_plane_ball = h;
+        if (anyOf(mNot(has_c))) in_plane_ball = sel(has_c, h, h - nrm * dot(h, nrm));
+    } else if constexpr (kShape == LegShape::kPitchHip) {
         nrm = rotate(root, ld(p.normal_rest_rs));
         base_c = rotate(root, ld(p.base_c_rs));
         base_lo = rotate(root, ld(p.base_lo_rs));
@@ -240,7 +267,7 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
 
     // ---- 2. The plane's basis: e1 toward the target (in the plane), e2 = n × e1 ----
     const V3<F> to_t = io.target - origin;
-    const V3<F> in_plane = to_t - nrm * dot(to_t, nrm);
+    const V3<F> in_plane = ball ? in_plane_ball : to_t - nrm * dot(to_t, nrm);
     const auto at_origin = dot(in_plane, in_plane) <= splat<F>(1e-24f);
     V3<F> fb1{one, zero, zero};
     if (anyOf(at_origin)) {
@@ -261,12 +288,14 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     pt[0] = {zero, zero};
     for (int k = 1; k <= m; ++k) pt[k] = project2(io.joints[j0 + k] - origin, e1, e2);
 
-    Arc<F> rel[kMaxLegBones];
-    for (int k = 1; k < m; ++k)
-        rel[k] = {{ld(p.rel_cx[k]), ld(p.rel_cy[k])},
-                  ld(p.rel_cos_hw[k]),
-                  {ld(p.rel_lox[k]), ld(p.rel_loy[k])},
-                  {ld(p.rel_hix[k]), ld(p.rel_hiy[k])}};
+    // Knee arcs and lengths are read from the parameters where the passes use them (not
+    // copied to locals first): fewer values live across the passes, fewer spills.
+    const auto rel = [&](int k) {
+        return Arc<F>{{ld(p.rel_cx[k]), ld(p.rel_cy[k])},
+                      ld(p.rel_cos_hw[k]),
+                      {ld(p.rel_lox[k]), ld(p.rel_loy[k])},
+                      {ld(p.rel_hix[k]), ld(p.rel_hiy[k])}};
+    };
     Arc<F> base;
     const auto setBaseFromWorld = [&](const V3<F>& e2_now) {
         base = {normalizeOr(project2(base_c, e1, e2_now), V2<F>{one, zero}), base_cos_hw,
@@ -294,19 +323,26 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     const auto coneArc = [&](const V3<F>& e2_now, M lanes) {
         const V2<F> c2 = project2(ca, e1, e2_now);
         const F cp2 = dot(c2, c2);
-        const V2<F> centre = normalizeOr(c2, V2<F>{one, zero});
         Arc<F> a;
         if (p.cone == 1) {
+            // The arc's half-width w: cos w = cos h / cp, cp = |c2| (the axis' projection).
+            // The range test is kept scaled by cp (dot(r, c2) >= cos h, the same test as
+            // dot(r, centre) >= cos w), so that it waits on no square root or division;
+            // only the ends, needed when a bone is clamped, do.
             const F cos_h = ld(p.cone_cos_h);
-            const F cp = lSqrt(cp2);
+            const auto meets = cp2 > splat<F>(1e-18f);
+            const F inv_cp = one / lSqrt(sel(meets, cp2, one));
+            const V2<F> centre = sel(meets, c2 * inv_cp, V2<F>{one, zero});
             // Plane outside the cone (cp < cos h): the nearest direction, flagged later.
-            F cos_hw = sel(cp > splat<F>(1e-9f), cos_h / lMax(cp, splat<F>(1e-9f)),
-                           sel(cos_h > zero, splat<F>(2.0f), splat<F>(-2.0f)));
-            cos_hw = lMin(cos_hw, one);
-            const F sin_hw = lSqrt(lMax(zero, one - cos_hw * cos_hw));
-            a = {centre, sel(cos_hw < splat<F>(-1.0f + 1e-6f), splat<F>(-2.0f), cos_hw),
+            const F cos_hw =
+                lMin(sel(meets, cos_h * inv_cp, sel(cos_h > zero, splat<F>(2.0f), splat<F>(-2.0f))),
+                     one);
+            const F sin_hw = sel(meets, lSqrt(lMax(zero, cp2 - cos_h * cos_h)) * inv_cp, zero);
+            const auto whole = cos_hw < splat<F>(-1.0f + 1e-6f);
+            a = {sel(meets, c2, centre), sel(whole, splat<F>(-2.0f), sel(meets, cos_h, cos_hw)),
                  rot2(centre, cos_hw, -sin_hw), rot2(centre, cos_hw, sin_hw)};
         } else {
+            const V2<F> centre = normalizeOr(c2, V2<F>{one, zero});
             // Elliptical: bisect each end between the centre (inside when the plane meets
             // the cone) and the direction a quarter turn away (outside: half-angles < pi/2).
             const auto dir3 = [&](const V2<F>& v) { return e1 * v.x + e2_now * v.y; };
@@ -335,15 +371,15 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     if (has_cone && p.cone == 1) base = coneArc(e2, all);
 
     // ---- 3. Planar FABRIK with the limits as clamps ----
-    F len[kMaxLegBones];
-    for (int k = 0; k < m; ++k) len[k] = ld(p.len[k]);
-    const V2<F> t_dir = normalizeOr(t2, V2<F>{one, zero});
+    const auto len = [&](int k) { return ld(p.len[k]); };
+    // t2 lies on the plane's x axis: its direction is the sign of x (+x when tiny).
+    const V2<F> t_dir{sel(t2.x < splat<F>(-1e-12f), -one, one), zero};
     const auto forward = [&]() {
         V2<F> prev = t_dir;
         for (int k = 0; k < m; ++k) {
             V2<F> d = normalizeOr(pt[k + 1] - pt[k], prev);
-            d = k == 0 ? clampArc(base, d) : clampRelative(rel[k], prev, d);
-            pt[k + 1] = pt[k] + d * len[k];
+            d = k == 0 ? clampArc(base, d) : clampRelative(rel(k), prev, d);
+            pt[k + 1] = pt[k] + d * len(k);
             dir[k] = d;
             prev = d;
         }
@@ -353,8 +389,8 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
         V2<F> child = dir[m - 1];
         for (int k = m - 1; k >= 1; --k) {
             V2<F> d = normalizeOr(pt[k + 1] - pt[k], dir[k]);
-            if (k + 1 < m) d = clampRelative(mirrored(rel[k + 1]), child, d);
-            pt[k] = pt[k + 1] - d * len[k];
+            if (k + 1 < m) d = clampRelative(mirrored(rel(k + 1)), child, d);
+            pt[k] = pt[k + 1] - d * len(k);
             child = d;
         }
     };
@@ -364,7 +400,10 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     };
     F iterations = zero;
     F error = zero;
-    // Runs the passes on `lanes` from their current pt (others keep theirs).
+    // Runs the passes on `lanes` from their current pt (others keep theirs). A run starts
+    // with a forward pass over the warm start, so that the pose stays nearest the warm start
+    // (callers that steer the knees through it rely on that) and a converged leg solved
+    // again keeps its pose with no iteration.
     constexpr bool kOneLane = std::is_same_v<F, float>;
     const auto run = [&](M lanes) {
         if constexpr (kOneLane) {
@@ -489,15 +528,24 @@ void solvePlanarLanes(const P& p, LegShape shape, const FabrikSettings& s, LegLa
     io.fallback = bad;
 }
 
-/// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled.
+/// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled, and
+/// the hip kind known at compile time (the other kinds' set-up is not compiled in).
+template <class F, LegShape kShape, class P>
+inline void solvePlanarShape(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
+    switch (p.planar_bones) {
+        case 2: return solvePlanarLanes<F, 2, kShape>(p, s, io);
+        case 3: return solvePlanarLanes<F, 3, kShape>(p, s, io);
+        case 4: return solvePlanarLanes<F, 4, kShape>(p, s, io);
+        case 5: return solvePlanarLanes<F, 5, kShape>(p, s, io);
+        default: return solvePlanarLanes<F, 0, kShape>(p, s, io);
+    }
+}
 template <class F, class P>
 inline void solvePlanar(const P& p, LegShape shape, const FabrikSettings& s, LegLanes<F>& io) {
-    switch (p.planar_bones) {
-        case 2: return solvePlanarLanes<F, 2>(p, shape, s, io);
-        case 3: return solvePlanarLanes<F, 3>(p, shape, s, io);
-        case 4: return solvePlanarLanes<F, 4>(p, shape, s, io);
-        case 5: return solvePlanarLanes<F, 5>(p, shape, s, io);
-        default: return solvePlanarLanes<F, 0>(p, shape, s, io);
+    switch (shape) {
+        case LegShape::kBallHip: return solvePlanarShape<F, LegShape::kBallHip>(p, s, io);
+        case LegShape::kYawHip: return solvePlanarShape<F, LegShape::kYawHip>(p, s, io);
+        default: return solvePlanarShape<F, LegShape::kPitchHip>(p, s, io);
     }
 }
 
