@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak test of tarsus-sim (issue 8): N creatures for S simulated seconds on the
+# Soak test of tarsus-sim: N creatures for S simulated seconds on the
 # playground scene (its moving platform, roller and sweeper move all along), then:
 #   - no NaN (report metrics.nan_count == 0);
 #   - no creature lost: the report's lost_count (tarsus-sim checks every body at every

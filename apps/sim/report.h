@@ -1,5 +1,5 @@
 #pragma once
-// tarsus-sim's outputs: the JSON report (issue 5: creatures, frames, seconds_simulated,
+// tarsus-sim's outputs: the JSON report (creatures, frames, seconds_simulated,
 // wall_seconds, pose_hash and the quality metrics) and the pose record, a CSV with every
 // body segment and joint in every frame. Both are written atomically.
 

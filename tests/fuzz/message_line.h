@@ -1,5 +1,5 @@
 #pragma once
-// The one-line message promise (DESIGN.md, tier 3), shared by oracles.h (loaders) and
+// The one-line message promise (docs/reliability.md), shared by oracles.h (loaders) and
 // cli_oracle.h (command lines).
 
 #include <string>

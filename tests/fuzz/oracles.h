@@ -4,7 +4,7 @@
 // (which replays the seed corpus and every saved reproducer through the same checks,
 // without a fuzzer). Each check returns "" when the promise holds, else what broke.
 //
-//  - a refusal is one non-empty line that starts with "FILE: " (DESIGN.md, tier 3);
+//  - a refusal is one non-empty line that starts with "FILE: " (docs/reliability.md);
 //  - warnings have the same form;
 //  - an accepted creature, gait or scene saves to text that loads back, without
 //    warnings, to the same description (load(save(x)) == x);

@@ -1,4 +1,4 @@
-// The body never walks off the world (issue 8's soak: crowd separation and goals beyond
+// The body never walks off the world (in the soak, crowd separation and goals beyond
 // the terrain's edge pushed creatures over it). Shipped creatures on a plateau whose
 // edge is a 50 m cliff: walking to a goal beyond the edge, or crowding at a goal on it,
 // nobody's body centre passes the edge (by more than a frame's step), and nobody falls.

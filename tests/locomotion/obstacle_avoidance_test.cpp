@@ -1,11 +1,11 @@
-// Obstacle avoidance and leg clearance around obstacles (issue 5), with shipped creatures
+// Obstacle avoidance and leg clearance around obstacles, with shipped creatures
 // (assets/creatures, loaded through tarsus::scene) in an Embree World: a flat terrain and
 // forbidden boxes and posts.
 //
 // Bars: the body routes around an obstacle too tall to step over and reaches its goal;
 // its body never overlaps the obstacle; no foot stands on it; joint penetration (the
 // crowd's own metric: every leg joint probed along up, obstacles included) stays within
-// issue 5's 5 mm; stance slide within its 0.1 mm; the same pose hash with 1 and 2
+// the 5 mm bar; stance slide within 0.1 mm; the same pose hash with 1 and 2
 // threads.
 
 #include <tbb/global_control.h>
@@ -290,8 +290,8 @@ TEST_CASE("Leg joints clear an obstacle's edge", "[locomotion][avoidance][cleara
     // Driven by velocity (no avoidance), a creature walks along a low forbidden kerb whose
     // inner face runs under its legs on one side: those feet must land beside it or beyond
     // it, and the knees pass over its top edge. Over random seeds (creature, kerb height
-    // and distance, heading noise), no joint goes into the kerb by more than issue 5's
-    // 5 mm, and no foot stands on it.
+    // and distance, heading noise), no joint goes into the kerb by more than the
+    // 5 mm bar, and no foot stands on it.
     const char* kNames[] = {"spider", "ant", "beetle", "robot5", "harvestman", "crab"};
     for (uint64_t seed = 1; seed <= 12; ++seed) {
         const std::string name = kNames[(seed - 1) % 6];

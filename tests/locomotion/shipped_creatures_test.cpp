@@ -1,7 +1,7 @@
 // Every shipped creature (assets/creatures/*.json, loaded through tarsus::scene) walking
 // toward a goal over several seeds on flat ground, a ramp at 80% of its slope limit,
 // stairs, boulders and random rolling hills (Terrain::generate in an Embree World),
-// checked against the quality bars of issue 5: stance slide <= 0.1 mm on static ground,
+// checked against the quality bars: stance slide <= 0.1 mm on static ground,
 // penetration <= 5 mm, IK error p99 <= 1 mm, no NaN, every leg steps, and progress
 // toward the goal.
 //

@@ -1,4 +1,4 @@
-// The extreme-parameter catalogue (issue 8): creature and gait files with one field at
+// The extreme-parameter catalogue: creature and gait files with one field at
 // an extreme (zero, enormous, NaN written as a string, 1e999, a wrong type) go through
 // scene::parseCreature / scene::parseGait. Each must either be refused with a one-line message
 // naming the file and the field, or be accepted and then walk for two simulated seconds

@@ -1,5 +1,5 @@
 // Every shipped creature and gait loads, validates and is physically sensible: rest
-// stances reachable, feet on the ground under the body, the roster issue 5 asks for.
+// stances reachable, feet on the ground under the body, the roster the README lists.
 
 #include <catch2/catch.hpp>
 
@@ -91,7 +91,7 @@ TEST_CASE("loadCreature on every shipped creature", "[io][assets]") {
     }
 }
 
-TEST_CASE("the shipped roster has the creatures issue 5 asks for", "[io][assets]") {
+TEST_CASE("the shipped roster has every creature the README lists", "[io][assets]") {
     auto segmentsOf = [](const loco::CreatureDesc& c, size_t n) {
         return std::all_of(c.legs.begin(), c.legs.end(),
                            [n](const loco::LegDesc& l) { return l.segments.size() == n; });

@@ -450,7 +450,7 @@ TARSUS_C_API tarsus_status tarsus_crowd_read_pose(const tarsus_crowd* crowd, tar
                                                   tarsus_pose* pose);
 
 /* Quality metrics accumulated over every step since creation or the last reset (see
-   DESIGN.md, "Quality metrics"). The struct grows as metrics are added. To add one:
+   loco::Metrics in tarsus/locomotion/metrics.h). The struct grows as metrics are added. To add one:
    append the field at the end (never reorder, remove or retype a field; a comment with
    the unit), fill it in tarsus_crowd_metrics (capi/src/capi_crowd.cpp), add its line to
    the Python table (python/src/crowd.cpp) and a CHANGELOG line. Callers built against the

@@ -1,5 +1,5 @@
 #pragma once
-// Crowd: owns creatures of any mix and runs the frame of DESIGN.md for all of them
+// Crowd: owns creatures of any mix and runs the frame (docs/architecture.md) for all of them
 // (controller → gait → footstep planner → pelvis → FABRIK legs), in parallel over
 // blocks of creatures with oneTBB. Deterministic: the same seed and inputs give
 // bitwise-identical poses whatever the number of worker threads.

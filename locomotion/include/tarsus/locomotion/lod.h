@@ -1,5 +1,5 @@
 #pragma once
-// Level of detail by camera distance, with hysteresis (issue 5's table):
+// Level of detail by camera distance, with hysteresis; what each level does:
 //   full      all candidates, trajectory tests        | constrained FABRIK every frame
 //   reduced   fewer candidates, no detours            | as full
 //   coarse    nominal footprint plus one ray          | fewer iterations (or two-bone),

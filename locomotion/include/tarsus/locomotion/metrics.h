@@ -1,5 +1,5 @@
 #pragma once
-// Quality metrics (DESIGN.md "Quality metrics", issue 5's report fields) and per-stage
+// Quality metrics (the fields of tarsus-sim's and tarsus-bench's reports) and per-stage
 // timers. Accumulation is thread-safe and order-independent: integer counters and
 // fixed-point sums, so metrics do not depend on the number of threads either.
 
@@ -41,7 +41,7 @@ struct Metrics {
     /// are not probed. unit: mm
     double penetration_mm_max = 0;
     /// The same joints' deepest distance below the surface straight above them, whatever
-    /// the way out sideways (the measure before session 5; it counts a joint just behind a
+    /// the way out sideways (the older measure; it counts a joint just behind a
     /// vertical face as deep as the face is high above it). unit: mm
     double penetration_vertical_mm_max = 0;
     double ik_error_mm_p99 =
