@@ -445,6 +445,12 @@ void acceptPlan(const LegArrays& L, size_t i, const FootstepPlan& p, float swing
 
 /// The solver of a creature's legs at its level of detail (stage_legs.cpp).
 LegSolve primaryLegSolve(const Creature& c, const CrowdSettings& settings);
+/// One leg solved within its joint limits, never giving them up: in its bend plane for
+/// the planar shape (a hip, then parallel hinges; `bend` is its plane state, a fresh one
+/// when null), by the general constrained FABRIK otherwise.
+ik::SolveResult solveWithinLimits(const CreatureModel& m, size_t leg, const ik::FabrikSettings& fs,
+                                  const ik::ChainView& ch, const vec3& target_ws,
+                                  const vec3& hip_ws, ik::LegState* bend = nullptr);
 /// FABRIK settings of a creature's legs at its level of detail (stage_legs.cpp).
 ik::FabrikSettings legFabrikSettings(const Creature& c, const CrowdSettings& settings);
 

@@ -128,20 +128,10 @@ void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& 
             warm[i].save(ch);
             // Legs of the shape creatures have (a hip, then parallel hinges) are solved in
             // their bend plane, within their limits; other legs by the general FABRIK.
-            ik::SolveResult r;
-            if (leg_kind == LegSolve::kConstrained && m.ik_legs[i].isPlanar()) {
-                ik::LegGoal goal;
-                goal.hip_ws = hip;
-                goal.root_frame_ws = ch.root_frame_ws;
-                goal.target_ws = target;
-                goal.pole_ws = ch.pole_ws;
-                // (A hip limit the plane cannot keep goes to the recovery ladder, not to the
-                // general constrained solve: it rarely does better, at ten times the cost.)
-                r = ik::solveLeg(m.ik_legs[i], leg_fs, goal, ch.joints_ws, L.bend[i], ch.frames_ws,
-                                 false);
-            } else {
-                r = solveLegOnce(leg_kind, leg_fs, ch, target);
-            }
+            const ik::SolveResult r =
+                leg_kind == LegSolve::kConstrained
+                    ? solveWithinLimits(m, i, leg_fs, ch, target, hip, &L.bend[i])
+                    : solveLegOnce(leg_kind, leg_fs, ch, target);
             recordSolve(f, L.stall_level[i], L.solve_error_m[i], leg_kind, r);
         }
     }
@@ -149,6 +139,22 @@ void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& 
 }
 
 }  // namespace
+
+ik::SolveResult solveWithinLimits(const CreatureModel& m, size_t leg, const ik::FabrikSettings& fs,
+                                  const ik::ChainView& ch, const vec3& target_ws,
+                                  const vec3& hip_ws, ik::LegState* bend) {
+    if (!m.ik_legs[leg].isPlanar()) return solveLegOnce(LegSolve::kConstrained, fs, ch, target_ws);
+    ik::LegGoal goal;
+    goal.hip_ws = hip_ws;
+    goal.root_frame_ws = ch.root_frame_ws;
+    goal.target_ws = target_ws;
+    goal.pole_ws = ch.pole_ws;
+    // (A hip limit the plane cannot keep goes to the recovery ladder, not to the general
+    // constrained solve: it rarely does better, at ten times the cost.)
+    ik::LegState fresh = m.ik_legs[leg].restState();
+    return ik::solveLeg(m.ik_legs[leg], fs, goal, ch.joints_ws, bend ? *bend : fresh, ch.frames_ws,
+                        false);
+}
 
 LegSolve primaryLegSolve(const Creature& c, const CrowdSettings& s) {
     const LegSolve kind = legSolveKind(s.ik_solver);

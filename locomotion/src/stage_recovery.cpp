@@ -7,11 +7,11 @@
 // in one frame. The ground rungs (joints lifted out of the ground) follow in the ground
 // contact stage, which needs the probes.
 //
-//   free_fallback  the constrained solve stalled against its limits more than
-//                  kLimitsSlackTolerances off: the unconstrained solve from the same warm
-//                  start, so that a planted foot never slides
-//   cold_restart   still far off from the warm start (a folded configuration): a solve
-//                  from the rest pose, moved with the body
+//   cold_restart   the constrained solve stalled more than kLimitsSlackTolerances off in
+//                  a fold of its warm start, or far off: a solve within the limits from
+//                  the rest pose, moved with the body, before the limits are given up
+//   free_fallback  still that far off: the unconstrained solve from the same warm start,
+//                  so that a planted foot never slides
 //   long_stance    a planted foot still off its target: a longer unconstrained solve
 
 #include <algorithm>
@@ -65,8 +65,31 @@ ik::SolveResult freeFallback(LegSolveState& s) {
     return solveLegOnce(LegSolve::kUnconstrained, more, s.chain, s.target_ws);
 }
 
+// A leg folded against its bend: a joint past the first lies on the far side of the
+// hip-target line from the bend hint (knees pointing down, or a leg turned inside out).
+bool folded(const LegSolveState& s) {
+    const vec3 line = s.target_ws - s.hip_ws;
+    const float len2 = glm::dot(line, line);
+    if (len2 < 1e-12f) return false;
+    const vec3 pole = s.chain.pole_ws - s.hip_ws;
+    const vec3 h = pole - line * (glm::dot(pole, line) / len2);
+    const float hl = glm::length(h);
+    if (hl < 1e-6f) return false;
+    const vec3 side = h / hl;
+    const float margin = 0.02f * reachOf(s);
+    const size_t n = s.chain.boneCount();
+    for (size_t k = n >= 3 ? 2 : 1; k < n; ++k)
+        if (glm::dot(s.chain.joints_ws[k] - s.hip_ws, side) < -margin) return true;
+    return false;
+}
+
 bool coldRestartApplies(const LegSolveState& s) {
-    return tooFar(s, 10.0f) && glm::length(s.target_ws - s.hip_ws) < 0.98f * reachOf(s);
+    if (glm::length(s.target_ws - s.hip_ws) >= 0.98f * reachOf(s)) return false;
+    // Within the limits, only a folded leg starts again from the rest pose: the rest arch
+    // knows nothing of the obstacles a leg's warm pose has been lifted around.
+    if (s.kind == LegSolve::kConstrained)
+        return tooFar(s, kLimitsSlackTolerances) && (folded(s) || tooFar(s, 10.0f));
+    return tooFar(s, 10.0f);
 }
 ik::SolveResult coldRestart(LegSolveState& s) {
     const CreatureModel& m = *s.c.model;
@@ -79,7 +102,12 @@ ik::SolveResult coldRestart(LegSolveState& s) {
             glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
     ik::FabrikSettings cold = s.settings;
     cold.max_iterations = std::max(30, s.settings.max_iterations);
-    return solveLeg(s.kind, cold, s.chain, s.target_ws);
+    if (s.kind == LegSolve::kConstrained) {
+        ik::LegState& bend = s.L.bend[s.leg];
+        bend = m.ik_legs[s.leg].restState();
+        return solveWithinLimits(m, s.leg, cold, s.chain, s.target_ws, s.hip_ws, &bend);
+    }
+    return solveLegOnce(s.kind, cold, s.chain, s.target_ws);
 }
 
 bool longStanceApplies(const LegSolveState& s) {
@@ -94,8 +122,8 @@ ik::SolveResult longStance(LegSolveState& s) {
 }
 
 constexpr SolveRung kSolveRungs[] = {
-    {Rung::kFreeFallback, freeFallbackApplies, freeFallback, true},
     {Rung::kColdRestart, coldRestartApplies, coldRestart, true},
+    {Rung::kFreeFallback, freeFallbackApplies, freeFallback, true},
     {Rung::kLongStance, longStanceApplies, longStance, false},
 };
 
@@ -145,6 +173,7 @@ void recoverOf(Creature& c, const LegArrays& L, const LegPose* warm, const Stage
             ctx.count(rung.id);
             LegPose kept;
             kept.save(s.chain);
+            const ik::LegState kept_bend = L.bend[i];
             const ik::SolveResult r = rung.run(s);
             // One rule: a finite pose closer to the target.
             const bool better =
@@ -152,8 +181,10 @@ void recoverOf(Creature& c, const LegArrays& L, const LegPose* warm, const Stage
                 (r.error_m < s.result.error_m || (rung.ties_win && r.error_m == s.result.error_m));
             if (better)
                 s.result = r;
-            else
+            else {
                 kept.restore(s.chain);
+                L.bend[i] = kept_bend;
+            }
         }
         L.solve_error_m[i] = s.result.error_m;
         if (s.result.status == ik::SolveStatus::kReached) f |= kLegReached;

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "frame.h"
+#include "plausibility.h"
 #include "shipped.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/world/analytic_ground.h"
@@ -386,6 +387,74 @@ TEST_CASE("stageRecovery keeps a constrained pose a hair off its target, within 
         }
     }
     CHECK(kept > 40);
+}
+
+namespace {
+
+// The largest joint-limit excess of one leg's pose in the tables. unit: radian
+float legExcess(const CreatureModel& m, const LegArrays& L, size_t i) {
+    const LegModel& l = m.legs[i];
+    std::vector<plaus::LimitCheck> checks;
+    for (size_t k = 0; k < l.bone_count; ++k)
+        checks.push_back(plaus::makeLimitCheck(m.constraints[l.bone_begin + k], 0.0f));
+    std::vector<plaus::JointExcess> e(l.bone_count);
+    plaus::legJointExcess(std::span<const vec3>(L.joints_ws + l.joint_begin, l.bone_count + 1),
+                          std::span<const quat>(L.frames_ws + l.bone_begin, l.bone_count),
+                          L.body[l.body_segment].orientation_ws * l.leg_frame_bs, checks, e);
+    float worst = 0.0f;
+    for (const plaus::JointExcess& x : e) worst = std::max({worst, x.swing_rad, x.twist_rad});
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("stageRecovery tries the limits again from the rest pose before it gives them up",
+          "[locomotion][stages]") {
+    // A leg folded the wrong way (knees under the hip-foot line, outside their hinges) whose
+    // constrained solve stalled there: the target is reachable within the limits, so the
+    // ladder's solve from the rest pose reaches it within them and the limits are kept.
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    int legs = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        const CreatureDesc d = seed % 2 ? test::spider() : test::loadShipped("harvestman").creature;
+        Creature& c = b.spawn(d, GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        const float tol = legFabrikSettings(c, b.settings).tolerance_m;
+        for (size_t i = 0; i < c.legCount(); ++i) L.ik_target_ws[i] = L.planted_ws[i];
+        b.run(stageLegs);
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const LegModel& l = m.legs[i];
+            const vec3 hip = L.joints_ws[l.joint_begin];
+            const vec3 foot = L.joints_ws[l.joint_begin + l.bone_count];
+            const vec3 up = c.ctrl.up_ws;
+            // Mirror the interior joints below the hip-foot line, lengths kept.
+            for (size_t k = 1; k < l.bone_count; ++k) {
+                vec3& j = L.joints_ws[l.joint_begin + k];
+                const vec3 along = glm::normalize(foot - hip);
+                const vec3 rel = j - hip;
+                const vec3 off = rel - along * glm::dot(rel, along);
+                j -= 2.0f * up * glm::dot(off, up) * rng.uniform(0.9f, 1.0f);
+            }
+            L.flags[i] = (L.flags[i] | kLegSolveDue | kLegTriedLimits) & ~(kLegReached | kLegSwing);
+            L.solve_error_m[i] = rng.uniform(5.0f, 50.0f) * tol;
+        }
+        b.metrics = MetricsBlock{};
+        b.run(stageRecovery);
+        CHECK(b.metrics.recovery[size_t(Rung::kColdRestart)] == c.legCount());
+        CHECK(b.metrics.recovery[size_t(Rung::kFreeFallback)] == 0);
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            const LegModel& l = m.legs[i];
+            INFO("seed " << seed << " leg " << i);
+            CHECK(glm::distance(L.joints_ws[l.joint_begin + l.bone_count], L.ik_target_ws[i]) <
+                  2.0f * tol);
+            CHECK(glm::degrees(legExcess(m, L, i)) < 0.5f);
+            ++legs;
+        }
+    }
+    CHECK(legs >= 160);
 }
 
 TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][stages]") {
