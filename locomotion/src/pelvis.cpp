@@ -114,12 +114,28 @@ quat updatePelvis(const PelvisSettings& ps, const PelvisInput& in, float dt, Pel
     const float bob = -ps.bob_m * std::clamp(in.swing_fraction, 0.0f, 1.0f);
     target_h += ps.standing_height_m + bob;
 
-    // Critically damped spring on height (semi-implicit Euler, substeps for stability).
+    // Critically damped spring on height (semi-implicit Euler, substeps for stability),
+    // held above the floor, its acceleration clamped: a step or a boulder under a hip moves
+    // the body over a few frames, never in one.
     const float w0 = kTwoPi * std::max(0.1f, ps.frequency_hz);
     const int sub = std::max(1, int(std::ceil(dt * w0 / 0.5f)));
     const float h = dt / float(sub);
+    const float a_max = std::max(0.0f, ps.max_accel_mps2);
+    const bool floor = in.have_floor && std::isfinite(in.floor_m) && h > 0.0f;
     for (int i = 0; i < sub; ++i) {
-        const float acc = w0 * w0 * (target_h - st.height_m) - 2.0f * w0 * st.height_rate_mps;
+        float acc = w0 * w0 * (target_h - st.height_m) - 2.0f * w0 * st.height_rate_mps;
+        if (floor) {
+            // The slowest rate that still ends on the floor when braking at half the
+            // largest acceleration (the other half covers one step's discretisation):
+            // upward below the floor, the fastest allowed descent above it. The exact
+            // discrete braking curve, so the body settles on the floor without chatter.
+            const float e = in.floor_m - st.height_m, ab = 0.5f * a_max * h * h;
+            const float v_floor = std::copysign(
+                ab > 0.0f ? (std::sqrt(0.25f + 2.0f * std::abs(e) / ab) - 0.5f) * (ab / h) : 0.0f,
+                e);
+            acc = std::max(acc, (v_floor - st.height_rate_mps) / h);
+        }
+        acc = std::clamp(acc, -a_max, a_max);
         st.height_rate_mps += acc * h;
         st.height_m += st.height_rate_mps * h;
     }

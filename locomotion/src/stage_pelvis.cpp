@@ -1,10 +1,12 @@
 // Stage 7, pelvis: the body's height and tilt from the ground under it (rays along the
-// body's axis) and the plane of the planted feet, spring-damped (pelvis.cpp); then two
-// bounds from the legs: no hip below the ground under its leg's first joint, and no hip
-// of the front segment farther from its planted foot than the leg can reach.
+// body's axis) and the plane of the planted feet, spring-damped with a bounded vertical
+// acceleration (pelvis.cpp), held above a floor (no hip below the ground under its leg's
+// first joint) that it rises to at that bound; then the legs bound the body: no hip of
+// the front segment farther from its planted foot than the leg can reach.
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "frame.h"
 
@@ -91,36 +93,50 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         in.ground_heights_m = {};
         in.have_ground = false;
     }
-    const quat q = updatePelvis(ps, in, ctx.dt_s, c.pelvis);
     if (lod.legs) {
         // No hip below the ground under its leg's first joint (a boulder under one side
         // of a low, wide body): the rays under the body's axis miss it, and with the hip
-        // under that ground no leg solve can lift the joint out. The body rises at once
-        // by the largest shortfall, from the floors of the last ground-aware solve.
-        float raise = 0.0f;
-        const float base = glm::dot(c.ctrl.root_ws, up) + c.pelvis.height_m;
+        // under that ground no leg solve can lift the joint out. That ground is a floor
+        // for the pelvis's height, from the floors of the last ground-aware solve and
+        // last frame's tilt (the tilt moves little in a frame); the pelvis rises to it at
+        // its bounded acceleration, not at once (a hip's floor appears in one frame: at
+        // once, the body jumped up to 12 cm in a frame, 44 g).
+        const quat q_prev = L.body[0].orientation_ws;
+        const float root_h = glm::dot(c.ctrl.root_ws, up);
+        float floor_h = -std::numeric_limits<float>::max();
         for (size_t i = 0; i < m.legs.size(); ++i) {
             const LegModel& l = m.legs[i];
             if (l.body_segment != 0 || !(L.flags[i] & kLegHasHipFloor)) continue;
-            const float hip_h = base + glm::dot(q * l.hip_bs, up);
             const float lift = kHipFloorLift * m.lengths_m[l.bone_begin];
-            raise = std::max(raise, L.hip_floor_m[i] - lift - hip_h);
+            floor_h = std::max(floor_h,
+                               L.hip_floor_m[i] - lift - root_h - glm::dot(q_prev * l.hip_bs, up));
         }
         // No higher than keeps every planted foot within reach (a stretched leg would
-        // drag its foot): a hip still short of its floor makes its leg step early.
-        for (size_t i = 0; i < m.legs.size() && raise > 0.0f; ++i) {
+        // drag its foot): a hip still short of its floor makes its leg step early. A
+        // floor the feet forbid stops at the present height, or at the highest the feet
+        // allow above it.
+        const float now_h = c.pelvis.height_m;
+        for (size_t i = 0; i < m.legs.size() && floor_h > now_h; ++i) {
             const LegModel& l = m.legs[i];
             if ((L.flags[i] & kLegSwing) || l.body_segment != 0) continue;
-            const vec3 d = c.ctrl.root_ws + up * c.pelvis.height_m + q * l.hip_bs - L.planted_ws[i];
+            const vec3 d = c.ctrl.root_ws + up * now_h + q_prev * l.hip_bs - L.planted_ws[i];
             const float r = kHipRaiseReach * l.reach_m, b = glm::dot(d, up);
             const float disc = b * b - glm::dot(d, d) + r * r;
-            raise = std::min(raise, disc > 0.0f ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f);
+            floor_h = std::min(floor_h,
+                               now_h + (disc > 0.0f ? std::max(0.0f, -b + std::sqrt(disc)) : 0.0f));
         }
-        if (raise > 0.0f && std::isfinite(raise)) {
-            c.pelvis.height_m += raise;
-            c.pelvis.height_rate_mps = std::max(0.0f, c.pelvis.height_rate_mps);
+        if (floor_h > -std::numeric_limits<float>::max() && std::isfinite(floor_h)) {
+            in.floor_m = floor_h;
+            in.have_floor = true;
         }
     }
+    // Where the body's height may end this frame: its acceleration within the pelvis's
+    // bound, from the height and rate it entered with (the moves below keep to it too).
+    const float dt = std::isfinite(ctx.dt_s) ? std::clamp(ctx.dt_s, 0.0f, 0.1f) : 0.0f;
+    const float coast_h = c.pelvis.height_m + c.pelvis.height_rate_mps * dt;
+    const float slack_h = std::max(0.0f, ps.max_accel_mps2) * dt * dt;
+    const quat q = updatePelvis(ps, in, ctx.dt_s, c.pelvis);
+    const float filtered_h = c.pelvis.height_m;
     if (lod.legs) {
         // Planted feet bound the body: no hip of the front segment ends up farther from
         // its planted foot than kReachBound of the leg's reach (a leg held for support
@@ -131,7 +147,9 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         // on the ground beside it either: those lift (the pull made a beetle on the
         // playground's platform jump 5 cm back in a frame, out of its riding feet's reach).
         // A leg pinned by its knee on the ground (pinLeg) holds its hip where it was, when
-        // that is close; the reach bound below still applies.
+        // that is close; the reach bound below still applies. Its height only within the
+        // bounded acceleration (pins of alternate frames shook a beetle's body by 9 mm
+        // a frame, 4.5 g); the planar part in full.
         for (size_t i = 0; i < m.legs.size() && !c.riding; ++i) {
             const LegModel& l = m.legs[i];
             if ((L.flags[i] & (kLegSwing | kLegPlantedMoving)) || l.body_segment != 0 ||
@@ -141,8 +159,11 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
             const vec3 back = L.pin_hip_ws[i] - hip;
             if (!isFinite(back) || glm::length(back) > 0.1f * l.reach_m) continue;
             c.ctrl.root_ws += projectOnPlane(back, up);
-            c.pelvis.height_m += glm::dot(back, up);
+            c.pelvis.height_m = std::clamp(c.pelvis.height_m + glm::dot(back, up),
+                                           std::min(filtered_h, coast_h - slack_h),
+                                           std::max(filtered_h, coast_h + slack_h));
         }
+        const float pinned_h = c.pelvis.height_m;
         for (int pass = 0; pass < 2 && !c.riding; ++pass)
             for (size_t i = 0; i < m.legs.size(); ++i) {
                 const LegModel& l = m.legs[i];
@@ -155,6 +176,11 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
                 c.ctrl.root_ws += projectOnPlane(pull, up);
                 c.pelvis.height_m += glm::dot(pull, up);
             }
+        // The pins' move is motion: the rate carries it, so the next frame's acceleration
+        // is bounded from it, as the second difference measures it. The reach bound's
+        // pull is not carried (a body carried on by its own pull drew its feet on, 0.8 mm
+        // of slide on the obstacle course): it is a correction, its height moves small.
+        if (dt > 0.0f) c.pelvis.height_rate_mps += (pinned_h - filtered_h) / dt;
     }
     updateBody(c, L, q);
     ctx.countRays(rays);

@@ -18,6 +18,10 @@ struct PelvisSettings {
     float turn_lean = 0.15f;         ///< roll per (speed × yaw rate), rad / (m/s²); 0 = none
     float max_lean_rad = 0.25f;      ///< largest roll into a turn. unit: radian
     float bob_m = 0.0f;              ///< bob amplitude (at full swing load). unit: meter
+    /// Largest vertical acceleration of the body, up or down, whatever the target or the
+    /// floor asks: the body never jumps in a frame and the legs absorb the difference.
+    /// unit: m/s²
+    float max_accel_mps2 = 2.5f * 9.81f;
 };
 
 /// Least-squares plane through points (height along up as a linear function of the two
@@ -48,9 +52,16 @@ struct PelvisInput {
     float speed_mps = 0.0f;
     float yaw_rate_radps = 0.0f;
     float swing_fraction = 0.0f;  ///< share of legs in swing, [0, 1]: drives the bob
+    /// A height (relative to root, along up) the body must not stay below: it rises to it
+    /// as fast as max_accel_mps2 allows and stops there without overshoot, whatever the
+    /// spring's target. unit: meter
+    float floor_m = 0.0f;
+    bool have_floor = false;
 };
 
-/// One spring-damped step. Returns the body orientation (body → world).
+/// One spring-damped step, its acceleration within max_accel_mps2 (the second difference
+/// of the height over a frame is the acceleration of that frame). Returns the body
+/// orientation (body → world).
 quat updatePelvis(const PelvisSettings& settings, const PelvisInput& in, float dt_s,
                   PelvisState& state);
 
