@@ -6,9 +6,11 @@
 // a step) and (b) the height at the body centre of a least-squares plane through the
 // feet in stance, plus the standing height; the target tilt is the blend of that plane's
 // normal and the ground normal, limited. Height follows its target through a critically
-// damped spring (no overshoot onto a step), tilt through an exponential follower; both
-// are frame-rate independent. The body rolls into turns in proportion to the centripetal
-// acceleration (speed × yaw rate) and sinks a little while legs are in swing (bob).
+// damped spring (no overshoot onto a step) whose acceleration is clamped (the body never
+// jumps in a frame: the legs absorb the difference) and which a floor may hold up, tilt
+// through an exponential follower; both are frame-rate independent. The body rolls into turns in
+// proportion to the centripetal acceleration (speed × yaw rate) and sinks a little while legs are
+// in swing (bob).
 
 #include "tarsus/locomotion/pelvis.h"
 

@@ -131,7 +131,7 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         }
     }
     // Where the body's height may end this frame: its acceleration within the pelvis's
-    // bound, from the height and rate it entered with (the moves below keep to it too).
+    // bound, from the height and rate it entered with (the pins' move below keeps to it).
     const float dt = std::isfinite(ctx.dt_s) ? std::clamp(ctx.dt_s, 0.0f, 0.1f) : 0.0f;
     const float coast_h = c.pelvis.height_m + c.pelvis.height_rate_mps * dt;
     const float slack_h = std::max(0.0f, ps.max_accel_mps2) * dt * dt;
