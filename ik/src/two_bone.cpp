@@ -15,6 +15,11 @@
 
 #include "tarsus/ik/fabrik.h"
 
+#include <cstring>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "chain_internal.h"
 
 namespace tarsus::ik {
@@ -32,9 +37,48 @@ inline bool unitQuat(const quat& q) {
 /// exactly when every term is finite: one test for many values, no branch per value.
 inline float zeroIfFinite(const vec3& v) { return v.x * 0.0f + v.y * 0.0f + v.z * 0.0f; }
 
+/// Four floats in one GCC/Clang vector-extension value (SSE/AVX register); a quaternion
+/// as glm stores it: x, y, z, w.
+typedef float F4 __attribute__((vector_size(16)));
+
+inline F4 load4(const quat& q) {
+    F4 r;
+    std::memcpy(&r, &q, sizeof(r));
+    return r;
+}
+inline void store4(quat& q, F4 v) { std::memcpy(&q, &v, sizeof(v)); }
+inline float dot4(F4 a, F4 b) {
+    const F4 p = a * b;
+    return (p[0] + p[1]) + (p[2] + p[3]);
+}
+
+/// Four square roots of non-negative values in one instruction where there is one (the
+/// scalar std::sqrt keeps a branch for errno).
+inline F4 sqrt4(F4 x) {
+#if defined(__SSE__)
+    return _mm_sqrt_ps(x);
+#else
+    F4 r;
+    for (int i = 0; i < 4; ++i) r[i] = __builtin_sqrtf(x[i]);
+    return r;
+#endif
+}
+
+/// The Hamilton product a b on x, y, z, w lanes: each lane of b's permutations is
+/// scaled by one component of a, so the 16 products are four vector multiplies.
+inline F4 qmul(F4 a, F4 b) {
+    const F4 bx = __builtin_shufflevector(b, b, 3, 2, 1, 0) * F4{1.0f, -1.0f, 1.0f, -1.0f};
+    const F4 by = __builtin_shufflevector(b, b, 2, 3, 0, 1) * F4{1.0f, 1.0f, -1.0f, -1.0f};
+    const F4 bz = __builtin_shufflevector(b, b, 1, 0, 3, 2) * F4{-1.0f, 1.0f, 1.0f, -1.0f};
+    return (F4{a[3], a[3], a[3], a[3]} * b + F4{a[0], a[0], a[0], a[0]} * bx) +
+           (F4{a[1], a[1], a[1], a[1]} * by + F4{a[2], a[2], a[2], a[2]} * bz);
+}
+
 /// What a two-bone solve can check in O(1) without isValid's loops; constrained chains
-/// (rare at this level of detail) still get the full check of their constraints.
-inline bool validTwoBone(const ChainView& c, const vec3& target) {
+/// (rare at this level of detail) still get the full check of their constraints. The
+/// frames' squared norms are returned in `n0`, `n1` (left as they are without frames): the frame
+/// update needs them too.
+inline bool validTwoBone(const ChainView& c, const vec3& target, float& n0, float& n1) {
     if (c.lengths_m.size() != 2 || c.joints_ws.size() != 3) return false;
     const float l1 = c.lengths_m[0], l2 = c.lengths_m[1];
     if (!(l1 >= 0.0f) || !(l2 >= 0.0f)) return false;
@@ -45,15 +89,12 @@ inline bool validTwoBone(const ChainView& c, const vec3& target) {
     if (!(z == 0.0f)) return false;
     if (!unitQuat(c.root_frame_ws)) return false;
     if (!c.constraints.empty()) return isValid(c);
-    if (!c.frames_ws.empty())
-        return c.frames_ws.size() == 2 && unitQuat(c.frames_ws[0]) && unitQuat(c.frames_ws[1]);
-    return true;
-}
-
-/// q · (0, 1, 0) for a unit q (a bone's direction from its frame).
-inline vec3 axisY(const quat& q) {
-    return {2.0f * (q.x * q.y - q.w * q.z), 1.0f - 2.0f * (q.x * q.x + q.z * q.z),
-            2.0f * (q.y * q.z + q.w * q.x)};
+    if (c.frames_ws.empty()) return true;
+    if (c.frames_ws.size() != 2) return false;
+    const F4 f0 = load4(c.frames_ws[0]), f1 = load4(c.frames_ws[1]);
+    n0 = dot4(f0, f0);
+    n1 = dot4(f1, f1);
+    return n0 > 0.998f && n0 < 1.002f && n1 > 0.998f && n1 < 1.002f;  // also false for NaN
 }
 
 /// q (0, 1, 0) q* for any quaternion q: |q|² times +Y rotated by q.
@@ -61,14 +102,6 @@ inline vec3 axisYScaled(const quat& q) {
     return {2.0f * (q.x * q.y - q.w * q.z), q.w * q.w - q.x * q.x + q.y * q.y - q.z * q.z,
             2.0f * (q.y * q.z + q.w * q.x)};
 }
-
-/// The shortest arc from `a` to unit `b` scaled by |a| (|a| + a · b, a × b), unnormalised.
-inline quat arcScaled(const vec3& a, float a_len, const vec3& b) {
-    const vec3 c = glm::cross(a, b);
-    return quat(a_len + glm::dot(a, b), c.x, c.y, c.z);
-}
-
-inline quat normalized(const quat& q) { return q * (1.0f / std::sqrt(glm::dot(q, q))); }
 
 enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
 
@@ -80,9 +113,10 @@ enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
 /// d² (no division); the foot is at l2 from the knee along the line to the target, whose
 /// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
 /// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
-/// general recovery) to its new direction; the arcs are kept unnormalised, so that each
-/// frame is normalised once. Returns kGeneral, with nothing written, for constrained
-/// chains and the cases the general form handles.
+/// general recovery) to its new direction; the arcs are kept unnormalised and each frame's
+/// norm is the product of its factors' norms, so the quaternion products run on 4-float
+/// vectors and both frames share one vector square root and one division. Returns kGeneral, with
+/// nothing written, for constrained chains and the cases the general form handles.
 //
 // Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
 // forms) and for the baseline, picked by the loader. Contraction stays off in both, so
@@ -91,7 +125,8 @@ enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
 __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
 #endif
 Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult& result) {
-    if (!validTwoBone(chain, target_ws)) return Fast::kInvalid;
+    float n0 = 1.0f, n1 = 1.0f;
+    if (!validTwoBone(chain, target_ws, n0, n1)) return Fast::kInvalid;
     if (!chain.constraints.empty()) return Fast::kGeneral;
     vec3* j = chain.joints_ws.data();
     const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
@@ -121,31 +156,38 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
     else
         return Fast::kGeneral;
     const vec3 d1 = v * inv_r;
-    quat f0, f1;
+    F4 f0, f1;
     const bool frames = !chain.frames_ws.empty();
     if (frames) {
-        const quat* f = chain.frames_ws.data();
-        // The arc from bone 0's unit axis to knee_off (length l1), scaled by l1.
-        const vec3 a0 = axisY(f[0]);
+        const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
+        // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
+        // knee_off (length l1) is scaled by n0 l1.
+        const vec3 a0 = axisYScaled(quat(g0[3], g0[0], g0[1], g0[2]));
         const vec3 ac = glm::cross(a0, knee_off);
-        const quat a(l1 + glm::dot(a0, knee_off), ac.x, ac.y, ac.z);
+        const F4 a{ac.x, ac.y, ac.z, n0 * l1 + glm::dot(a0, knee_off)};
         // Opposite directions: the general form's axis.
-        if (!(a.w > 1e-6f * l1)) return Fast::kGeneral;
-        const float a2 = glm::dot(a, a);
-        // Bone 1's old direction carried by bone 0's arc, scaled by |a|²: the +Y of the
-        // carried frame a · f1 (needed for the new frame anyway).
-        const quat af1 = a * f[1];
-        const vec3 carried = axisYScaled(af1);
-        const quat b = arcScaled(carried, a2, d1);
-        if (!(b.w > 1e-6f * a2)) return Fast::kGeneral;
-        f0 = normalized(a * f[0]);
-        f1 = normalized(b * af1);
+        if (!(a[3] > 1e-6f * l1)) return Fast::kGeneral;
+        const float a2 = dot4(a, a);
+        // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
+        // carried frame a · g1 (needed for the new frame anyway).
+        const F4 ag0 = qmul(a, g0), ag1 = qmul(a, g1);
+        const float c_len = a2 * n1;
+        const vec3 carried = axisYScaled(quat(ag1[3], ag1[0], ag1[1], ag1[2]));
+        const vec3 bc = glm::cross(carried, d1);
+        const F4 b{bc.x, bc.y, bc.z, c_len + glm::dot(carried, d1)};
+        if (!(b[3] > 1e-6f * c_len)) return Fast::kGeneral;
+        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
+        // both square roots and divisions in one vector operation each.
+        const F4 sq = F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f};
+        const F4 inv = F4{1.0f, 1.0f, 1.0f, 1.0f} / sqrt4(sq);
+        f0 = ag0 * inv[0];
+        f1 = qmul(b, ag1) * inv[1];
     }
     j[1] = knee;
     j[2] = knee + d1 * l2;
     if (frames) {
-        chain.frames_ws[0] = f0;
-        chain.frames_ws[1] = f1;
+        store4(chain.frames_ws[0], f0);
+        store4(chain.frames_ws[1], f1);
     }
     const float error = glm::distance(j[2], target_ws);
     result = {detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi), 1, error};
