@@ -33,10 +33,6 @@ inline bool unitQuat(const quat& q) {
     return n > 0.998f && n < 1.002f;  // also false for NaN
 }
 
-/// x · 0 is 0 for a finite x and NaN for an infinite or NaN one, so a sum of these is 0
-/// exactly when every term is finite: one test for many values, no branch per value.
-inline float zeroIfFinite(const vec3& v) { return v.x * 0.0f + v.y * 0.0f + v.z * 0.0f; }
-
 /// Four floats in one GCC/Clang vector-extension value (SSE/AVX register); a quaternion
 /// as glm stores it: x, y, z, w.
 typedef float F4 __attribute__((vector_size(16)));
@@ -47,10 +43,8 @@ inline F4 load4(const quat& q) {
     return r;
 }
 inline void store4(quat& q, F4 v) { std::memcpy(&q, &v, sizeof(v)); }
-inline float dot4(F4 a, F4 b) {
-    const F4 p = a * b;
-    return (p[0] + p[1]) + (p[2] + p[3]);
-}
+inline float sum4(F4 p) { return (p[0] + p[1]) + (p[2] + p[3]); }
+inline float dot4(F4 a, F4 b) { return sum4(a * b); }
 
 /// Four square roots of non-negative values in one instruction where there is one (the
 /// scalar std::sqrt keeps a branch for errno).
@@ -74,7 +68,9 @@ inline F4 qmul(F4 a, F4 b) {
            (F4{a[1], a[1], a[1], a[1]} * by + F4{a[2], a[2], a[2], a[2]} * bz);
 }
 
-/// What a two-bone solve can check in O(1) without isValid's loops; constrained chains
+/// What a two-bone solve can check in O(1) without isValid's loops (x · 0 is 0 for a
+/// finite x and NaN for an infinite or NaN one, so a sum of these is 0 exactly when every
+/// term is finite: one test for many values, four at a time); constrained chains
 /// (rare at this level of detail) still get the full check of their constraints. The
 /// frames' squared norms are returned in `n0`, `n1` (left as they are without frames): the frame
 /// update needs them too.
@@ -82,11 +78,16 @@ inline bool validTwoBone(const ChainView& c, const vec3& target, float& n0, floa
     if (c.lengths_m.size() != 2 || c.joints_ws.size() != 3) return false;
     const float l1 = c.lengths_m[0], l2 = c.lengths_m[1];
     if (!(l1 >= 0.0f) || !(l2 >= 0.0f)) return false;
-    const vec3* j = c.joints_ws.data();
+    // The joints' nine floats are two vectors and one float; the rest fills two more.
+    const float* j = &c.joints_ws[0].x;
+    F4 j03, j47;
+    std::memcpy(&j03, j, sizeof(j03));
+    std::memcpy(&j47, j + 4, sizeof(j47));
     const vec3 pole = c.use_pole ? c.pole_ws : vec3(0.0f);
-    const float z = zeroIfFinite(target) + zeroIfFinite(j[0]) + zeroIfFinite(j[1]) +
-                    zeroIfFinite(j[2]) + zeroIfFinite(pole) + (l1 + l2) * 0.0f;
-    if (!(z == 0.0f)) return false;
+    const F4 rest0{target.x, target.y, target.z, j[8]}, rest1{pole.x, pole.y, pole.z, l1 + l2};
+    const F4 zero{};
+    const F4 z4 = (j03 * zero + j47 * zero) + (rest0 * zero + rest1 * zero);
+    if (!(sum4(z4) == 0.0f)) return false;
     if (!unitQuat(c.root_frame_ws)) return false;
     if (!c.constraints.empty()) return isValid(c);
     if (c.frames_ws.empty()) return true;
