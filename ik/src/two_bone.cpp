@@ -43,6 +43,7 @@ inline F4 load4(const quat& q) {
     return r;
 }
 inline void store4(quat& q, F4 v) { std::memcpy(&q, &v, sizeof(v)); }
+inline F4 splat4(float x) { return F4{x, x, x, x}; }
 inline float sum4(F4 p) { return (p[0] + p[1]) + (p[2] + p[3]); }
 inline float dot4(F4 a, F4 b) { return sum4(a * b); }
 
@@ -58,15 +59,22 @@ inline F4 sqrt4(F4 x) {
 #endif
 }
 
-/// The Hamilton product a b on x, y, z, w lanes: each lane of b's permutations is
-/// scaled by one component of a, so the 16 products are four vector multiplies.
-inline F4 qmul(F4 a, F4 b) {
-    const F4 bx = __builtin_shufflevector(b, b, 3, 2, 1, 0) * F4{1.0f, -1.0f, 1.0f, -1.0f};
-    const F4 by = __builtin_shufflevector(b, b, 2, 3, 0, 1) * F4{1.0f, 1.0f, -1.0f, -1.0f};
-    const F4 bz = __builtin_shufflevector(b, b, 1, 0, 3, 2) * F4{-1.0f, 1.0f, 1.0f, -1.0f};
-    return (F4{a[3], a[3], a[3], a[3]} * b + F4{a[0], a[0], a[0], a[0]} * bx) +
-           (F4{a[1], a[1], a[1], a[1]} * by + F4{a[2], a[2], a[2], a[2]} * bz);
-}
+/// The Hamilton product a b on x, y, z, w lanes, for one a and several b: each of b's
+/// lane permutations is scaled by one component of a (with its signs), so a product is
+/// four vector multiplies and the splats of a are made once.
+struct LeftProduct {
+    F4 w, x, y, z;
+    explicit LeftProduct(F4 a)
+        : w(splat4(a[3])),
+          x(splat4(a[0]) * F4{1.0f, -1.0f, 1.0f, -1.0f}),
+          y(splat4(a[1]) * F4{1.0f, 1.0f, -1.0f, -1.0f}),
+          z(splat4(a[2]) * F4{-1.0f, 1.0f, 1.0f, -1.0f}) {}
+    F4 operator()(F4 b) const {
+        return (w * b + x * __builtin_shufflevector(b, b, 3, 2, 1, 0)) +
+               (y * __builtin_shufflevector(b, b, 2, 3, 0, 1) +
+                z * __builtin_shufflevector(b, b, 1, 0, 3, 2));
+    }
+};
 
 /// What a two-bone solve can check in O(1) without isValid's loops (x · 0 is 0 for a
 /// finite x and NaN for an infinite or NaN one, so a sum of these is 0 exactly when every
@@ -98,10 +106,26 @@ inline bool validTwoBone(const ChainView& c, const vec3& target, float& n0, floa
     return n0 > 0.998f && n0 < 1.002f && n1 > 0.998f && n1 < 1.002f;  // also false for NaN
 }
 
-/// q (0, 1, 0) q* for any quaternion q: |q|² times +Y rotated by q.
-inline vec3 axisYScaled(const quat& q) {
-    return {2.0f * (q.x * q.y - q.w * q.z), q.w * q.w - q.x * q.x + q.y * q.y - q.z * q.z,
-            2.0f * (q.y * q.z + q.w * q.x)};
+/// A point or direction in lanes x, y, z, with 0 in w (so that dot4 is the 3D dot).
+inline F4 load3(const vec3& v) { return F4{v.x, v.y, v.z, 0.0f}; }
+inline vec3 xyz(F4 v) { return {v[0], v[1], v[2]}; }
+/// a × b with three shuffles: a · b.yzx − a.yzx · b is the cross product in yzx order.
+inline F4 cross4(F4 a, F4 b) {
+    const F4 c = a * __builtin_shufflevector(b, b, 1, 2, 0, 3) -
+                 __builtin_shufflevector(a, a, 1, 2, 0, 3) * b;
+    return __builtin_shufflevector(c, c, 1, 2, 0, 3);
+}
+inline F4 withW(F4 v, float w) {
+    v[3] = w;
+    return v;
+}
+/// q (0, 1, 0) q* for a quaternion q with |q|² = n: n times +Y rotated by q, 0 in w. Its
+/// y is 2 (y² + w²) − n, so the lanes are two products of q with a splat of its own.
+inline F4 axisYScaled(F4 q, float n) {
+    const F4 p = q * splat4(q[1]);                                          // xy yy zy wy
+    const F4 r = splat4(q[3]) * __builtin_shufflevector(q, q, 2, 3, 0, 1);  // wz ww wx wy
+    const F4 s = p + r * F4{-1.0f, 1.0f, 1.0f, -1.0f};
+    return (s + s) - F4{0.0f, n, 0.0f, 0.0f};
 }
 
 enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
@@ -131,22 +155,22 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
     if (!chain.constraints.empty()) return Fast::kGeneral;
     vec3* j = chain.joints_ws.data();
     const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
-    const vec3 root = j[0];
-    const vec3 t = target_ws - root;
-    const float d2 = glm::dot(t, t);
+    const F4 root = load3(j[0]), target = load3(target_ws);
+    const F4 t = target - root;
+    const float d2 = dot4(t, t);
     const float lo = l1 - l2, hi = l1 + l2;
     if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
         return Fast::kGeneral;
-    const vec3 hint = chain.use_pole ? chain.pole_ws - root : j[1] - root;
-    const vec3 bend = hint * d2 - t * glm::dot(hint, t);
-    const float b2 = glm::dot(bend, bend);
+    const F4 hint = load3(chain.use_pole ? chain.pole_ws : j[1]) - root;
+    const F4 bend = hint * d2 - t * dot4(hint, t);
+    const float b2 = dot4(bend, bend);
     if (!(b2 >= 1e-12f * d2 * d2)) return Fast::kGeneral;
     const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
     const float h = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2));
-    const vec3 knee_off = t * x + bend * (h / std::sqrt(b2));
-    const vec3 knee = root + knee_off;
-    const vec3 v = target_ws - knee;
-    const float r2 = glm::dot(v, v);
+    const F4 knee_off = t * x + bend * (h / std::sqrt(b2));
+    const F4 knee = root + knee_off;
+    const F4 v = target - knee;
+    const float r2 = dot4(v, v);
     const float inv_l2 = 1.0f / l2;
     const float q = r2 * inv_l2 * inv_l2;
     float inv_r;
@@ -156,41 +180,42 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
         inv_r = 1.0f / std::sqrt(r2);
     else
         return Fast::kGeneral;
-    const vec3 d1 = v * inv_r;
+    const F4 d1 = v * inv_r;
     F4 f0, f1;
     const bool frames = !chain.frames_ws.empty();
     if (frames) {
         const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
         // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
         // knee_off (length l1) is scaled by n0 l1.
-        const vec3 a0 = axisYScaled(quat(g0[3], g0[0], g0[1], g0[2]));
-        const vec3 ac = glm::cross(a0, knee_off);
-        const F4 a{ac.x, ac.y, ac.z, n0 * l1 + glm::dot(a0, knee_off)};
+        const F4 a0 = axisYScaled(g0, n0);
+        const F4 a = withW(cross4(a0, knee_off), n0 * l1 + dot4(a0, knee_off));
         // Opposite directions: the general form's axis.
         if (!(a[3] > 1e-6f * l1)) return Fast::kGeneral;
         const float a2 = dot4(a, a);
         // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
         // carried frame a · g1 (needed for the new frame anyway).
-        const F4 ag0 = qmul(a, g0), ag1 = qmul(a, g1);
+        const LeftProduct la(a);
+        const F4 ag0 = la(g0), ag1 = la(g1);
         const float c_len = a2 * n1;
-        const vec3 carried = axisYScaled(quat(ag1[3], ag1[0], ag1[1], ag1[2]));
-        const vec3 bc = glm::cross(carried, d1);
-        const F4 b{bc.x, bc.y, bc.z, c_len + glm::dot(carried, d1)};
+        const F4 carried = axisYScaled(ag1, c_len);
+        const F4 b = withW(cross4(carried, d1), c_len + dot4(carried, d1));
         if (!(b[3] > 1e-6f * c_len)) return Fast::kGeneral;
         // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
         // both square roots and divisions in one vector operation each.
         const F4 sq = F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f};
-        const F4 inv = F4{1.0f, 1.0f, 1.0f, 1.0f} / sqrt4(sq);
+        const F4 inv = splat4(1.0f) / sqrt4(sq);
         f0 = ag0 * inv[0];
-        f1 = qmul(b, ag1) * inv[1];
+        f1 = LeftProduct(b)(ag1) * inv[1];
     }
-    j[1] = knee;
-    j[2] = knee + d1 * l2;
+    const F4 foot = knee + d1 * l2;
+    j[1] = xyz(knee);
+    j[2] = xyz(foot);
     if (frames) {
         store4(chain.frames_ws[0], f0);
         store4(chain.frames_ws[1], f1);
     }
-    const float error = glm::distance(j[2], target_ws);
+    const F4 miss = foot - target;
+    const float error = std::sqrt(dot4(miss, miss));
     result = {detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi), 1, error};
     return Fast::kSolved;
 }
