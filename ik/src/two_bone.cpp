@@ -166,8 +166,9 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
     const float b2 = dot4(bend, bend);
     if (!(b2 >= 1e-12f * d2 * d2)) return Fast::kGeneral;
     const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
-    const float h = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2));
-    const F4 knee_off = t * x + bend * (h / std::sqrt(b2));
+    // The bend part of the knee, h / |bend| with h² = l1² - x² d²: one square root.
+    const float h_over_b = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2) / b2);
+    const F4 knee_off = t * x + bend * h_over_b;
     const F4 knee = root + knee_off;
     const F4 v = target - knee;
     const float r2 = dot4(v, v);
@@ -216,7 +217,12 @@ Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult
     }
     const F4 miss = foot - target;
     const float error = std::sqrt(dot4(miss, miss));
-    result = {detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi), 1, error};
+    // The distance to the target only tells a miss apart (stretched or not).
+    const SolveStatus status =
+        error <= kTwoBoneTolerance_m
+            ? SolveStatus::kReached
+            : detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi);
+    result = {status, 1, error};
     return Fast::kSolved;
 }
 
