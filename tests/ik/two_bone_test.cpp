@@ -61,3 +61,45 @@ TEST_CASE("solveTwoBone properties", "[ik][two_bone]") {
         }
     }
 }
+
+TEST_CASE("solveTwoBone turns each frame by the shortest arc, for thousands of warm solves",
+          "[ik][two_bone]") {
+    // The frames are the state of a warm-started solve: each bone's frame turns by the
+    // shortest arc from its old +Y to its new direction (bone 1 after being carried by bone
+    // 0's arc), so twist is kept; the frames must stay unit (their norms are not re-measured
+    // from the products) however long the walk.
+    const auto arc = [](const vec3& a, const vec3& b) {
+        const vec3 c = glm::cross(a, b);
+        return glm::normalize(quat(1.0f + glm::dot(a, b), c.x, c.y, c.z));
+    };
+    const auto same = [](const quat& p, const quat& q) {
+        return std::min(glm::length(glm::vec4(p.x - q.x, p.y - q.y, p.z - q.z, p.w - q.w)),
+                        glm::length(glm::vec4(p.x + q.x, p.y + q.y, p.z + q.z, p.w + q.w)));
+    };
+    for (int s = 0; s < 20; ++s) {
+        Rng rng(uint64_t(s) * 7919u + 3);
+        TestChain c = randomChain(rng, 2, Limits::kFreeWithFrames);
+        c.pole = c.joints[0] + rng.unitVector() * 2.0f;
+        c.use_pole = s % 2 == 0;  // else the warm knee is the bend hint
+        vec3 target = reachableTarget(rng, c);
+        for (int k = 0; k < 3000; ++k) {
+            const vec3 next = target + rng.unitVector() * 0.005f;
+            const float d = glm::distance(next, c.joints[0]);
+            if (d < 0.95f * (c.lengths[0] + c.lengths[1]) &&
+                d > 1.05f * std::abs(c.lengths[0] - c.lengths[1]) + 1e-3f)
+                target = next;
+            const std::vector<quat> before = c.frames;
+            const SolveResult r = solveTwoBone(c.view(), target);
+            REQUIRE(r.status == SolveStatus::kReached);
+            const vec3 y0 = glm::normalize(c.joints[1] - c.joints[0]);
+            const vec3 y1 = glm::normalize(c.joints[2] - c.joints[1]);
+            for (const quat& f : c.frames) REQUIRE(std::abs(glm::length(f) - 1.0f) < 1e-5f);
+            REQUIRE(glm::distance(c.frames[0] * vec3(0, 1, 0), y0) < 1e-4f);
+            REQUIRE(glm::distance(c.frames[1] * vec3(0, 1, 0), y1) < 1e-4f);
+            const quat a = arc(before[0] * vec3(0, 1, 0), y0);
+            REQUIRE(same(c.frames[0], a * before[0]) < 1e-4f);
+            const quat carried = a * before[1];
+            REQUIRE(same(c.frames[1], arc(carried * vec3(0, 1, 0), y1) * carried) < 1e-4f);
+        }
+    }
+}
