@@ -128,111 +128,9 @@ inline F4 axisYScaled(F4 q, float n) {
     return (s + s) - F4{0.0f, n, 0.0f, 0.0f};
 }
 
-enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
-
-/// The checks, then the unconstrained solve when the triangle exists (target strictly
-/// between |l1 - l2| and l1 + l2 from the root, a bend direction, no opposite arcs): the
-/// same pose and frames as the general form below, with the square roots off each
-/// other's paths. The knee is root + t·x + b̂·h with t the reach vector,
-/// x = (l1² + d² - l2²) / 2d² (no |t| needed) and b the hint's part normal to t scaled by
-/// d² (no division); the foot is at l2 from the knee along the line to the target, whose
-/// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
-/// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
-/// general recovery) to its new direction; the arcs are kept unnormalised and each frame's
-/// norm is the product of its factors' norms, so the quaternion products run on 4-float
-/// vectors and both frames share one vector square root and one division. Returns kGeneral, with
-/// nothing written, for constrained chains and the cases the general form handles.
-//
-// Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
-// forms) and for the baseline, picked by the loader. Contraction stays off in both, so
-// that both clones round alike.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
-#endif
-Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult& result) {
-    float n0 = 1.0f, n1 = 1.0f;
-    if (!validTwoBone(chain, target_ws, n0, n1)) return Fast::kInvalid;
-    if (!chain.constraints.empty()) return Fast::kGeneral;
-    vec3* j = chain.joints_ws.data();
-    const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
-    const F4 root = load3(j[0]), target = load3(target_ws);
-    const F4 t = target - root;
-    const float d2 = dot4(t, t);
-    const float lo = l1 - l2, hi = l1 + l2;
-    if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
-        return Fast::kGeneral;
-    const F4 hint = load3(chain.use_pole ? chain.pole_ws : j[1]) - root;
-    const F4 bend = hint * d2 - t * dot4(hint, t);
-    const float b2 = dot4(bend, bend);
-    if (!(b2 >= 1e-12f * d2 * d2)) return Fast::kGeneral;
-    const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
-    // The bend part of the knee, h / |bend| with h² = l1² - x² d²: one square root.
-    const float h_over_b = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2) / b2);
-    const F4 knee_off = t * x + bend * h_over_b;
-    const F4 knee = root + knee_off;
-    const F4 v = target - knee;
-    const float r2 = dot4(v, v);
-    const float inv_l2 = 1.0f / l2;
-    const float q = r2 * inv_l2 * inv_l2;
-    float inv_r;
-    if (std::abs(q - 1.0f) < 1e-3f)
-        inv_r = inv_l2 * (1.5f - 0.5f * q);  // relative error below 4e-7
-    else if (r2 > 1e-18f)
-        inv_r = 1.0f / std::sqrt(r2);
-    else
-        return Fast::kGeneral;
-    const F4 d1 = v * inv_r;
-    F4 f0, f1;
-    const bool frames = !chain.frames_ws.empty();
-    if (frames) {
-        const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
-        // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
-        // knee_off (length l1) is scaled by n0 l1.
-        const F4 a0 = axisYScaled(g0, n0);
-        const F4 a = withW(cross4(a0, knee_off), n0 * l1 + dot4(a0, knee_off));
-        // Opposite directions: the general form's axis.
-        if (!(a[3] > 1e-6f * l1)) return Fast::kGeneral;
-        const float a2 = dot4(a, a);
-        // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
-        // carried frame a · g1 (needed for the new frame anyway).
-        const LeftProduct la(a);
-        const F4 ag0 = la(g0), ag1 = la(g1);
-        const float c_len = a2 * n1;
-        const F4 carried = axisYScaled(ag1, c_len);
-        const F4 b = withW(cross4(carried, d1), c_len + dot4(carried, d1));
-        if (!(b[3] > 1e-6f * c_len)) return Fast::kGeneral;
-        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
-        // both square roots and divisions in one vector operation each.
-        const F4 sq = F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f};
-        const F4 inv = splat4(1.0f) / sqrt4(sq);
-        f0 = ag0 * inv[0];
-        f1 = LeftProduct(b)(ag1) * inv[1];
-    }
-    const F4 foot = knee + d1 * l2;
-    j[1] = xyz(knee);
-    j[2] = xyz(foot);
-    if (frames) {
-        store4(chain.frames_ws[0], f0);
-        store4(chain.frames_ws[1], f1);
-    }
-    const F4 miss = foot - target;
-    const float error = std::sqrt(dot4(miss, miss));
-    // The distance to the target only tells a miss apart (stretched or not).
-    const SolveStatus status =
-        error <= kTwoBoneTolerance_m
-            ? SolveStatus::kReached
-            : detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi);
-    result = {status, 1, error};
-    return Fast::kSolved;
-}
-
-}  // namespace
-
-SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
-    SolveResult fast;
-    const Fast f = solveTwoBoneFast(chain, target_ws, fast);
-    if (f == Fast::kInvalid) return {SolveStatus::kInvalidInput, 0, 0.0f};
-    if (f == Fast::kSolved) return fast;
+/// The general form, for the cases the closed form below hands over (valid input only):
+/// out of line, so that the common call saves no registers for it.
+[[gnu::noinline]] SolveResult solveTwoBoneGeneral(const ChainView& chain, const vec3& target_ws) {
     vec3* j = chain.joints_ws.data();
     const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
     const vec3 root = j[0];
@@ -285,6 +183,104 @@ SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
     }
     const float error = glm::distance(j[2], target_ws);
     return {detail::finalStatus(error, kTwoBoneTolerance_m, dist, l1 + l2), 1, error};
+}
+
+}  // namespace
+
+/// The checks, then the unconstrained solve when the triangle exists (target strictly
+/// between |l1 - l2| and l1 + l2 from the root, a bend direction, no opposite arcs): the
+/// same pose and frames as the general form above, with the square roots off each
+/// other's paths. The knee is root + t·x + b̂·h with t the reach vector,
+/// x = (l1² + d² - l2²) / 2d² (no |t| needed) and b the hint's part normal to t scaled by
+/// d² (no division); the foot is at l2 from the knee along the line to the target, whose
+/// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
+/// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
+/// general recovery) to its new direction; the arcs are kept unnormalised and each frame's
+/// norm is the product of its factors' norms, so the quaternion products run on 4-float
+/// vectors and both frames share one vector square root and one division. Constrained chains and
+/// the cases the closed form does not cover go to the general form, with nothing written.
+//
+// Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
+// forms) and for the baseline, picked by the loader. Contraction stays off in both, so
+// that both clones round alike.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
+#endif
+SolveResult
+solveTwoBone(const ChainView& chain, const vec3& target_ws) {
+    float n0 = 1.0f, n1 = 1.0f;
+    if (!validTwoBone(chain, target_ws, n0, n1)) return {SolveStatus::kInvalidInput, 0, 0.0f};
+    if (!chain.constraints.empty()) return solveTwoBoneGeneral(chain, target_ws);
+    vec3* j = chain.joints_ws.data();
+    const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
+    const F4 root = load3(j[0]), target = load3(target_ws);
+    const F4 t = target - root;
+    const float d2 = dot4(t, t);
+    const float lo = l1 - l2, hi = l1 + l2;
+    if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
+        return solveTwoBoneGeneral(chain, target_ws);
+    const F4 hint = load3(chain.use_pole ? chain.pole_ws : j[1]) - root;
+    const F4 bend = hint * d2 - t * dot4(hint, t);
+    const float b2 = dot4(bend, bend);
+    if (!(b2 >= 1e-12f * d2 * d2)) return solveTwoBoneGeneral(chain, target_ws);
+    const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
+    // The bend part of the knee, h / |bend| with h² = l1² - x² d²: one square root.
+    const float h_over_b = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2) / b2);
+    const F4 knee_off = t * x + bend * h_over_b;
+    const F4 knee = root + knee_off;
+    const F4 v = target - knee;
+    const float r2 = dot4(v, v);
+    const float inv_l2 = 1.0f / l2;
+    const float q = r2 * inv_l2 * inv_l2;
+    float inv_r;
+    if (std::abs(q - 1.0f) < 1e-3f)
+        inv_r = inv_l2 * (1.5f - 0.5f * q);  // relative error below 4e-7
+    else if (r2 > 1e-18f)
+        inv_r = 1.0f / std::sqrt(r2);
+    else
+        return solveTwoBoneGeneral(chain, target_ws);
+    const F4 d1 = v * inv_r;
+    F4 f0, f1;
+    const bool frames = !chain.frames_ws.empty();
+    if (frames) {
+        const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
+        // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
+        // knee_off (length l1) is scaled by n0 l1.
+        const F4 a0 = axisYScaled(g0, n0);
+        const F4 a = withW(cross4(a0, knee_off), n0 * l1 + dot4(a0, knee_off));
+        // Opposite directions: the general form's axis.
+        if (!(a[3] > 1e-6f * l1)) return solveTwoBoneGeneral(chain, target_ws);
+        const float a2 = dot4(a, a);
+        // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
+        // carried frame a · g1 (needed for the new frame anyway).
+        const LeftProduct la(a);
+        const F4 ag0 = la(g0), ag1 = la(g1);
+        const float c_len = a2 * n1;
+        const F4 carried = axisYScaled(ag1, c_len);
+        const F4 b = withW(cross4(carried, d1), c_len + dot4(carried, d1));
+        if (!(b[3] > 1e-6f * c_len)) return solveTwoBoneGeneral(chain, target_ws);
+        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
+        // both square roots and divisions in one vector operation each.
+        const F4 sq = F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f};
+        const F4 inv = splat4(1.0f) / sqrt4(sq);
+        f0 = ag0 * inv[0];
+        f1 = LeftProduct(b)(ag1) * inv[1];
+    }
+    const F4 foot = knee + d1 * l2;
+    j[1] = xyz(knee);
+    j[2] = xyz(foot);
+    if (frames) {
+        store4(chain.frames_ws[0], f0);
+        store4(chain.frames_ws[1], f1);
+    }
+    const F4 miss = foot - target;
+    const float error = std::sqrt(dot4(miss, miss));
+    // The distance to the target only tells a miss apart (stretched or not).
+    const SolveStatus status =
+        error <= kTwoBoneTolerance_m
+            ? SolveStatus::kReached
+            : detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi);
+    return {status, 1, error};
 }
 
 }  // namespace tarsus::ik
