@@ -19,5 +19,6 @@ target_link_libraries(tarsus_ik PUBLIC tarsus::core glm::glm PRIVATE $<BUILD_INT
 # The leg kernels and the two-bone closed form keep square roots as (vector) instructions:
 # no errno from sqrt. Their vector values never cross a translation unit, so the AVX
 # argument-passing ABI note (-Wpsabi) does not apply.
-set_source_files_properties(src/leg.cpp src/leg_batch.cpp src/two_bone.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(src/leg.cpp src/leg_batch.cpp src/two_bone.cpp
+                            PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;-ffp-contract=off;-Wno-psabi")

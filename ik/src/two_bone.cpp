@@ -197,8 +197,9 @@ inline F4 axisYScaled(F4 q, float n) {
 /// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
 /// general recovery) to its new direction; the arcs are kept unnormalised and each frame's
 /// norm is the product of its factors' norms, so the quaternion products run on 4-float
-/// vectors and both frames share one vector square root and one division. Constrained chains and
-/// the cases the closed form does not cover go to the general form, with nothing written.
+/// vectors and both frames share one vector square root and one division. Constrained
+/// chains and the cases the closed form does not cover go to the general form, with
+/// nothing written.
 //
 // Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
 // forms) and for the baseline, picked by the loader. Contraction stays off in both, so
