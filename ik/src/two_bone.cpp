@@ -15,6 +15,11 @@
 
 #include "tarsus/ik/fabrik.h"
 
+#include <cstring>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "chain_internal.h"
 
 namespace tarsus::ik {
@@ -28,137 +33,104 @@ inline bool unitQuat(const quat& q) {
     return n > 0.998f && n < 1.002f;  // also false for NaN
 }
 
-/// x · 0 is 0 for a finite x and NaN for an infinite or NaN one, so a sum of these is 0
-/// exactly when every term is finite: one test for many values, no branch per value.
-inline float zeroIfFinite(const vec3& v) { return v.x * 0.0f + v.y * 0.0f + v.z * 0.0f; }
+/// Four floats in one GCC/Clang vector-extension value (SSE/AVX register); a quaternion
+/// as glm stores it: x, y, z, w.
+typedef float F4 __attribute__((vector_size(16)));
 
-/// What a two-bone solve can check in O(1) without isValid's loops; constrained chains
-/// (rare at this level of detail) still get the full check of their constraints.
-inline bool validTwoBone(const ChainView& c, const vec3& target) {
+inline F4 load4(const quat& q) {
+    F4 r;
+    std::memcpy(&r, &q, sizeof(r));
+    return r;
+}
+inline void store4(quat& q, F4 v) { std::memcpy(&q, &v, sizeof(v)); }
+inline F4 splat4(float x) { return F4{x, x, x, x}; }
+inline float sum4(F4 p) { return (p[0] + p[1]) + (p[2] + p[3]); }
+inline float dot4(F4 a, F4 b) { return sum4(a * b); }
+
+/// Four square roots of non-negative values in one instruction where there is one (the
+/// scalar std::sqrt keeps a branch for errno).
+inline F4 sqrt4(F4 x) {
+#if defined(__SSE__)
+    return _mm_sqrt_ps(x);
+#else
+    F4 r;
+    for (int i = 0; i < 4; ++i) r[i] = __builtin_sqrtf(x[i]);
+    return r;
+#endif
+}
+
+/// The Hamilton product a b on x, y, z, w lanes, for one a and several b: each of b's
+/// lane permutations is scaled by one component of a (with its signs), so a product is
+/// four vector multiplies and the splats of a are made once.
+struct LeftProduct {
+    F4 w, x, y, z;
+    explicit LeftProduct(F4 a)
+        : w(splat4(a[3])),
+          x(splat4(a[0]) * F4{1.0f, -1.0f, 1.0f, -1.0f}),
+          y(splat4(a[1]) * F4{1.0f, 1.0f, -1.0f, -1.0f}),
+          z(splat4(a[2]) * F4{-1.0f, 1.0f, 1.0f, -1.0f}) {}
+    F4 operator()(F4 b) const {
+        return (w * b + x * __builtin_shufflevector(b, b, 3, 2, 1, 0)) +
+               (y * __builtin_shufflevector(b, b, 2, 3, 0, 1) +
+                z * __builtin_shufflevector(b, b, 1, 0, 3, 2));
+    }
+};
+
+/// What a two-bone solve can check in O(1) without isValid's loops (x · 0 is 0 for a
+/// finite x and NaN for an infinite or NaN one, so a sum of these is 0 exactly when every
+/// term is finite: one test for many values, four at a time); constrained chains
+/// (rare at this level of detail) still get the full check of their constraints. The
+/// frames' squared norms are returned in `n0`, `n1` (left as they are without frames): the frame
+/// update needs them too.
+inline bool validTwoBone(const ChainView& c, const vec3& target, float& n0, float& n1) {
     if (c.lengths_m.size() != 2 || c.joints_ws.size() != 3) return false;
     const float l1 = c.lengths_m[0], l2 = c.lengths_m[1];
     if (!(l1 >= 0.0f) || !(l2 >= 0.0f)) return false;
-    const vec3* j = c.joints_ws.data();
+    // The joints' nine floats are two vectors and one float; the rest fills two more.
+    const float* j = &c.joints_ws[0].x;
+    F4 j03, j47;
+    std::memcpy(&j03, j, sizeof(j03));
+    std::memcpy(&j47, j + 4, sizeof(j47));
     const vec3 pole = c.use_pole ? c.pole_ws : vec3(0.0f);
-    const float z = zeroIfFinite(target) + zeroIfFinite(j[0]) + zeroIfFinite(j[1]) +
-                    zeroIfFinite(j[2]) + zeroIfFinite(pole) + (l1 + l2) * 0.0f;
-    if (!(z == 0.0f)) return false;
+    const F4 rest0{target.x, target.y, target.z, j[8]}, rest1{pole.x, pole.y, pole.z, l1 + l2};
+    const F4 zero{};
+    const F4 z4 = (j03 * zero + j47 * zero) + (rest0 * zero + rest1 * zero);
+    if (!(sum4(z4) == 0.0f)) return false;
     if (!unitQuat(c.root_frame_ws)) return false;
     if (!c.constraints.empty()) return isValid(c);
-    if (!c.frames_ws.empty())
-        return c.frames_ws.size() == 2 && unitQuat(c.frames_ws[0]) && unitQuat(c.frames_ws[1]);
-    return true;
+    if (c.frames_ws.empty()) return true;
+    if (c.frames_ws.size() != 2) return false;
+    const F4 f0 = load4(c.frames_ws[0]), f1 = load4(c.frames_ws[1]);
+    n0 = dot4(f0, f0);
+    n1 = dot4(f1, f1);
+    return n0 > 0.998f && n0 < 1.002f && n1 > 0.998f && n1 < 1.002f;  // also false for NaN
 }
 
-/// q · (0, 1, 0) for a unit q (a bone's direction from its frame).
-inline vec3 axisY(const quat& q) {
-    return {2.0f * (q.x * q.y - q.w * q.z), 1.0f - 2.0f * (q.x * q.x + q.z * q.z),
-            2.0f * (q.y * q.z + q.w * q.x)};
+/// A point or direction in lanes x, y, z, with 0 in w (so that dot4 is the 3D dot).
+inline F4 load3(const vec3& v) { return F4{v.x, v.y, v.z, 0.0f}; }
+inline vec3 xyz(F4 v) { return {v[0], v[1], v[2]}; }
+/// a × b with three shuffles: a · b.yzx − a.yzx · b is the cross product in yzx order.
+inline F4 cross4(F4 a, F4 b) {
+    const F4 c = a * __builtin_shufflevector(b, b, 1, 2, 0, 3) -
+                 __builtin_shufflevector(a, a, 1, 2, 0, 3) * b;
+    return __builtin_shufflevector(c, c, 1, 2, 0, 3);
+}
+inline F4 withW(F4 v, float w) {
+    v[3] = w;
+    return v;
+}
+/// q (0, 1, 0) q* for a quaternion q with |q|² = n: n times +Y rotated by q, 0 in w. Its
+/// y is 2 (y² + w²) − n, so the lanes are two products of q with a splat of its own.
+inline F4 axisYScaled(F4 q, float n) {
+    const F4 p = q * splat4(q[1]);                                          // xy yy zy wy
+    const F4 r = splat4(q[3]) * __builtin_shufflevector(q, q, 2, 3, 0, 1);  // wz ww wx wy
+    const F4 s = p + r * F4{-1.0f, 1.0f, 1.0f, -1.0f};
+    return (s + s) - F4{0.0f, n, 0.0f, 0.0f};
 }
 
-/// q (0, 1, 0) q* for any quaternion q: |q|² times +Y rotated by q.
-inline vec3 axisYScaled(const quat& q) {
-    return {2.0f * (q.x * q.y - q.w * q.z), q.w * q.w - q.x * q.x + q.y * q.y - q.z * q.z,
-            2.0f * (q.y * q.z + q.w * q.x)};
-}
-
-/// The shortest arc from `a` to unit `b` scaled by |a| (|a| + a · b, a × b), unnormalised.
-inline quat arcScaled(const vec3& a, float a_len, const vec3& b) {
-    const vec3 c = glm::cross(a, b);
-    return quat(a_len + glm::dot(a, b), c.x, c.y, c.z);
-}
-
-inline quat normalized(const quat& q) { return q * (1.0f / std::sqrt(glm::dot(q, q))); }
-
-enum class Fast : uint8_t { kSolved, kInvalid, kGeneral };
-
-/// The checks, then the unconstrained solve when the triangle exists (target strictly
-/// between |l1 - l2| and l1 + l2 from the root, a bend direction, no opposite arcs): the
-/// same pose and frames as the general form below, with the square roots off each
-/// other's paths. The knee is root + t·x + b̂·h with t the reach vector,
-/// x = (l1² + d² - l2²) / 2d² (no |t| needed) and b the hint's part normal to t scaled by
-/// d² (no division); the foot is at l2 from the knee along the line to the target, whose
-/// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
-/// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
-/// general recovery) to its new direction; the arcs are kept unnormalised, so that each
-/// frame is normalised once. Returns kGeneral, with nothing written, for constrained
-/// chains and the cases the general form handles.
-//
-// Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
-// forms) and for the baseline, picked by the loader. Contraction stays off in both, so
-// that both clones round alike.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
-#endif
-Fast solveTwoBoneFast(const ChainView& chain, const vec3& target_ws, SolveResult& result) {
-    if (!validTwoBone(chain, target_ws)) return Fast::kInvalid;
-    if (!chain.constraints.empty()) return Fast::kGeneral;
-    vec3* j = chain.joints_ws.data();
-    const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
-    const vec3 root = j[0];
-    const vec3 t = target_ws - root;
-    const float d2 = glm::dot(t, t);
-    const float lo = l1 - l2, hi = l1 + l2;
-    if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
-        return Fast::kGeneral;
-    const vec3 hint = chain.use_pole ? chain.pole_ws - root : j[1] - root;
-    const vec3 bend = hint * d2 - t * glm::dot(hint, t);
-    const float b2 = glm::dot(bend, bend);
-    if (!(b2 >= 1e-12f * d2 * d2)) return Fast::kGeneral;
-    const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
-    const float h = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2));
-    const vec3 knee_off = t * x + bend * (h / std::sqrt(b2));
-    const vec3 knee = root + knee_off;
-    const vec3 v = target_ws - knee;
-    const float r2 = glm::dot(v, v);
-    const float inv_l2 = 1.0f / l2;
-    const float q = r2 * inv_l2 * inv_l2;
-    float inv_r;
-    if (std::abs(q - 1.0f) < 1e-3f)
-        inv_r = inv_l2 * (1.5f - 0.5f * q);  // relative error below 4e-7
-    else if (r2 > 1e-18f)
-        inv_r = 1.0f / std::sqrt(r2);
-    else
-        return Fast::kGeneral;
-    const vec3 d1 = v * inv_r;
-    quat f0, f1;
-    const bool frames = !chain.frames_ws.empty();
-    if (frames) {
-        const quat* f = chain.frames_ws.data();
-        // The arc from bone 0's unit axis to knee_off (length l1), scaled by l1.
-        const vec3 a0 = axisY(f[0]);
-        const vec3 ac = glm::cross(a0, knee_off);
-        const quat a(l1 + glm::dot(a0, knee_off), ac.x, ac.y, ac.z);
-        // Opposite directions: the general form's axis.
-        if (!(a.w > 1e-6f * l1)) return Fast::kGeneral;
-        const float a2 = glm::dot(a, a);
-        // Bone 1's old direction carried by bone 0's arc, scaled by |a|²: the +Y of the
-        // carried frame a · f1 (needed for the new frame anyway).
-        const quat af1 = a * f[1];
-        const vec3 carried = axisYScaled(af1);
-        const quat b = arcScaled(carried, a2, d1);
-        if (!(b.w > 1e-6f * a2)) return Fast::kGeneral;
-        f0 = normalized(a * f[0]);
-        f1 = normalized(b * af1);
-    }
-    j[1] = knee;
-    j[2] = knee + d1 * l2;
-    if (frames) {
-        chain.frames_ws[0] = f0;
-        chain.frames_ws[1] = f1;
-    }
-    const float error = glm::distance(j[2], target_ws);
-    result = {detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi), 1, error};
-    return Fast::kSolved;
-}
-
-}  // namespace
-
-SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
-    SolveResult fast;
-    const Fast f = solveTwoBoneFast(chain, target_ws, fast);
-    if (f == Fast::kInvalid) return {SolveStatus::kInvalidInput, 0, 0.0f};
-    if (f == Fast::kSolved) return fast;
+/// The general form, for the cases the closed form below hands over (valid input only):
+/// out of line, so that the common call saves no registers for it.
+[[gnu::noinline]] SolveResult solveTwoBoneGeneral(const ChainView& chain, const vec3& target_ws) {
     vec3* j = chain.joints_ws.data();
     const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
     const vec3 root = j[0];
@@ -211,6 +183,105 @@ SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
     }
     const float error = glm::distance(j[2], target_ws);
     return {detail::finalStatus(error, kTwoBoneTolerance_m, dist, l1 + l2), 1, error};
+}
+
+}  // namespace
+
+/// The checks, then the unconstrained solve when the triangle exists (target strictly
+/// between |l1 - l2| and l1 + l2 from the root, a bend direction, no opposite arcs): the
+/// same pose and frames as the general form above, with the square roots off each
+/// other's paths. The knee is root + t·x + b̂·h with t the reach vector,
+/// x = (l1² + d² - l2²) / 2d² (no |t| needed) and b the hint's part normal to t scaled by
+/// d² (no division); the foot is at l2 from the knee along the line to the target, whose
+/// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
+/// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
+/// general recovery) to its new direction; the arcs are kept unnormalised and each frame's
+/// norm is the product of its factors' norms, so the quaternion products run on 4-float
+/// vectors and both frames share one vector square root and one division. Constrained
+/// chains and the cases the closed form does not cover go to the general form, with
+/// nothing written.
+//
+// Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
+// forms) and for the baseline, picked by the loader. Contraction stays off in both, so
+// that both clones round alike.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
+#endif
+SolveResult
+solveTwoBone(const ChainView& chain, const vec3& target_ws) {
+    float n0 = 1.0f, n1 = 1.0f;
+    if (!validTwoBone(chain, target_ws, n0, n1)) return {SolveStatus::kInvalidInput, 0, 0.0f};
+    if (!chain.constraints.empty()) return solveTwoBoneGeneral(chain, target_ws);
+    vec3* j = chain.joints_ws.data();
+    const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
+    const F4 root = load3(j[0]), target = load3(target_ws);
+    const F4 t = target - root;
+    const float d2 = dot4(t, t);
+    const float lo = l1 - l2, hi = l1 + l2;
+    if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
+        return solveTwoBoneGeneral(chain, target_ws);
+    const F4 hint = load3(chain.use_pole ? chain.pole_ws : j[1]) - root;
+    const F4 bend = hint * d2 - t * dot4(hint, t);
+    const float b2 = dot4(bend, bend);
+    if (!(b2 >= 1e-12f * d2 * d2)) return solveTwoBoneGeneral(chain, target_ws);
+    const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
+    // The bend part of the knee, h / |bend| with h² = l1² - x² d²: one square root.
+    const float h_over_b = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2) / b2);
+    const F4 knee_off = t * x + bend * h_over_b;
+    const F4 knee = root + knee_off;
+    const F4 v = target - knee;
+    const float r2 = dot4(v, v);
+    const float inv_l2 = 1.0f / l2;
+    const float q = r2 * inv_l2 * inv_l2;
+    float inv_r;
+    if (std::abs(q - 1.0f) < 1e-3f)
+        inv_r = inv_l2 * (1.5f - 0.5f * q);  // relative error below 4e-7
+    else if (r2 > 1e-18f)
+        inv_r = 1.0f / std::sqrt(r2);
+    else
+        return solveTwoBoneGeneral(chain, target_ws);
+    const F4 d1 = v * inv_r;
+    F4 f0, f1;
+    const bool frames = !chain.frames_ws.empty();
+    if (frames) {
+        const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
+        // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
+        // knee_off (length l1) is scaled by n0 l1.
+        const F4 a0 = axisYScaled(g0, n0);
+        const F4 a = withW(cross4(a0, knee_off), n0 * l1 + dot4(a0, knee_off));
+        // Opposite directions: the general form's axis.
+        if (!(a[3] > 1e-6f * l1)) return solveTwoBoneGeneral(chain, target_ws);
+        const float a2 = dot4(a, a);
+        // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
+        // carried frame a · g1 (needed for the new frame anyway).
+        const LeftProduct la(a);
+        const F4 ag0 = la(g0), ag1 = la(g1);
+        const float c_len = a2 * n1;
+        const F4 carried = axisYScaled(ag1, c_len);
+        const F4 b = withW(cross4(carried, d1), c_len + dot4(carried, d1));
+        if (!(b[3] > 1e-6f * c_len)) return solveTwoBoneGeneral(chain, target_ws);
+        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
+        // both square roots and divisions in one vector operation each.
+        const F4 sq = F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f};
+        const F4 inv = splat4(1.0f) / sqrt4(sq);
+        f0 = ag0 * inv[0];
+        f1 = LeftProduct(b)(ag1) * inv[1];
+    }
+    const F4 foot = knee + d1 * l2;
+    j[1] = xyz(knee);
+    j[2] = xyz(foot);
+    if (frames) {
+        store4(chain.frames_ws[0], f0);
+        store4(chain.frames_ws[1], f1);
+    }
+    const F4 miss = foot - target;
+    const float error = std::sqrt(dot4(miss, miss));
+    // The distance to the target only tells a miss apart (stretched or not).
+    const SolveStatus status =
+        error <= kTwoBoneTolerance_m
+            ? SolveStatus::kReached
+            : detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi);
+    return {status, 1, error};
 }
 
 }  // namespace tarsus::ik
