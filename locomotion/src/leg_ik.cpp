@@ -35,11 +35,18 @@ void legRestPose(const LegDesc& leg, std::span<vec3> joints, std::span<quat> fra
     s.min_progress_fraction = 0.0f;
     // With 3 segments or more the first one (the coxa) points outward and a little up,
     // so that swinging it about the body's up turns the whole leg plane (yaw); the rest
-    // of the leg arches toward the hint to reach the rest foot.
+    // of the leg arches toward the hint to reach the rest foot. A coxa hinged about an
+    // axis stays in its hinge's plane (a yaw hinge's coxa is level): the rest pose is
+    // within the limits it is measured against.
     size_t first = 0;
     joints[0] = a;
     if (n >= 3) {
-        const vec3 coxa = safeNormalize(out * 0.94f + up * 0.34f, out);
+        vec3 coxa = safeNormalize(out * 0.94f + up * 0.34f, out);
+        if (leg.segments[0].joint.kind == JointKind::kHinge) {
+            const vec3 axis = safeNormalize(lf * leg.segments[0].joint.axis_lf, up);
+            const vec3 in_plane = coxa - axis * glm::dot(coxa, axis);
+            if (glm::length(in_plane) > 0.2f) coxa = glm::normalize(in_plane);
+        }
         joints[1] = a + coxa * lengths[0];
         float rest_reach = 0.0f;
         for (size_t i = 1; i < n; ++i) rest_reach += lengths[i];

@@ -672,25 +672,13 @@ float restExcess(const CreatureDesc& d) {
 TEST_CASE("legJointExcess of creature models", "[locomotion][plausibility][limits]") {
     SECTION("the rest pose of every test creature, and of shipped ones, is inside its limits") {
         std::vector<CreatureDesc> all = test::allCreatures();
-        for (const char* name : {"spider", "ant", "harvestman", "mite"})
+        for (const char* name :
+             {"spider", "ant", "harvestman", "mite", "beetle", "crab", "centipede", "robot5"})
             all.push_back(test::loadShipped(name).creature);
         for (const CreatureDesc& d : all) {
             INFO(d.name);
             CHECK(restExcess(d) < 1e-3f);
         }
-    }
-}
-
-// The shipped beetle, crab, centipede and robot5 have a first segment hinged about the
-// leg's up axis (a yaw hinge) and lifted out of the horizontal at rest: the hinge ik is
-// given (legConstraints: the plane through the axis' normal) misses the rest direction by
-// that lift, 20 degrees for the beetle, so every leg-frame of theirs reads outside.
-// Run with: tarsus-locomotion-tests "[known-issue]"
-TEST_CASE("legJointExcess of the shipped yaw-hinged coxae", "[.][known-issue]") {
-    for (const char* name : {"beetle", "crab", "centipede", "robot5"}) {
-        const float e = restExcess(test::loadShipped(name).creature);
-        WARN(name << ": rest pose " << glm::degrees(e) << " degrees outside its limits");
-        CHECK(e < 1e-3f);
     }
 }
 
