@@ -114,33 +114,56 @@ LegPoseView PoseView::leg(size_t i) const {
     return v;
 }
 
-struct Crowd::Impl {
-    const world::GroundQuery& ground;
-    CrowdSettings settings;
-    CrowdTables tables;
-    std::vector<Creature>& creatures = tables.creatures;
-    tbb::enumerable_thread_specific<FrameScratch> scratch;
-    std::vector<CreatureId> ids;
-    std::vector<uint32_t> index_of;  // by id; kNone when removed
-    std::unordered_map<uint64_t, std::shared_ptr<const CreatureModel>> models;
-    vec3 camera_ws{0.0f};
-    DebugDraw* draw = nullptr;
-    MetricsAccumulator metrics;
-    PlausibilityTracker plausibility;  // history and snapshot of the plausibility metrics
-    StageTimes last, total;
-    // Separation snapshot: (cell key, creature) sorted, and an open-addressing table from
-    // cell key to its range in `grid` (hashing instead of binary searches keeps the
-    // neighbour lookup O(1) for 100,000 creatures).
+// ---------------------------------------------------------------------------------------
+// Separation
+//
+// A creature's extent is what the body-overlap metric and a viewer see: every body part
+// (an ellipsoid, as a disc of its largest radius in the creature's ground plane, on the
+// segment that carries it: all seventeen of a centipede's, not its head alone) and, as a
+// softer outer ring, its legs' reach around each segment that carries legs. Three kinds
+// of pair push apart, each neighbour's strongest pair of a kind counted once (a
+// centipede's sixteen rings do not push sixteen times): ring on ring (legs interleave),
+// body in the other's ring (joints inside a body) and body on body, strongest and with a
+// sideways part when the other is ahead, so that creatures meeting head-on pass each
+// other (each to the side the other is not; exactly head-on, each to its own left).
+// A push is steering the goal can outweigh; what it cannot is limitSeparation: after the
+// controller, the velocity is clipped so that no body disc closes more than half the gap
+// to another creature's body disc (the other closes at most the other half), braking
+// within the acceleration limit; a turn that alone would close a gap is undone. So two
+// creatures' body discs never meet while only their controllers move them. Everything
+// reads the snapshot taken before the frame's parallel part, so the result does not
+// depend on the threads or the blocks.
+
+struct SeparationSnapshot {
+    struct Disc {
+        vec3 centre_ws;
+        float core_m;     // a body part's largest radius; 0 for a leg ring
+        float ring_m;     // the legs' reach around their segment; 0 for a body part
+        vec3 forward_ws;  // a trailing segment's direction; zero: it moves with the root
+    };
+    struct Entry {
+        vec3 root_ws;
+        float bound_m;  // every disc of the creature lies within this of its root
+        uint32_t disc_begin, disc_count;
+    };
     struct CellRange {
         uint64_t key;
         uint32_t begin, end;
     };
     static constexpr uint64_t kNoCell = ~uint64_t(0);
+
+    const std::vector<Creature>* creatures = nullptr;
+    float gain = 1.0f;
+    std::vector<Entry> entries;
+    std::vector<Disc> discs;
+    // (cell key, creature) sorted, and an open-addressing table from cell key to its range
+    // in `grid` (hashing instead of binary searches keeps the neighbour lookup O(1) for
+    // 100,000 creatures).
     std::vector<std::pair<uint64_t, uint32_t>> grid;
     std::vector<CellRange> cells;
     uint64_t cell_mask = 0;
-    std::vector<vec3> positions;
     float cell_m = 1.0f;
+    std::vector<uint8_t> has_legs;  // scratch: segments carrying legs
 
     // A full 64-bit mix (splitmix64's finaliser): every key bit reaches the low bits.
     static uint64_t cellHash(uint64_t key) {
@@ -158,6 +181,292 @@ struct Crowd::Impl {
             if (c.key == kNoCell) return nullptr;
         }
     }
+
+    void build(const CrowdTables& tables, float g) {
+        creatures = &tables.creatures;
+        gain = g;
+        const size_t n = tables.creatures.size();
+        entries.resize(n);
+        discs.clear();
+        grid.resize(n);
+        float bmax = 0.01f;
+        for (size_t i = 0; i < n; ++i) {
+            const Creature& c = tables.creatures[i];
+            const CreatureModel& m = *c.model;
+            const LegArrays L = tables.legs(c);
+            const vec3 up = c.ctrl.up_ws;
+            Entry& e = entries[i];
+            e.root_ws = c.ctrl.root_ws;
+            e.disc_begin = uint32_t(discs.size());
+            float bound = 0.0f;
+            auto add = [&](const vec3& centre, float core, float ring, uint32_t segment) {
+                const BodyTransform& t = L.body[segment];
+                const vec3 fwd =
+                    segment == 0
+                        ? vec3(0.0f)
+                        : safeNormalize(projectOnPlane(t.orientation_ws * vec3(0, 0, 1), up),
+                                        vec3(0.0f));
+                discs.push_back(Disc{centre, core, ring, fwd});
+                bound = std::max(bound, glm::length(projectOnPlane(centre - e.root_ws, up)) +
+                                            std::max(core, ring));
+            };
+            for (const BodyPartDesc& p : m.desc.body.parts) {
+                const uint32_t sg = std::min(p.body_segment, m.segment_count - 1);
+                const BodyTransform& t = L.body[sg];
+                add(t.position_ws + t.orientation_ws * p.center_bs,
+                    std::max({p.radii_m.x, p.radii_m.y, p.radii_m.z}), 0.0f, sg);
+            }
+            has_legs.assign(m.segment_count, 0);
+            for (const LegModel& l : m.legs)
+                has_legs[std::min(l.body_segment, m.segment_count - 1)] = 1;
+            for (uint32_t sg = 0; sg < m.segment_count; ++sg)
+                if (has_legs[sg]) add(L.body[sg].position_ws, 0.0f, m.radius_m, sg);
+            e.disc_count = uint32_t(discs.size()) - e.disc_begin;
+            e.bound_m = bound;
+            bmax = std::max(bmax, bound);
+        }
+        cell_m = 2.0f * bmax;
+        for (size_t i = 0; i < n; ++i) {
+            const vec3 q = glm::floor(entries[i].root_ws / cell_m);
+            grid[i] = {cellKey(int(q.x), int(q.y), int(q.z)), uint32_t(i)};
+        }
+        std::sort(grid.begin(), grid.end());
+        size_t cap = 16;
+        while (cap < 2 * n) cap *= 2;
+        cells.assign(cap, CellRange{kNoCell, 0, 0});
+        cell_mask = cap - 1;
+        for (size_t b = 0; b < n;) {
+            size_t e = b + 1;
+            while (e < n && grid[e].first == grid[b].first) ++e;
+            uint64_t h = cellHash(grid[b].first) & cell_mask;
+            while (cells[h].key != kNoCell) h = (h + 1) & cell_mask;
+            cells[h] = CellRange{grid[b].first, uint32_t(b), uint32_t(e)};
+            b = e;
+        }
+    }
+
+    size_t bytes() const {
+        return entries.capacity() * sizeof(Entry) + discs.capacity() * sizeof(Disc) +
+               grid.capacity() * sizeof(grid[0]) + cells.capacity() * sizeof(CellRange) +
+               has_legs.capacity();
+    }
+
+    // Calls f(j) for every other creature whose bound comes within `extra` of i's, in the
+    // 27 cells around i (in key order, as the sorted grid holds them).
+    template <class F>
+    void neighbours(uint32_t i, float extra, F&& f) const {
+        const Entry& a = entries[i];
+        const vec3 up = (*creatures)[i].ctrl.up_ws;
+        const vec3 q = glm::floor(a.root_ws / cell_m);
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const CellRange* cell =
+                        findCell(cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) + dz));
+                    if (!cell) continue;
+                    for (uint32_t g = cell->begin; g < cell->end; ++g) {
+                        const uint32_t j = grid[g].second;
+                        if (j == i) continue;
+                        const Entry& b = entries[j];
+                        const float r = a.bound_m + b.bound_m + extra;
+                        const vec3 d = projectOnPlane(a.root_ws - b.root_ws, up);
+                        if (glm::dot(d, d) < r * r) f(j);
+                    }
+                }
+    }
+
+    // The planar direction from disc b to disc a and its length; coincident discs split
+    // by creature id, deterministically.
+    static vec3 apart(const vec3& a, const vec3& b, const Creature& ca, const Creature& cb,
+                      float* len) {
+        const vec3 d = projectOnPlane(a - b, ca.ctrl.up_ws);
+        *len = glm::length(d);
+        if (*len >= 1e-6f) return d / *len;
+        const float ang = float((ca.id * 2654435761u) % 6283u) * 1e-3f;
+        *len = 0.0f;
+        return headingDirection(ca.ctrl, ca.id < cb.id ? ang : ang + kPi);
+    }
+
+    // The margin kept between two body discs (their largest radii already bound the
+    // ellipsoids): a tenth of their radii.
+    static float margin(float core_a, float core_b) { return 0.1f * (core_a + core_b); }
+
+    vec3 steering(uint32_t i) const {
+        const Creature& c = (*creatures)[i];
+        const vec3 up = c.ctrl.up_ws;
+        // Where the creature is going: toward its target (a creature the limit stopped
+        // still knows which way it wants to pass), else along its velocity.
+        vec3 target;
+        const vec3 travel =
+            seekTarget(c.ctrl, c.path_ws, &target) ? target - c.ctrl.root_ws : c.ctrl.velocity_ws;
+        const vec3 heading = safeNormalize(projectOnPlane(travel, up), vec3(0.0f));
+        const Entry& a = entries[i];
+        vec3 push(0.0f);
+        neighbours(i, 0.0f, [&](uint32_t j) {
+            const Creature& o = (*creatures)[j];
+            const Entry& b = entries[j];
+            // Each kind's strongest pair: its strength and direction (from j to i).
+            float f[3] = {0.0f, 0.0f, 0.0f};
+            vec3 dir[3] = {vec3(0.0f), vec3(0.0f), vec3(0.0f)};
+            for (uint32_t x = a.disc_begin; x < a.disc_begin + a.disc_count; ++x)
+                for (uint32_t y = b.disc_begin; y < b.disc_begin + b.disc_count; ++y) {
+                    const Disc& p = discs[x];
+                    const Disc& q = discs[y];
+                    int kind;
+                    float r;
+                    if (p.core_m > 0.0f && q.core_m > 0.0f) {
+                        // Body on body: from a body radius away, 1 at contact, 2 at the
+                        // centres.
+                        kind = 2;
+                        r = 2.0f * (p.core_m + q.core_m) + margin(p.core_m, q.core_m);
+                    } else if (p.ring_m > 0.0f && q.ring_m > 0.0f) {
+                        kind = 0;
+                        r = p.ring_m + q.ring_m;
+                    } else {
+                        kind = 1;
+                        r = p.core_m + q.core_m + p.ring_m + q.ring_m;
+                    }
+                    const vec3 d = projectOnPlane(p.centre_ws - q.centre_ws, up);
+                    if (!(glm::dot(d, d) < r * r)) continue;
+                    float len;
+                    const vec3 n = apart(p.centre_ws, q.centre_ws, c, o, &len);
+                    const float s = kind == 2 ? 2.0f * (1.0f - len / r) : 1.0f - len / r;
+                    if (s > f[kind]) {
+                        f[kind] = s;
+                        dir[kind] = n;
+                    }
+                }
+            // Rings push as they always did; a body in legs half as much again, a body on
+            // a body three times, with a sideways part while the other is ahead.
+            constexpr float kWeight[3] = {1.0f, 1.5f, 3.0f};
+            for (int k = 0; k < 3; ++k) {
+                if (!(f[k] > 0.0f)) continue;
+                push += dir[k] * (kWeight[k] * f[k]);
+                const float ahead = -glm::dot(heading, dir[k]);
+                if (k == 0 || !(ahead > 0.0f)) continue;
+                vec3 side = dir[k] - heading * glm::dot(dir[k], heading);
+                if (glm::length(side) < 0.1f) side = glm::cross(heading, up);
+                push += safeNormalize(side, vec3(0.0f)) * (kWeight[k] * f[k] * ahead);
+            }
+        });
+        return push * (gain * c.model->controller.max_speed_mps);
+    }
+
+    void limit(uint32_t i, const CreatureModel& m, const vec3& before, float heading_before_rad,
+               float dt, ControllerState& s) const {
+        if (!(dt > 0.0f)) return;
+        const Creature& c = (*creatures)[i];
+        const vec3 up = s.up_ws;
+        vec3 v = projectOnPlane(s.velocity_ws, up);
+        const float speed = glm::length(v);
+        const float accel = std::max(1e-4f, m.controller.max_accel_mps2);
+        const float turn = wrapAngle(s.heading_rad - heading_before_rad);
+        if (!(speed > 0.0f) && turn == 0.0f) return;
+        const quat rot = glm::angleAxis(turn, up);
+        // Linear limits: the approach along -n at most b (with the turn's share, b_turn).
+        struct Limit {
+            vec3 n;
+            float b, b_turn;
+        };
+        constexpr int kMaxLimits = 32;
+        std::array<Limit, kMaxLimits> lim;
+        int count = 0;
+        float speed_cap = speed;
+        bool undo_turn = false;
+        const Entry& a = entries[i];
+        // Whatever can close within a frame at top speed plus the braking distance.
+        const float vmax = m.controller.max_speed_mps;
+        const float horizon = 2.0f * (vmax * dt + vmax * vmax / (2.0f * accel));
+        neighbours(i, horizon, [&](uint32_t j) {
+            const Creature& o = (*creatures)[j];
+            const Entry& b = entries[j];
+            for (uint32_t x = a.disc_begin; x < a.disc_begin + a.disc_count; ++x) {
+                const Disc& p = discs[x];
+                if (!(p.core_m > 0.0f)) continue;
+                for (uint32_t y = b.disc_begin; y < b.disc_begin + b.disc_count; ++y) {
+                    const Disc& q = discs[y];
+                    if (!(q.core_m > 0.0f)) continue;
+                    float len;
+                    const vec3 n = apart(p.centre_ws, q.centre_ws, c, o, &len);
+                    const float gap = len - p.core_m - q.core_m - margin(p.core_m, q.core_m);
+                    const float half = 0.5f * std::max(0.0f, gap);
+                    const float allowed = std::min(half / dt, std::sqrt(2.0f * accel * half));
+                    if (p.forward_ws != vec3(0.0f)) {
+                        // A trailing segment follows the trail at the root's speed.
+                        const float closing = -glm::dot(p.forward_ws, n);
+                        if (closing > 0.0f && allowed < speed_cap * closing)
+                            speed_cap = allowed / closing;
+                        continue;
+                    }
+                    // The turn carries the disc round the root.
+                    const vec3 off = projectOnPlane(p.centre_ws - before, up);
+                    const float turn_closing = -glm::dot(rot * off - off, n) / dt;
+                    if (allowed >= speed + std::max(0.0f, turn_closing)) continue;
+                    if (allowed - turn_closing < 0.0f) undo_turn = true;
+                    Limit l{n, allowed, allowed - turn_closing};
+                    if (count < kMaxLimits) {
+                        lim[size_t(count++)] = l;
+                    } else {
+                        // Full: keep the tightest.
+                        int loosest = 0;
+                        for (int k = 1; k < kMaxLimits; ++k)
+                            if (lim[size_t(k)].b > lim[size_t(loosest)].b) loosest = k;
+                        if (l.b < lim[size_t(loosest)].b) lim[size_t(loosest)] = l;
+                    }
+                }
+            }
+        });
+        if (count == 0 && speed_cap >= speed) return;
+        if (undo_turn) {
+            s.heading_rad = heading_before_rad;
+            s.yaw_rate_radps = 0.0f;
+        }
+        const auto bound = [&](const Limit& l) { return undo_turn ? l.b : l.b_turn; };
+        // Cyclic projection onto the half-spaces (each contains zero, so the speed never
+        // grows); zero if they do not agree within a few passes.
+        for (int pass = 0; pass < 8; ++pass) {
+            bool changed = false;
+            for (int k = 0; k < count; ++k) {
+                const Limit& l = lim[size_t(k)];
+                const float over = -glm::dot(v, l.n) - bound(l);
+                if (over > 0.0f) {
+                    v += l.n * over;
+                    changed = true;
+                }
+            }
+            if (!changed) break;
+        }
+        for (int k = 0; k < count; ++k)
+            if (-glm::dot(v, lim[size_t(k)].n) > bound(lim[size_t(k)]) * 1.0001f + 1e-7f)
+                v = vec3(0.0f);
+        const float len = glm::length(v);
+        if (len > speed_cap) v *= speed_cap / len;
+        s.velocity_ws = v;
+        s.root_ws = before + v * dt;
+    }
+};
+
+void limitSeparation(const SeparationSnapshot& snapshot, uint32_t index, const CreatureModel& m,
+                     const vec3& before, float heading_before_rad, float dt_s, ControllerState& s) {
+    snapshot.limit(index, m, before, heading_before_rad, dt_s, s);
+}
+
+struct Crowd::Impl {
+    const world::GroundQuery& ground;
+    CrowdSettings settings;
+    CrowdTables tables;
+    std::vector<Creature>& creatures = tables.creatures;
+    tbb::enumerable_thread_specific<FrameScratch> scratch;
+    std::vector<CreatureId> ids;
+    std::vector<uint32_t> index_of;  // by id; kNone when removed
+    std::unordered_map<uint64_t, std::shared_ptr<const CreatureModel>> models;
+    vec3 camera_ws{0.0f};
+    DebugDraw* draw = nullptr;
+    MetricsAccumulator metrics;
+    PlausibilityTracker plausibility;  // history and snapshot of the plausibility metrics
+    StageTimes last, total;
+    SeparationSnapshot separation;  // built at the start of each step
+    bool separation_on = false;
 
     static constexpr uint32_t kNone = 0xFFFFFFFFu;
 
@@ -177,64 +486,6 @@ struct Crowd::Impl {
         return &creatures[index_of[id]];
     }
 
-    void buildGrid() {
-        const size_t n = creatures.size();
-        positions.resize(n);
-        grid.resize(n);
-        float rmax = 0.01f;
-        for (const Creature& c : creatures) rmax = std::max(rmax, c.model->radius_m);
-        cell_m = 2.0f * rmax;
-        for (size_t i = 0; i < n; ++i) {
-            positions[i] = creatures[i].ctrl.root_ws;
-            const vec3 q = glm::floor(positions[i] / cell_m);
-            grid[i] = {cellKey(int(q.x), int(q.y), int(q.z)), uint32_t(i)};
-        }
-        std::sort(grid.begin(), grid.end());
-        size_t cap = 16;
-        while (cap < 2 * n) cap *= 2;
-        cells.assign(cap, CellRange{kNoCell, 0, 0});
-        cell_mask = cap - 1;
-        for (size_t b = 0; b < n;) {
-            size_t e = b + 1;
-            while (e < n && grid[e].first == grid[b].first) ++e;
-            uint64_t h = cellHash(grid[b].first) & cell_mask;
-            while (cells[h].key != kNoCell) h = (h + 1) & cell_mask;
-            cells[h] = CellRange{grid[b].first, uint32_t(b), uint32_t(e)};
-            b = e;
-        }
-    }
-
-    vec3 separation(size_t i) const {
-        const Creature& c = creatures[i];
-        const vec3 p = positions[i];
-        const vec3 q = glm::floor(p / cell_m);
-        vec3 push(0.0f);
-        // The 27 cells around, in key order (as the sorted grid holds them).
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const CellRange* cell =
-                        findCell(cellKey(int(q.x) + dx, int(q.y) + dy, int(q.z) + dz));
-                    if (!cell) continue;
-                    for (uint32_t g = cell->begin; g < cell->end; ++g) {
-                        const uint32_t j = grid[g].second;
-                        if (j == i) continue;
-                        const float r = c.model->radius_m + creatures[j].model->radius_m;
-                        vec3 d = projectOnPlane(p - positions[j], c.ctrl.up_ws);
-                        float len = glm::length(d);
-                        if (len >= r) continue;
-                        if (len < 1e-6f) {
-                            // Coincident: split by id, deterministically.
-                            const float a = float((c.id * 2654435761u) % 6283u) * 1e-3f;
-                            d = headingDirection(c.ctrl, c.id < creatures[j].id ? a : a + kPi);
-                            len = 1e-6f;
-                        }
-                        push += (d / len) * (1.0f - len / r);
-                    }
-                }
-        return push * (settings.separation_gain * c.model->controller.max_speed_mps);
-    }
-
     void runBlock(size_t begin, size_t end, DebugDraw* dd) {
         MetricsBlock mb;
         std::array<uint64_t, kFrameStageCount> rays{};
@@ -245,13 +496,13 @@ struct Crowd::Impl {
         ctx.metrics = &mb;
         ctx.draw = dd;
         ctx.scratch = &scratch.local();
+        ctx.separation = separation_on ? &separation : nullptr;
         for (size_t i = begin; i < end; ++i) {
             Creature& c = creatures[i];
             const LegArrays L = tables.legs(c);
             const float dist = glm::length(L.body[0].position_ws - camera_ws);
             setCreatureLod(c, L, selectLod(settings.lod, c.lod, dist), ground);
-            c.steering_ws = settings.separation_gain > 0.0f && creatures.size() > 1 ? separation(i)
-                                                                                    : vec3(0.0f);
+            c.steering_ws = separation_on ? separation.steering(uint32_t(i)) : vec3(0.0f);
         }
         const Block block{&tables, uint32_t(begin), uint32_t(end)};
         std::array<int64_t, kFrameStageCount> t{};
@@ -440,7 +691,8 @@ void Crowd::step(float dt_s) {
     for (auto& s : im.stage_rays) s.store(0);
     // Rows of removed creatures go once they are a fifth of the tables.
     if (5 * im.tables.dead_legs > im.tables.flags.size()) im.tables.compact();
-    if (im.settings.separation_gain > 0.0f && im.creatures.size() > 1) im.buildGrid();
+    im.separation_on = im.settings.separation_gain > 0.0f && im.creatures.size() > 1;
+    if (im.separation_on) im.separation.build(im.tables, im.settings.separation_gain);
     const size_t n = im.creatures.size();
     // Blocks of block_size creatures, smaller for small crowds so that every worker gets
     // a few blocks (results never depend on the split).
@@ -570,9 +822,7 @@ uint64_t Crowd::poseHash() const {
 size_t Crowd::stateBytes() const {
     const Impl& im = *impl_;
     size_t b = sizeof(Impl) + im.tables.bytes() + im.ids.capacity() * sizeof(CreatureId) +
-               im.index_of.capacity() * sizeof(uint32_t) + im.grid.capacity() * sizeof(im.grid[0]) +
-               im.positions.capacity() * sizeof(vec3) +
-               im.cells.capacity() * sizeof(Impl::CellRange);
+               im.index_of.capacity() * sizeof(uint32_t) + im.separation.bytes();
     for (const auto& [key, m] : im.models) b += m->bytes();
     return b + im.plausibility.bytes();
 }

@@ -342,6 +342,18 @@ struct FrameScratch {
 };
 
 /// Everything a stage needs besides the tables.
+/// The crowd's separation snapshot (crowd.cpp): where every creature stood before the
+/// frame and its extent (body parts, legs' reach), in a hashed uniform grid. Built before
+/// the frame's parallel part, read-only during it.
+struct SeparationSnapshot;
+
+/// Clips the velocity the controller gave creature `index` this frame (and undoes its
+/// turn if need be) so that none of its body parts closes more than half its gap to
+/// another creature's, braking within the acceleration limit; root and velocity are set
+/// again from `before` (the root at the frame's start).
+void limitSeparation(const SeparationSnapshot& snapshot, uint32_t index, const CreatureModel& m,
+                     const vec3& before, float heading_before_rad, float dt_s, ControllerState& s);
+
 struct StageContext {
     const world::GroundQuery* ground = nullptr;
     const CrowdSettings* settings = nullptr;
@@ -350,6 +362,8 @@ struct StageContext {
     uint64_t* rays = nullptr;
     DebugDraw* draw = nullptr;  ///< null unless debug drawing is on (serial steps only)
     FrameScratch* scratch = nullptr;
+    /// Null without separation (one creature, or a gain of 0).
+    const SeparationSnapshot* separation = nullptr;
     void countRays(uint64_t n) const {
         if (rays) *rays += n;
     }

@@ -1,6 +1,7 @@
 // Stage 1, the controller: obstacle avoidance (feelers), then the character controller
 // (desired velocity and heading → the body's planar trajectory, within the gait's top
-// speed), then the guard that keeps the body on the ground.
+// speed), then the crowd's separation limit (no body closes on another's faster than
+// their gap allows), then the guard that keeps the body on the ground.
 
 #include <algorithm>
 #include <cmath>
@@ -68,7 +69,12 @@ void stageController(const Block& b, const StageContext& ctx) {
         const uint32_t rays =
             updateAvoidance(*ctx.ground, av, c.path_ws, ground_ws, ctx.dt_s, c.ctrl, c.avoid);
         if (ctx.rays) *ctx.rays += rays;
+        const float heading_before = c.ctrl.heading_rad;
         updateController(lim, c.path_ws, c.steering_ws, ctx.dt_s, c.ctrl);
+        // Steering alone lets a goal press bodies into each other: the separation limit
+        // has the last word on the velocity.
+        if (ctx.separation)
+            limitSeparation(*ctx.separation, k, m, before, heading_before, ctx.dt_s, c.ctrl);
         keepOnGround(*ctx.ground, m, before, c.pelvis.height_m - m.desc.body.standing_height_m,
                      c.ctrl, ctx.rays);
         if (ctx.metrics)

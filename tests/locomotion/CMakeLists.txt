@@ -15,6 +15,7 @@ tarsus_test(tarsus-locomotion-tests
     moving_hazard_test.cpp
     stages_test.cpp
     plausibility_test.cpp
+    separation_test.cpp
   LIBS tarsus::locomotion tarsus::world_query tarsus::world tarsus::scene)
 # The stage tests reach the frame's internal tables (locomotion/src).
 target_include_directories(tarsus-locomotion-tests PRIVATE "${PROJECT_SOURCE_DIR}/locomotion/src")
