@@ -54,8 +54,17 @@ float headingOf(const ControllerState& s, const vec3& d) {
     return std::atan2(glm::dot(d, side), glm::dot(d, s.ref_forward_ws));
 }
 
+// (Also declared in frame.h, for the controller stage.)
+void updateController(const ControllerLimits& lim, std::span<const vec3> path,
+                      const vec3& steering_ws, float dt, ControllerState& s, bool face_steering);
+
 void updateController(const ControllerLimits& lim, std::span<const vec3> path,
                       const vec3& steering_ws, float dt, ControllerState& s) {
+    updateController(lim, path, steering_ws, dt, s, false);
+}
+
+void updateController(const ControllerLimits& lim, std::span<const vec3> path,
+                      const vec3& steering_ws, float dt, ControllerState& s, bool face_steering) {
     if (!(dt > 0.0f) || !std::isfinite(dt)) return;
     const vec3 up = s.up_ws;
     const float vmax = std::max(0.0f, lim.max_speed_mps) * std::clamp(s.speed_scale, 0.0f, 1.0f);
@@ -105,7 +114,11 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
             if (s.path_index >= path.size()) s.mode = DriveMode::kStand;
             break;
     }
-    if (face_travel) want_heading = headingOf(s, desired) - lim.preferred_angle_rad;
+    vec3 steer = projectOnPlane(steering_ws, up);
+    if (!isFinite(steer)) steer = vec3(0.0f);
+    if (face_travel)
+        want_heading =
+            headingOf(s, face_steering ? desired + steer : desired) - lim.preferred_angle_rad;
 
     // Turn first when the heading error is large (turn on the spot).
     const float err = wrapAngle(want_heading - s.heading_rad);
@@ -118,8 +131,7 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
                 std::max(0.0f, std::cos(a * (kPi / 2) / std::max(0.1f, lim.turn_in_place_rad)));
     }
 
-    vec3 steer = projectOnPlane(steering_ws, up);
-    if (isFinite(steer)) desired += steer;
+    desired += steer;
     if (glm::length(desired) > vmax) desired = safeNormalize(desired, vec3(0.0f)) * vmax;
 
     // Acceleration limit.

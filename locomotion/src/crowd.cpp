@@ -121,18 +121,19 @@ LegPoseView PoseView::leg(size_t i) const {
 // (an ellipsoid, as a disc of its largest radius in the creature's ground plane, on the
 // segment that carries it: all seventeen of a centipede's, not its head alone) and, as a
 // softer outer ring, its legs' reach around each segment that carries legs. Three kinds
-// of pair push apart, each neighbour's strongest pair of a kind counted once (a
-// centipede's sixteen rings do not push sixteen times): ring on ring (legs interleave),
-// body in the other's ring (joints inside a body) and body on body, strongest and with a
-// sideways part when the other is ahead, so that creatures meeting head-on pass each
-// other (each to the side the other is not; exactly head-on, each to its own left).
+// of pair push apart: ring on ring (legs interleave), body in the other's ring (joints
+// inside a body) and body on body, the strongest. A neighbour's pairs of one kind are
+// summed but push no harder than its strongest one (a centipede's sixteen rings do not
+// push sixteen times, and the push does not jump as pairs come and go).
 // A push is steering the goal can outweigh; what it cannot is limitSeparation: after the
 // controller, the velocity is clipped so that no body disc closes more than half the gap
-// to another creature's body disc (the other closes at most the other half), braking
-// within the acceleration limit; a turn that alone would close a gap is undone. So two
-// creatures' body discs never meet while only their controllers move them. Everything
-// reads the snapshot taken before the frame's parallel part, so the result does not
-// depend on the threads or the blocks.
+// to another creature's body disc (the other closes at most the other half), less what
+// the platforms under the two close of it, braking within the acceleration limit; a turn
+// that alone would close a gap is undone. So two creatures' body discs do not meet while
+// their controllers move them (a platform faster than a creature can walk still carries
+// one into another). A segmented body walks only where its head faces. Everything reads
+// the snapshot taken before the frame's parallel part, so the result does not depend on
+// the threads or the blocks.
 
 struct SeparationSnapshot {
     struct Disc {
@@ -143,7 +144,8 @@ struct SeparationSnapshot {
     };
     struct Entry {
         vec3 root_ws;
-        float bound_m;  // every disc of the creature lies within this of its root
+        float bound_m;   // every disc of the creature lies within this of its root
+        vec3 carry_mps;  // the platform under a riding creature: it carries the body on
         uint32_t disc_begin, disc_count;
     };
     struct CellRange {
@@ -182,14 +184,16 @@ struct SeparationSnapshot {
         }
     }
 
-    void build(const CrowdTables& tables, float g) {
+    float carry_max_mps = 0.0f;
+
+    void build(const CrowdTables& tables, float g, const world::GroundQuery& ground) {
         creatures = &tables.creatures;
         gain = g;
         const size_t n = tables.creatures.size();
         entries.resize(n);
         discs.clear();
         grid.resize(n);
-        float bmax = 0.01f;
+        float bmax = 0.01f, carry_max = 0.0f;
         for (size_t i = 0; i < n; ++i) {
             const Creature& c = tables.creatures[i];
             const CreatureModel& m = *c.model;
@@ -197,6 +201,24 @@ struct SeparationSnapshot {
             const vec3 up = c.ctrl.up_ws;
             Entry& e = entries[i];
             e.root_ws = c.ctrl.root_ws;
+            e.carry_mps = vec3(0.0f);
+            if (c.riding) {
+                // The hazards stage will carry the body with its planted feet again this
+                // frame: the platform's velocity under them, their mean.
+                int on = 0;
+                for (size_t k = 0; k < m.legs.size(); ++k) {
+                    if ((L.flags[k] & kLegSwing) || !(L.flags[k] & kLegPlantedMoving)) continue;
+                    for (const world::MovingHazard& h : ground.movingHazards())
+                        if (h.geometry_id == L.planted_geom[k]) {
+                            e.carry_mps += h.pointVelocity(L.planted_ws[k]);
+                            ++on;
+                            break;
+                        }
+                }
+                if (on > 0) e.carry_mps = projectOnPlane(e.carry_mps / float(on), up);
+                if (!isFinite(e.carry_mps)) e.carry_mps = vec3(0.0f);
+                carry_max = std::max(carry_max, glm::length(e.carry_mps));
+            }
             e.disc_begin = uint32_t(discs.size());
             float bound = 0.0f;
             auto add = [&](const vec3& centre, float core, float ring, uint32_t segment) {
@@ -226,6 +248,7 @@ struct SeparationSnapshot {
             bmax = std::max(bmax, bound);
         }
         cell_m = 2.0f * bmax;
+        carry_max_mps = carry_max;
         for (size_t i = 0; i < n; ++i) {
             const vec3 q = glm::floor(entries[i].root_ws / cell_m);
             grid[i] = {cellKey(int(q.x), int(q.y), int(q.z)), uint32_t(i)};
@@ -294,20 +317,16 @@ struct SeparationSnapshot {
     vec3 steering(uint32_t i) const {
         const Creature& c = (*creatures)[i];
         const vec3 up = c.ctrl.up_ws;
-        // Where the creature is going: toward its target (a creature the limit stopped
-        // still knows which way it wants to pass), else along its velocity.
-        vec3 target;
-        const vec3 travel =
-            seekTarget(c.ctrl, c.path_ws, &target) ? target - c.ctrl.root_ws : c.ctrl.velocity_ws;
-        const vec3 heading = safeNormalize(projectOnPlane(travel, up), vec3(0.0f));
         const Entry& a = entries[i];
         vec3 push(0.0f);
         neighbours(i, 0.0f, [&](uint32_t j) {
             const Creature& o = (*creatures)[j];
             const Entry& b = entries[j];
-            // Each kind's strongest pair: its strength and direction (from j to i).
-            float f[3] = {0.0f, 0.0f, 0.0f};
-            vec3 dir[3] = {vec3(0.0f), vec3(0.0f), vec3(0.0f)};
+            // Each kind's pairs summed (direction from j to i), then no stronger than its
+            // strongest pair: smooth as discs come and go, and a centipede's sixteen
+            // rings push no more than one.
+            float fmax[3] = {0.0f, 0.0f, 0.0f};
+            vec3 sum[3] = {vec3(0.0f), vec3(0.0f), vec3(0.0f)};
             for (uint32_t x = a.disc_begin; x < a.disc_begin + a.disc_count; ++x)
                 for (uint32_t y = b.disc_begin; y < b.disc_begin + b.disc_count; ++y) {
                     const Disc& p = discs[x];
@@ -330,23 +349,16 @@ struct SeparationSnapshot {
                     if (!(glm::dot(d, d) < r * r)) continue;
                     float len;
                     const vec3 n = apart(p.centre_ws, q.centre_ws, c, o, &len);
-                    const float s = kind == 2 ? 2.0f * (1.0f - len / r) : 1.0f - len / r;
-                    if (s > f[kind]) {
-                        f[kind] = s;
-                        dir[kind] = n;
-                    }
+                    const float f = kind == 2 ? 2.0f * (1.0f - len / r) : 1.0f - len / r;
+                    sum[kind] += n * f;
+                    fmax[kind] = std::max(fmax[kind], f);
                 }
             // Rings push as they always did; a body in legs half as much again, a body on
-            // a body three times, with a sideways part while the other is ahead.
+            // a body three times.
             constexpr float kWeight[3] = {1.0f, 1.5f, 3.0f};
             for (int k = 0; k < 3; ++k) {
-                if (!(f[k] > 0.0f)) continue;
-                push += dir[k] * (kWeight[k] * f[k]);
-                const float ahead = -glm::dot(heading, dir[k]);
-                if (k == 0 || !(ahead > 0.0f)) continue;
-                vec3 side = dir[k] - heading * glm::dot(dir[k], heading);
-                if (glm::length(side) < 0.1f) side = glm::cross(heading, up);
-                push += safeNormalize(side, vec3(0.0f)) * (kWeight[k] * f[k] * ahead);
+                const float len = glm::length(sum[k]);
+                if (len > 0.0f) push += sum[k] * (kWeight[k] * std::min(1.0f, fmax[k] / len));
             }
         });
         return push * (gain * c.model->controller.max_speed_mps);
@@ -358,10 +370,20 @@ struct SeparationSnapshot {
         const Creature& c = (*creatures)[i];
         const vec3 up = s.up_ws;
         vec3 v = projectOnPlane(s.velocity_ws, up);
+        // A segmented body follows its head's path: pushed sideways or back, the head
+        // bends the trail and drags the trailing segments' planted feet. Its head walks
+        // only where it faces (the steering turns it, in the controller).
+        bool changed_back = false;
+        if (m.segment_count > 1) {
+            const vec3 fwd = headingDirection(s, s.heading_rad + m.controller.preferred_angle_rad);
+            const vec3 ahead = fwd * std::max(0.0f, glm::dot(v, fwd));
+            changed_back = ahead != v;
+            v = ahead;
+        }
         const float speed = glm::length(v);
         const float accel = std::max(1e-4f, m.controller.max_accel_mps2);
         const float turn = wrapAngle(s.heading_rad - heading_before_rad);
-        if (!(speed > 0.0f) && turn == 0.0f) return;
+        if (!(speed > 0.0f) && turn == 0.0f && !changed_back) return;
         const quat rot = glm::angleAxis(turn, up);
         // Linear limits: the approach along -n at most b (with the turn's share, b_turn).
         struct Limit {
@@ -376,7 +398,10 @@ struct SeparationSnapshot {
         const Entry& a = entries[i];
         // Whatever can close within a frame at top speed plus the braking distance.
         const float vmax = m.controller.max_speed_mps;
-        const float horizon = 2.0f * (vmax * dt + vmax * vmax / (2.0f * accel));
+        // A platform's carry closes too, and the controller cannot undo it.
+        const float carry = carry_max_mps;
+        const float horizon = 2.0f * (vmax * dt + vmax * vmax / (2.0f * accel)) +
+                              2.0f * carry * dt + carry * carry / accel;
         neighbours(i, horizon, [&](uint32_t j) {
             const Creature& o = (*creatures)[j];
             const Entry& b = entries[j];
@@ -390,19 +415,22 @@ struct SeparationSnapshot {
                     const vec3 n = apart(p.centre_ws, q.centre_ws, c, o, &len);
                     const float gap = len - p.core_m - q.core_m - margin(p.core_m, q.core_m);
                     const float half = 0.5f * std::max(0.0f, gap);
-                    const float allowed = std::min(half / dt, std::sqrt(2.0f * accel * half));
+                    // What the platforms under the two will close of it this frame.
+                    const float carried = -glm::dot(a.carry_mps - b.carry_mps, n);
+                    const float allowed = std::min(half / dt, std::sqrt(2.0f * accel * half)) -
+                                          std::max(0.0f, carried);
                     if (p.forward_ws != vec3(0.0f)) {
                         // A trailing segment follows the trail at the root's speed.
                         const float closing = -glm::dot(p.forward_ws, n);
                         if (closing > 0.0f && allowed < speed_cap * closing)
-                            speed_cap = allowed / closing;
+                            speed_cap = std::max(0.0f, allowed) / closing;
                         continue;
                     }
                     // The turn carries the disc round the root.
                     const vec3 off = projectOnPlane(p.centre_ws - before, up);
                     const float turn_closing = -glm::dot(rot * off - off, n) / dt;
                     if (allowed >= speed + std::max(0.0f, turn_closing)) continue;
-                    if (allowed - turn_closing < 0.0f) undo_turn = true;
+                    if (allowed - turn_closing < 0.0f && allowed >= 0.0f) undo_turn = true;
                     Limit l{n, allowed, allowed - turn_closing};
                     if (count < kMaxLimits) {
                         lim[size_t(count++)] = l;
@@ -416,7 +444,13 @@ struct SeparationSnapshot {
                 }
             }
         });
-        if (count == 0 && speed_cap >= speed) return;
+        if (count == 0 && speed_cap >= speed) {
+            if (changed_back) {
+                s.velocity_ws = v;
+                s.root_ws = before + v * dt;
+            }
+            return;
+        }
         if (undo_turn) {
             s.heading_rad = heading_before_rad;
             s.yaw_rate_radps = 0.0f;
@@ -436,9 +470,15 @@ struct SeparationSnapshot {
             }
             if (!changed) break;
         }
-        for (int k = 0; k < count; ++k)
-            if (-glm::dot(v, lim[size_t(k)].n) > bound(lim[size_t(k)]) * 1.0001f + 1e-7f)
-                v = vec3(0.0f);
+        // Limits that disagree: zero when zero meets them all; else (a platform carries one
+        // of them in) the projection's result, at most the top speed.
+        bool zero_ok = true, met = true;
+        for (int k = 0; k < count; ++k) {
+            zero_ok &= bound(lim[size_t(k)]) >= 0.0f;
+            met &= -glm::dot(v, lim[size_t(k)].n) <= bound(lim[size_t(k)]) + 1e-6f;
+        }
+        if (!met && zero_ok) v = vec3(0.0f);
+        if (glm::length(v) > vmax) v = safeNormalize(v, vec3(0.0f)) * vmax;
         const float len = glm::length(v);
         if (len > speed_cap) v *= speed_cap / len;
         s.velocity_ws = v;
@@ -692,7 +732,7 @@ void Crowd::step(float dt_s) {
     // Rows of removed creatures go once they are a fifth of the tables.
     if (5 * im.tables.dead_legs > im.tables.flags.size()) im.tables.compact();
     im.separation_on = im.settings.separation_gain > 0.0f && im.creatures.size() > 1;
-    if (im.separation_on) im.separation.build(im.tables, im.settings.separation_gain);
+    if (im.separation_on) im.separation.build(im.tables, im.settings.separation_gain, im.ground);
     const size_t n = im.creatures.size();
     // Blocks of block_size creatures, smaller for small crowds so that every worker gets
     // a few blocks (results never depend on the split).

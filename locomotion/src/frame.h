@@ -342,6 +342,14 @@ struct FrameScratch {
 };
 
 /// Everything a stage needs besides the tables.
+/// updateController (controller.h), the creature facing its travel with the steering
+/// included when `face_steering`: a segmented body, which walks only where its head faces
+/// (limitSeparation), turns its head away from another instead of sliding sideways into
+/// a bent trail.
+void updateController(const ControllerLimits& lim, std::span<const vec3> path,
+                      const vec3& steering_ws, float dt_s, ControllerState& state,
+                      bool face_steering);
+
 /// The crowd's separation snapshot (crowd.cpp): where every creature stood before the
 /// frame and its extent (body parts, legs' reach), in a hashed uniform grid. Built before
 /// the frame's parallel part, read-only during it.

@@ -70,7 +70,7 @@ void stageController(const Block& b, const StageContext& ctx) {
             updateAvoidance(*ctx.ground, av, c.path_ws, ground_ws, ctx.dt_s, c.ctrl, c.avoid);
         if (ctx.rays) *ctx.rays += rays;
         const float heading_before = c.ctrl.heading_rad;
-        updateController(lim, c.path_ws, c.steering_ws, ctx.dt_s, c.ctrl);
+        updateController(lim, c.path_ws, c.steering_ws, ctx.dt_s, c.ctrl, m.segment_count > 1);
         // Steering alone lets a goal press bodies into each other: the separation limit
         // has the last word on the velocity.
         if (ctx.separation)
