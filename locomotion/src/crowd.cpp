@@ -202,20 +202,24 @@ struct SeparationSnapshot {
             Entry& e = entries[i];
             e.root_ws = c.ctrl.root_ws;
             e.carry_mps = vec3(0.0f);
-            if (c.riding) {
-                // The hazards stage will carry the body with its planted feet again this
-                // frame: the platform's velocity under them, their mean.
-                int on = 0;
+            if (!ground.movingHazards().empty()) {
+                // The hazards stage carries the body with its planted feet on moving
+                // geometry when they are at least half the planted ones (after the
+                // controller): the platform's velocity under them, their mean.
+                int on = 0, planted = 0;
+                vec3 sum(0.0f);
                 for (size_t k = 0; k < m.legs.size(); ++k) {
-                    if ((L.flags[k] & kLegSwing) || !(L.flags[k] & kLegPlantedMoving)) continue;
+                    if (L.flags[k] & kLegSwing) continue;
+                    ++planted;
+                    if (!(L.flags[k] & kLegPlantedMoving)) continue;
                     for (const world::MovingHazard& h : ground.movingHazards())
                         if (h.geometry_id == L.planted_geom[k]) {
-                            e.carry_mps += h.pointVelocity(L.planted_ws[k]);
+                            sum += h.pointVelocity(L.planted_ws[k]);
                             ++on;
                             break;
                         }
                 }
-                if (on > 0) e.carry_mps = projectOnPlane(e.carry_mps / float(on), up);
+                if (on > 0 && 2 * on >= planted) e.carry_mps = projectOnPlane(sum / float(on), up);
                 if (!isFinite(e.carry_mps)) e.carry_mps = vec3(0.0f);
                 carry_max = std::max(carry_max, glm::length(e.carry_mps));
             }
