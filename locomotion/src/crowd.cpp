@@ -166,6 +166,7 @@ struct SeparationSnapshot {
     uint64_t cell_mask = 0;
     float cell_m = 1.0f;
     std::vector<uint8_t> has_legs;  // scratch: segments carrying legs
+    std::vector<uint8_t> near;      // per creature: another within the limit's horizon
 
     // A full 64-bit mix (splitmix64's finaliser): every key bit reaches the low bits.
     static uint64_t cellHash(uint64_t key) {
@@ -191,6 +192,7 @@ struct SeparationSnapshot {
         gain = g;
         const size_t n = tables.creatures.size();
         entries.resize(n);
+        near.assign(n, 0);
         discs.clear();
         grid.resize(n);
         float bmax = 0.01f, carry_max = 0.0f;
@@ -242,6 +244,13 @@ struct SeparationSnapshot {
                 add(t.position_ws + t.orientation_ws * p.center_bs,
                     std::max({p.radii_m.x, p.radii_m.y, p.radii_m.z}), 0.0f, sg);
             }
+            if (m.segment_count == 1) {
+                if (!m.legs.empty()) add(L.body[0].position_ws, 0.0f, m.radius_m, 0);
+                e.disc_count = uint32_t(discs.size()) - e.disc_begin;
+                e.bound_m = bound;
+                bmax = std::max(bmax, bound);
+                continue;
+            }
             has_legs.assign(m.segment_count, 0);
             for (const LegModel& l : m.legs)
                 has_legs[std::min(l.body_segment, m.segment_count - 1)] = 1;
@@ -275,7 +284,7 @@ struct SeparationSnapshot {
     size_t bytes() const {
         return entries.capacity() * sizeof(Entry) + discs.capacity() * sizeof(Disc) +
                grid.capacity() * sizeof(grid[0]) + cells.capacity() * sizeof(CellRange) +
-               has_legs.capacity();
+               has_legs.capacity() + near.capacity();
     }
 
     // Calls f(j) for every other creature whose bound comes within `extra` of i's, in the
@@ -318,14 +327,31 @@ struct SeparationSnapshot {
     // ellipsoids): a tenth of their radii.
     static float margin(float core_a, float core_b) { return 0.1f * (core_a + core_b); }
 
-    vec3 steering(uint32_t i) const {
+    // How far beyond the bounds the limit looks: whatever can close within a frame at top
+    // speed plus the braking distance, and what a platform carries in that time.
+    float horizon(const CreatureModel& m, float dt) const {
+        const float vmax = m.controller.max_speed_mps;
+        const float accel = std::max(1e-4f, m.controller.max_accel_mps2);
+        const float carry = carry_max_mps;
+        return 2.0f * (vmax * dt + vmax * vmax / (2.0f * accel)) + 2.0f * carry * dt +
+               carry * carry / accel;
+    }
+
+    // The steering of creature i; also notes whether any other creature is within the
+    // limit's horizon (near[i], read by limit() for the same creature in the same block).
+    vec3 steering(uint32_t i, float dt) {
         const Creature& c = (*creatures)[i];
         const vec3 up = c.ctrl.up_ws;
         const Entry& a = entries[i];
         vec3 push(0.0f);
-        neighbours(i, 0.0f, [&](uint32_t j) {
+        bool any = false;
+        neighbours(i, horizon(*c.model, dt), [&](uint32_t j) {
+            any = true;
             const Creature& o = (*creatures)[j];
             const Entry& b = entries[j];
+            const vec3 between = projectOnPlane(a.root_ws - b.root_ws, up);
+            const float r = a.bound_m + b.bound_m;
+            if (!(glm::dot(between, between) < r * r)) return;
             // Each kind's pairs summed (direction from j to i), then no stronger than its
             // strongest pair: smooth as discs come and go, and a centipede's sixteen
             // rings push no more than one.
@@ -365,6 +391,7 @@ struct SeparationSnapshot {
                 if (len > 0.0f) push += sum[k] * (kWeight[k] * std::min(1.0f, fmax[k] / len));
             }
         });
+        near[i] = any ? 1 : 0;
         return push * (gain * c.model->controller.max_speed_mps);
     }
 
@@ -400,54 +427,78 @@ struct SeparationSnapshot {
         float speed_cap = speed;
         bool undo_turn = false;
         const Entry& a = entries[i];
-        // Whatever can close within a frame at top speed plus the braking distance.
         const float vmax = m.controller.max_speed_mps;
-        // A platform's carry closes too, and the controller cannot undo it.
-        const float carry = carry_max_mps;
-        const float horizon = 2.0f * (vmax * dt + vmax * vmax / (2.0f * accel)) +
-                              2.0f * carry * dt + carry * carry / accel;
-        neighbours(i, horizon, [&](uint32_t j) {
-            const Creature& o = (*creatures)[j];
-            const Entry& b = entries[j];
-            for (uint32_t x = a.disc_begin; x < a.disc_begin + a.disc_count; ++x) {
-                const Disc& p = discs[x];
-                if (!(p.core_m > 0.0f)) continue;
-                for (uint32_t y = b.disc_begin; y < b.disc_begin + b.disc_count; ++y) {
-                    const Disc& q = discs[y];
-                    if (!(q.core_m > 0.0f)) continue;
-                    float len;
-                    const vec3 n = apart(p.centre_ws, q.centre_ws, c, o, &len);
-                    const float gap = len - p.core_m - q.core_m - margin(p.core_m, q.core_m);
-                    const float half = 0.5f * std::max(0.0f, gap);
-                    // What the platforms under the two will close of it this frame.
-                    const float carried = -glm::dot(a.carry_mps - b.carry_mps, n);
-                    const float allowed = std::min(half / dt, std::sqrt(2.0f * accel * half)) -
-                                          std::max(0.0f, carried);
-                    if (p.forward_ws != vec3(0.0f)) {
-                        // A trailing segment follows the trail at the root's speed.
-                        const float closing = -glm::dot(p.forward_ws, n);
-                        if (closing > 0.0f && allowed < speed_cap * closing)
-                            speed_cap = std::max(0.0f, allowed) / closing;
-                        continue;
-                    }
-                    // The turn carries the disc round the root.
-                    const vec3 off = projectOnPlane(p.centre_ws - before, up);
-                    const float turn_closing = -glm::dot(rot * off - off, n) / dt;
-                    if (allowed >= speed + std::max(0.0f, turn_closing)) continue;
-                    if (allowed - turn_closing < 0.0f && allowed >= 0.0f) undo_turn = true;
-                    Limit l{n, allowed, allowed - turn_closing};
-                    if (count < kMaxLimits) {
-                        lim[size_t(count++)] = l;
-                    } else {
-                        // Full: keep the tightest.
-                        int loosest = 0;
-                        for (int k = 1; k < kMaxLimits; ++k)
-                            if (lim[size_t(k)].b > lim[size_t(loosest)].b) loosest = k;
-                        if (l.b < lim[size_t(loosest)].b) lim[size_t(loosest)] = l;
+        if (near[i])
+            neighbours(i, horizon(m, dt), [&](uint32_t j) {
+                const Creature& o = (*creatures)[j];
+                const Entry& b = entries[j];
+                for (uint32_t x = a.disc_begin; x < a.disc_begin + a.disc_count; ++x) {
+                    const Disc& p = discs[x];
+                    if (!(p.core_m > 0.0f)) continue;
+                    for (uint32_t y = b.disc_begin; y < b.disc_begin + b.disc_count; ++y) {
+                        const Disc& q = discs[y];
+                        if (!(q.core_m > 0.0f)) continue;
+                        float len;
+                        const vec3 n = apart(p.centre_ws, q.centre_ws, c, o, &len);
+                        const float gap = len - p.core_m - q.core_m - margin(p.core_m, q.core_m);
+                        const float half = 0.5f * std::max(0.0f, gap);
+                        // What the platforms under the two will close of it this frame.
+                        const float carried = -glm::dot(a.carry_mps - b.carry_mps, n);
+                        const float allowed = std::min(half / dt, std::sqrt(2.0f * accel * half)) -
+                                              std::max(0.0f, carried);
+                        if (p.forward_ws != vec3(0.0f)) {
+                            // A trailing segment follows the trail at the root's speed.
+                            const float closing = -glm::dot(p.forward_ws, n);
+                            if (closing > 0.0f && allowed < speed_cap * closing)
+                                speed_cap = std::max(0.0f, allowed) / closing;
+                            continue;
+                        }
+                        Limit l;
+                        if (allowed < 0.0f && carried > 0.0f && a.carry_mps == vec3(0.0f)) {
+                            // A platform carries them together faster than braking holds:
+                            // each steps out of the other's line of carry, to its own side,
+                            // by half the miss it lacks before they would meet.
+                            const vec3 u = b.carry_mps - a.carry_mps;
+                            const vec3 w = c.id < o.id ? u : -u;  // one vector for both
+                            const vec3 wh = safeNormalize(w, vec3(0.0f));
+                            const vec3 d = n * len;
+                            const vec3 lat = d - wh * glm::dot(d, wh);
+                            const float miss = glm::length(lat);
+                            const float reach = p.core_m + q.core_m + margin(p.core_m, q.core_m);
+                            if (!(miss < reach)) continue;  // the carry passes them by
+                            const vec3 side =
+                                miss > 1e-6f ? lat / miss
+                                             : glm::cross(up, wh) * (c.id < o.id ? 1.0f : -1.0f);
+                            const float ahead =
+                                std::abs(glm::dot(d, wh)) -
+                                std::sqrt(std::max(0.0f, reach * reach - miss * miss));
+                            const float t = std::max(dt, ahead / std::max(1e-6f, glm::length(u)));
+                            // No faster than the creature can take up (last frame's velocity
+                            // along the side, plus one frame's acceleration).
+                            const float need = std::min(
+                                {vmax, (reach - miss) / t,
+                                 std::max(0.0f, glm::dot(c.ctrl.velocity_ws, side)) + accel * dt});
+                            l = Limit{side, -need, -need};
+                        } else {
+                            // The turn carries the disc round the root.
+                            const vec3 off = projectOnPlane(p.centre_ws - before, up);
+                            const float turn_closing = -glm::dot(rot * off - off, n) / dt;
+                            if (allowed >= speed + std::max(0.0f, turn_closing)) continue;
+                            if (allowed - turn_closing < 0.0f && allowed >= 0.0f) undo_turn = true;
+                            l = Limit{n, allowed, allowed - turn_closing};
+                        }
+                        if (count < kMaxLimits) {
+                            lim[size_t(count++)] = l;
+                        } else {
+                            // Full: keep the tightest.
+                            int loosest = 0;
+                            for (int k = 1; k < kMaxLimits; ++k)
+                                if (lim[size_t(k)].b > lim[size_t(loosest)].b) loosest = k;
+                            if (l.b < lim[size_t(loosest)].b) lim[size_t(loosest)] = l;
+                        }
                     }
                 }
-            }
-        });
+            });
         if (count == 0 && speed_cap >= speed) {
             if (changed_back) {
                 s.velocity_ws = v;
@@ -546,7 +597,7 @@ struct Crowd::Impl {
             const LegArrays L = tables.legs(c);
             const float dist = glm::length(L.body[0].position_ws - camera_ws);
             setCreatureLod(c, L, selectLod(settings.lod, c.lod, dist), ground);
-            c.steering_ws = separation_on ? separation.steering(uint32_t(i)) : vec3(0.0f);
+            c.steering_ws = separation_on ? separation.steering(uint32_t(i), dt) : vec3(0.0f);
         }
         const Block block{&tables, uint32_t(begin), uint32_t(end)};
         std::array<int64_t, kFrameStageCount> t{};
