@@ -180,3 +180,30 @@ TEST_CASE("Crowd separation: creatures meeting head-on pass each other",
         checkOutcome(walkers, run(walkers, seed));
     }
 }
+
+TEST_CASE("Crowd separation: a group converging on one spot never overlaps",
+          "[locomotion][crowd][separation]") {
+    // Four or five creatures on an arc, each sent to its own place on a small circle on
+    // the far side (its goal a third of a metre from the centre): they close in on each
+    // other all the way.
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        Rng rng(seed * 6007u + 11u);
+        const int n = 4 + int(rng.uniform() * 2.0f);
+        const float turn = rng.uniform(0.0f, 2.0f * kPi);
+        const vec3 centre(std::cos(turn), 0.0f, std::sin(turn));
+        std::vector<Walker> walkers;
+        for (int k = 0; k < n; ++k) {
+            const Species& s =
+                k == 0 ? byName("centipede")
+                       : species()[std::min(species().size() - 1,
+                                            size_t(rng.uniform() * float(species().size())))];
+            const float a = turn + kPi + 0.9f * (float(k) - 0.5f * float(n - 1)) / float(n);
+            const float g = turn + 2.0f * kPi * float(k) / float(n);
+            const vec3 from = vec3(std::cos(a), 0.0f, std::sin(a)) * 1.2f;
+            const vec3 to = centre * 0.6f + vec3(std::cos(g), 0.0f, std::sin(g)) * 0.33f;
+            walkers.push_back({&s, from, to});
+        }
+        INFO("seed " << seed);
+        checkOutcome(walkers, run(walkers, seed));
+    }
+}
