@@ -130,10 +130,11 @@ LegPoseView PoseView::leg(size_t i) const {
 // to another creature's body disc (the other closes at most the other half), less what
 // the platforms under the two close of it, braking within the acceleration limit; a turn
 // that alone would close a gap is undone. So two creatures' body discs do not meet while
-// their controllers move them (a platform faster than a creature can walk still carries
-// one into another). A segmented body walks only where its head faces. Everything reads
-// the snapshot taken before the frame's parallel part, so the result does not depend on
-// the threads or the blocks.
+// their controllers move them. Off a platform that carries a body in faster than braking
+// holds, a creature steps aside from its line (a platform faster than it can walk still
+// carries one into another). A segmented body walks only where its head faces.
+// Everything reads the snapshot taken before the frame's parallel part, so the result
+// does not depend on the threads or the blocks.
 
 struct SeparationSnapshot {
     struct Disc {
@@ -455,9 +456,10 @@ struct SeparationSnapshot {
                         }
                         Limit l;
                         if (allowed < 0.0f && carried > 0.0f && a.carry_mps == vec3(0.0f)) {
-                            // A platform carries them together faster than braking holds:
-                            // each steps out of the other's line of carry, to its own side,
-                            // by half the miss it lacks before they would meet.
+                            // A platform carries the other in faster than braking holds:
+                            // this creature, off it, steps out of the line of the carry (to
+                            // the side it is on) by the miss it lacks before they would
+                            // meet.
                             const vec3 u = b.carry_mps - a.carry_mps;
                             const vec3 w = c.id < o.id ? u : -u;  // one vector for both
                             const vec3 wh = safeNormalize(w, vec3(0.0f));
@@ -473,8 +475,8 @@ struct SeparationSnapshot {
                                 std::abs(glm::dot(d, wh)) -
                                 std::sqrt(std::max(0.0f, reach * reach - miss * miss));
                             const float t = std::max(dt, ahead / std::max(1e-6f, glm::length(u)));
-                            // No faster than the creature can take up (last frame's velocity
-                            // along the side, plus one frame's acceleration).
+                            // No faster than the creature can take up (the controller's
+                            // velocity along the side, plus one frame's acceleration).
                             const float need = std::min(
                                 {vmax, (reach - miss) / t,
                                  std::max(0.0f, glm::dot(c.ctrl.velocity_ws, side)) + accel * dt});

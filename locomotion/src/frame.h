@@ -341,7 +341,6 @@ struct FrameScratch {
     std::vector<ik::SolveResult> leg_results;
 };
 
-/// Everything a stage needs besides the tables.
 /// updateController (controller.h), the creature facing its travel with the steering
 /// included when `face_steering`: a segmented body, which walks only where its head faces
 /// (limitSeparation), turns its head away from another instead of sliding sideways into
@@ -357,11 +356,14 @@ struct SeparationSnapshot;
 
 /// Clips the velocity the controller gave creature `index` this frame (and undoes its
 /// turn if need be) so that none of its body parts closes more than half its gap to
-/// another creature's, braking within the acceleration limit; root and velocity are set
-/// again from `before` (the root at the frame's start).
+/// another creature's, less what platforms carry them together, braking within the
+/// acceleration limit (off a platform that carries a body in faster, it steps aside); a
+/// segmented body's velocity stays along its head. Root and velocity are set again from
+/// `before` (the root at the frame's start).
 void limitSeparation(const SeparationSnapshot& snapshot, uint32_t index, const CreatureModel& m,
                      const vec3& before, float heading_before_rad, float dt_s, ControllerState& s);
 
+/// Everything a stage needs besides the tables.
 struct StageContext {
     const world::GroundQuery* ground = nullptr;
     const CrowdSettings* settings = nullptr;

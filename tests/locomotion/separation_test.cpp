@@ -1,8 +1,8 @@
 // Crowd separation: creatures of different species, the centipede among them, on paths
 // that cross (every creature of a ring walking to the point opposite, all through the
-// centre at once) or meet head-on on one line, over many seeds. Their bodies never
-// overlap (the crowd's own plausibility metric: two creatures' body ellipsoids), every
-// goal is reached, no creature is lost, and the quality bars hold.
+// centre at once), meet head-on on one line, or converge on one spot, over many seeds.
+// Their bodies never overlap (the crowd's own plausibility metric: two creatures' body
+// ellipsoids), every goal is reached, no creature is lost, and the quality bars hold.
 
 #include <catch2/catch.hpp>
 
