@@ -341,6 +341,28 @@ struct FrameScratch {
     std::vector<ik::SolveResult> leg_results;
 };
 
+/// updateController (controller.h), the creature facing its travel with the steering
+/// included when `face_steering`: a segmented body, which walks only where its head faces
+/// (limitSeparation), turns its head away from another instead of sliding sideways into
+/// a bent trail.
+void updateController(const ControllerLimits& lim, std::span<const vec3> path,
+                      const vec3& steering_ws, float dt_s, ControllerState& state,
+                      bool face_steering);
+
+/// The crowd's separation snapshot (crowd.cpp): where every creature stood before the
+/// frame and its extent (body parts, legs' reach), in a hashed uniform grid. Built before
+/// the frame's parallel part, read-only during it.
+struct SeparationSnapshot;
+
+/// Clips the velocity the controller gave creature `index` this frame (and undoes its
+/// turn if need be) so that none of its body parts closes more than half its gap to
+/// another creature's, less what platforms carry them together, braking within the
+/// acceleration limit (off a platform that carries a body in faster, it steps aside); a
+/// segmented body's velocity stays along its head. Root and velocity are set again from
+/// `before` (the root at the frame's start).
+void limitSeparation(const SeparationSnapshot& snapshot, uint32_t index, const CreatureModel& m,
+                     const vec3& before, float heading_before_rad, float dt_s, ControllerState& s);
+
 /// Everything a stage needs besides the tables.
 struct StageContext {
     const world::GroundQuery* ground = nullptr;
@@ -350,6 +372,8 @@ struct StageContext {
     uint64_t* rays = nullptr;
     DebugDraw* draw = nullptr;  ///< null unless debug drawing is on (serial steps only)
     FrameScratch* scratch = nullptr;
+    /// Null without separation (one creature, or a gain of 0).
+    const SeparationSnapshot* separation = nullptr;
     void countRays(uint64_t n) const {
         if (rays) *rays += n;
     }
