@@ -11,11 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "shipped.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/locomotion/crowd.h"
 #include "tarsus/locomotion/gait.h"
-#include "tarsus/scene/assets.h"
-#include "tarsus/scene/creature_file.h"
 #include "tarsus/world/analytic_ground.h"
 
 using namespace tarsus;
@@ -35,16 +34,10 @@ struct Species {
 // a few millimetres a second; it has a scene of its own to cross).
 const std::vector<Species>& species() {
     static const std::vector<Species> all = [] {
-        const std::string assets = std::string(TARSUS_SOURCE_DIR) + "/assets";
         std::vector<Species> out;
         for (const char* name : {"spider", "ant", "beetle", "crab", "centipede", "harvestman"}) {
-            auto c = scene::loadCreature(assets + "/creatures/" + name + ".json");
-            INFO(name << ": " << (c.ok() ? std::string() : c.error()));
-            REQUIRE(c.ok());
-            auto g = scene::loadGaitRef(c->default_gait, assets, assets);
-            INFO(c->default_gait << ": " << (g.ok() ? std::string() : g.error()));
-            REQUIRE(g.ok());
-            out.push_back({name, *c, *g});
+            const test::Shipped sh = test::loadShipped(name);
+            out.push_back({name, sh.creature, sh.gait});
         }
         return out;
     }();
