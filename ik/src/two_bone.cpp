@@ -241,7 +241,7 @@ solveTwoBone(const ChainView& chain, const vec3& target_ws) {
     else
         return solveTwoBoneGeneral(chain, target_ws);
     const F4 d1 = v * inv_r;
-    F4 f0, f1;
+    F4 f0 = splat4(0.0f), f1 = splat4(0.0f);  // written only with frames
     const bool frames = !chain.frames_ws.empty();
     if (frames) {
         const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
