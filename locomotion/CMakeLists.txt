@@ -30,6 +30,7 @@ tarsus_library(locomotion SOURCES
   src/stage_metrics.cpp
   src/debug_draw.cpp
   src/crowd.cpp
+  src/separation.cpp
   src/plausibility.cpp
   src/plausibility_tracker.cpp
 )

@@ -349,7 +349,7 @@ void updateController(const ControllerLimits& lim, std::span<const vec3> path,
                       const vec3& steering_ws, float dt_s, ControllerState& state,
                       bool face_steering);
 
-/// The crowd's separation snapshot (crowd.cpp): where every creature stood before the
+/// The crowd's separation snapshot (separation.h): where every creature stood before the
 /// frame and its extent (body parts, legs' reach), in a hashed uniform grid. Built before
 /// the frame's parallel part, read-only during it.
 struct SeparationSnapshot;
