@@ -146,6 +146,13 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
             if (!parseCount(count, n))
                 return fileError(path, "malformed PLY header: element '" + name.substr(0, 24) +
                                            "' has no valid count ('" + count.substr(0, 24) + "')");
+            // OpenMesh keeps one vertex and one face element: a second one's data is read
+            // with the first one's layout, and a face list size taken from a vertex's
+            // coordinates asked for gigabytes (a fuzzer finding).
+            for (const auto& e : info.ply)
+                if ((name == "vertex" || name == "face") && e.name == name)
+                    return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                               ": a second '" + name + "' element");
             current = name == "vertex" ? &nv : name == "face" ? &nf : &other;
             *current = n;
             current_props = 0;

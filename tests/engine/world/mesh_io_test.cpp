@@ -135,6 +135,25 @@ TEST_CASE("loadMesh refuses or repairs bad input", "[world][mesh_io]") {
                                  "ply\nformat ascii 1.0\n\nproperty list uchar int vertex_indices\n"
                                  "end_header\n00 1\n3 0 1 2\n");
         requireFileError(loadMesh(h), h, "line 4: 'property' before any 'element'");
+        // OpenMesh reads a second vertex or face element with the first one's layout (a
+        // binary file's face list size came from a vertex's bytes and asked for 2 GB: a
+        // fuzzer finding), in either format.
+        for (const char* format : {"ascii", "binary_little_endian"})
+            for (const char* twice : {"vertex", "face"}) {
+                const std::string second =
+                    std::string("element ") + twice + " 1\n" +
+                    (std::string(twice) == "vertex" ? "property float x\n"
+                                                    : "property list uchar int vertex_indices\n");
+                const auto t =
+                    dir.write(std::string("twice-") + twice + "-" + format + ".ply",
+                              std::string("ply\nformat ") + format +
+                                  " 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                  "property float z\nelement face 1\n"
+                                  "property list uchar int vertex_indices\n" +
+                                  second + "end_header\n");
+                requireFileError(loadMesh(t), t,
+                                 std::string("line 9: a second '") + twice + "' element");
+            }
         // OpenMesh reads the header token by token: no line may hold more than its fields
         // (a vertical tab put a property on the format line: a fuzzer finding).
         const std::string rest =
