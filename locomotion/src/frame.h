@@ -225,6 +225,10 @@ struct Creature {
     uint32_t trail_head = 0, trail_count = 0;
     vec3 steering_ws{0.0f};
     AvoidanceState avoid;
+    /// Where the controller last found ground under the body (stage_controller.cpp);
+    /// have_support says it has.
+    vec3 support_ws{0.0f};
+    bool have_support = false;
     // The ground under the body's axis, sampled in turn by the pelvis (stage_pelvis.cpp):
     // heights along up and normals; bit k of body_ground_valid says sample k is known.
     std::array<float, 3> body_ground_h{};

@@ -13,14 +13,20 @@ namespace {
 
 // The body never walks off the world: a move that leaves no ground under the body's
 // centre (within the creature's climb height of the ground level under it), and none
-// either side of a gap there (one body radius ahead and behind), from a place that had
-// it, is undone and the velocity stopped. That is the terrain's edge, a crevasse wider
-// than the body, a cliff: crowd separation or a goal beyond it pushed creatures over the
-// edge in the 2,000-creature soak. Gaps narrower than the body stay crossable; stairs
-// and ramps within the climb height pass. One ray a frame while moving on solid ground,
-// at every level of detail (off-screen creatures move too).
+// either side of a gap there (one body radius ahead and behind), is undone and the
+// velocity stopped when it takes the body farther from where it last had ground. That is
+// the terrain's edge, a crevasse wider than the body, a cliff: crowd separation or a goal
+// beyond it pushed creatures over the edge in the 2,000-creature soak. The rule keeps
+// holding once the body is past the edge (other stages move it by small amounts too, such
+// as a pinned hip held where it was: a spider's, 0.1 mm past a cliff's edge, let it walk
+// on into the void when only moves from solid ground were checked); a body with no ground
+// yet (spawned over a hole) moves freely, and one past an edge may come back. Gaps
+// narrower than the body stay crossable; stairs and ramps within the climb height pass.
+// One ray a frame while moving on solid ground, at every level of detail (off-screen
+// creatures move too).
 void keepOnGround(const world::GroundQuery& ground, const CreatureModel& m, const vec3& before,
-                  float ground_offset_m, ControllerState& s, uint64_t* rays) {
+                  float ground_offset_m, Creature& c, uint64_t* rays) {
+    ControllerState& s = c.ctrl;
     const vec3 step = s.root_ws - before;
     if (!(glm::dot(step, step) > 0.0f) || !isFinite(step) || !std::isfinite(ground_offset_m))
         return;
@@ -37,12 +43,16 @@ void keepOnGround(const world::GroundQuery& ground, const CreatureModel& m, cons
         return ground.groundBelow(p, up, above, below).hit;
     };
     // Ground under the centre, or on both sides of a gap under it.
-    const auto supported = [&](const vec3& at) {
-        return hit(at) || (hit(at + dir * r) && hit(at - dir * r));
-    };
-    if (!supported(s.root_ws) && supported(before)) {
-        s.root_ws = before;
-        s.velocity_ws = vec3(0.0f);
+    if (hit(s.root_ws) || (hit(s.root_ws + dir * r) && hit(s.root_ws - dir * r))) {
+        c.support_ws = s.root_ws;
+        c.have_support = true;
+    } else if (c.have_support) {
+        const vec3 away = projectOnPlane(s.root_ws - c.support_ws, up);
+        const vec3 was = projectOnPlane(before - c.support_ws, up);
+        if (glm::dot(away, away) > glm::dot(was, was)) {
+            s.root_ws = before;
+            s.velocity_ws = vec3(0.0f);
+        }
     }
     if (rays) *rays += cast;
 }
@@ -75,8 +85,8 @@ void stageController(const Block& b, const StageContext& ctx) {
         // has the last word on the velocity.
         if (ctx.separation)
             limitSeparation(*ctx.separation, k, m, before, heading_before, ctx.dt_s, c.ctrl);
-        keepOnGround(*ctx.ground, m, before, c.pelvis.height_m - m.desc.body.standing_height_m,
-                     c.ctrl, ctx.rays);
+        keepOnGround(*ctx.ground, m, before, c.pelvis.height_m - m.desc.body.standing_height_m, c,
+                     ctx.rays);
         if (ctx.metrics)
             ctx.metrics->distance_um +=
                 uint64_t(std::llround(double(glm::length(c.ctrl.root_ws - before)) * 1e6));

@@ -145,6 +145,33 @@ TEST_CASE("stageController walks toward the goal within the gait's speed", "[loc
     }
 }
 
+TEST_CASE("stageController keeps a body nudged past a cliff's edge from walking on into the void",
+          "[locomotion][stages]") {
+    // Ground level at 0 for x < 0, a 50 m drop at x = 0. Another stage (a pinned hip held
+    // where it was) may carry the body a hair past the edge: a goal beyond it must not
+    // take it farther, and a goal behind it brings it back.
+    const world::AnalyticGround ground({vec2(-200, 0), vec2(0, 0), vec2(0, -50), vec2(200, -50)},
+                                       vec3(0, 1, 0), vec3(1, 0, 0));
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(-0.3f, 0, 0), kPi / 2), seed);
+        c.ctrl.mode = DriveMode::kGoal;
+        c.ctrl.goal_ws = vec3(rng.uniform(2, 5), 0, rng.uniform(-1, 1));
+        float x_max = -1.0f;
+        for (int f = 0; f < 240; ++f) {
+            if (f == 120) c.ctrl.root_ws.x = std::max(c.ctrl.root_ws.x, 0.0f) + 1e-4f;
+            b.run(stageController);
+            if (f >= 120) x_max = std::max(x_max, c.ctrl.root_ws.x);
+        }
+        INFO("seed " << seed);
+        CHECK(x_max <= 2e-4f);
+        c.ctrl.goal_ws = vec3(-2.0f, 0, 0);
+        for (int f = 0; f < 120; ++f) b.run(stageController);
+        CHECK(c.ctrl.root_ws.x < 0.0f);
+    }
+}
+
 TEST_CASE("stageGait touches down on the chosen point and asks out-of-reach legs to lift",
           "[locomotion][stages]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
