@@ -394,9 +394,12 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
             child = d;
         }
     };
-    const auto err2 = [&]() {
+    // The foot's squared miss: the stop test compares it with tol² and takes the square
+    // root only for a leg that goes on (the progress test needs the distance itself).
+    const F tol2 = tol * tol;
+    const auto miss2 = [&]() {
         const V2<F> e = pt[m] - t2;
-        return lSqrt(dot(e, e));
+        return dot(e, e);
     };
     F iterations = zero;
     F error = zero;
@@ -409,15 +412,18 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
         if constexpr (kOneLane) {
             // One lane: no masks to keep, stop as soon as it is done.
             forward();
-            error = err2();
-            float prev_error = error;
-            for (int it = 0; it < s.max_iterations && error > tol; ++it) {
+            const float first_sq = miss2();
+            if (!(first_sq > tol2)) return;
+            float prev_error = lSqrt(first_sq);
+            for (int it = 0; it < s.max_iterations; ++it) {
                 backward();
                 forward();
-                error = err2();
+                const float miss_sq = miss2();
                 iterations += 1.0f;
-                const float gain = prev_error - error;
-                prev_error = error;
+                if (!(miss_sq > tol2)) break;
+                const float e = lSqrt(miss_sq);
+                const float gain = prev_error - e;
+                prev_error = e;
                 if (gain >= 0.0f && gain < min_progress) break;
             }
             (void)lanes;
@@ -428,24 +434,25 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
         for (int k = 0; k <= m; ++k) keep[k] = pt[k];
         for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
         forward();
-        F err = err2();
+        const F first_sq = miss2();
         for (int k = 0; k <= m; ++k) pt[k] = sel(lanes, pt[k], keep[k]);
         for (int k = 0; k < m; ++k) dir[k] = sel(lanes, dir[k], keep_dir[k]);
-        error = sel(lanes, err, error);
-        M active = mAnd(lanes, err > tol);
+        error = sel(lanes, lSqrt(first_sq), error);
+        M active = mAnd(lanes, first_sq > tol2);
         for (int it = 0; it < s.max_iterations && anyOf(active); ++it) {
             for (int k = 0; k <= m; ++k) keep[k] = pt[k];
             for (int k = 0; k < m; ++k) keep_dir[k] = dir[k];
             backward();
             forward();
-            const F e = err2();
+            const F e_sq = miss2();
+            const F e = lSqrt(e_sq);
             for (int k = 0; k <= m; ++k) pt[k] = sel(active, pt[k], keep[k]);
             for (int k = 0; k < m; ++k) dir[k] = sel(active, dir[k], keep_dir[k]);
             iterations = iterations + sel(active, one, zero);
             const F gain = error - e;
             error = sel(active, e, error);
             const M stalled = mAnd(gain >= zero, gain < min_progress);
-            active = mAnd(active, mAnd(e > tol, mNot(stalled)));
+            active = mAnd(active, mAnd(e_sq > tol2, mNot(stalled)));
         }
     };
     run(all);
@@ -466,12 +473,17 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
         // Lanes leave the rounds once their hip is inside its limits (so that a lane's
         // answer never depends on its neighbours).
         M open = all;
+        // Lanes whose plane or coxa changed since their twist last passed the strict test
+        // (slack 0): only those need the final check, which for the others would repeat
+        // the same computation with a looser bound.
+        M twist_unsure = maskFalse(M{});
         for (int round = 0;; ++round) {
             if (p.twist_limited) {
                 const Q4<F> qa = hipNow();
                 const auto in_lo = lo_c * qa.y - lo_s * qa.w >= zero;
                 const auto in_hi = qa.w * hi_s - qa.y * hi_c >= zero;
                 const M need = mAnd(open, mNot(mAnd(in_lo, in_hi)));
+                twist_unsure = mOr(mAnd(twist_unsure, mNot(open)), need);
                 if (anyOf(need)) {
                     const V3<F> h_rs = rotateInv(root, e1);
                     const Q4<F> qb = mul(Q4<F>{zero, h_rs.x, h_rs.y, h_rs.z}, qa);
@@ -501,8 +513,9 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
             // Re-solve those lanes with the coxa held in the cone's arc in this plane.
             if (!wide_ellipse) base = coneArc(e2, bad);
             run(bad);
+            twist_unsure = mOr(twist_unsure, bad);
         }
-        if (p.twist_limited) {
+        if (p.twist_limited && anyOf(twist_unsure)) {
             // The turn is exact up to rounding; a degenerate one (hip on the target line)
             // is left to the general path.
             const Q4<F> q = hipNow();
