@@ -1,6 +1,8 @@
 #include "tarsus/locomotion/metrics.h"
 
 #include <algorithm>
+#include <bit>
+#include <cassert>
 #include <cmath>
 
 namespace tarsus::loco {
@@ -107,10 +109,48 @@ std::span<const MetricField> metricFields() {
     return kFields;
 }
 
-int MetricsBlock::binOf(uint64_t nm) {
+namespace {
+
+// The bin's definition: 1 + floor(8 log2(nm)), clamped to the bins; 0 below 1 nm.
+int binByLog(uint64_t nm) {
     if (nm < 1) return 0;
     const int b = 1 + int(std::floor(std::log2(double(nm)) * 8.0));
-    return std::clamp(b, 0, kBins - 1);
+    return std::clamp(b, 0, MetricsBlock::kBins - 1);
+}
+
+// The smallest value of every bin by that definition, found once with it, so that binOf
+// costs a few integer comparisons instead of a logarithm (it runs for every leg's IK error
+// every frame). Bin 1 + 8e starts at 2^e exactly (log2 is exact there), so the eight bins
+// from it hold every value of that octave, and three comparisons pick one; the edges past
+// the last bin never compare below a value.
+struct BinEdges {
+    uint64_t lo[MetricsBlock::kBins + 8] = {};
+    BinEdges() {
+        lo[0] = 0;
+        lo[1] = 1;
+        for (int b = 2; b < MetricsBlock::kBins; ++b) {
+            uint64_t x = uint64_t(std::ceil(std::exp2(double(b - 1) / 8.0)));
+            while (x > lo[b - 1] && binByLog(x - 1) >= b) --x;
+            while (binByLog(x) < b) ++x;
+            lo[b] = x;
+        }
+        for (int b = MetricsBlock::kBins; b < MetricsBlock::kBins + 8; ++b) lo[b] = ~uint64_t(0);
+        for (int e = 0; 1 + 8 * e < MetricsBlock::kBins; ++e)
+            assert(lo[1 + 8 * e] == uint64_t(1) << e && "bin 1 + 8e must start at 2^e");
+    }
+};
+const BinEdges kEdges;
+
+}  // namespace
+
+int MetricsBlock::binOf(uint64_t nm) {
+    if (nm < 1) return 0;
+    if (nm >= kEdges.lo[kBins - 1]) return kBins - 1;
+    int b = 1 + 8 * (63 - std::countl_zero(nm));
+    b += nm >= kEdges.lo[b + 4] ? 4 : 0;
+    b += nm >= kEdges.lo[b + 2] ? 2 : 0;
+    b += nm >= kEdges.lo[b + 1] ? 1 : 0;
+    return b;
 }
 
 double MetricsBlock::binUpperNm(int bin) {

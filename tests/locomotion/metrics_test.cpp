@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 #include "tarsus/core/rng.h"
 
 using namespace tarsus;
@@ -46,5 +49,38 @@ TEST_CASE("MetricsAccumulator", "[locomotion][metrics]") {
         CHECK(ma.stance_slide_mm_mean < ma.stance_slide_mm_max);
         a.reset();
         CHECK(a.snapshot().steps_taken == 0);
+    }
+}
+
+TEST_CASE("MetricsBlock::binOf", "[locomotion][metrics]") {
+    // The definition binOf's edge table must reproduce: 1 + floor(8 log2(nm)), clamped.
+    auto reference = [](uint64_t nm) {
+        if (nm < 1) return 0;
+        const int b = 1 + int(std::floor(std::log2(double(nm)) * 8.0));
+        return std::clamp(b, 0, MetricsBlock::kBins - 1);
+    };
+    SECTION("every value up to 2^17 nm") {
+        for (uint64_t nm = 0; nm <= (1u << 17); ++nm)
+            REQUIRE(MetricsBlock::binOf(nm) == reference(nm));
+    }
+    SECTION("around every bin's nominal edge and every power of two") {
+        for (int b = 0; b < MetricsBlock::kBins + 8; ++b) {
+            const uint64_t edge = uint64_t(std::exp2(double(b) / 8.0));
+            for (uint64_t nm = edge > 4 ? edge - 4 : 0; nm <= edge + 4; ++nm)
+                REQUIRE(MetricsBlock::binOf(nm) == reference(nm));
+        }
+        for (int e = 0; e < 64; ++e) {
+            const uint64_t p = uint64_t(1) << e;
+            for (uint64_t nm : {p - 1, p, p + 1}) REQUIRE(MetricsBlock::binOf(nm) == reference(nm));
+        }
+    }
+    SECTION("random values of every magnitude, over many seeds") {
+        for (uint64_t seed = 1; seed <= 20; ++seed) {
+            Rng rng(seed);
+            for (int i = 0; i < 20000; ++i) {
+                const uint64_t nm = rng.nextU64() >> (i % 64);
+                REQUIRE(MetricsBlock::binOf(nm) == reference(nm));
+            }
+        }
     }
 }
