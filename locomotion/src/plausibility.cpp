@@ -109,12 +109,20 @@ bool swingPasses(const LimitCheck& k, const vec3& dir_ps) {
     return true;
 }
 
-bool twistPasses(const LimitCheck& k, const quat& local) {
-    if (!k.twist) return true;
-    const float s = local.w < 0.0f ? -1.0f : 1.0f;
-    const float r = std::sqrt(local.w * local.w + local.y * local.y);
-    const float y = s * local.y;
+// Of a local rotation's w and y components (its twist about the bone), for a check with a
+// twist limit.
+bool twistPasses(const LimitCheck& k, float w, float y_part) {
+    const float s = w < 0.0f ? -1.0f : 1.0f;
+    const float r = std::sqrt(w * w + y_part * y_part);
+    const float y = s * y_part;
     return r > 1e-12f && y >= k.sin_lo * r && y <= k.sin_hi * r;
+}
+
+// safeNormalize's rule, inline: v / |v|, or `fallback` when |v| is tiny or not finite.
+inline vec3 unitOr(const vec3& v, const vec3& fallback) {
+    const float len = glm::length(v);
+    if (!(len > kEpsilonLength) || !std::isfinite(len)) return fallback;
+    return v / len;
 }
 
 }  // namespace
@@ -131,15 +139,26 @@ void legJointExcess(std::span<const vec3> joints_ws, std::span<const quat> frame
         const vec3 y_old(2.0f * (frame.x * frame.y - frame.w * frame.z),
                          1.0f - 2.0f * (frame.x * frame.x + frame.z * frame.z),
                          2.0f * (frame.y * frame.z + frame.w * frame.x));
-        const vec3 y_new = safeNormalize(joints_ws[k + 1] - joints_ws[k], y_old);
+        const vec3 y_new = unitOr(joints_ws[k + 1] - joints_ws[k], y_old);
         if (glm::dot(y_old, y_new) < 1.0f - 1e-7f)
             frame = glm::normalize(rotationBetween(y_old, y_new) * frame);
-        const quat local = glm::conjugate(parent) * frame;
-        const vec3 dir_ps = glm::conjugate(parent) * y_new;
-        const bool swing = swingPasses(checks[k], dir_ps), twist = twistPasses(checks[k], local);
-        JointExcess e;
-        if (!swing || !twist) e = jointExcess(checks[k].c, local);
-        out[k] = {swing ? 0.0f : e.swing_rad, twist ? 0.0f : e.twist_rad};
+        const quat inv = glm::conjugate(parent);
+        const vec3 dir_ps = inv * y_new;
+        const LimitCheck& check = checks[k];
+        const bool swing = swingPasses(check, dir_ps);
+        // Only a twist limit needs the local rotation when the direction passes: its w and
+        // y components (glm's product, term for term).
+        bool twist = true;
+        if (check.twist)
+            twist = twistPasses(
+                check, inv.w * frame.w - inv.x * frame.x - inv.y * frame.y - inv.z * frame.z,
+                inv.w * frame.y + inv.y * frame.w + inv.z * frame.x - inv.x * frame.z);
+        if (swing && twist) {
+            out[k] = {};
+        } else {
+            const JointExcess e = jointExcess(check.c, inv * frame);
+            out[k] = {swing ? 0.0f : e.swing_rad, twist ? 0.0f : e.twist_rad};
+        }
         parent = frame;
     }
 }
@@ -412,6 +431,53 @@ CreatureContacts creatureContacts(const BodyPose& a, const BodyPose& b) {
             }
     }
     return out;
+}
+
+namespace {
+
+uint64_t cellKey(int x, int y, int z) {
+    auto u = [](int v) { return uint64_t(uint32_t(v + (1 << 20)) & 0x1FFFFFu); };
+    return (u(x) << 42) | (u(y) << 21) | u(z);
+}
+
+}  // namespace
+
+void SphereGrid::build(std::span<const vec4> spheres) {
+    spheres_ = spheres;
+    const size_t n = spheres.size();
+    // (A non-finite sphere, never expected, would make every cell huge or its index
+    // undefined: such spheres share one cell apart and join no pair.)
+    auto finite = [](const vec4& v) { return isFinite(vec3(v)) && std::isfinite(v.w); };
+    float rmax = 1e-3f;
+    for (const vec4& b : spheres)
+        if (finite(b)) rmax = std::max(rmax, b.w);
+    const float cell_m = 2.0f * rmax;
+    grid_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        const vec4& b = spheres[i];
+        const vec3 q = glm::floor(vec3(b) / cell_m);
+        const glm::ivec3 c =
+            finite(b) ? glm::ivec3(glm::clamp(q, vec3(-1e6f), vec3(1e6f))) : glm::ivec3(1 << 20);
+        grid_[i] = {cellKey(c.x, c.y, c.z), uint32_t(i)};
+    }
+    std::sort(grid_.begin(), grid_.end());
+    runs_.clear();
+    for (size_t b = 0; b < n;) {
+        size_t e = b + 1;
+        while (e < n && grid_[e].first == grid_[b].first) ++e;
+        runs_.push_back(Cell{grid_[b].first, uint32_t(b), uint32_t(e)});
+        b = e;
+    }
+}
+
+size_t SphereGrid::lowerBound(uint64_t key) const {
+    return size_t(std::lower_bound(runs_.begin(), runs_.end(), key,
+                                   [](const Cell& c, uint64_t k) { return c.key < k; }) -
+                  runs_.begin());
+}
+
+size_t SphereGrid::bytes() const {
+    return grid_.capacity() * sizeof(grid_[0]) + runs_.capacity() * sizeof(Cell);
 }
 
 }  // namespace tarsus::loco::plaus

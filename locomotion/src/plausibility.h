@@ -17,8 +17,12 @@
 //   Wertheim's contact function, J. Comput. Phys. 58, 1985), a joint inside another
 //   creature's body, feet of two creatures touching.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <span>
+#include <utility>
+#include <vector>
 
 #include "tarsus/core/math.h"
 #include "tarsus/ik/chain.h"
@@ -195,5 +199,90 @@ struct CreatureContacts {
 
 /// Body-body, joint-body and foot-foot contacts between two creatures.
 CreatureContacts creatureContacts(const BodyPose& a, const BodyPose& b);
+
+/// The crowd pass's broad phase: spheres (centre, radius; unit: meter) sorted into a uniform
+/// grid of cells twice the largest finite radius wide, so that two overlapping spheres sit in
+/// the same or neighbouring cells. The pairs come cell by cell: each occupied cell pairs its
+/// own spheres and those of the 13 neighbours after it (dx, dy, dz lexicographically above
+/// zero), so that every pair of neighbouring cells is met once, and any split of the cells
+/// into ranges (blocks of a parallel loop) meets every pair once.
+class SphereGrid {
+public:
+    /// Sorts `spheres` into cells; they must stay alive and unchanged while pairs() runs.
+    void build(std::span<const vec4> spheres);
+    size_t cellCount() const { return runs_.size(); }
+    /// Calls f(i, j), i < j, for every pair of finite spheres whose centres are closer than
+    /// the sum of their radii and the first of which (in cell order) lies in the occupied
+    /// cells [begin, end). A non-finite sphere joins no pair.
+    template <class F>
+    void pairs(size_t begin, size_t end, F&& f) const;
+    size_t bytes() const;
+
+private:
+    struct Cell {
+        uint64_t key;
+        uint32_t begin, end;  // range in grid_
+    };
+    template <class F>
+    void pairIfNear(uint32_t i, uint32_t j, F& f) const;
+    template <class F>
+    void pairCells(const Cell& a, const Cell& b, F& f) const;
+    size_t lowerBound(uint64_t key) const;
+
+    std::span<const vec4> spheres_;
+    std::vector<std::pair<uint64_t, uint32_t>> grid_;  // (cell key, sphere), sorted
+    std::vector<Cell> runs_;                           // the occupied cells in key order
+};
+
+// The cell keys (plausibility.cpp): 21 bits a coordinate, x above y above z, so that sorted
+// keys run along z within a row of one x and y; coordinates are clamped to a million cells
+// either way, so a neighbour's key (a coordinate one more or less) is the key plus a
+// constant, with no carry from one field into the next.
+inline constexpr uint64_t kCellKeyX = uint64_t(1) << 42, kCellKeyY = uint64_t(1) << 21;
+
+template <class F>
+void SphereGrid::pairIfNear(uint32_t i, uint32_t j, F& f) const {
+    if (j < i) std::swap(i, j);
+    const vec4 bi = spheres_[i], bj = spheres_[j];
+    auto finite = [](const vec4& v) {
+        return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w);
+    };
+    if (!finite(bi) || !finite(bj) || !(glm::length(vec3(bi) - vec3(bj)) < bi.w + bj.w)) return;
+    f(i, j);
+}
+
+template <class F>
+void SphereGrid::pairCells(const Cell& a, const Cell& b, F& f) const {
+    for (uint32_t g = a.begin; g < a.end; ++g)
+        for (uint32_t h = b.begin; h < b.end; ++h) pairIfNear(grid_[g].second, grid_[h].second, f);
+}
+
+template <class F>
+void SphereGrid::pairs(size_t begin, size_t end, F&& f) const {
+    // The neighbours after a cell: the next cell along z, and three cells along z in each of
+    // the rows (dx, dy) = (0, 1), (1, -1), (1, 0), (1, 1). A row's three cells are one range
+    // of keys, starting at the cell's key plus a constant: as the cells go up, each row's
+    // cursor in runs_ only moves forward (a search only at the range's start).
+    constexpr uint64_t kRowStart[4] = {kCellKeyY - 1, kCellKeyX - kCellKeyY - 1, kCellKeyX - 1,
+                                       kCellKeyX + kCellKeyY - 1};
+    const size_t nr = runs_.size();
+    end = std::min(end, nr);
+    if (begin >= end) return;
+    size_t cursor[4];
+    for (int w = 0; w < 4; ++w) cursor[w] = lowerBound(runs_[begin].key + kRowStart[w]);
+    for (size_t k = begin; k < end; ++k) {
+        const Cell& run = runs_[k];
+        for (uint32_t g = run.begin; g < run.end; ++g)
+            for (uint32_t h = g + 1; h < run.end; ++h)
+                pairIfNear(grid_[g].second, grid_[h].second, f);
+        if (k + 1 < nr && runs_[k + 1].key == run.key + 1) pairCells(run, runs_[k + 1], f);
+        for (int w = 0; w < 4; ++w) {
+            const uint64_t lo = run.key + kRowStart[w];
+            size_t& c = cursor[w];
+            while (c < nr && runs_[c].key < lo) ++c;
+            for (size_t m = c; m < nr && runs_[m].key <= lo + 2; ++m) pairCells(run, runs_[m], f);
+        }
+    }
+}
 
 }  // namespace tarsus::loco::plaus

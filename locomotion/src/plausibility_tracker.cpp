@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include "frame.h"
 
@@ -30,23 +32,7 @@ uint64_t fixedPoint(double v, double unit) {
     return uint64_t(std::min(v / unit, 1e18));
 }
 
-bool finite(const vec4& v) { return isFinite(vec3(v)) && std::isfinite(v.w); }
-
 float planar(const vec3& v, const vec3& up) { return glm::length(projectOnPlane(v, up)); }
-
-uint64_t cellKey(int x, int y, int z) {
-    auto u = [](int v) { return uint64_t(uint32_t(v + (1 << 20)) & 0x1FFFFFu); };
-    return (u(x) << 42) | (u(y) << 21) | u(z);
-}
-
-// A full 64-bit mix (splitmix64's finaliser), for the cell table.
-uint64_t mix(uint64_t k) {
-    k ^= k >> 33;
-    k *= 0xFF51AFD7ED558CCDull;
-    k ^= k >> 33;
-    k *= 0xC4CEB9FE1A85EC53ull;
-    return k ^ (k >> 33);
-}
 
 }  // namespace
 
@@ -58,6 +44,27 @@ struct PlausibilityTracker::Tables {
     float body_radius_m = 0.0f;  ///< largest part extent from its segment's origin
 };
 
+namespace {
+
+// What identifies a task: the mode, the goal (kGoal), the path's size and ends (setPath
+// copies a new path), as raw bytes, compared whole: a task changes when any byte does.
+struct TaskKey {
+    unsigned char bytes[64] = {};
+    size_t size = 0;
+    template <class T>
+    void value(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>, "plain data only");
+        std::memcpy(bytes + size, &v, sizeof(T));
+        size += sizeof(T);
+    }
+    bool operator==(const TaskKey& o) const {
+        return size == o.size && std::memcmp(bytes, o.bytes, size) == 0;
+    }
+};
+static_assert(sizeof(DriveMode) + sizeof(vec3) * 3 + sizeof(size_t) <= sizeof(TaskKey::bytes));
+
+}  // namespace
+
 struct PlausibilityTracker::History {
     const CreatureModel* model = nullptr;
     const Tables* tables = nullptr;
@@ -65,7 +72,7 @@ struct PlausibilityTracker::History {
     // Progress of the current task (a goal or a path).
     bool task = false, reached = false;
     DriveMode task_mode = DriveMode::kGoal;
-    uint64_t task_key = 0;
+    TaskKey task_key;
     float start_m = 0.0f, last_m = 0.0f, allowed_m = 0.0f;
     vec3 window_start_ws{0.0f};
     float window_s = 0.0f;
@@ -168,17 +175,16 @@ void PlausibilityTracker::measureCreature(size_t index, const Creature& c, const
     };
     if (seeking) {
         // The task: the goal, or the path (its size and ends; setPath copies a new one).
-        Hasher key;
-        key.value(mode);
-        if (mode == DriveMode::kGoal) key.value(c.ctrl.goal_ws);
-        key.value(c.path_ws.size());
+        TaskKey k;
+        k.value(mode);
+        if (mode == DriveMode::kGoal) k.value(c.ctrl.goal_ws);
+        k.value(c.path_ws.size());
         if (!c.path_ws.empty()) {
-            key.value(c.path_ws.front());
-            key.value(c.path_ws.back());
+            k.value(c.path_ws.front());
+            k.value(c.path_ws.back());
         }
-        const uint64_t k = key.digest();
         const float left = remaining(mode);
-        if (!h.task || k != h.task_key) {
+        if (!h.task || !(k == h.task_key)) {
             h.task = true;
             h.reached = false;
             h.task_key = k;
@@ -282,6 +288,8 @@ void PlausibilityTracker::measureCreature(size_t index, const Creature& c, const
             std::span<plaus::JointExcess>(ex, nb));
         bool violating = false, beyond = false;
         for (size_t b = 0; b < nb; ++b) {
+            // A bone within its limits (both parts 0, most of them) adds nothing below.
+            if (ex[b].swing_rad == 0.0f && ex[b].twist_rad == 0.0f) continue;
             const ik::ConstraintType type = m.constraints[l.bone_begin + b].type;
             const bool hinge = type == ik::ConstraintType::kHinge;
             if (ex[b].swing_rad > kTolRad) {
@@ -335,42 +343,7 @@ void PlausibilityTracker::measureCrowd(const CrowdTables& tables, MetricsAccumul
     const std::span<const Creature> creatures = tables.creatures;
     const size_t n = creatures.size();
     if (n < 2 || bounds_.size() != n) return;
-    // (A non-finite bound, never expected, would make every cell huge or its index
-    // undefined: such creatures join no pair.)
-    float rmax = 1e-3f;
-    for (const vec4& b : bounds_)
-        if (finite(b)) rmax = std::max(rmax, b.w);
-    cell_m_ = 2.0f * rmax;
-    grid_.resize(n);
-    auto cellOf = [&](const vec4& b) {
-        const vec3 q = glm::floor(vec3(b) / cell_m_);
-        return finite(b) ? glm::ivec3(glm::clamp(q, vec3(-1e6f), vec3(1e6f))) : glm::ivec3(1 << 20);
-    };
-    for (size_t i = 0; i < n; ++i) {
-        const glm::ivec3 q = cellOf(bounds_[i]);
-        grid_[i] = {cellKey(q.x, q.y, q.z), uint32_t(i)};
-    }
-    std::sort(grid_.begin(), grid_.end());
-    // Open addressing from a cell's key to its range in grid_.
-    size_t cap = 16;
-    while (cap < 2 * n) cap *= 2;
-    cells_.assign(cap, Cell{kNoCell, 0, 0});
-    const uint64_t mask = cap - 1;
-    for (size_t b = 0; b < n;) {
-        size_t e = b + 1;
-        while (e < n && grid_[e].first == grid_[b].first) ++e;
-        uint64_t h = mix(grid_[b].first) & mask;
-        while (cells_[h].key != kNoCell) h = (h + 1) & mask;
-        cells_[h] = Cell{grid_[b].first, uint32_t(b), uint32_t(e)};
-        b = e;
-    }
-    auto findCell = [&](uint64_t key) -> const Cell* {
-        for (uint64_t h = mix(key) & mask;; h = (h + 1) & mask) {
-            const Cell& c = cells_[h];
-            if (c.key == key) return &c;
-            if (c.key == kNoCell) return nullptr;
-        }
-    };
+    grid_.build(bounds_);
 
     // One creature's pose for creatureContacts, in caller-owned arrays.
     struct Scratch {
@@ -416,44 +389,23 @@ void PlausibilityTracker::measureCrowd(const CrowdTables& tables, MetricsAccumul
         }
         if (k.feet_touch) ++mb.sums[B::kFeetContact];
     };
-    auto neighbours = [&](size_t i, Scratch& sa, Scratch& sb, MetricsBlock& mb) {
-        const vec4 bi = bounds_[i];
-        bool have_pose = false;
-        plaus::BodyPose a;
-        const glm::ivec3 q = cellOf(bi);
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const Cell* cell = findCell(cellKey(q.x + dx, q.y + dy, q.z + dz));
-                    if (!cell) continue;
-                    for (uint32_t g = cell->begin; g < cell->end; ++g) {
-                        const auto* it = &grid_[g];
-                        const size_t j = it->second;
-                        if (j <= i) continue;
-                        const vec4 bj = bounds_[j];
-                        if (!finite(bi) || !finite(bj) ||
-                            !(glm::length(vec3(bi) - vec3(bj)) < bi.w + bj.w))
-                            continue;
-                        if (!have_pose) a = poseOf(creatures[i], sa);
-                        have_pose = true;
-                        pair(a, j, sb, mb);
-                    }
-                }
-    };
+    // Pairs whose bounding spheres overlap, measured with the lower index first (the
+    // contact scale's search is not symmetric in float).
     tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, n, 256),
+        tbb::blocked_range<size_t>(0, grid_.cellCount(), 256),
         [&](const tbb::blocked_range<size_t>& r) {
             MetricsBlock mb;
             Scratch sa, sb;
-            for (size_t i = r.begin(); i < r.end(); ++i) neighbours(i, sa, sb, mb);
+            grid_.pairs(r.begin(), r.end(),
+                        [&](uint32_t i, uint32_t j) { pair(poseOf(creatures[i], sa), j, sb, mb); });
             out.merge(mb);
         },
         tbb::simple_partitioner());
 }
 
 size_t PlausibilityTracker::bytes() const {
-    size_t b = history_.capacity() * sizeof(History) + bounds_.capacity() * sizeof(vec4) +
-               grid_.capacity() * sizeof(grid_[0]) + cells_.capacity() * sizeof(Cell);
+    size_t b =
+        history_.capacity() * sizeof(History) + bounds_.capacity() * sizeof(vec4) + grid_.bytes();
     for (const auto& [m, t] : tables_)
         b += sizeof(Tables) + t->legs.capacity() * sizeof(plaus::LegSpan) +
              t->pairs.capacity() * sizeof(plaus::BonePair) +

@@ -51,14 +51,7 @@ private:
     std::vector<std::shared_ptr<const CreatureModel>> keep_;  // models the tables refer to
     std::vector<History> history_;
     std::vector<vec4> bounds_;  // per creature: bounding sphere of joints and body parts
-    std::vector<std::pair<uint64_t, uint32_t>> grid_;  // (cell key, creature), sorted
-    struct Cell {
-        uint64_t key;
-        uint32_t begin, end;  // range in grid_
-    };
-    static constexpr uint64_t kNoCell = ~uint64_t(0);
-    std::vector<Cell> cells_;  // open addressing by cell key
-    float cell_m_ = 1.0f;
+    plaus::SphereGrid grid_;    // the crowd pass's broad phase, over bounds_
 };
 
 }  // namespace tarsus::loco

@@ -9,7 +9,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "shipped.h"
@@ -491,6 +493,54 @@ TEST_CASE("creatureContacts", "[locomotion][plausibility][crowd]") {
             {body_a, {}, fa, std::span<const float>(radii).first(1)},
             {bodyAt(vec3(0.6f, 0, 0)), {}, fb, std::span<const float>(radii).first(1)});
         CHECK(c.feet_touch);
+    }
+}
+
+TEST_CASE("SphereGrid", "[locomotion][plausibility][crowd]") {
+    // The reference: every pair of finite spheres closer than the sum of their radii.
+    auto bruteForce = [](const std::vector<vec4>& s) {
+        std::vector<std::pair<uint32_t, uint32_t>> out;
+        auto finite = [](const vec4& v) { return isFinite(vec3(v)) && std::isfinite(v.w); };
+        for (uint32_t i = 0; i < s.size(); ++i)
+            for (uint32_t j = i + 1; j < s.size(); ++j)
+                if (finite(s[i]) && finite(s[j]) &&
+                    glm::length(vec3(s[i]) - vec3(s[j])) < s[i].w + s[j].w)
+                    out.push_back({i, j});
+        return out;
+    };
+    SECTION("random crowds, sparse to dense, in any split of the cells: every pair once") {
+        SphereGrid grid;
+        for (uint64_t seed = 1; seed <= 200; ++seed) {
+            Rng rng(seed);
+            const int n = 2 + int(rng.below(300));
+            const float extent = rng.uniform(0.2f, 30.0f);
+            const float rmax = rng.uniform(0.05f, 1.5f);
+            const bool flat = seed % 3 == 0;  // a crowd on the ground: one height
+            std::vector<vec4> spheres;
+            for (int i = 0; i < n; ++i) {
+                vec3 c(rng.uniform(-extent, extent), flat ? 0.0f : rng.uniform(-extent, extent),
+                       rng.uniform(-extent, extent));
+                if (i > 0 && rng.below(10) == 0) c = vec3(spheres[rng.below(uint32_t(i))]);
+                spheres.push_back(vec4(c, rng.uniform(0.0f, rmax)));
+            }
+            if (seed % 7 == 0) spheres[rng.below(uint32_t(n))].x = std::nanf("");
+            if (seed % 11 == 0) spheres[rng.below(uint32_t(n))].w = INFINITY;
+            if (seed % 13 == 0) spheres[rng.below(uint32_t(n))] += vec4(1e9f, -1e9f, 0, 0);
+            grid.build(spheres);
+            const auto want = bruteForce(spheres);
+            for (int split = 0; split < 3; ++split) {
+                std::vector<std::pair<uint32_t, uint32_t>> got;
+                size_t begin = 0;
+                while (begin < grid.cellCount()) {
+                    const size_t end = split == 0 ? grid.cellCount() : begin + 1 + rng.below(40);
+                    grid.pairs(begin, end, [&](uint32_t i, uint32_t j) { got.push_back({i, j}); });
+                    begin = end;
+                }
+                std::sort(got.begin(), got.end());
+                INFO("seed " << seed << ", " << n << " spheres, split " << split);
+                REQUIRE(got == want);
+            }
+        }
     }
 }
 
