@@ -444,24 +444,28 @@ uint64_t cellKey(int x, int y, int z) {
 
 void SphereGrid::build(std::span<const vec4> spheres) {
     spheres_ = spheres;
-    const size_t n = spheres.size();
-    // (A non-finite sphere, never expected, would make every cell huge or its index
-    // undefined: such spheres share one cell apart and join no pair.)
+    // A non-finite sphere (never expected) joins no pair: it is left out of the grid, so
+    // the pairs need not test for it.
     auto finite = [](const vec4& v) { return isFinite(vec3(v)) && std::isfinite(v.w); };
     float rmax = 1e-3f;
     for (const vec4& b : spheres)
         if (finite(b)) rmax = std::max(rmax, b.w);
     const float cell_m = 2.0f * rmax;
-    grid_.resize(n);
-    for (size_t i = 0; i < n; ++i) {
+    grid_.clear();
+    for (size_t i = 0; i < spheres.size(); ++i) {
         const vec4& b = spheres[i];
-        const vec3 q = glm::floor(vec3(b) / cell_m);
-        const glm::ivec3 c =
-            finite(b) ? glm::ivec3(glm::clamp(q, vec3(-1e6f), vec3(1e6f))) : glm::ivec3(1 << 20);
-        grid_[i] = {cellKey(c.x, c.y, c.z), uint32_t(i)};
+        if (!finite(b)) continue;
+        // floor(clamp(x / cell)) without a library call: within the clamp an int holds it.
+        auto cell = [cell_m](float x) {
+            const float t = std::clamp(x / cell_m, -1e6f, 1e6f);
+            const int k = int(t);
+            return float(k) > t ? k - 1 : k;
+        };
+        grid_.push_back({cellKey(cell(b.x), cell(b.y), cell(b.z)), uint32_t(i)});
     }
     std::sort(grid_.begin(), grid_.end());
     runs_.clear();
+    const size_t n = grid_.size();
     for (size_t b = 0; b < n;) {
         size_t e = b + 1;
         while (e < n && grid_[e].first == grid_[b].first) ++e;

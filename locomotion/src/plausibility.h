@@ -243,11 +243,8 @@ inline constexpr uint64_t kCellKeyX = uint64_t(1) << 42, kCellKeyY = uint64_t(1)
 template <class F>
 void SphereGrid::pairIfNear(uint32_t i, uint32_t j, F& f) const {
     if (j < i) std::swap(i, j);
-    const vec4 bi = spheres_[i], bj = spheres_[j];
-    auto finite = [](const vec4& v) {
-        return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w);
-    };
-    if (!finite(bi) || !finite(bj) || !(glm::length(vec3(bi) - vec3(bj)) < bi.w + bj.w)) return;
+    const vec4 bi = spheres_[i], bj = spheres_[j];  // both finite (build keeps no other)
+    if (!(glm::length(vec3(bi) - vec3(bj)) < bi.w + bj.w)) return;
     f(i, j);
 }
 

@@ -1,6 +1,7 @@
 #include "plausibility_tracker.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -78,7 +79,19 @@ struct PlausibilityTracker::History {
     float window_s = 0.0f;
 };
 
-PlausibilityTracker::PlausibilityTracker() = default;
+// Two creatures' poses for creatureContacts (56 kB each at the largest creature), kept
+// per thread across frames: filling them costs what a pair uses, building them would cost
+// every slot.
+struct PlausibilityTracker::CrowdScratch {
+    struct Pose {
+        plaus::Ellipsoid parts[kMax];
+        vec3 feet[kMax];
+        float radii[kMax];
+    };
+    tbb::enumerable_thread_specific<std::pair<Pose, Pose>> per_thread;
+};
+
+PlausibilityTracker::PlausibilityTracker() : scratch_(std::make_unique<CrowdScratch>()) {}
 PlausibilityTracker::~PlausibilityTracker() = default;
 
 void PlausibilityTracker::add() {
@@ -345,12 +358,7 @@ void PlausibilityTracker::measureCrowd(const CrowdTables& tables, MetricsAccumul
     if (n < 2 || bounds_.size() != n) return;
     grid_.build(bounds_);
 
-    // One creature's pose for creatureContacts, in caller-owned arrays.
-    struct Scratch {
-        plaus::Ellipsoid parts[kMax];
-        vec3 feet[kMax];
-        float radii[kMax];
-    };
+    using Scratch = CrowdScratch::Pose;
     auto poseOf = [&tables](const Creature& c, Scratch& s) {
         const CreatureModel& m = *c.model;
         const LegArrays L = tables.legs(c);
@@ -395,7 +403,7 @@ void PlausibilityTracker::measureCrowd(const CrowdTables& tables, MetricsAccumul
         tbb::blocked_range<size_t>(0, grid_.cellCount(), 256),
         [&](const tbb::blocked_range<size_t>& r) {
             MetricsBlock mb;
-            Scratch sa, sb;
+            auto& [sa, sb] = scratch_->per_thread.local();
             grid_.pairs(r.begin(), r.end(),
                         [&](uint32_t i, uint32_t j) { pair(poseOf(creatures[i], sa), j, sb, mb); });
             out.merge(mb);
@@ -405,7 +413,8 @@ void PlausibilityTracker::measureCrowd(const CrowdTables& tables, MetricsAccumul
 
 size_t PlausibilityTracker::bytes() const {
     size_t b =
-        history_.capacity() * sizeof(History) + bounds_.capacity() * sizeof(vec4) + grid_.bytes();
+        history_.capacity() * sizeof(History) + bounds_.capacity() * sizeof(vec4) + grid_.bytes() +
+        scratch_->per_thread.size() * sizeof(std::pair<CrowdScratch::Pose, CrowdScratch::Pose>);
     for (const auto& [m, t] : tables_)
         b += sizeof(Tables) + t->legs.capacity() * sizeof(plaus::LegSpan) +
              t->pairs.capacity() * sizeof(plaus::BonePair) +

@@ -52,6 +52,8 @@ private:
     std::vector<History> history_;
     std::vector<vec4> bounds_;  // per creature: bounding sphere of joints and body parts
     plaus::SphereGrid grid_;    // the crowd pass's broad phase, over bounds_
+    struct CrowdScratch;
+    std::unique_ptr<CrowdScratch> scratch_;  // the crowd pass's poses, per thread
 };
 
 }  // namespace tarsus::loco
