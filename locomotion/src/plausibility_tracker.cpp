@@ -48,7 +48,8 @@ struct PlausibilityTracker::Tables {
 namespace {
 
 // What identifies a task: the mode, the goal (kGoal), the path's size and ends (setPath
-// copies a new path), as raw bytes, compared whole: a task changes when any byte does.
+// copies a new path), as raw bytes compared whole (a task changes when any byte does),
+// which costs less than hashing them every frame.
 struct TaskKey {
     unsigned char bytes[64] = {};
     size_t size = 0;

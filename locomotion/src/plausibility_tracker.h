@@ -39,7 +39,8 @@ public:
     void measureCreature(size_t index, const Creature& c, const LegArrays& L, float dt_s,
                          MetricsBlock& mb);
     /// Body-body overlaps, joints inside other bodies, feet of different creatures
-    /// touching. Parallel over the creatures; merges into `out`.
+    /// touching, over the pairs plaus::SphereGrid finds among the bounding spheres; parallel
+    /// over its cells; merges into `out`.
     void measureCrowd(const CrowdTables& tables, MetricsAccumulator& out);
     size_t bytes() const;
 

@@ -276,6 +276,70 @@ TEST_CASE("legJointExcess", "[locomotion][plausibility][limits]") {
         CHECK(excess(m)[2].swing_rad == Approx(0.3f).margin(2e-3));
         CHECK(excess(m)[1].swing_rad < 1e-3f);
     }
+    SECTION(
+        "random legs, many seeds: each part reads 0 within the tolerance, else the exact "
+        "excess of the bone's local rotation as drawn") {
+        // The reference, straightforwardly: every bone's frame turned onto its joints when it
+        // lags them, its local rotation in its parent's frame, jointExcess of that.
+        const float tol = 0.1f * kDeg;
+        int passed = 0, measured = 0;
+        for (uint64_t seed = 1; seed <= 300; ++seed) {
+            Rng rng(seed);
+            const size_t nb = 1 + rng.below(6);
+            std::vector<vec3> joints = {vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 0)};
+            std::vector<quat> frames;
+            std::vector<ik::JointConstraint> constraints;
+            std::vector<LimitCheck> checks;
+            const quat root = randomRotation(rng);
+            quat parent = root;
+            for (size_t k = 0; k < nb; ++k) {
+                const ik::JointConstraint c = randomConstraint(rng, int(rng.below(3)));
+                // Near the limits half the time: a projected direction, nudged, in the parent.
+                quat local = randomRotation(rng);
+                if (rng.below(2)) {
+                    const vec3 d = ik::constrainDirection(c, local * vec3(0, 1, 0), c.ref_ps);
+                    local = boneRotation(
+                        glm::normalize(d + randomUnit(rng) * rng.uniform(0.0f, 0.004f)),
+                        rng.uniform(c.twist_min_rad, c.twist_max_rad));
+                }
+                const quat frame = glm::normalize(parent * local);
+                frames.push_back(frame);
+                joints.push_back(joints.back() + frame * vec3(0, rng.uniform(0.05f, 0.3f), 0));
+                constraints.push_back(c);
+                checks.push_back(makeLimitCheck(c, tol));
+                parent = frame;
+            }
+            // Some joints moved after the frames (a ground push): the frames lag them.
+            if (rng.below(3) == 0) joints[1 + rng.below(uint32_t(nb))] += randomUnit(rng) * 0.02f;
+            std::vector<JointExcess> got(nb);
+            legJointExcess(joints, frames, root, checks, got);
+            parent = root;
+            for (size_t k = 0; k < nb; ++k) {
+                quat frame = frames[k];
+                const vec3 y_old = frame * vec3(0, 1, 0);
+                const vec3 y_new = safeNormalize(joints[k + 1] - joints[k], y_old);
+                if (glm::dot(y_old, y_new) < 1.0f - 1e-7f)
+                    frame = glm::normalize(rotationBetween(y_old, y_new) * frame);
+                const JointExcess exact =
+                    jointExcess(constraints[k], glm::conjugate(parent) * frame);
+                INFO("seed " << seed << ", bone " << k);
+                if (got[k].swing_rad == 0.0f) {
+                    CHECK(exact.swing_rad <= 1.5f * tol + 1e-4f);
+                    ++passed;
+                } else {
+                    CHECK(got[k].swing_rad == Approx(exact.swing_rad).margin(1e-5));
+                    ++measured;
+                }
+                if (got[k].twist_rad == 0.0f)
+                    CHECK(exact.twist_rad <= tol + 1e-4f);
+                else
+                    CHECK(got[k].twist_rad == Approx(exact.twist_rad).margin(1e-5));
+                parent = frame;
+            }
+        }
+        CHECK(passed > 100);
+        CHECK(measured > 100);
+    }
     SECTION("the direction comes from the joints when the frames lag them") {
         Leg l = straightLeg();
         // Joints moved (a ground push) without their frames: the cone is left by 20 degrees.
