@@ -37,23 +37,33 @@ mat3 inverseShape(const Ellipsoid& e) {
 
 }  // namespace
 
+namespace {
+
+// The two parts of jointExcess, of a normalised local rotation, each on its own (the
+// joint-limit pass measures only the part that failed its quick test).
+float swingExcess(const ik::JointConstraint& c, const quat& q) {
+    if (c.type == ik::ConstraintType::kNone) return 0.0f;
+    const vec3 dir = q * kUp_ls;
+    const vec3 allowed = ik::constrainDirection(c, dir, dir);
+    return angleBetween(dir, allowed);
+}
+
+float twistExcess(const ik::JointConstraint& c, const quat& q) {
+    if (!hasTwistLimit(c)) return 0.0f;
+    // Around the circle: a range that ends at +pi (clamped there from a rest twist near
+    // pi) goes on past -pi, which is where a twist a little beyond pi reads.
+    const float t = twistAngle(q);
+    if (t < c.twist_min_rad || t > c.twist_max_rad)
+        return std::min(std::abs(wrapAngle(t - c.twist_min_rad)),
+                        std::abs(wrapAngle(t - c.twist_max_rad)));
+    return 0.0f;
+}
+
+}  // namespace
+
 JointExcess jointExcess(const ik::JointConstraint& c, const quat& local_ls) {
-    JointExcess e;
     const quat q = glm::normalize(local_ls);
-    if (c.type != ik::ConstraintType::kNone) {
-        const vec3 dir = q * kUp_ls;
-        const vec3 allowed = ik::constrainDirection(c, dir, dir);
-        e.swing_rad = angleBetween(dir, allowed);
-    }
-    if (hasTwistLimit(c)) {
-        // Around the circle: a range that ends at +pi (clamped there from a rest twist near
-        // pi) goes on past -pi, which is where a twist a little beyond pi reads.
-        const float t = twistAngle(q);
-        if (t < c.twist_min_rad || t > c.twist_max_rad)
-            e.twist_rad = std::min(std::abs(wrapAngle(t - c.twist_min_rad)),
-                                   std::abs(wrapAngle(t - c.twist_max_rad)));
-    }
-    return e;
+    return {swingExcess(c, q), twistExcess(c, q)};
 }
 
 LimitCheck makeLimitCheck(const ik::JointConstraint& c, float tol) {
@@ -156,8 +166,9 @@ void legJointExcess(std::span<const vec3> joints_ws, std::span<const quat> frame
         if (swing && twist) {
             out[k] = {};
         } else {
-            const JointExcess e = jointExcess(check.c, inv * frame);
-            out[k] = {swing ? 0.0f : e.swing_rad, twist ? 0.0f : e.twist_rad};
+            const quat q = glm::normalize(inv * frame);
+            out[k] = {swing ? 0.0f : swingExcess(check.c, q),
+                      twist ? 0.0f : twistExcess(check.c, q)};
         }
         parent = frame;
     }
