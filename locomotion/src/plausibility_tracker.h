@@ -39,7 +39,8 @@ public:
     void measureCreature(size_t index, const Creature& c, const LegArrays& L, float dt_s,
                          MetricsBlock& mb);
     /// Body-body overlaps, joints inside other bodies, feet of different creatures
-    /// touching. Parallel over the creatures; merges into `out`.
+    /// touching, over the pairs plaus::SphereGrid finds among the bounding spheres; parallel
+    /// over its cells; merges into `out`.
     void measureCrowd(const CrowdTables& tables, MetricsAccumulator& out);
     size_t bytes() const;
 
@@ -51,14 +52,9 @@ private:
     std::vector<std::shared_ptr<const CreatureModel>> keep_;  // models the tables refer to
     std::vector<History> history_;
     std::vector<vec4> bounds_;  // per creature: bounding sphere of joints and body parts
-    std::vector<std::pair<uint64_t, uint32_t>> grid_;  // (cell key, creature), sorted
-    struct Cell {
-        uint64_t key;
-        uint32_t begin, end;  // range in grid_
-    };
-    static constexpr uint64_t kNoCell = ~uint64_t(0);
-    std::vector<Cell> cells_;  // open addressing by cell key
-    float cell_m_ = 1.0f;
+    plaus::SphereGrid grid_;    // the crowd pass's broad phase, over bounds_
+    struct CrowdScratch;
+    std::unique_ptr<CrowdScratch> scratch_;  // the crowd pass's poses, per thread
 };
 
 }  // namespace tarsus::loco

@@ -9,7 +9,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "shipped.h"
@@ -274,6 +276,70 @@ TEST_CASE("legJointExcess", "[locomotion][plausibility][limits]") {
         CHECK(excess(m)[2].swing_rad == Approx(0.3f).margin(2e-3));
         CHECK(excess(m)[1].swing_rad < 1e-3f);
     }
+    SECTION(
+        "random legs, many seeds: each part reads 0 within the tolerance, else the exact "
+        "excess of the bone's local rotation as drawn") {
+        // The reference, straightforwardly: every bone's frame turned onto its joints when it
+        // lags them, its local rotation in its parent's frame, jointExcess of that.
+        const float tol = 0.1f * kDeg;
+        int passed = 0, measured = 0;
+        for (uint64_t seed = 1; seed <= 300; ++seed) {
+            Rng rng(seed);
+            const size_t nb = 1 + rng.below(6);
+            std::vector<vec3> joints = {vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 0)};
+            std::vector<quat> frames;
+            std::vector<ik::JointConstraint> constraints;
+            std::vector<LimitCheck> checks;
+            const quat root = randomRotation(rng);
+            quat parent = root;
+            for (size_t k = 0; k < nb; ++k) {
+                const ik::JointConstraint c = randomConstraint(rng, int(rng.below(3)));
+                // Near the limits half the time: a projected direction, nudged, in the parent.
+                quat local = randomRotation(rng);
+                if (rng.below(2)) {
+                    const vec3 d = ik::constrainDirection(c, local * vec3(0, 1, 0), c.ref_ps);
+                    local = boneRotation(
+                        glm::normalize(d + randomUnit(rng) * rng.uniform(0.0f, 0.004f)),
+                        rng.uniform(c.twist_min_rad, c.twist_max_rad));
+                }
+                const quat frame = glm::normalize(parent * local);
+                frames.push_back(frame);
+                joints.push_back(joints.back() + frame * vec3(0, rng.uniform(0.05f, 0.3f), 0));
+                constraints.push_back(c);
+                checks.push_back(makeLimitCheck(c, tol));
+                parent = frame;
+            }
+            // Some joints moved after the frames (a ground push): the frames lag them.
+            if (rng.below(3) == 0) joints[1 + rng.below(uint32_t(nb))] += randomUnit(rng) * 0.02f;
+            std::vector<JointExcess> got(nb);
+            legJointExcess(joints, frames, root, checks, got);
+            parent = root;
+            for (size_t k = 0; k < nb; ++k) {
+                quat frame = frames[k];
+                const vec3 y_old = frame * vec3(0, 1, 0);
+                const vec3 y_new = safeNormalize(joints[k + 1] - joints[k], y_old);
+                if (glm::dot(y_old, y_new) < 1.0f - 1e-7f)
+                    frame = glm::normalize(rotationBetween(y_old, y_new) * frame);
+                const JointExcess exact =
+                    jointExcess(constraints[k], glm::conjugate(parent) * frame);
+                INFO("seed " << seed << ", bone " << k);
+                if (got[k].swing_rad == 0.0f) {
+                    CHECK(exact.swing_rad <= 1.5f * tol + 1e-4f);
+                    ++passed;
+                } else {
+                    CHECK(got[k].swing_rad == Approx(exact.swing_rad).margin(1e-5));
+                    ++measured;
+                }
+                if (got[k].twist_rad == 0.0f)
+                    CHECK(exact.twist_rad <= tol + 1e-4f);
+                else
+                    CHECK(got[k].twist_rad == Approx(exact.twist_rad).margin(1e-5));
+                parent = frame;
+            }
+        }
+        CHECK(passed > 100);
+        CHECK(measured > 100);
+    }
     SECTION("the direction comes from the joints when the frames lag them") {
         Leg l = straightLeg();
         // Joints moved (a ground push) without their frames: the cone is left by 20 degrees.
@@ -491,6 +557,54 @@ TEST_CASE("creatureContacts", "[locomotion][plausibility][crowd]") {
             {body_a, {}, fa, std::span<const float>(radii).first(1)},
             {bodyAt(vec3(0.6f, 0, 0)), {}, fb, std::span<const float>(radii).first(1)});
         CHECK(c.feet_touch);
+    }
+}
+
+TEST_CASE("SphereGrid", "[locomotion][plausibility][crowd]") {
+    // The reference: every pair of finite spheres closer than the sum of their radii.
+    auto bruteForce = [](const std::vector<vec4>& s) {
+        std::vector<std::pair<uint32_t, uint32_t>> out;
+        auto finite = [](const vec4& v) { return isFinite(vec3(v)) && std::isfinite(v.w); };
+        for (uint32_t i = 0; i < s.size(); ++i)
+            for (uint32_t j = i + 1; j < s.size(); ++j)
+                if (finite(s[i]) && finite(s[j]) &&
+                    glm::length(vec3(s[i]) - vec3(s[j])) < s[i].w + s[j].w)
+                    out.push_back({i, j});
+        return out;
+    };
+    SECTION("random crowds, sparse to dense, in any split of the cells: every pair once") {
+        SphereGrid grid;
+        for (uint64_t seed = 1; seed <= 200; ++seed) {
+            Rng rng(seed);
+            const int n = 2 + int(rng.below(300));
+            const float extent = rng.uniform(0.2f, 30.0f);
+            const float rmax = rng.uniform(0.05f, 1.5f);
+            const bool flat = seed % 3 == 0;  // a crowd on the ground: one height
+            std::vector<vec4> spheres;
+            for (int i = 0; i < n; ++i) {
+                vec3 c(rng.uniform(-extent, extent), flat ? 0.0f : rng.uniform(-extent, extent),
+                       rng.uniform(-extent, extent));
+                if (i > 0 && rng.below(10) == 0) c = vec3(spheres[rng.below(uint32_t(i))]);
+                spheres.push_back(vec4(c, rng.uniform(0.0f, rmax)));
+            }
+            if (seed % 7 == 0) spheres[rng.below(uint32_t(n))].x = std::nanf("");
+            if (seed % 11 == 0) spheres[rng.below(uint32_t(n))].w = INFINITY;
+            if (seed % 13 == 0) spheres[rng.below(uint32_t(n))] += vec4(1e9f, -1e9f, 0, 0);
+            grid.build(spheres);
+            const auto want = bruteForce(spheres);
+            for (int split = 0; split < 3; ++split) {
+                std::vector<std::pair<uint32_t, uint32_t>> got;
+                size_t begin = 0;
+                while (begin < grid.cellCount()) {
+                    const size_t end = split == 0 ? grid.cellCount() : begin + 1 + rng.below(40);
+                    grid.pairs(begin, end, [&](uint32_t i, uint32_t j) { got.push_back({i, j}); });
+                    begin = end;
+                }
+                std::sort(got.begin(), got.end());
+                INFO("seed " << seed << ", " << n << " spheres, split " << split);
+                REQUIRE(got == want);
+            }
+        }
     }
 }
 
