@@ -135,7 +135,7 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
     for (int i = 0; i + 1 < n; ++i) {
         const float r = (i == 0 && u0 <= 0.0f) ? 0.0f : radius;
         if (rays) *rays += r > 0.0f ? uint32_t(world::kCapsuleRays) : 1u;
-        if (!g.segmentClearance(pts[i], pts[i + 1], r).clear) return false;
+        if (!g.segmentClear(pts[i], pts[i + 1], r)) return false;
     }
     return true;
 }
@@ -360,13 +360,11 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 const vec3 a =
                     c.p_ws + up * (2.0f * r.shin_radius_m + std::min(0.005f, 0.05f * span));
                 plan.rays += 5;
-                bool clear =
-                    ground.segmentClearance(a, a + dir * r.shin_length_m, r.shin_radius_m).clear;
+                bool clear = ground.segmentClear(a, a + dir * r.shin_length_m, r.shin_radius_m);
                 const vec3 rest = safeNormalize(r.shin_rest_dir_ws, vec3(0.0f));
                 if (clear && glm::dot(rest, rest) > 0.5f && glm::dot(rest, dir) < 0.98f) {
                     plan.rays += 5;
-                    clear = ground.segmentClearance(a, a + rest * r.shin_length_m, r.shin_radius_m)
-                                .clear;
+                    clear = ground.segmentClear(a, a + rest * r.shin_length_m, r.shin_radius_m);
                 }
                 if (!clear) {
                     ++plan.rejected.shin;

@@ -722,6 +722,40 @@ Clearance World::segmentClearance(const vec3& a_ws, const vec3& b_ws, float radi
     return c;
 }
 
+bool World::segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const {
+    if (!impl_->top) return true;
+    Ray rays[kCapsuleRays];
+    const int n = capsuleRays(a_ws, b_ws, radius_m, rays);
+    static_assert(kCapsuleRays <= 8, "a capsule's rays fit one packet of 8");
+    alignas(32) RTCRay8 p;
+    alignas(32) int valid[8];
+    for (int i = 0; i < 8; ++i) {
+        const bool ok = i < n && validRay(rays[i]);
+        valid[i] = ok ? -1 : 0;
+        const Ray& r = rays[i < n ? i : 0];
+        p.org_x[i] = ok ? r.origin_ws.x : 0.0f;
+        p.org_y[i] = ok ? r.origin_ws.y : 0.0f;
+        p.org_z[i] = ok ? r.origin_ws.z : 0.0f;
+        p.dir_x[i] = ok ? r.direction_ws.x : 0.0f;
+        p.dir_y[i] = ok ? r.direction_ws.y : -1.0f;
+        p.dir_z[i] = ok ? r.direction_ws.z : 0.0f;
+        p.tnear[i] = 0.0f;
+        p.tfar[i] = ok ? r.t_max_m : 0.0f;
+        p.time[i] = 0.0f;
+        p.mask[i] = 0xFFFFFFFFu;
+        p.id[i] = unsigned(i);
+        p.flags[i] = 0;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays around one axis
+    rtcOccluded8(valid, impl_->top, &ctx, &p);
+    // Embree marks an occluded ray by setting its tfar to -inf.
+    for (int i = 0; i < n; ++i)
+        if (valid[i] && p.tfar[i] < 0.0f) return false;
+    return true;
+}
+
 mat4 World::geometryTransform(uint32_t id) const {
     return id < xfm_.size() ? xfm_[id] : mat4(1.0f);
 }

@@ -489,6 +489,45 @@ TEST_CASE("World::segmentClearance", "[world][clearance]") {
         CHECK(blocked > 20);
         CHECK(blocked < 180);
     }
+    SECTION("segmentClear (occlusion rays) answers as segmentClearance does") {
+        // Over a crate, a sphere and a moving capsule on the ground, random segments and
+        // radii, half of them blocked: the occlusion packet stops at the first hit, but
+        // whether anything is hit is the same question.
+        ObstacleDesc ball;
+        ball.shape = ObstacleShape::kSphere;
+        ball.radius_m = 0.4f;
+        ball.pose_ws = glm::translate(mat4(1.0f), vec3(1.5f, 0.6f, 1.0f));
+        REQUIRE(w.addObstacle(ball).ok());
+        ObstacleDesc post;
+        post.shape = ObstacleShape::kCapsule;
+        post.radius_m = 0.15f;
+        post.half_height_m = 0.5f;
+        post.pose_ws = glm::translate(mat4(1.0f), vec3(-1.2f, 0.6f, -1.0f));
+        post.motion.kind = MotionKind::kBackAndForth;
+        post.motion.amplitude_ws = vec3(0.3f, 0.0f, 0.3f);
+        post.motion.period_s = 2.0f;
+        REQUIRE(w.addObstacle(post).ok());
+        w.commit();
+        for (uint64_t seed = 1; seed <= 10; ++seed) {
+            Rng rng(seed);
+            w.update(rng.uniform(0.0f, 2.0f));
+            int blocked = 0;
+            for (int i = 0; i < 200; ++i) {
+                const vec3 a(rng.uniform(-2.5f, 2.5f), rng.uniform(-0.2f, 1.5f),
+                             rng.uniform(-2.5f, 2.5f));
+                const vec3 b = a + rng.unitVector() * rng.uniform(0.0f, 2.0f);
+                const float radius = i % 4 == 0 ? 0.0f : rng.uniform(0.0f, 0.3f);
+                const bool clear = w.segmentClearance(a, b, radius).clear;
+                INFO("seed " << seed << " segment " << i);
+                CHECK(w.segmentClear(a, b, radius) == clear);
+                blocked += !clear;
+            }
+            CHECK(blocked > 30);
+            CHECK(blocked < 170);
+        }
+        const World empty;
+        CHECK(empty.segmentClear(vec3(0), vec3(1), 0.1f));
+    }
     SECTION("zero-length segment is clear, not NaN") {
         const Clearance c = w.segmentClearance(vec3(3, 1, 0), vec3(3, 1, 0), 0.1f);
         CHECK(c.clear);

@@ -104,6 +104,12 @@ public:
     /// or forbidden)? An implementation may approximate the capsule by several rays.
     virtual Clearance segmentClearance(const vec3& a_ws, const vec3& b_ws,
                                        float radius_m) const = 0;
+    /// segmentClearance(a_ws, b_ws, radius_m).clear, without where or on what it is
+    /// blocked: an implementation may stop at the first geometry any of its rays meets
+    /// (occlusion queries) instead of finding the nearest.
+    virtual bool segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const {
+        return segmentClearance(a_ws, b_ws, radius_m).clear;
+    }
 
     /// World-from-local transform of a geometry now (identity for static ones). A foot
     /// planted on a moving platform stores its position in the platform's local frame.

@@ -97,6 +97,8 @@ public:
     /// Packets of 16 (then 8, 4) with Embree's COHERENT flag: for clustered rays.
     void raycastBatch(std::span<const Ray> rays, std::span<RayHit> out) const override;
     Clearance segmentClearance(const vec3& a_ws, const vec3& b_ws, float radius_m) const override;
+    /// The capsule's rays as one occlusion packet: done at the first hit of each ray.
+    bool segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const override;
     mat4 geometryTransform(uint32_t geometry_id) const override;
     bool geometryMoves(uint32_t geometry_id) const override;
     /// Bounding spheres from the committed transforms; velocities from the last update():
