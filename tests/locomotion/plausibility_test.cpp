@@ -796,12 +796,12 @@ TEST_CASE("legJointExcess of creature models", "[locomotion][plausibility][limit
     }
 }
 
-// The shipped harvestman standing at rest: the leg solver puts its five-segment legs in
-// their bend planes, and neighbouring legs' femurs then touch in every frame (the general
-// FABRIK kept the file's rest arch, at the cost of its joint limits). Run with:
-// tarsus-locomotion-tests "[known-issue]"
-TEST_CASE("Leg contacts of the shipped harvestman at rest", "[.][known-issue]") {
-    Crowd crowd(world::AnalyticGround::plane(), CrowdSettings{});
+// The shipped harvestman standing at rest: its legs' segments come no closer to each
+// other than in the rest pose. (Once, with the leg solver putting its five-segment legs in
+// their bend planes, neighbouring femurs touched in every frame.)
+TEST_CASE("Leg contacts of the shipped harvestman at rest", "[locomotion][plausibility]") {
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    Crowd crowd(ground, CrowdSettings{});
     const test::Shipped sh = test::loadShipped("harvestman");
     REQUIRE(crowd.spawn(sh.creature, sh.gait, SpawnDesc{}).ok());
     for (int f = 0; f < 60; ++f) crowd.step(1.0f / 60.0f);
