@@ -404,7 +404,11 @@ void PlausibilityTracker::measureCrowd(const CrowdTables& tables, MetricsAccumul
         tbb::blocked_range<size_t>(0, grid_.cellCount(), 256),
         [&](const tbb::blocked_range<size_t>& r) {
             MetricsBlock mb;
-            auto& [sa, sb] = scratch_->per_thread.local();
+            // Named references, not a structured binding: clang before 16 (the fuzzing
+            // build's) cannot capture a structured binding in a lambda.
+            auto& scratch = scratch_->per_thread.local();
+            CrowdScratch::Pose& sa = scratch.first;
+            CrowdScratch::Pose& sb = scratch.second;
             grid_.pairs(r.begin(), r.end(),
                         [&](uint32_t i, uint32_t j) { pair(poseOf(creatures[i], sa), j, sb, mb); });
             out.merge(mb);
