@@ -185,6 +185,22 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                     return fileError(path, "malformed PLY header: line " + countText(line_number) +
                                                ": unknown property type '" + t->substr(0, 24) +
                                                "'");
+            // OpenMesh's reader drops a face property declared before the vertex indices
+            // from its layout but not from the data, and reads every face from the wrong
+            // byte (a fuzzer finding: a list before them gave a count of gigabytes).
+            const std::string& prop_name = list ? c : a;
+            const bool indices = prop_name == "vertex_indices" || prop_name == "vertex_index";
+            if (current == &nf && !indices) {
+                bool after_indices = false;
+                for (const HeaderInfo::PlyProperty& q : info.ply.back().props)
+                    after_indices |= q.name == "vertex_indices" || q.name == "vertex_index";
+                if (!after_indices)
+                    return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                               ": face property " + quotedName(prop_name) +
+                                               " before 'vertex_indices' (OpenMesh's reader "
+                                               "would read every face from the wrong byte; "
+                                               "declare vertex_indices first)");
+            }
             ++current_props;
             info.ply.back().props.push_back(
                 {list, list ? b : type, list ? a : std::string(), list ? c : a});
@@ -420,7 +436,11 @@ private:
 // Walks the data of a binary PLY file element by element from `from`, as OpenMesh's
 // reader will: its list count types are uchar, uint8, uint16 or int (it refuses others),
 // and it trusts every list count it reads; a negative or huge one made it loop for ever.
-// Every list must fit in what is left of the file.
+// Every list must fit in what is left of the file. The reader reads only a face's
+// vertex_indices as a list: it skips any other list as one value of the list's item type.
+// Such a list is accepted only where the two readings take the same bytes (empty, its
+// count as wide as one item); anything else would be read from the wrong byte on, so it is
+// refused. The reader stops after the faces, and so does the walk.
 Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool big_endian,
                      const HeaderInfo& info) {
     ByteReader in(path, from, size);
@@ -445,6 +465,7 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
                                            countText(e.count) + " items of " + countText(row) +
                                            " bytes need more than the " +
                                            countText(in.remaining()) + " bytes left)");
+            if (e.name == "face") break;
             continue;
         }
         for (uint64_t k = 0; k < e.count; ++k) {
@@ -467,6 +488,19 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
                     raw |= uint32_t(b[big_endian ? n - 1 - i : i]) << (8 * i);
                 const int64_t count = p.count_type == "int" ? int64_t(int32_t(raw)) : int64_t(raw);
                 const uint64_t at = in.offset() - n;
+                const bool indices =
+                    e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
+                if (!indices) {
+                    if (count != 0 || n != item)
+                        return fileError(
+                            path, "binary PLY: element " + name + " " + countText(k) + ": list " +
+                                      quotedName(p.name) + " of " + std::to_string(count) +
+                                      " items at byte " + countText(at) +
+                                      " (OpenMesh's binary reader reads only a face's "
+                                      "vertex_indices as a list; it would read the rest of the "
+                                      "file from the wrong byte)");
+                    continue;
+                }
                 if (count < 0)
                     return fileError(path, "binary PLY: element " + name + " " + countText(k) +
                                                ": negative list size " + std::to_string(count) +
@@ -482,6 +516,7 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
                                                " runs past the end of the file");
             }
         }
+        if (e.name == "face") break;
     }
     return {};
 }

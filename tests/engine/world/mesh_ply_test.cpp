@@ -202,6 +202,98 @@ TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_
     }
 }
 
+TEST_CASE("binary PLY lists other than a face's vertex indices are read as the reader reads them",
+          "[world][mesh_io][ply]") {
+    // OpenMesh's binary reader skips any list but a face's vertex_indices as one value of
+    // the list's item type. Such a list is accepted only where both readings take the same
+    // bytes (empty, its count as wide as one item), and nothing after the faces is read at
+    // all. A face property declared before the indices is dropped from the reader's layout
+    // (a list there made it take the indices' count from the wrong bytes and ask for
+    // gigabytes): refused at the header, list or not.
+    TempDir dir;
+    const char* count_types[] = {"uchar", "uint8", "uint16", "int"};
+    const char* item_types[] = {"uchar", "ushort", "int", "float", "double"};
+    const auto width = [](const std::string& t) -> size_t {
+        if (t == "uchar" || t == "uint8") return 1;
+        if (t == "ushort" || t == "uint16") return 2;
+        if (t == "double") return 8;
+        return 4;
+    };
+    const auto count = [](const std::string& t, uint32_t n) {
+        if (t == "uint16") return bytesOf(uint16_t(n));
+        if (t == "int") return bytesOf(int32_t(n));
+        return std::string(1, char(n));
+    };
+    int accepted = 0, refused = 0;
+    for (uint64_t seed = 1; seed <= 60; ++seed) {
+        Rng rng(seed);
+        const std::string ct = count_types[rng.below(4)];
+        const std::string it = item_types[rng.below(5)];
+        const uint32_t items = rng.below(3) == 0 ? 0 : 1 + rng.below(3);
+        const bool in_vertex = rng.below(3) == 0;
+        const bool before = rng.below(2) == 1;  // in a face: before the indices
+        const bool trailing = rng.below(2) == 1;
+        INFO("seed " << seed << ": list " << ct << " " << it << " of " << items
+                     << (in_vertex ? " in the vertices"
+                         : before  ? " before"
+                                   : " after"));
+        std::string h =
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            "property float y\nproperty float z\n";
+        const std::string list = "property list " + ct + " " + it + " extra\n";
+        if (in_vertex) h += list;
+        h += "element face 1\n";
+        if (!in_vertex && before) h += list;
+        h += "property list uchar int vertex_indices\n";
+        if (!in_vertex && !before) h += list;
+        if (trailing) h += "element note 2\nproperty list int int words\n";
+        h += "end_header\n";
+        const std::string extra = count(ct, items) + std::string(items * width(it), '\x7f');
+        std::string d;
+        for (const vec3& p : {vec3(0, 0, 0), vec3(1, 0, 0), vec3(0, 0, -1)}) {
+            d += bytesOf(p);
+            if (in_vertex) d += extra;
+        }
+        std::string face(1, char(3));
+        for (int32_t i : {0, 1, 2}) face += bytesOf(i);
+        d += !in_vertex && before ? extra + face : !in_vertex ? face + extra : face;
+        if (trailing) d += bytesOf(int32_t(0x7fffffff));  // never read
+        const auto path = dir.write("list" + std::to_string(seed) + ".ply", h + d);
+        auto r = loadMesh(path);
+        if (!in_vertex && before) {
+            requireFileError(r, path, "face property 'extra' before 'vertex_indices'");
+            ++refused;
+        } else if (items == 0 && width(ct) == width(it)) {
+            CAPTURE(r.ok() ? std::string() : r.error());
+            REQUIRE(r.ok());
+            CHECK(r->mesh.triangleCount() == 1);
+            ++accepted;
+        } else {
+            requireFileError(r, path, "reads only a face's vertex_indices as a list");
+            CHECK(r.error().find("'extra'") != std::string::npos);
+            ++refused;
+        }
+    }
+    CHECK(accepted > 0);
+    CHECK(refused > 0);
+    SECTION("a scalar face property before the indices, in text or binary") {
+        const std::string head =
+            "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty int flags\nproperty list uchar int vertex_indices\n"
+            "end_header\n";
+        const auto text = dir.write(
+            "flags.ply", "ply\nformat ascii 1.0\n" + head + "0 0 0\n1 0 0\n0 0 -1\n7 3 0 1 2\n");
+        requireFileError(loadMesh(text), text, "face property 'flags' before 'vertex_indices'");
+        std::string d;
+        for (const vec3& p : {vec3(0, 0, 0), vec3(1, 0, 0), vec3(0, 0, -1)}) d += bytesOf(p);
+        d += bytesOf(int32_t(7)) + std::string(1, char(3));
+        for (int32_t i : {0, 1, 2}) d += bytesOf(i);
+        const auto bin =
+            dir.write("flags-bin.ply", "ply\nformat binary_little_endian 1.0\n" + head + d);
+        requireFileError(loadMesh(bin), bin, "face property 'flags' before 'vertex_indices'");
+    }
+}
+
 TEST_CASE("text PLY values are checked against their property's type", "[world][mesh_io][ply]") {
     // OpenMesh's text PLY reader does not check its stream: a hex float failed the read part
     // way and every value after it was read as 0; "1.5" in an int list was read as 1, then
