@@ -334,14 +334,28 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
 // above its floor by clearance_k), that probe is recent (kMaxProbeAge frames), and no
 // interior joint has moved since by more than half its clearance, nor by more than the
 // LOD profile's ground_probe_travel of the reach: a joint high above flat ground is probed a few
-// times a second, one near the ground (or a leg that had to be lifted) every frame.
+// times a second, one near the ground (or a leg that had to be lifted) every frame. The
+// clearance is measured straight down only, blind to ground rising beside a joint (a
+// harvestman's ankle, high above the floor, walked 23 mm into the wall of the crate beside
+// its foot between two probes, and no rung could lift it out from that deep). So among
+// relief, when the last plan of any of the creature's legs refused candidates on a
+// forbidden or too steep surface or for an arc, a shin or a knee that met the ground, a
+// joint is probed again once it has moved by its margin over the ground: a wall beside it
+// is met while it is shallow enough to be pushed back out.
 bool groundStillClear(const Creature& c, const LegArrays& L, size_t i) {
     if (!(L.flags[i] & kLegGroundKnown) || L.probe_age[i] >= kMaxProbeAge) return false;
+    bool relief = false;
+    for (size_t j = 0; j < c.model->legs.size(); ++j) {
+        const RejectCounts& near = L.rejected[j];
+        relief |= near.forbidden || near.steep || near.trajectory || near.shin || near.knee;
+    }
     const LegModel& l = c.model->legs[i];
     const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
     for (size_t k = 1; k < l.bone_count; ++k) {
         const uint32_t j = l.joint_begin + uint32_t(k);
-        const float allowed = std::min(0.5f * L.probe_clear_m[j], cap);
+        const float margin = std::min(c.model->radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) +
+                             0.002f * l.reach_m;
+        const float allowed = std::min(0.5f * L.probe_clear_m[j], relief ? margin : cap);
         if (!(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed)) return false;
     }
     return true;
