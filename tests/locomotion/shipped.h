@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -21,8 +22,16 @@ struct Shipped {
     GaitDesc gait;
 };
 
+// The assets the shipped-creature tests load: TARSUS_ASSETS when set (as tarsus-sim
+// reads it, so that an edited copy of the assets can be swept with a built test binary),
+// else the source tree's.
+inline std::string shippedAssetsDir() {
+    const char* env = std::getenv("TARSUS_ASSETS");
+    return env && *env ? std::string(env) : std::string(TARSUS_SOURCE_DIR) + "/assets";
+}
+
 inline Shipped loadShipped(const std::string& name) {
-    const std::string assets = std::string(TARSUS_SOURCE_DIR) + "/assets";
+    const std::string assets = shippedAssetsDir();
     auto c = scene::loadCreature(assets + "/creatures/" + name + ".json");
     INFO(name << ": " << (c.ok() ? std::string() : c.error()));
     REQUIRE(c.ok());

@@ -60,7 +60,12 @@ struct Shipped {
 };
 
 const std::string& assetsDir() {
-    static const std::string dir = std::string(TARSUS_SOURCE_DIR) + "/assets";
+    // TARSUS_ASSETS when set (as tarsus-sim reads it: an edited copy of the assets can be
+    // swept with a built binary), else the source tree's.
+    static const std::string dir = [] {
+        const char* env = std::getenv("TARSUS_ASSETS");
+        return env && *env ? std::string(env) : std::string(TARSUS_SOURCE_DIR) + "/assets";
+    }();
     return dir;
 }
 
