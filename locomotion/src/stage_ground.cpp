@@ -32,6 +32,12 @@ constexpr uint8_t kMaxProbeAge = 8;
 // No floor under a joint: a half-space every point is in.
 constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
 
+// How far above the ground interior joint k (1..N-1) of a leg is kept: its bone's radius
+// (at most 5 % of the reach) plus 0.2 % of the reach.
+float jointMargin(const CreatureModel& m, const LegModel& l, size_t k) {
+    return std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
+}
+
 // The rays that probe the ground under a leg's interior joints (one per joint 1..N-1):
 // down from `above_m` over the joint to `below_m` under it.
 void groundProbes(const ik::ChainView& ch, const vec3& up, float above_m, float below_m,
@@ -145,8 +151,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             const float depth = glm::dot(hk.point_ws - ch.joints_ws[k], up);
             if (depth > 0.0f && underOverhang(g, ch.joints_ws[k], up, depth, rays)) continue;
             depth_now = std::max(depth_now, depth);
-            const float margin =
-                std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
+            const float margin = jointMargin(m, l, k);
             floor_m[k] = glm::dot(hk.point_ws, up) + margin;
             // The tangent plane, for ground that faces up at all (a ray cast down hits
             // nothing else, but a bad normal must not turn the push sideways).
@@ -341,21 +346,15 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
 // relief, when the last plan of any of the creature's legs refused candidates on a
 // forbidden or too steep surface or for an arc, a shin or a knee that met the ground, a
 // joint is probed again once it has moved by its margin over the ground: a wall beside it
-// is met while it is shallow enough to be pushed back out.
-bool groundStillClear(const Creature& c, const LegArrays& L, size_t i) {
+// is met while it is shallow enough to be pushed back out (`relief`, from groundOf).
+bool groundStillClear(const Creature& c, const LegArrays& L, size_t i, bool relief) {
     if (!(L.flags[i] & kLegGroundKnown) || L.probe_age[i] >= kMaxProbeAge) return false;
-    bool relief = false;
-    for (size_t j = 0; j < c.model->legs.size(); ++j) {
-        const RejectCounts& near = L.rejected[j];
-        relief |= near.forbidden || near.steep || near.trajectory || near.shin || near.knee;
-    }
     const LegModel& l = c.model->legs[i];
     const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
     for (size_t k = 1; k < l.bone_count; ++k) {
         const uint32_t j = l.joint_begin + uint32_t(k);
-        const float margin = std::min(c.model->radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) +
-                             0.002f * l.reach_m;
-        const float allowed = std::min(0.5f * L.probe_clear_m[j], relief ? margin : cap);
+        const float travel = relief ? jointMargin(*c.model, l, k) : cap;
+        const float allowed = std::min(0.5f * L.probe_clear_m[j], travel);
         if (!(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed)) return false;
     }
     return true;
@@ -371,8 +370,14 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     FrameScratch& s = *ctx.scratch;
     s.rays.clear();
     s.first_probe.assign(m.legs.size(), ~0u);
+    // Relief near the creature: what the last plans of its legs refused (groundStillClear).
+    bool relief = false;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        const RejectCounts& r = L.rejected[i];
+        relief |= r.forbidden || r.steep || r.trajectory || r.shin || r.knee;
+    }
     for (size_t i = 0; i < m.legs.size() && lod.ground_contact; ++i) {
-        if (!(L.flags[i] & kLegSolveDue) || groundStillClear(c, L, i)) continue;
+        if (!(L.flags[i] & kLegSolveDue) || groundStillClear(c, L, i, relief)) continue;
         const LegModel& l = m.legs[i];
         s.first_probe[i] = uint32_t(s.rays.size());
         s.rays.resize(s.rays.size() + l.bone_count - 1);
