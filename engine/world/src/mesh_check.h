@@ -47,6 +47,7 @@ struct HeaderInfo {
         std::vector<PlyProperty> props;
     };
     std::vector<PlyElement> ply;
+    std::string ply_format;  // PLY: "ascii", "binary_little_endian" or "binary_big_endian"
     uint64_t off_vertices = 0;  // OFF: the counts of line 2
     uint64_t off_faces = 0;
     // PLY: header lines of no PLY keyword that exporters write (Blender 2.4x's bare

@@ -126,11 +126,14 @@ static Status prevalidate(const std::string& path, const MeshLoadSettings& s, He
     if (ext == ".ply") {
         if (Status st = prevalidatePly(path, head, size, info, s); !st) return st;
         const auto end = long(plyHeaderEnd(head));
-        if (head.find("format ascii") == std::string::npos) {
+        // The format the header parse read, never a search of the head: binary data may
+        // hold the words "format ascii", and a binary file walked as text proves nothing
+        // about the counts the binary reader will take from it.
+        if (info.ply_format != "ascii") {
             auto start = binaryPlyDataStart(path, head, size_t(end));
             if (!start.ok()) return Error{start.error()};
-            return scanBinaryPly(path, *start, size,
-                                 head.find("format binary_big_endian") != std::string::npos, info);
+            return scanBinaryPly(path, *start, size, info.ply_format == "binary_big_endian",
+                                 info);
         }
         return scanAsciiPly(path, size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2,
                             info);

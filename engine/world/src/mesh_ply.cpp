@@ -121,6 +121,10 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
         if (key == "ply" || key == "end_header") {
             if (ls >> extra) return trailing(key == "ply" ? "'ply' magic word" : "'end_header'");
         } else if (key == "format") {
+            // The header has one format; the data walk and the reader must read the same.
+            if (!format.empty())
+                return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                           ": a second 'format' line");
             std::string version;
             ls >> format >> version;
             if (ls >> extra) return trailing("format version");
@@ -244,6 +248,7 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
                                        "' after 'end_header' (the data starts on the next line)");
     }
     info.faces = nf;
+    info.ply_format = format;
     return checkCounts(path, nv, nf, min_bytes, size, s);
 }
 

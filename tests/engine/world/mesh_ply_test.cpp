@@ -202,6 +202,46 @@ TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_
     }
 }
 
+TEST_CASE("a binary PLY file is walked as binary whatever text its data holds",
+          "[world][mesh_io][ply]") {
+    // The walk's format is the header's: binary data (here, bytes after the faces) that
+    // spell "format ascii 1.0" once made the check walk a binary file as text, where a
+    // lying list count passed and the binary reader then asked for gigabytes.
+    TempDir dir;
+    for (uint64_t seed = 1; seed <= 30; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        RandomPly ply = randomBinaryPly(rng);
+        const std::string text = rng.below(2) ? "format ascii 1.0\n" : "\nformat ascii 1.0 ";
+        const auto good = dir.write("good" + std::to_string(seed) + ".ply", ply.bytes + text);
+        auto r = loadMesh(good);
+        CAPTURE(r.ok() ? std::string() : r.error());
+        REQUIRE(r.ok());
+        CHECK(r->mesh.triangleCount() == ply.triangles);
+        // A face's list count past the end of the file: refused by the binary walk.
+        std::string bad = ply.bytes;
+        const size_t at = ply.list_counts[rng.below(uint32_t(ply.list_counts.size()))];
+        const bool big = bad.find("binary_big_endian") != std::string::npos;
+        const char* expected = "runs past the end of the file";
+        if (ply.count_type == "int") {
+            bad.replace(at, 4, ordered(int32_t(4000), big));
+        } else if (ply.count_type == "uint16") {
+            bad.replace(at, 2, ordered(uint16_t(4000), big));
+        } else {
+            if (bad.size() - at > 4 * 255) continue;
+            bad[at] = char(255);
+        }
+        const auto lie = dir.write("lie" + std::to_string(seed) + ".ply", bad + text);
+        requireFileError(loadMesh(lie), lie, expected);
+    }
+    SECTION("a second format line is refused") {
+        const auto two = dir.write("two.ply",
+                                   "ply\nformat ascii 1.0\nformat binary_little_endian 1.0\n"
+                                   "element vertex 0\nend_header\n");
+        requireFileError(loadMesh(two), two, "line 3: a second 'format' line");
+    }
+}
+
 TEST_CASE("binary PLY lists other than a face's vertex indices are read as the reader reads them",
           "[world][mesh_io][ply]") {
     // OpenMesh's binary reader skips any list but a face's vertex_indices as one value of
