@@ -132,8 +132,7 @@ static Status prevalidate(const std::string& path, const MeshLoadSettings& s, He
         if (info.ply_format != "ascii") {
             auto start = binaryPlyDataStart(path, head, size_t(end));
             if (!start.ok()) return Error{start.error()};
-            return scanBinaryPly(path, *start, size, info.ply_format == "binary_big_endian",
-                                 info);
+            return scanBinaryPly(path, *start, size, info.ply_format == "binary_big_endian", info);
         }
         return scanAsciiPly(path, size_t(std::count(head.begin(), head.begin() + end, '\n')) + 2,
                             info);
