@@ -44,6 +44,18 @@ bool plyCountTypeRead(const std::string& t) {
     return t == "uchar" || t == "uint8" || t == "uint16" || t == "int";
 }
 
+// The properties OpenMesh's PLY reader reads into floats, by name: coordinates, normals
+// and texture coordinates (geometry), and colours.
+bool plyGeometryName(const std::string& name) {
+    constexpr std::string_view kNames = " x y z nx ny nz u v s t ";
+    return kNames.find(" " + name + " ") != std::string_view::npos;
+}
+bool plyColourName(const std::string& name) {
+    constexpr std::string_view kNames =
+        " red green blue alpha diffuse_red diffuse_green diffuse_blue diffuse_alpha ";
+    return kNames.find(" " + name + " ") != std::string_view::npos;
+}
+
 // 'NAME', shortened to 24 characters, for messages. Built by append: GCC 12 warns falsely
 // (-Wrestrict) on `"'" + std::string&&` once it is inlined into the data walks.
 std::string quotedName(const std::string& name) {
@@ -286,11 +298,8 @@ PlyValueRule plyValueRule(const std::string& type, const std::string& name) {
         r.integer = true;
         return r;
     }
-    constexpr std::string_view kReadAsFloat =
-        " x y z nx ny nz u v s t red green blue alpha diffuse_red diffuse_green diffuse_blue "
-        "diffuse_alpha ";
     const bool as_float = type != "double" && type != "float64";
-    const bool read_as_float = kReadAsFloat.find(" " + name + " ") != std::string_view::npos;
+    const bool read_as_float = plyGeometryName(name) || plyColourName(name);
     r.limit = as_float || read_as_float ? double(std::numeric_limits<float>::max())
                                         : std::numeric_limits<double>::max();
     r.range = as_float        ? "float's range"
@@ -436,6 +445,30 @@ private:
     size_t next_ = 0, end_ = 0;
 };
 
+// Why OpenMesh's binary reader would not convert a property it reads (empty if it
+// would). It reads coordinates, normals and texture coordinates only from float or
+// double, colours only from integers or float, and vertex indices only from integers;
+// any other type it reports as an unsupported conversion and reads as 0, and then goes on
+// from the wrong byte. (The text reader converts every type.)
+std::string binaryPlyUnconverted(const std::string& element, const HeaderInfo::PlyProperty& p) {
+    const bool floating = p.type.rfind("float", 0) == 0 || p.type == "double";
+    const bool is_double = p.type == "double" || p.type == "float64";
+    if (element == "vertex" && plyGeometryName(p.name) && !floating)
+        return "type '" + p.type +
+               "' (OpenMesh's binary reader reads coordinates, normals "
+               "and texture coordinates only as float or double)";
+    if ((element == "vertex" || element == "face") && plyColourName(p.name) && is_double)
+        return "type '" + p.type +
+               "' (OpenMesh's binary reader reads colours only as "
+               "integers or float)";
+    if (element == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index") &&
+        floating)
+        return "item type '" + p.type +
+               "' (OpenMesh's binary reader reads vertex indices "
+               "only as integers)";
+    return {};
+}
+
 }  // namespace
 
 // Walks the data of a binary PLY file element by element from `from`, as OpenMesh's
@@ -454,6 +487,10 @@ Status scanBinaryPly(const std::string& path, uint64_t from, uint64_t size, bool
         uint64_t row = 0;  // bytes of an item without lists
         bool lists = false;
         for (const HeaderInfo::PlyProperty& p : e.props) {
+            const std::string problem = binaryPlyUnconverted(e.name, p);
+            if (!problem.empty())
+                return fileError(path, "binary PLY: element " + name + ", property " +
+                                           quotedName(p.name) + ": " + problem);
             if (p.list) {
                 lists = true;
                 if (!plyCountTypeRead(p.count_type))

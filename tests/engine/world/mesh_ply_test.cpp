@@ -96,6 +96,11 @@ RandomPly randomBinaryPly(Rng& rng) {
     return out;
 }
 
+bool floatingType(const std::string& t) { return t.rfind("float", 0) == 0 || t == "double"; }
+bool integerType(const std::string& t) { return !floatingType(t); }
+bool notDoubleType(const std::string& t) { return t != "double" && t != "float64"; }
+bool anyType(const std::string&) { return true; }
+
 }  // namespace
 
 TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_io][ply]") {
@@ -239,6 +244,94 @@ TEST_CASE("a binary PLY file is walked as binary whatever text its data holds",
                                    "ply\nformat ascii 1.0\nformat binary_little_endian 1.0\n"
                                    "element vertex 0\nend_header\n");
         requireFileError(loadMesh(two), two, "line 3: a second 'format' line");
+    }
+}
+
+TEST_CASE("binary PLY properties OpenMesh reads are refused in types it cannot convert",
+          "[world][mesh_io][ply]") {
+    // OpenMesh's binary reader converts coordinates, normals and texture coordinates only
+    // from float or double, colours only from integers or float, vertex indices only from
+    // integers: any other type it reads as 0 (an int32 y once made it read the faces from
+    // the wrong byte and ask for 2 GiB). Every type for every such property: refused by
+    // name exactly where the reader cannot convert it; otherwise the triangle is read with
+    // its true corners.
+    TempDir dir;
+    const char* const kTypes[] = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                  "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                  "int32", "uint32", "float32", "float64"};
+    // Writes value v in a PLY type.
+    const auto value = [](const std::string& t, double v) {
+        const std::string c = t == "char" || t == "int8"        ? "b"
+                              : t == "uchar" || t == "uint8"    ? "B"
+                              : t == "short" || t == "int16"    ? "h"
+                              : t == "ushort" || t == "uint16"  ? "H"
+                              : t == "int" || t == "int32"      ? "i"
+                              : t == "uint" || t == "uint32"    ? "I"
+                              : t == "double" || t == "float64" ? "d"
+                                                                : "f";
+        if (c == "b") return bytesOf(int8_t(v));
+        if (c == "B") return bytesOf(uint8_t(v));
+        if (c == "h") return bytesOf(int16_t(v));
+        if (c == "H") return bytesOf(uint16_t(v));
+        if (c == "i") return bytesOf(int32_t(v));
+        if (c == "I") return bytesOf(uint32_t(v));
+        if (c == "d") return bytesOf(double(v));
+        return bytesOf(float(v));
+    };
+    struct Case {
+        const char* element;  // "vertex" or "face"
+        const char* name;     // the property (for "face": after the indices; "items": theirs)
+        bool (*converts)(const std::string& type);
+    };
+    const Case cases[] = {
+        {"vertex", "y", floatingType},  {"vertex", "nz", floatingType},
+        {"vertex", "u", floatingType},  {"vertex", "red", notDoubleType},
+        {"vertex", "quality", anyType}, {"face", "alpha", notDoubleType},
+        {"face", "items", integerType},
+    };
+    const vec3 corners[3] = {vec3(0, 0, 0), vec3(1, 0, 0), vec3(0, 0, -1)};
+    int k = 0;
+    for (const Case& cs : cases) {
+        for (const std::string type : kTypes) {
+            const std::string name = cs.name;
+            INFO(cs.element << " " << name << " " << type);
+            const bool vertex_y = std::string(cs.element) == "vertex" && name == "y";
+            const bool vertex_extra = std::string(cs.element) == "vertex" && !vertex_y;
+            const bool items = name == "items";
+            std::string head =
+                "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                "property float x\nproperty " +
+                std::string(vertex_y ? type : "float") + " y\nproperty float z\n";
+            if (vertex_extra) head += "property " + type + " " + name + "\n";
+            head += "element face 1\nproperty list uchar " + std::string(items ? type : "int") +
+                    " vertex_indices\n";
+            if (std::string(cs.element) == "face" && !items)
+                head += "property " + type + " " + name + "\n";
+            head += "end_header\n";
+            std::string data;
+            for (const vec3& p : corners) {
+                data += bytesOf(p.x) + (vertex_y ? value(type, p.y) : bytesOf(p.y)) + bytesOf(p.z);
+                if (vertex_extra) data += value(type, 1.0);
+            }
+            data += char(3);
+            for (int i : {0, 1, 2}) data += items ? value(type, i) : bytesOf(int32_t(i));
+            if (std::string(cs.element) == "face" && !items) data += value(type, 1.0);
+            const auto path = dir.write("t" + std::to_string(k++) + ".ply", head + data);
+            auto r = loadMesh(path);
+            if (!cs.converts(type)) {
+                requireFileError(r, path, "OpenMesh's binary reader reads");
+                continue;
+            }
+            CAPTURE(r.ok() ? std::string() : r.error());
+            REQUIRE(r.ok());
+            REQUIRE(r->mesh.triangleCount() == 1);
+            REQUIRE(r->mesh.vertexCount() == 3);
+            for (const vec3& p : r->mesh.positions) {
+                bool found = false;
+                for (const vec3& q : corners) found |= glm::length(p - q) < 1e-6f;
+                CHECK(found);
+            }
+        }
     }
 }
 
