@@ -137,6 +137,30 @@ BodyTransform trailPose(const Creature& c, const LegArrays& L, float behind_m) {
     return t;
 }
 
+BodyTransform predictSegment(const Creature& c, const LegArrays& L, uint32_t segment,
+                             float ahead_s) {
+    const PredictedPose p = predictPose(c.ctrl, ahead_s);
+    const BodyTransform& now = L.body[0];
+    BodyTransform head = now;
+    head.position_ws = now.position_ws + (p.root_ws - c.ctrl.root_ws);
+    head.orientation_ws = glm::normalize(
+        glm::angleAxis(p.heading_rad - c.ctrl.heading_rad, c.ctrl.up_ws) * now.orientation_ws);
+    if (segment == 0) return head;
+    // After the head has moved d, segment k is where its path was k * spacing - d behind
+    // the head, facing the segment ahead of it (as updateSegments places it: a hip beside
+    // the axis moves with the segment's heading, and the path's own tangent is off by the
+    // bend between two segments).
+    const float d = glm::length(p.root_ws - c.ctrl.root_ws);
+    const float spacing = c.model->desc.body.segment_spacing_m;
+    BodyTransform t = trailPose(c, L, float(segment) * spacing - d);
+    const vec3 ahead = segment == 1 ? head.position_ws
+                                    : trailPose(c, L, float(segment - 1) * spacing - d).position_ws;
+    const vec3 fwd = t.orientation_ws * vec3(0, 0, 1);
+    t.orientation_ws = glm::normalize(glm::quat_cast(frameFromUpForward(
+        t.orientation_ws * vec3(0, 1, 0), safeNormalize(ahead - t.position_ws, fwd))));
+    return t;
+}
+
 // Body (front segment) transform from the controller and pelvis.
 void updateBody(Creature& c, const LegArrays& L, const quat& orientation) {
     L.body[0].position_ws = c.ctrl.root_ws + c.ctrl.up_ws * c.pelvis.height_m;

@@ -23,20 +23,7 @@ FootstepPlan planLeg(Creature& c, const LegArrays& L, size_t i, const vec3& star
     const float t_sw = swing_cycles / c.swing_tempo_hz;
     const float t_st = c.walking ? c.duty / c.swing_tempo_hz : 0.0f;
     const BodyTransform& now = L.body[l.body_segment];
-    auto predict = [&](float ahead) {
-        const PredictedPose p = predictPose(c.ctrl, ahead);
-        BodyTransform t;
-        t.position_ws = now.position_ws + (p.root_ws - c.ctrl.root_ws);
-        t.orientation_ws = glm::normalize(glm::angleAxis(p.heading_rad - c.ctrl.heading_rad, up) *
-                                          now.orientation_ws);
-        // Segments behind the head follow its path: after the head has moved d, segment
-        // k is where the path was k * spacing - d behind the head.
-        if (l.body_segment > 0) {
-            const float d = glm::length(p.root_ws - c.ctrl.root_ws);
-            t = trailPose(c, L, float(l.body_segment) * m.desc.body.segment_spacing_m - d);
-        }
-        return t;
-    };
+    auto predict = [&](float ahead) { return predictSegment(c, L, l.body_segment, ahead); };
     const BodyTransform td = predict(t_sw);
     const BodyTransform mid = predict(t_sw + 0.5f * t_st);
     const BodyTransform end = predict(t_sw + t_st);

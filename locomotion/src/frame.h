@@ -414,6 +414,17 @@ void updateBody(Creature& c, const LegArrays& L, const quat& orientation);
 /// The pose on the front segment's path `behind_m` behind the head (negative: ahead of
 /// it, extrapolated along the current velocity).
 BodyTransform trailPose(const Creature& c, const LegArrays& L, float behind_m);
+/// Where body segment `segment` will be `ahead_s` from now, from the controller's
+/// prediction (predictPose): the front segment moved and turned with it, a segment behind
+/// it where the front segment's path will then be that segment's spacing behind the
+/// head. Every stage that asks where a hip will be (at touch-down, at the end of a
+/// stance) asks this one prediction.
+BodyTransform predictSegment(const Creature& c, const LegArrays& L, uint32_t segment,
+                             float ahead_s);
+/// Leg l's hip `ahead_s` from now (predictSegment).
+inline vec3 hipAhead(const Creature& c, const LegArrays& L, const LegModel& l, float ahead_s) {
+    return bodyPoint(predictSegment(c, L, l.body_segment, ahead_s), l.hip_bs);
+}
 
 // ---------------------------------------------------------------------------------------
 // The frame's stages, in order. Each has its own file and a test that calls it alone.

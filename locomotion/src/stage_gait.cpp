@@ -56,16 +56,18 @@ void gaitOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         c.ctrl.speed_scale =
             std::min(c.ctrl.speed_scale, std::clamp((0.97f - max_ext) / 0.12f, 0.1f, 1.0f));
     // So do swing targets the body would leave behind nearly out of reach at touch-down,
-    // at its present velocity: it was planned for the body's velocity at lift-off, and a
-    // body that sped up again after a stop left a crab's foot at 0.98 of its reach, its
-    // knee inside the boulder it stepped on. (Only targets behind the hip's path: slowing
-    // down takes a target ahead farther away; the swing stage re-plans those.)
+    // where the hip will be then (predictSegment: a segment behind the head follows its
+    // path, not its velocity): a target was planned for the body's velocity at lift-off,
+    // and a body that sped up again after a stop left a crab's foot at 0.98 of its reach,
+    // its knee inside the boulder it stepped on. (Only targets behind the hip's path:
+    // slowing down takes a target ahead farther away; the swing stage re-plans those.)
     float max_td = 0.0f;
     for (size_t i = 0; i < n; ++i) {
         if (!(L.flags[i] & kLegSwing)) continue;
         const LegModel& l = m.legs[i];
-        const vec3 hip = hipOf(l, L) + c.ctrl.velocity_ws * swingTimeLeft(c, L, i);
-        if (glm::dot(hip - L.curve[i].target_ws, c.ctrl.velocity_ws) <= 0.0f) continue;
+        const vec3 now = hipOf(l, L);
+        const vec3 hip = hipAhead(c, L, l, swingTimeLeft(c, L, i));
+        if (glm::dot(hip - L.curve[i].target_ws, hip - now) <= 0.0f) continue;
         max_td = std::max(max_td, glm::length(L.curve[i].target_ws - hip) / l.reach_m);
     }
     if (max_td > 0.93f && std::isfinite(max_td))

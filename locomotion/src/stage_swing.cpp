@@ -70,12 +70,10 @@ bool swingStillUsable(const Creature& c, const LegArrays& L, size_t i, bool carr
         return true;
     // A body that stopped short of where the step was planned for (it arrived, or a leg
     // held it) leaves the target out of reach: re-plan it. Walking, the hip is taken
-    // where it will be at touch-down at the present velocity (a crab's leading foot,
-    // planned for a moving body, touched down at 1.1 of its reach from a stopped one, and
-    // the body was pulled 22 mm after it).
-    const vec3 hip = hipOf(l, L);
-    const float td_ext =
-        glm::length(L.curve[i].target_ws - (hip + c.ctrl.velocity_ws * left_s)) / l.reach_m;
+    // where it will be at touch-down (a crab's leading foot, planned for a moving body,
+    // touched down at 1.1 of its reach from a stopped one, and the body was pulled 22 mm
+    // after it).
+    const float td_ext = glm::length(L.curve[i].target_ws - hipAhead(c, L, l, left_s)) / l.reach_m;
     const bool reachable = c.walking ? td_ext <= 0.98f : target_ext <= 0.95f;
     if (!reachable) return false;
     if (!moving_near && !world_changed) return true;
