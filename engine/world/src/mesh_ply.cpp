@@ -205,6 +205,13 @@ Status prevalidatePly(const std::string& path, const std::string& head, uint64_t
             // from its layout but not from the data, and reads every face from the wrong
             // byte (a fuzzer finding: a list before them gave a count of gigabytes).
             const std::string& prop_name = list ? c : a;
+            // Each property of an element has a name of its own: OpenMesh's reader finds
+            // properties by name, and does not read two of one name as they are laid out.
+            for (const HeaderInfo::PlyProperty& q : info.ply.back().props)
+                if (q.name == prop_name)
+                    return fileError(path, "malformed PLY header: line " + countText(line_number) +
+                                               ": a second property " + quotedName(prop_name) +
+                                               " in element " + quotedName(info.ply.back().name));
             const bool indices = prop_name == "vertex_indices" || prop_name == "vertex_index";
             if (current == &nf && !indices) {
                 bool after_indices = false;

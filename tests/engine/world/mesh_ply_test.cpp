@@ -335,6 +335,39 @@ TEST_CASE("binary PLY properties OpenMesh reads are refused in types it cannot c
     }
 }
 
+TEST_CASE("a PLY element with two properties of one name is refused at the header",
+          "[world][mesh_io][ply]") {
+    // OpenMesh's reader finds properties by name: a face with a second 'vertex_indices'
+    // list made it take a count of 2^31 and run out of time and memory. Any property
+    // line of a random file, repeated, in text and binary: refused, naming the line.
+    TempDir dir;
+    for (uint64_t seed = 1; seed <= 40; ++seed) {
+        Rng rng(seed);
+        INFO("seed " << seed);
+        const std::string bytes = randomBinaryPly(rng).bytes;
+        const size_t end = bytes.find("end_header\n");
+        std::vector<size_t> starts;  // property lines
+        size_t at = 0;
+        while ((at = bytes.find("\nproperty ", at)) != std::string::npos && at < end)
+            starts.push_back(++at);
+        REQUIRE(!starts.empty());
+        const size_t pick = starts[rng.below(uint32_t(starts.size()))];
+        const size_t eol = bytes.find('\n', pick) + 1;
+        const std::string line = bytes.substr(pick, eol - pick);
+        const std::string name =
+            line.substr(line.rfind(' ') + 1, line.size() - line.rfind(' ') - 2);
+        const size_t line_number = size_t(std::count(bytes.begin(), bytes.begin() + eol, '\n')) + 1;
+        std::string twice = bytes.substr(0, eol) + line + bytes.substr(eol);
+        if (rng.below(2))
+            twice.replace(twice.find("binary_"),
+                          twice.find(' ', twice.find("binary_")) - twice.find("binary_"), "ascii");
+        const auto path = dir.write("twice" + std::to_string(seed) + ".ply", twice);
+        requireFileError(
+            loadMesh(path), path,
+            "line " + std::to_string(line_number) + ": a second property '" + name + "'");
+    }
+}
+
 TEST_CASE("binary PLY lists other than a face's vertex indices are read as the reader reads them",
           "[world][mesh_io][ply]") {
     // OpenMesh's binary reader skips any list but a face's vertex_indices as one value of
