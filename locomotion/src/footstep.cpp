@@ -34,6 +34,16 @@ FootstepPlan planLeg(Creature& c, const LegArrays& L, size_t i, const vec3& star
         OtherFoot o;
         o.position_ws = (L.flags[j] & kLegSwing) ? L.curve[j].target_ws : L.planted_ws[j];
         o.radius_m = m.legs[j].foot_radius_m;
+        // Legs on this leg's segment and the ones beside it can cross it: their hips
+        // where they will be at its touch-down.
+        const LegModel& lj = m.legs[j];
+        if (lj.body_segment == l.body_segment) {
+            o.hip_ws = bodyPoint(td, lj.hip_bs);
+            o.has_hip = true;
+        } else if (lj.body_segment + 1 == l.body_segment || lj.body_segment == l.body_segment + 1) {
+            o.hip_ws = hipAhead(c, L, lj, t_sw);
+            o.has_hip = true;
+        }
         others.push_back(o);
     }
     FootstepRequest r;

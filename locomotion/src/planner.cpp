@@ -205,6 +205,28 @@ bool legLineClear(const world::GroundQuery& g, const vec3& hip, const vec3& foot
     return true;
 }
 
+// What a footprint whose leg crosses another's adds to its cost: more than the other
+// terms of a valid candidate add up to, so any footprint that crosses no leg wins.
+constexpr float kCrossingCost = 4.0f;
+
+// Whether the line from this leg's hip at touch-down to footprint p crosses, seen from
+// above (in the plane of e1, e2), the line from another leg's hip to its foot. Only a
+// proper crossing counts: lines that touch or run along each other do not.
+bool crossesAnotherLeg(const FootstepRequest& r, const vec3& p, const vec3& e1, const vec3& e2) {
+    const auto flat = [&](const vec3& v) { return vec2(glm::dot(v, e1), glm::dot(v, e2)); };
+    const auto orient = [](vec2 a, vec2 b, vec2 c) {
+        return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    };
+    const vec2 a = flat(r.hip_touchdown_ws), b = flat(p);
+    for (const OtherFoot& o : r.other_feet) {
+        if (!o.has_hip) continue;
+        const vec2 c = flat(o.hip_ws), d = flat(o.position_ws);
+        if (orient(a, b, c) * orient(a, b, d) < 0.0f && orient(c, d, a) * orient(c, d, b) < 0.0f)
+            return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepRequest& r,
@@ -300,6 +322,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 reject(plan.rejected.foot_circle);
                 continue;
             }
+            const bool crossing = crossesAnotherLeg(r, h.point_ws, e1, e2);
             if (r.side != 0.0f && glm::dot(h.point_ws - r.body_center_ws, e1) * r.side < 0.0f) {
                 reject(plan.rejected.side);
                 continue;
@@ -311,6 +334,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 continue;
             }
             if (draw) draw->point(h.point_ws, 5.0f, kValid);
+            if (crossing) ++plan.rejected.crossing;
             Candidate c;
             c.p_ws = h.point_ws;
             c.n_ws = safeNormalize(h.normal_ws, up);
@@ -320,7 +344,8 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
             const float reach_term = std::abs(d_td / reach - rest_frac);
             const float dh = std::abs(glm::dot(h.point_ws - r.start_ws, up)) / span;
             c.cost = 1.0f * dn + 0.3f * slope / std::max(1e-3f, r.max_slope_rad) +
-                     0.6f * reach_term + 0.4f * dh + (pass == 1 ? 0.5f : 0.0f);
+                     0.6f * reach_term + 0.4f * dh + (pass == 1 ? 0.5f : 0.0f) +
+                     (crossing ? kCrossingCost : 0.0f);
             valid[nv++] = c;
         }
         std::sort(valid, valid + nv,

@@ -118,6 +118,52 @@ TEST_CASE("planFootstep rejections", "[locomotion][planner]") {
     }
 }
 
+TEST_CASE("planFootstep steps clear of a neighbouring leg's line", "[locomotion][planner]") {
+    // Seen from above, a footprint whose line from the hip crosses a neighbour's line
+    // from its hip to its foot puts the legs through each other and the feet out of
+    // order. A neighbour is placed so that its line cuts the nominal step's line: the
+    // plan takes a footprint clear of it. Without the neighbour's hip (no crossing test),
+    // the nominal footprint itself.
+    const world::AnalyticGround g = world::AnalyticGround::plane();
+    const auto flat = [](const vec3& v) { return vec2(v.x, v.z); };
+    const auto orient = [](vec2 a, vec2 b, vec2 c) {
+        return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    };
+    const auto crosses = [&](vec3 a3, vec3 b3, vec3 c3, vec3 d3) {
+        const vec2 a = flat(a3), b = flat(b3), c = flat(c3), d = flat(d3);
+        return orient(a, b, c) * orient(a, b, d) < 0.0f && orient(c, d, a) * orient(c, d, b) < 0.0f;
+    };
+    Rng rng(11);
+    for (int seed = 0; seed < 30; ++seed) {
+        INFO("seed " << seed);
+        FootstepRequest r = request(vec3(0.12f, 0.0f, rng.uniform(-1, 1)));
+        r.sector_phase = rng.uniform();
+        // A point on the nominal step's line, seen from above, and a neighbour's line
+        // through it at a random angle.
+        const vec3 hip = r.hip_touchdown_ws;
+        const float u = rng.uniform(0.3f, 0.6f);
+        const vec3 mid = hip + (r.nominal_ws - hip) * u;
+        const float a = rng.uniform(0.5f, 2.6f);
+        const vec3 dir(std::cos(a), 0.0f, std::sin(a));
+        OtherFoot other;
+        // (short enough that footprints of the search pass around its ends)
+        other.hip_ws = vec3(mid.x, hip.y, mid.z) - dir * rng.uniform(0.01f, 0.025f);
+        other.position_ws = vec3(mid.x, 0.0f, mid.z) + dir * rng.uniform(0.01f, 0.025f);
+        other.radius_m = 0.005f;
+        REQUIRE(crosses(hip, r.nominal_ws, other.hip_ws, other.position_ws));
+        r.other_feet = std::span<const OtherFoot>(&other, 1);
+        const FootstepPlan blind = planFootstep(g, r);
+        REQUIRE(blind.outcome == PlanOutcome::kNominal);
+        CHECK(glm::length(blind.footprint_ws - r.nominal_ws) < 1e-4f);
+        CHECK(blind.rejected.crossing == 0);
+        other.has_hip = true;
+        const FootstepPlan p = planFootstep(g, r);
+        REQUIRE(p.outcome != PlanOutcome::kFailed);
+        CHECK(p.rejected.crossing > 0);
+        CHECK_FALSE(crosses(hip, p.footprint_ws, other.hip_ws, other.position_ws));
+    }
+}
+
 TEST_CASE("planFootstep trajectories", "[locomotion][planner]") {
     SECTION("a wall between lift-off and nominal needs a higher arc") {
         world::AnalyticGround g = world::AnalyticGround::plane();

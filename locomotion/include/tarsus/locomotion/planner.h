@@ -44,10 +44,15 @@ struct SwingCurve {
 SwingCurve makeSwingCurve(const vec3& start_ws, const vec3& target_ws, const vec3& up_ws,
                           float height_m, const vec3& detour_ws);
 
-/// Another leg's foot, for the foot-circle test.
+/// Another leg's foot, for the foot-circle and crossing tests.
 struct OtherFoot {
     vec3 position_ws{0.0f};  ///< planted foot, or the target of a swinging one. unit: m
     float radius_m = 0.0f;   ///< its foot circle. unit: meter
+    /// Its hip at this leg's touch-down (when has_hip): a footprint whose line from this
+    /// leg's hip crosses the line from that hip to that foot, seen from above, would
+    /// put the two legs through each other and their feet out of order. unit: meter
+    vec3 hip_ws{0.0f};
+    bool has_hip = false;
 };
 
 struct FootstepRequest {
@@ -108,6 +113,9 @@ enum class PlanOutcome : uint8_t {
 struct RejectCounts {
     uint16_t gap = 0, forbidden = 0, steep = 0, reach = 0, foot_circle = 0, side = 0,
              trajectory = 0, shin = 0, knee = 0, hazard = 0;
+    /// Valid candidates whose leg would cross another's (kept, at a cost above any other
+    /// valid candidate's: the step is taken if nothing else is valid).
+    uint16_t crossing = 0;
 };
 
 struct FootstepPlan {
