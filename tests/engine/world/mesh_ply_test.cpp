@@ -96,6 +96,26 @@ RandomPly randomBinaryPly(Rng& rng) {
     return out;
 }
 
+// Writes `bytes` as NAME and requires it to load with `triangles` triangles.
+void requireLoads(TempDir& dir, const std::string& name, const std::string& bytes,
+                  size_t triangles) {
+    const auto path = dir.write(name, bytes);
+    auto r = loadMesh(path);
+    CAPTURE(r.ok() ? std::string() : r.error());
+    REQUIRE(r.ok());
+    CHECK(r->mesh.triangleCount() == triangles);
+}
+
+// Where a random face's list count is in a random file, and the file's byte order.
+struct ListCount {
+    size_t at = 0;
+    bool big = false;
+};
+ListCount randomListCount(const RandomPly& ply, Rng& rng) {
+    return {ply.list_counts[rng.below(uint32_t(ply.list_counts.size()))],
+            ply.bytes.find("binary_big_endian") != std::string::npos};
+}
+
 bool floatingType(const std::string& t) { return t.rfind("float", 0) == 0 || t == "double"; }
 bool integerType(const std::string& t) { return !floatingType(t); }
 bool notDoubleType(const std::string& t) { return t != "double" && t != "float64"; }
@@ -113,15 +133,10 @@ TEST_CASE("binary PLY data is walked as the reader will read it", "[world][mesh_
         INFO("seed " << seed);
         RandomPly ply = randomBinaryPly(rng);
         INFO("count type " << ply.count_type);
-        const auto good = dir.write("good" + std::to_string(seed) + ".ply", ply.bytes);
-        auto r = loadMesh(good);
-        CAPTURE(r.ok() ? std::string() : r.error());
-        REQUIRE(r.ok());
-        CHECK(r->mesh.triangleCount() == ply.triangles);
+        requireLoads(dir, "good" + std::to_string(seed) + ".ply", ply.bytes, ply.triangles);
         // A lying list count in a random face: negative (int only) or past the end.
         std::string bad = ply.bytes;
-        const size_t at = ply.list_counts[rng.below(uint32_t(ply.list_counts.size()))];
-        const bool big = bad.find("binary_big_endian") != std::string::npos;
+        const auto [at, big] = randomListCount(ply, rng);
         const char* expected = "runs past the end of the file";
         if (ply.count_type == "int") {
             const int32_t v = rng.below(2) ? -int32_t(1 + rng.below(1000))
@@ -218,15 +233,10 @@ TEST_CASE("a binary PLY file is walked as binary whatever text its data holds",
         INFO("seed " << seed);
         RandomPly ply = randomBinaryPly(rng);
         const std::string text = rng.below(2) ? "format ascii 1.0\n" : "\nformat ascii 1.0 ";
-        const auto good = dir.write("good" + std::to_string(seed) + ".ply", ply.bytes + text);
-        auto r = loadMesh(good);
-        CAPTURE(r.ok() ? std::string() : r.error());
-        REQUIRE(r.ok());
-        CHECK(r->mesh.triangleCount() == ply.triangles);
+        requireLoads(dir, "good" + std::to_string(seed) + ".ply", ply.bytes + text, ply.triangles);
         // A face's list count past the end of the file: refused by the binary walk.
         std::string bad = ply.bytes;
-        const size_t at = ply.list_counts[rng.below(uint32_t(ply.list_counts.size()))];
-        const bool big = bad.find("binary_big_endian") != std::string::npos;
+        const auto [at, big] = randomListCount(ply, rng);
         const char* expected = "runs past the end of the file";
         if (ply.count_type == "int") {
             bad.replace(at, 4, ordered(int32_t(4000), big));
