@@ -1,6 +1,6 @@
 find_package(TBB REQUIRED)
 tarsus_test(tarsus-world-tests
-  SOURCES analytic_ground_test.cpp mesh_io_test.cpp mesh_ply_test.cpp terrain_test.cpp
+  SOURCES analytic_ground_test.cpp mesh_io_test.cpp mesh_ply_test.cpp mesh_ply_binary_test.cpp terrain_test.cpp
           world_test.cpp
   LIBS tarsus::world TBB::tbb)
 
