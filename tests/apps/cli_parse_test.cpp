@@ -152,6 +152,7 @@ std::vector<Program> programs() {
                    Kind::kValue,
                    {"spider", "ant:20", "my/c.json:2", "a:b:1000000"},
                    {"", "a\tb", ":2", "ant:0", "ant:1000001", "ant:x", "ant:"}},
+                  {"--creature", Kind::kValue, {"spider", "my/c.json"}, {"", "a\tb"}},
                   {"--count",
                    Kind::kValue,
                    {"1", "20", "1000000"},
