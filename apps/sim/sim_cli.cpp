@@ -25,8 +25,7 @@ apps::CliOutcome<Options> parseCommandLine(int argc, const char* const* argv) {
     // The older spelling of --spawn NAME, kept working for scripts. In a group of its
     // own, not hidden: CLI11 names a hidden option nowhere, so its errors read
     // ": 1 required TEXT missing".
-    app.add_option("--creature", creatures, "older spelling of --spawn NAME")
-        ->group("Deprecated");
+    app.add_option("--creature", creatures, "older spelling of --spawn NAME")->group("Deprecated");
     app.add_option("--count", o.count,
                    "creatures of every --spawn without a COUNT (default 3); without --spawn, "
                    "the size of every scene group")
