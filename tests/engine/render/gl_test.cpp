@@ -32,6 +32,14 @@ Gl openGl(int w, int h) {
     REQUIRE(r.ok());
     return {std::move(win).value(), std::move(r).value()};
 }
+// One window and renderer for every [gl] test of the process. Catch runs a test case
+// again for each of its sections, and a window per run opened a connection to the
+// virtual X server per section: under CI load the server refused a later one ("Failed to
+// open display" after the first sections passed). One connection is all the tests need.
+Gl& sharedGl() {
+    static Gl gl = openGl(320, 240);
+    return gl;
+}
 int countNear(const Image& img, vec3 rgb, float tol) {
     int n = 0;
     for (size_t i = 0; i + 2 < img.rgb.size(); i += 3) {
@@ -43,7 +51,7 @@ int countNear(const Image& img, vec3 rgb, float tol) {
 }  // namespace
 
 TEST_CASE("Renderer draws terrain and instanced creatures", "[render][gl]") {
-    Gl gl = openGl(320, 240);
+    Gl& gl = sharedGl();
     // A 20 m flat square terrain.
     const vec3 pos[4] = {{-10, 0, -10}, {10, 0, -10}, {10, 0, 10}, {-10, 0, 10}};
     const vec3 nrm[4] = {{0, 1, 0}, {0, 1, 0}, {0, 1, 0}, {0, 1, 0}};
