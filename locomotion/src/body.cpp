@@ -166,6 +166,7 @@ void updateBody(Creature& c, const LegArrays& L, const quat& orientation) {
     L.body[0].position_ws = c.ctrl.root_ws + c.ctrl.up_ws * c.pelvis.height_m;
     L.body[0].orientation_ws = orientation;
     updateSegments(c, L);
+    updateLegRoots(c, L);
 }
 
 void initCreature(Creature& c, const LegArrays& L, const GaitDesc& gait, const SpawnDesc& at,

@@ -194,6 +194,12 @@ struct LegArrays {
     /// and how far above its floor it stood then (kLegGroundKnown). unit: meter
     vec3* probe_ws = nullptr;
     float* probe_clear_m = nullptr;
+    /// The leg chain's root frame (its body segment's orientation times the leg frame) and
+    /// its bend hint's pole, both in world space: derived from the body segment's
+    /// transform, and recomputed by updateBody each time it moves the body, so that every
+    /// stage's legChain reads them instead of rebuilding them.
+    quat* chain_root_ws = nullptr;
+    vec3* pole_ws = nullptr;
     vec3* joints_ws = nullptr;      ///< every joint of the creature (LegModel::joint_begin)
     quat* frames_ws = nullptr;      ///< every bone frame (LegModel::bone_begin)
     BodyTransform* body = nullptr;  ///< one per body segment
@@ -259,7 +265,8 @@ struct CrowdTables {
     std::vector<ik::LegState> bend;
     std::vector<RejectCounts> rejected;
     std::vector<vec3> planted_ws, planted_ls, target_ls, ik_target_ws, prev_target_ws, clear_hip_ws,
-        pin_hip_ws;
+        pin_hip_ws, pole_ws;
+    std::vector<quat> chain_root_ws;
     std::vector<SwingCurve> curve;
     // One row per joint, bone, body segment and trail sample.
     std::vector<vec3> joints_ws, probe_ws;
@@ -282,6 +289,8 @@ struct CrowdTables {
 
 /// The ik chain of one leg in a creature's rows.
 ik::ChainView legChain(const Creature& c, const LegArrays& L, size_t leg);
+/// Recomputes every leg's chain_root_ws and pole_ws from the body segments' transforms.
+void updateLegRoots(const Creature& c, const LegArrays& L);
 
 // ---------------------------------------------------------------------------------------
 // Helpers shared by the stages

@@ -36,6 +36,8 @@ void forEachTable(CrowdTables& t, F&& f) {
     f(t.prev_target_ws, Rows::kLeg);
     f(t.clear_hip_ws, Rows::kLeg);
     f(t.pin_hip_ws, Rows::kLeg);
+    f(t.pole_ws, Rows::kLeg);
+    f(t.chain_root_ws, Rows::kLeg);
     f(t.curve, Rows::kLeg);
     f(t.joints_ws, Rows::kJoint);
     f(t.probe_ws, Rows::kJoint);
@@ -158,6 +160,8 @@ LegArrays CrowdTables::legs(const Creature& c) {
     L.prev_target_ws = prev_target_ws.data() + l;
     L.clear_hip_ws = clear_hip_ws.data() + l;
     L.pin_hip_ws = pin_hip_ws.data() + l;
+    L.pole_ws = pole_ws.data() + l;
+    L.chain_root_ws = chain_root_ws.data() + l;
     L.joints_ws = joints_ws.data() + c.joint_begin;
     L.probe_ws = probe_ws.data() + c.joint_begin;
     L.probe_clear_m = probe_clear_m.data() + c.joint_begin;
@@ -186,11 +190,20 @@ ik::ChainView legChain(const Creature& c, const LegArrays& L, size_t leg) {
     v.constraints =
         std::span<const ik::JointConstraint>(m.constraints.data() + l.bone_begin, l.bone_count);
     v.frames_ws = std::span<quat>(L.frames_ws + l.bone_begin, l.bone_count);
-    const BodyTransform& t = L.body[l.body_segment];
-    v.root_frame_ws = glm::normalize(t.orientation_ws * l.leg_frame_bs);
-    v.pole_ws = bodyPoint(t, l.hip_bs + l.bend_hint_bs * l.reach_m);
+    v.root_frame_ws = L.chain_root_ws[leg];
+    v.pole_ws = L.pole_ws[leg];
     v.use_pole = true;
     return v;
+}
+
+void updateLegRoots(const Creature& c, const LegArrays& L) {
+    const CreatureModel& m = *c.model;
+    for (size_t i = 0; i < m.legs.size(); ++i) {
+        const LegModel& l = m.legs[i];
+        const BodyTransform& t = L.body[l.body_segment];
+        L.chain_root_ws[i] = glm::normalize(t.orientation_ws * l.leg_frame_bs);
+        L.pole_ws[i] = bodyPoint(t, l.hip_bs + l.bend_hint_bs * l.reach_m);
+    }
 }
 
 void LegPose::save(const ik::ChainView& ch) {
