@@ -166,7 +166,8 @@ void updateBody(Creature& c, const LegArrays& L, const quat& orientation) {
     L.body[0].position_ws = c.ctrl.root_ws + c.ctrl.up_ws * c.pelvis.height_m;
     L.body[0].orientation_ws = orientation;
     updateSegments(c, L);
-    updateLegRoots(c, L);
+    // (Levels that solve no leg read no chain: they are derived again on waking.)
+    if (lodProfile(c.lod).legs) updateLegRoots(c, L);
 }
 
 void initCreature(Creature& c, const LegArrays& L, const GaitDesc& gait, const SpawnDesc& at,
@@ -224,6 +225,7 @@ void initCreature(Creature& c, const LegArrays& L, const GaitDesc& gait, const S
     ik::FabrikSettings fs;
     fs.max_iterations = 10;
     fs.tolerance_m = kIkTolerance;
+    updateLegRoots(c, L);
     for (size_t i = 0; i < m.legs.size(); ++i) {
         const ik::ChainView ch = legChain(c, L, i);
         bool fell_back = false;

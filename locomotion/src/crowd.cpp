@@ -100,7 +100,8 @@ LegPoseView PoseView::leg(size_t i) const {
     const LegArrays L = tables_->legs(*c);
     v.joints_ws = std::span<const vec3>(L.joints_ws + l.joint_begin, l.bone_count + 1);
     v.frames_ws = std::span<const quat>(L.frames_ws + l.bone_begin, l.bone_count);
-    v.root_frame_ws = legChain(*c, L, i).root_frame_ws;
+    // From the body as it is now (the stages' copy is not kept at every level of detail).
+    v.root_frame_ws = glm::normalize(L.body[l.body_segment].orientation_ws * l.leg_frame_bs);
     v.target_ws = L.ik_target_ws[i];
     v.in_stance = !(L.flags[i] & kLegSwing);
     const float blend = smoothstep01(c->gait_blend);

@@ -196,8 +196,9 @@ struct LegArrays {
     float* probe_clear_m = nullptr;
     /// The leg chain's root frame (its body segment's orientation times the leg frame) and
     /// its bend hint's pole, both in world space: derived from the body segment's
-    /// transform, and recomputed by updateBody each time it moves the body, so that every
-    /// stage's legChain reads them instead of rebuilding them.
+    /// transform, and recomputed by updateBody each time it moves the body of a creature
+    /// whose level of detail solves legs, so that every stage's legChain reads them
+    /// instead of rebuilding them.
     quat* chain_root_ws = nullptr;
     vec3* pole_ws = nullptr;
     vec3* joints_ws = nullptr;      ///< every joint of the creature (LegModel::joint_begin)

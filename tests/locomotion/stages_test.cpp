@@ -605,3 +605,45 @@ TEST_CASE("predictSegment foresees where every segment's hips will be", "[locomo
         CHECK(err_sum < 0.25 * guess_sum);
     }
 }
+
+TEST_CASE("legChain's root frame and pole follow the body at every level of detail",
+          "[locomotion][stages][lod]") {
+    // The stages read each leg's chain root frame and bend pole from the tables, derived
+    // when the body moves: after every frame, and whatever level of detail a creature
+    // passed through (offscreen creatures skip the derivation and get it back on waking),
+    // they must be what the body's transform gives now.
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    for (const char* name : {"spider", "centipede", "crab"}) {
+        const test::Shipped sh = test::loadShipped(name);
+        for (uint64_t seed = 1; seed <= 4; ++seed) {
+            Rng rng(seed * 31 + 7);
+            Bench b(ground);
+            Creature& c = b.spawn(sh.creature, sh.gait, at(vec3(0), rng.uniform(-3, 3)), seed);
+            c.ctrl.mode = DriveMode::kGoal;
+            c.ctrl.goal_ws = vec3(rng.uniform(-3, 3), 0, rng.uniform(1, 3));
+            const LegArrays L = b.tables.legs(c);
+            size_t checked = 0;
+            for (int round = 0; round < 12; ++round) {
+                const auto level = LodLevel(rng.below(4));
+                setCreatureLod(c, L, level, ground);
+                const int frames = 1 + int(rng.below(20));
+                for (int f = 0; f < frames; ++f) {
+                    b.frames(1);
+                    if (!lodProfile(c.lod).legs) continue;
+                    for (size_t i = 0; i < c.legCount(); ++i) {
+                        const LegModel& l = c.model->legs[i];
+                        const BodyTransform& t = L.body[l.body_segment];
+                        const ik::ChainView ch = legChain(c, L, i);
+                        INFO(name << " seed " << seed << " level " << lodName(c.lod) << " leg "
+                                  << i);
+                        REQUIRE(ch.root_frame_ws ==
+                                glm::normalize(t.orientation_ws * l.leg_frame_bs));
+                        REQUIRE(ch.pole_ws == bodyPoint(t, l.hip_bs + l.bend_hint_bs * l.reach_m));
+                        ++checked;
+                    }
+                }
+            }
+            CHECK(checked > 0);
+        }
+    }
+}
