@@ -273,10 +273,15 @@ std::vector<vec3> walkPath(const vec3& foot, size_t frames) {
                                     std::span<LegState> states, std::span<SolveResult> results) {
     solveLegs(group, s, goals, joints, states, results);
 }
-[[gnu::noinline]] SolveResult rowTwoBone(const ChainView& c, const vec3& t) {
-    return solveTwoBone(c, t);
+[[gnu::noinline]] SolveResult rowTwoBone(const TwoBoneModel& m, const TwoBoneGoal& g,
+                                         std::span<vec3, 3> joints, std::span<quat> frames) {
+    return solveTwoBone(m, g, joints, frames);
 }
-[[gnu::noinline]] SolveResult rowTwoBonePositions(const ChainView& c, const vec3& t) {
+[[gnu::noinline]] SolveResult rowTwoBonePositions(const TwoBoneModel& m, const TwoBoneGoal& g,
+                                                  std::span<vec3, 3> joints) {
+    return solveTwoBone(m, g, joints, {});
+}
+[[gnu::noinline]] SolveResult rowTwoBoneView(const ChainView& c, const vec3& t) {
     return solveTwoBone(c, t);
 }
 
@@ -517,12 +522,35 @@ int main(int argc, char** argv) {
         leg.pole_ws = vec3(0.1f, 0.5f, 0.0f);
         leg.use_pole = true;
         const std::vector<vec3> path = walkPath(leg.joints_ws.back(), leg_n);
-        rows.push_back(runWarm("two_bone_leg_walk", "two_bone", leg, path, rowTwoBone));
+        auto built = buildTwoBoneModel(leg.lengths_m[0], leg.lengths_m[1]);
+        if (!built.ok()) {
+            std::fprintf(stderr, "tarsus-ik-bench: two-bone leg: %s\n", built.error().c_str());
+            return 1;
+        }
+        const TwoBoneModel model = built.value();
+        TwoBoneGoal goal;
+        goal.root_ws = leg.joints_ws[0];
+        goal.root_frame_ws = leg.root_frame_ws;
+        goal.pole_ws = leg.pole_ws;
+        goal.use_pole = leg.use_pole;
+        // The model form: the limb validated once, per call only what changes.
+        rows.push_back(runWarm(
+            "two_bone_leg_walk", "two_bone", leg, path, [&](const ChainView& c, const vec3& t) {
+                goal.target_ws = t;
+                return rowTwoBone(model, goal, std::span<vec3, 3>(c.joints_ws.data(), 3),
+                                  c.frames_ws);
+            }));
         printRow(rows.back());
-        ChainModel positions = leg;  // no frames: what the yardstick computes
-        positions.frames_ws.clear();
-        rows.push_back(runWarm("two_bone_leg_walk", "two_bone_positions", positions, path,
-                               rowTwoBonePositions));
+        // No frames: what the yardstick computes.
+        rows.push_back(runWarm("two_bone_leg_walk", "two_bone_positions", leg, path,
+                               [&](const ChainView& c, const vec3& t) {
+                                   goal.target_ws = t;
+                                   return rowTwoBonePositions(
+                                       model, goal, std::span<vec3, 3>(c.joints_ws.data(), 3));
+                               }));
+        printRow(rows.back());
+        // The view form: every call validates the whole chain.
+        rows.push_back(runWarm("two_bone_leg_walk", "two_bone_view", leg, path, rowTwoBoneView));
         printRow(rows.back());
         FabrikSettings fs;
         rows.push_back(
@@ -572,7 +600,8 @@ int main(int argc, char** argv) {
                  {"spider_leg_walk", "leg_batch8"},
                  {"spider_leg_walk", "fabrik"},
                  {"two_bone_leg_walk", "two_bone"},
-                 {"two_bone_leg_walk", "two_bone_positions"}}) {
+                 {"two_bone_leg_walk", "two_bone_positions"},
+                 {"two_bone_leg_walk", "two_bone_view"}}) {
             const double ns = ratio_of(name, solver);
             if (ns <= 0.0) continue;
             ratios.push_back({name + "/" + solver, ns / bare_ns});

@@ -16,6 +16,7 @@
 #include "tarsus/ik/fabrik.h"
 
 #include <cstring>
+#include <string>
 #if defined(__SSE__)
 #include <xmmintrin.h>
 #endif
@@ -44,7 +45,11 @@ inline F4 load4(const quat& q) {
 }
 inline void store4(quat& q, F4 v) { std::memcpy(&q, &v, sizeof(v)); }
 inline F4 splat4(float x) { return F4{x, x, x, x}; }
-inline float sum4(F4 p) { return (p[0] + p[1]) + (p[2] + p[3]); }
+/// (p0 + p2) + (p1 + p3) in lane 0: two shuffles and two vector adds, no lane moves.
+inline float sum4(F4 p) {
+    const F4 h = p + __builtin_shufflevector(p, p, 2, 3, 0, 1);
+    return (h + __builtin_shufflevector(h, h, 1, 0, 3, 2))[0];
+}
 inline float dot4(F4 a, F4 b) { return sum4(a * b); }
 
 /// Four square roots of non-negative values in one instruction where there is one (the
@@ -185,53 +190,54 @@ inline F4 axisYScaled(F4 q, float n) {
     return {detail::finalStatus(error, kTwoBoneTolerance_m, dist, l1 + l2), 1, error};
 }
 
-}  // namespace
+/// What the closed form needs of a limb: its lengths and the terms derived from them
+/// (precomputed once in a TwoBoneModel, derived per call for a ChainView). The closed form
+/// takes squared reaches strictly between lo_sq and hi_sq: lo_sq is at least 1e-18 (a
+/// target on the root has no reach line), and hi_sq is -1 when a bone is too short for the
+/// closed form's divisions (so that every reach goes to the general form).
+struct Limb {
+    float l1, l2, l1_sq, l2_sq, inv_l2, lo_sq, hi_sq;
+};
 
-/// The checks, then the unconstrained solve when the triangle exists (target strictly
-/// between |l1 - l2| and l1 + l2 from the root, a bend direction, no opposite arcs): the
-/// same pose and frames as the general form above, with the square roots off each
-/// other's paths. The knee is root + t·x + b̂·h with t the reach vector,
+inline Limb limbOf(float l1, float l2) {
+    const float lo = l1 - l2, hi = l1 + l2;
+    const bool closed = l1 > 1e-9f && l2 > 1e-6f;
+    return {
+        l1, l2, l1 * l1, l2 * l2, 1.0f / l2, std::max(lo * lo, 1e-18f), closed ? hi * hi : -1.0f};
+}
+
+/// The unconstrained solve when the triangle exists (target strictly between |l1 - l2| and
+/// l1 + l2 from the root, a bend direction, no opposite arcs), on valid input: writes
+/// joints 1 and 2 (and the frames when `frames` is not null, whose squared norms are `n0`,
+/// `n1`) and returns true; returns false with nothing written for the cases the general
+/// form handles. The knee is root + t·x + b̂·h with t the reach vector,
 /// x = (l1² + d² - l2²) / 2d² (no |t| needed) and b the hint's part normal to t scaled by
 /// d² (no division); the foot is at l2 from the knee along the line to the target, whose
 /// length is l2 up to rounding, so one Newton step from 1/l2 gives 1/|v|. Frames: each bone
 /// turns by the shortest arc from its frame's +Y (the frames are the state, as in the
 /// general recovery) to its new direction; the arcs are kept unnormalised and each frame's
 /// norm is the product of its factors' norms, so the quaternion products run on 4-float
-/// vectors and both frames share one vector square root and one division. Constrained
-/// chains and the cases the closed form does not cover go to the general form, with
-/// nothing written.
-//
-// Compiled twice on x86-64, as the leg kernels are: for x86-64-v3 (three-operand AVX
-// forms) and for the baseline, picked by the loader. Contraction stays off in both, so
-// that both clones round alike.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
-#endif
-SolveResult
-solveTwoBone(const ChainView& chain, const vec3& target_ws) {
-    float n0 = 1.0f, n1 = 1.0f;
-    if (!validTwoBone(chain, target_ws, n0, n1)) return {SolveStatus::kInvalidInput, 0, 0.0f};
-    if (!chain.constraints.empty()) return solveTwoBoneGeneral(chain, target_ws);
-    vec3* j = chain.joints_ws.data();
-    const float l1 = chain.lengths_m[0], l2 = chain.lengths_m[1];
-    const F4 root = load3(j[0]), target = load3(target_ws);
+/// vectors and both frames share one vector square root and one division.
+[[gnu::always_inline]] inline bool closedForm(const Limb& L, const vec3& root_ws,
+                                              const vec3& target_ws, const vec3& hint_ws, vec3* j,
+                                              quat* frames, float n0, float n1, SolveResult& out) {
+    const float l1 = L.l1, l2 = L.l2;
+    const F4 root = load3(root_ws), target = load3(target_ws);
     const F4 t = target - root;
     const float d2 = dot4(t, t);
-    const float lo = l1 - l2, hi = l1 + l2;
-    if (!(d2 > lo * lo && d2 < hi * hi && d2 > 1e-18f && l1 > 1e-9f && l2 > 1e-6f))
-        return solveTwoBoneGeneral(chain, target_ws);
-    const F4 hint = load3(chain.use_pole ? chain.pole_ws : j[1]) - root;
+    if (!(d2 > L.lo_sq && d2 < L.hi_sq)) return false;
+    const F4 hint = load3(hint_ws) - root;
     const F4 bend = hint * d2 - t * dot4(hint, t);
     const float b2 = dot4(bend, bend);
-    if (!(b2 >= 1e-12f * d2 * d2)) return solveTwoBoneGeneral(chain, target_ws);
-    const float x = (l1 * l1 + d2 - l2 * l2) * (0.5f / d2);
+    if (!(b2 >= 1e-12f * d2 * d2)) return false;
+    const float x = (L.l1_sq + d2 - L.l2_sq) * (0.5f / d2);
     // The bend part of the knee, h / |bend| with h² = l1² - x² d²: one square root.
-    const float h_over_b = std::sqrt(std::max(0.0f, l1 * l1 - x * x * d2) / b2);
+    const float h_over_b = std::sqrt(std::max(0.0f, L.l1_sq - x * x * d2) / b2);
     const F4 knee_off = t * x + bend * h_over_b;
     const F4 knee = root + knee_off;
     const F4 v = target - knee;
     const float r2 = dot4(v, v);
-    const float inv_l2 = 1.0f / l2;
+    const float inv_l2 = L.inv_l2;
     const float q = r2 * inv_l2 * inv_l2;
     float inv_r;
     if (std::abs(q - 1.0f) < 1e-3f)
@@ -239,19 +245,21 @@ solveTwoBone(const ChainView& chain, const vec3& target_ws) {
     else if (r2 > 1e-18f)
         inv_r = 1.0f / std::sqrt(r2);
     else
-        return solveTwoBoneGeneral(chain, target_ws);
+        return false;
     const F4 d1 = v * inv_r;
     F4 f0 = splat4(0.0f), f1 = splat4(0.0f);  // written only with frames
-    const bool frames = !chain.frames_ws.empty();
     if (frames) {
-        const F4 g0 = load4(chain.frames_ws[0]), g1 = load4(chain.frames_ws[1]);
+        const F4 g0 = load4(frames[0]), g1 = load4(frames[1]);
         // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
         // knee_off (length l1) is scaled by n0 l1.
         const F4 a0 = axisYScaled(g0, n0);
-        const F4 a = withW(cross4(a0, knee_off), n0 * l1 + dot4(a0, knee_off));
+        const float a0_len = n0 * l1;
+        const F4 a = withW(cross4(a0, knee_off), a0_len + dot4(a0, knee_off));
         // Opposite directions: the general form's axis.
-        if (!(a[3] > 1e-6f * l1)) return solveTwoBoneGeneral(chain, target_ws);
-        const float a2 = dot4(a, a);
+        if (!(a[3] > 1e-6f * l1)) return false;
+        // The arc between u and v, (u × v, |u||v| + u · v), has |a|² = 2 |u||v| a.w: no
+        // dot product (|a0| = n0 and |knee_off| = l1, both up to rounding).
+        const float a2 = 2.0f * a0_len * a[3];
         // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
         // carried frame a · g1 (needed for the new frame anyway).
         const LeftProduct la(a);
@@ -259,20 +267,21 @@ solveTwoBone(const ChainView& chain, const vec3& target_ws) {
         const float c_len = a2 * n1;
         const F4 carried = axisYScaled(ag1, c_len);
         const F4 b = withW(cross4(carried, d1), c_len + dot4(carried, d1));
-        if (!(b[3] > 1e-6f * c_len)) return solveTwoBoneGeneral(chain, target_ws);
-        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
-        // both square roots and divisions in one vector operation each.
-        const F4 sq = F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f};
-        const F4 inv = splat4(1.0f) / sqrt4(sq);
-        f0 = ag0 * inv[0];
-        f1 = LeftProduct(b)(ag1) * inv[1];
+        if (!(b[3] > 1e-6f * c_len)) return false;
+        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1 with |b|² = 2 c_len b.w (|d1| = 1):
+        // both norms from their factors, both square roots and divisions in one vector
+        // operation each.
+        const F4 inv = splat4(1.0f) / sqrt4(F4{a2 * n0, 2.0f * c_len * b[3] * c_len, 1.0f, 1.0f});
+        const float inv0 = inv[0], inv1 = inv[1];
+        f0 = ag0 * inv0;
+        f1 = LeftProduct(b)(ag1) * inv1;
     }
     const F4 foot = knee + d1 * l2;
     j[1] = xyz(knee);
     j[2] = xyz(foot);
     if (frames) {
-        store4(chain.frames_ws[0], f0);
-        store4(chain.frames_ws[1], f1);
+        store4(frames[0], f0);
+        store4(frames[1], f1);
     }
     const F4 miss = foot - target;
     const float error = std::sqrt(dot4(miss, miss));
@@ -280,8 +289,118 @@ solveTwoBone(const ChainView& chain, const vec3& target_ws) {
     const SolveStatus status =
         error <= kTwoBoneTolerance_m
             ? SolveStatus::kReached
-            : detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), hi);
-    return {status, 1, error};
+            : detail::finalStatus(error, kTwoBoneTolerance_m, std::sqrt(d2), l1 + l2);
+    out = {status, 1, error};
+    return true;
+}
+
+/// The squared norms of two frames, true when both are unit (false for NaN).
+inline bool unitFrames(const quat* f, float& n0, float& n1) {
+    const F4 f0 = load4(f[0]), f1 = load4(f[1]);
+    n0 = dot4(f0, f0);
+    n1 = dot4(f1, f1);
+    return n0 > 0.998f && n0 < 1.002f && n1 > 0.998f && n1 < 1.002f;
+}
+
+}  // namespace
+
+/// The checks, then the closed form; constrained chains and the cases the closed form does
+/// not cover go to the general form.
+//
+// Both entry points are compiled twice on x86-64, as the leg kernels are: for x86-64-v3
+// (three-operand AVX forms) and for the baseline, picked by the loader. Contraction stays
+// off in both, so that both clones round alike.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define TARSUS_TWO_BONE_CLONES \
+    __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=off")))
+#else
+#define TARSUS_TWO_BONE_CLONES
+#endif
+
+TARSUS_TWO_BONE_CLONES SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws) {
+    float n0 = 1.0f, n1 = 1.0f;
+    if (!validTwoBone(chain, target_ws, n0, n1)) return {SolveStatus::kInvalidInput, 0, 0.0f};
+    if (!chain.constraints.empty()) return solveTwoBoneGeneral(chain, target_ws);
+    vec3* j = chain.joints_ws.data();
+    const Limb limb = limbOf(chain.lengths_m[0], chain.lengths_m[1]);
+    SolveResult r;
+    if (closedForm(limb, j[0], target_ws, chain.use_pole ? chain.pole_ws : j[1], j,
+                   chain.frames_ws.empty() ? nullptr : chain.frames_ws.data(), n0, n1, r))
+        return r;
+    return solveTwoBoneGeneral(chain, target_ws);
+}
+
+Result<TwoBoneModel> buildTwoBoneModel(float length0_m, float length1_m) {
+    const float l[2] = {length0_m, length1_m};
+    for (int i = 0; i < 2; ++i)
+        if (!(l[i] > 0.0f) || !std::isfinite(l[i]))
+            return Error{"length" + std::to_string(i) + "_m: must be > 0 and finite, got " +
+                         std::to_string(l[i])};
+    if (!std::isfinite(l[0] + l[1])) return Error{"length0_m + length1_m: must be finite"};
+    const Limb limb = limbOf(l[0], l[1]);
+    if (!std::isfinite(limb.l1_sq) || !std::isfinite(limb.hi_sq) || !std::isfinite(limb.inv_l2))
+        return Error{"length0_m, length1_m: too large or too small to square, got " +
+                     std::to_string(l[0]) + ", " + std::to_string(l[1])};
+    TwoBoneModel m;
+    static_assert(sizeof(Limb) == sizeof(m.terms_));
+    std::memcpy(m.terms_, &limb, sizeof(limb));
+    return m;
+}
+
+/// The model's precomputed terms, for the solve below.
+struct TwoBoneAccess {
+    static Limb limb(const TwoBoneModel& m) {
+        Limb l;
+        std::memcpy(&l, m.terms_, sizeof(l));
+        return l;
+    }
+};
+
+/// The model form's cases the closed form hands over, out of line (so that the common
+/// call saves no registers for it). Every non-finite root, target or hint fails one of the
+/// closed form's tests (NaN compares false; an infinity overflows the reach or makes the
+/// knee NaN), so they are checked here, off the common path, with what the general form
+/// reads besides; then the general form runs on a view of the same limb.
+[[gnu::noinline]] static SolveResult twoBoneModelFallback(const TwoBoneModel& model,
+                                                          const TwoBoneGoal& goal,
+                                                          std::span<vec3, 3> joints_ws,
+                                                          std::span<quat> frames_ws) {
+    vec3* j = joints_ws.data();
+    const vec3& hint = goal.use_pole ? goal.pole_ws : j[1];
+    if (!isFinite(goal.root_ws) || !isFinite(goal.target_ws) || !isFinite(hint) ||
+        !unitQuat(goal.root_frame_ws) || !isFinite(j[1]) || !isFinite(j[2]))
+        return {SolveStatus::kInvalidInput, 0, 0.0f};
+    const float lengths[2] = {model.length0(), model.length1()};
+    j[0] = goal.root_ws;
+    ChainView view;
+    view.joints_ws = joints_ws;
+    view.lengths_m = lengths;
+    view.frames_ws = frames_ws;
+    view.root_frame_ws = goal.root_frame_ws;
+    view.pole_ws = goal.pole_ws;
+    view.use_pole = goal.use_pole;
+    return solveTwoBoneGeneral(view, goal.target_ws);
+}
+
+TARSUS_TWO_BONE_CLONES SolveResult solveTwoBone(const TwoBoneModel& model, const TwoBoneGoal& goal,
+                                                std::span<vec3, 3> joints_ws,
+                                                std::span<quat> frames_ws) {
+    const vec3& hint = goal.use_pole ? goal.pole_ws : joints_ws[1];
+    float n0 = 1.0f, n1 = 1.0f;
+    quat* frames = nullptr;
+    if (!frames_ws.empty()) {
+        if (frames_ws.size() != 2 || !unitFrames(frames_ws.data(), n0, n1))
+            return {SolveStatus::kInvalidInput, 0, 0.0f};
+        frames = frames_ws.data();
+    }
+    vec3* j = joints_ws.data();
+    SolveResult r;
+    if (closedForm(TwoBoneAccess::limb(model), goal.root_ws, goal.target_ws, hint, j, frames, n0,
+                   n1, r)) {
+        j[0] = goal.root_ws;
+        return r;
+    }
+    return twoBoneModelFallback(model, goal, joints_ws, frames_ws);
 }
 
 }  // namespace tarsus::ik

@@ -1,5 +1,10 @@
 #include "tarsus/ik/fabrik.h"
 
+#include <array>
+#include <cstring>
+#include <limits>
+#include <utility>
+
 #include "ik_test_util.h"
 
 using namespace tarsus;
@@ -15,29 +20,54 @@ SolverTraits twoBoneTraits() {
     t.straight_tol_rad = 1e-3f;
     return t;
 }
+
+/// The view form, as a ChainSolver.
+SolveResult viewForm(const ChainView& c, const vec3& target) { return solveTwoBone(c, target); }
+
+/// The model form on the same limb: the model built from the view's lengths, the goal from
+/// its root, root frame and pole. It has no constraints (the properties run it on free
+/// chains only) and refuses zero lengths at build time.
+SolveResult modelForm(const ChainView& c, const vec3& target) {
+    REQUIRE(c.constraints.empty());
+    if (c.lengths_m.size() != 2 || c.joints_ws.size() != 3)
+        return {SolveStatus::kInvalidInput, 0, 0.0f};
+    const Result<TwoBoneModel> m = buildTwoBoneModel(c.lengths_m[0], c.lengths_m[1]);
+    if (!m.ok()) return {SolveStatus::kInvalidInput, 0, 0.0f};
+    TwoBoneGoal g;
+    g.root_ws = c.joints_ws[0];
+    g.root_frame_ws = c.root_frame_ws;
+    g.target_ws = target;
+    g.pole_ws = c.pole_ws;
+    g.use_pole = c.use_pole;
+    return solveTwoBone(*m, g, std::span<vec3, 3>(c.joints_ws.data(), 3), c.frames_ws);
+}
+
+bool sameBits(const TestChain& a, const TestChain& b) {
+    return std::memcmp(a.joints.data(), b.joints.data(), a.joints.size() * sizeof(vec3)) == 0 &&
+           a.frames.size() == b.frames.size() &&
+           std::memcmp(a.frames.data(), b.frames.data(), a.frames.size() * sizeof(quat)) == 0;
+}
 }  // namespace
 
 TEST_CASE("solveTwoBone properties", "[ik][two_bone]") {
     const SolverTraits t = twoBoneTraits();
     SECTION("bone lengths are preserved and the root never moves") {
-        checkLengthsAndRoot(solveTwoBone, t, 300);
+        checkLengthsAndRoot(viewForm, t, 300);
     }
     SECTION("reachable targets are reached (measured success rate)") {
-        checkReach(solveTwoBone, t, 500);
+        checkReach(viewForm, t, 500);
     }
     SECTION("an unreachable target leaves the chain straight toward it") {
-        checkUnreachableStraight(solveTwoBone, t, 300);
+        checkUnreachableStraight(viewForm, t, 300);
     }
-    SECTION("no constraint is violated after a solve") {
-        checkConstraintsHold(solveTwoBone, t, 300);
-    }
-    SECTION("degenerate input gives no NaN") { checkDegenerate(solveTwoBone, t, 200); }
-    SECTION("a target at infinity or NaN is invalid input") { checkInvalid(solveTwoBone, t); }
+    SECTION("no constraint is violated after a solve") { checkConstraintsHold(viewForm, t, 300); }
+    SECTION("degenerate input gives no NaN") { checkDegenerate(viewForm, t, 200); }
+    SECTION("a target at infinity or NaN is invalid input") { checkInvalid(viewForm, t); }
     SECTION("the same input gives bitwise the same output") {
-        checkDeterministic(solveTwoBone, t, 100);
+        checkDeterministic(viewForm, t, 100);
     }
     SECTION("forward kinematics of the recovered rotations reproduces the positions") {
-        checkRotationRecovery(solveTwoBone, t, 200);
+        checkRotationRecovery(viewForm, t, 200);
     }
     SECTION("a chain of three bones is invalid input") {
         Rng rng(5);
@@ -59,6 +89,111 @@ TEST_CASE("solveTwoBone properties", "[ik][two_bone]") {
             if (glm::length(knee) < 1e-3f) continue;  // straight or folded: no side
             REQUIRE(angleBetween(glm::normalize(knee), glm::normalize(pole_dir)) < 1e-3f);
         }
+    }
+}
+
+TEST_CASE("solveTwoBone on a built model: the same properties", "[ik][two_bone]") {
+    SolverTraits t = twoBoneTraits();
+    t.constraints = false;
+    SECTION("bone lengths are preserved and the root never moves") {
+        checkLengthsAndRoot(modelForm, t, 300);
+    }
+    SECTION("reachable targets are reached") { checkReach(modelForm, t, 500); }
+    SECTION("an unreachable target leaves the chain straight toward it") {
+        checkUnreachableStraight(modelForm, t, 300);
+    }
+    SECTION("a target at infinity or NaN is invalid input") { checkInvalid(modelForm, t); }
+    SECTION("the same input gives bitwise the same output") {
+        checkDeterministic(modelForm, t, 100);
+    }
+    SECTION("forward kinematics of the recovered rotations reproduces the positions") {
+        checkRotationRecovery(modelForm, t, 200);
+    }
+}
+
+TEST_CASE("solveTwoBone on a model gives the view form's pose and frames bit for bit",
+          "[ik][two_bone]") {
+    // Warm walks over random limbs, with and without a pole, with and without frames,
+    // through the degenerate cases too (targets on the root, beyond reach, inside the
+    // inner radius, hints on the reach line): both forms share one closed form and one
+    // general form, so every step must agree to the bit.
+    int compared = 0, degenerate = 0;
+    for (int s = 0; s < 60; ++s) {
+        Rng rng(uint64_t(s) * 104729u + 17);
+        TestChain a = randomChain(rng, 2, s % 2 ? Limits::kFreeWithFrames : Limits::kFree);
+        a.pole = a.joints[0] + rng.unitVector() * 2.0f;
+        a.use_pole = s % 3 != 0;
+        TestChain b = a;
+        vec3 target = reachableTarget(rng, a);
+        for (int k = 0; k < 400; ++k) {
+            const float r = rng.uniform();
+            if (r < 0.02f) {
+                target = a.joints[0];  // on the root
+            } else if (r < 0.04f) {
+                target = a.joints[0] + rng.unitVector() * (a.total() * 1.5f);  // beyond reach
+            } else if (r < 0.06f && a.use_pole) {
+                a.pole = b.pole = target + (target - a.joints[0]);  // hint on the reach line
+            } else {
+                target += rng.unitVector() * 0.01f;
+            }
+            const SolveResult ra = viewForm(a.view(), target);
+            const SolveResult rb = modelForm(b.view(), target);
+            REQUIRE(ra.status == rb.status);
+            REQUIRE(ra.iterations == rb.iterations);
+            REQUIRE(std::memcmp(&ra.error_m, &rb.error_m, sizeof(float)) == 0);
+            REQUIRE(sameBits(a, b));
+            ++compared;
+            degenerate += ra.status != SolveStatus::kReached;
+        }
+    }
+    REQUIRE(compared == 60 * 400);
+    REQUIRE(degenerate > 100);  // the walks did reach the general form's cases
+}
+
+TEST_CASE("buildTwoBoneModel and the model form reject bad input with nothing written",
+          "[ik][two_bone]") {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const auto& [l0, l1] : std::vector<std::pair<float, float>>{
+             {0.0f, 0.3f}, {0.3f, 0.0f}, {-0.1f, 0.3f}, {nan, 0.3f}, {0.3f, inf}, {3e38f, 3e38f}}) {
+        const Result<TwoBoneModel> m = buildTwoBoneModel(l0, l1);
+        REQUIRE_FALSE(m.ok());
+        REQUIRE(m.error().find("length") != std::string::npos);
+        REQUIRE(m.error().find('\n') == std::string::npos);
+    }
+    const TwoBoneModel model = buildTwoBoneModel(0.3f, 0.25f).value();
+    REQUIRE(model.reach() == 0.3f + 0.25f);
+    for (int s = 0; s < 200; ++s) {
+        Rng rng(uint64_t(s) + 900);
+        TwoBoneGoal g;
+        g.root_ws = rng.unitVector();
+        g.target_ws = g.root_ws + rng.unitVector() * 0.3f;
+        g.pole_ws = g.root_ws + rng.unitVector();
+        g.use_pole = s % 2 == 0;
+        std::array<vec3, 3> joints = {g.root_ws, g.root_ws + vec3(0, 0.3f, 0),
+                                      g.root_ws + vec3(0, 0.55f, 0)};
+        std::array<quat, 2> frames = {quat(1, 0, 0, 0), quat(1, 0, 0, 0)};
+        const float bad = s % 3 == 0 ? nan : (s % 3 == 1 ? inf : -inf);
+        size_t frame_count = 2;
+        switch (s % 6) {
+            case 0: g.target_ws[s % 3] = bad; break;
+            case 1: g.root_ws[s % 3] = bad; break;
+            case 2:  // the hint in use
+                if (g.use_pole)
+                    g.pole_ws[s % 3] = bad;
+                else
+                    joints[1][s % 3] = bad;
+                break;
+            case 3: frames[s % 2] = quat(1.1f, 0.0f, 0.0f, 0.0f); break;  // not unit
+            case 4: frames[s % 2].x = nan; break;
+            default: frame_count = 1; break;  // one frame for two bones
+        }
+        const auto joints_before = joints;
+        const auto frames_before = frames;
+        const SolveResult r = solveTwoBone(model, g, joints, std::span(frames.data(), frame_count));
+        REQUIRE(r.status == SolveStatus::kInvalidInput);
+        REQUIRE(std::memcmp(joints.data(), joints_before.data(), sizeof(joints)) == 0);
+        REQUIRE(std::memcmp(frames.data(), frames_before.data(), sizeof(frames)) == 0);
     }
 }
 

@@ -3,6 +3,7 @@
 // on a single chain, with optional joint constraints, bend hint and rotation recovery.
 // The solve works in place on the ChainView and allocates nothing.
 
+#include "tarsus/core/result.h"
 #include "tarsus/ik/chain.h"
 
 namespace tarsus::ik {
@@ -37,5 +38,47 @@ SolveResult solveFabrik(const FabrikSettings& settings, const ChainView& chain,
 /// limits (the target may then be missed; status kIterationLimit). Frames are recovered
 /// when frames_ws is given. iterations is 1.
 SolveResult solveTwoBone(const ChainView& chain, const vec3& target_ws);
+
+/// An unconstrained two-bone limb validated and precomputed once (immutable; share it
+/// between limbs of the same lengths), for the per-frame form of solveTwoBone below. Build
+/// it with buildTwoBoneModel.
+class TwoBoneModel {
+public:
+    float length0() const { return terms_[0]; }            ///< unit: meter
+    float length1() const { return terms_[1]; }            ///< unit: meter
+    float reach() const { return terms_[0] + terms_[1]; }  ///< unit: meter
+
+private:
+    friend Result<TwoBoneModel> buildTwoBoneModel(float length0_m, float length1_m);
+    friend struct TwoBoneAccess;
+    /// The two lengths, then the terms the closed form derives from them (internal layout).
+    float terms_[7] = {};
+};
+
+/// A two-bone model from its bone lengths (each > 0 and finite); the error names the
+/// length.
+Result<TwoBoneModel> buildTwoBoneModel(float length0_m, float length1_m);
+
+/// One two-bone limb's per-frame goal. 56 bytes.
+struct TwoBoneGoal {
+    vec3 root_ws{0.0f};  ///< joint 0, world. unit: meter
+    /// Orientation of the root's parent, world: only the degenerate cases use it (a target
+    /// on the root, a hint on the reach line). Unit. default identity
+    quat root_frame_ws{1.0f, 0.0f, 0.0f, 0.0f};
+    vec3 target_ws{0.0f};            ///< where joint 2 should be. unit: meter
+    vec3 pole_ws{0.0f, 1.0f, 0.0f};  ///< bend hint, world. unit: meter
+    /// Whether pole_ws is the bend hint; if not, the current knee (joints_ws[1]) is.
+    bool use_pole = true;
+};
+
+/// The same closed form as solveTwoBone on a ChainView (same pose, same frames, bit for
+/// bit), with the limb validated once in `model` instead of on every call: per call only
+/// the goal's points, the hint and the frames' norms are checked. `joints_ws` (3 joints)
+/// is written, joint 0 set to the goal's root; `frames_ws` is empty (positions only) or
+/// the 2 bone frames, kept across frames as the warm start's state (each turns by the
+/// shortest arc to its new direction). Invalid goals or frames give kInvalidInput with
+/// nothing written.
+SolveResult solveTwoBone(const TwoBoneModel& model, const TwoBoneGoal& goal,
+                         std::span<vec3, 3> joints_ws, std::span<quat> frames_ws);
 
 }  // namespace tarsus::ik
