@@ -15,7 +15,9 @@
 
 #include "tarsus/ik/fabrik.h"
 
+#include <algorithm>
 #include <cstring>
+#include <limits>
 #include <string>
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -28,6 +30,7 @@ namespace tarsus::ik {
 namespace {
 
 constexpr float kTwoBoneTolerance_m = 1e-4f;
+constexpr float kMaxTwoBoneLength_m = 1e4f;
 
 inline bool unitQuat(const quat& q) {
     const float n = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
@@ -141,15 +144,23 @@ inline F4 axisYScaled(F4 q, float n) {
     const vec3 root = j[0];
     const vec3 to_target = target_ws - root;
     const float dist2 = glm::dot(to_target, to_target);
+    // A reach too long to square has no direction in float.
+    if (!(dist2 <= std::numeric_limits<float>::max())) return {SolveStatus::kInvalidInput, 0, 0.0f};
     const float dist = std::sqrt(dist2);
     const vec3 dir = dist > 1e-9f
                          ? to_target * (1.0f / dist)
                          : detail::normalizeOr(chain.root_frame_ws * kBoneAxis_ls, vec3(0, 1, 0));
     const float d = std::clamp(dist, std::abs(l1 - l2), l1 + l2);
 
-    // Bend direction: perpendicular to the reach line, toward the hint.
-    const vec3 hint = chain.use_pole ? chain.pole_ws - root : j[1] - root;
+    // Bend direction: perpendicular to the reach line, toward the hint. The hint is
+    // scaled to its largest component first (a far one would overflow its square), and
+    // its part along the line is projected out twice (once leaves, for a far hint nearly on
+    // the line, a part along it as large as what is normal to it).
+    vec3 hint = chain.use_pole ? chain.pole_ws - root : j[1] - root;
+    const float hint_max = std::max({std::abs(hint.x), std::abs(hint.y), std::abs(hint.z)});
+    if (hint_max > 1.0f) hint *= 1.0f / hint_max;
     vec3 bend = hint - dir * glm::dot(hint, dir);
+    bend -= dir * glm::dot(bend, dir);
     float b2 = glm::dot(bend, bend);
     if (b2 < 1e-12f) {
         const vec3 x = chain.root_frame_ws * vec3(1, 0, 0);
@@ -227,9 +238,18 @@ inline Limb limbOf(float l1, float l2) {
     const float d2 = dot4(t, t);
     if (!(d2 > L.lo_sq && d2 < L.hi_sq)) return false;
     const F4 hint = load3(hint_ws) - root;
+    // The hint's part normal to t, scaled by d² (no division). Its rounding leaves a part
+    // along t of about the float epsilon times |hint|, which tilts the knee off its bone's
+    // length by that over |hint's normal part|: the closed form takes hints at least a
+    // tenth as far from the reach line as from the root (an error below 2e-6), the general
+    // form (which projects twice) the others, such as a far pole nearly on the line.
     const F4 bend = hint * d2 - t * dot4(hint, t);
     const float b2 = dot4(bend, bend);
-    if (!(b2 >= 1e-12f * d2 * d2)) return false;
+    const float h2 = dot4(hint, hint);
+    // A non-finite root, target or hint fails here or above: NaN compares false, and an
+    // infinite hint makes b2 infinite or NaN (so does a finite one too large to square).
+    if (!(b2 >= d2 * d2 * std::max(1e-12f, 0.01f * h2) && b2 <= std::numeric_limits<float>::max()))
+        return false;
     const float x = (L.l1_sq + d2 - L.l2_sq) * (0.5f / d2);
     // The bend part of the knee, h / |bend| with h² = l1² - x² d²: one square root.
     const float h_over_b = std::sqrt(std::max(0.0f, L.l1_sq - x * x * d2) / b2);
@@ -253,13 +273,12 @@ inline Limb limbOf(float l1, float l2) {
         // Bone 0's old direction is its frame's +Y scaled by n0 = |g0|², so the arc to
         // knee_off (length l1) is scaled by n0 l1.
         const F4 a0 = axisYScaled(g0, n0);
-        const float a0_len = n0 * l1;
-        const F4 a = withW(cross4(a0, knee_off), a0_len + dot4(a0, knee_off));
+        const F4 a = withW(cross4(a0, knee_off), n0 * l1 + dot4(a0, knee_off));
         // Opposite directions: the general form's axis.
         if (!(a[3] > 1e-6f * l1)) return false;
-        // The arc between u and v, (u × v, |u||v| + u · v), has |a|² = 2 |u||v| a.w: no
-        // dot product (|a0| = n0 and |knee_off| = l1, both up to rounding).
-        const float a2 = 2.0f * a0_len * a[3];
+        // (Not 2 |u||v| a.w, which equals |a|² only with exact norms: near opposite
+        // directions its rounding leaves the frames off unit and their +Y off the bone.)
+        const float a2 = dot4(a, a);
         // Bone 1's old direction carried by bone 0's arc, scaled by |a|² n1: the +Y of the
         // carried frame a · g1 (needed for the new frame anyway).
         const LeftProduct la(a);
@@ -268,10 +287,9 @@ inline Limb limbOf(float l1, float l2) {
         const F4 carried = axisYScaled(ag1, c_len);
         const F4 b = withW(cross4(carried, d1), c_len + dot4(carried, d1));
         if (!(b[3] > 1e-6f * c_len)) return false;
-        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1 with |b|² = 2 c_len b.w (|d1| = 1):
-        // both norms from their factors, both square roots and divisions in one vector
-        // operation each.
-        const F4 inv = splat4(1.0f) / sqrt4(F4{a2 * n0, 2.0f * c_len * b[3] * c_len, 1.0f, 1.0f});
+        // |a g0|² = |a|² n0 and |b a g1|² = |b|² |a|² n1: both norms from their factors,
+        // both square roots and divisions in one vector operation each.
+        const F4 inv = splat4(1.0f) / sqrt4(F4{a2 * n0, dot4(b, b) * c_len, 1.0f, 1.0f});
         const float inv0 = inv[0], inv1 = inv[1];
         f0 = ag0 * inv0;
         f1 = LeftProduct(b)(ag1) * inv1;
@@ -336,11 +354,12 @@ Result<TwoBoneModel> buildTwoBoneModel(float length0_m, float length1_m) {
         if (!(l[i] > 0.0f) || !std::isfinite(l[i]))
             return Error{"length" + std::to_string(i) + "_m: must be > 0 and finite, got " +
                          std::to_string(l[i])};
-    if (!std::isfinite(l[0] + l[1])) return Error{"length0_m + length1_m: must be finite"};
+    // The frames' norms square products of squared lengths: up to 10 km they stay finite.
+    for (int i = 0; i < 2; ++i)
+        if (l[i] > kMaxTwoBoneLength_m)
+            return Error{"length" + std::to_string(i) + "_m: must be at most " +
+                         std::to_string(kMaxTwoBoneLength_m) + ", got " + std::to_string(l[i])};
     const Limb limb = limbOf(l[0], l[1]);
-    if (!std::isfinite(limb.l1_sq) || !std::isfinite(limb.hi_sq) || !std::isfinite(limb.inv_l2))
-        return Error{"length0_m, length1_m: too large or too small to square, got " +
-                     std::to_string(l[0]) + ", " + std::to_string(l[1])};
     TwoBoneModel m;
     static_assert(sizeof(Limb) == sizeof(m.terms_));
     std::memcpy(m.terms_, &limb, sizeof(limb));
@@ -358,17 +377,19 @@ struct TwoBoneAccess {
 
 /// The model form's cases the closed form hands over, out of line (so that the common
 /// call saves no registers for it). Every non-finite root, target or hint fails one of the
-/// closed form's tests (NaN compares false; an infinity overflows the reach or makes the
-/// knee NaN), so they are checked here, off the common path, with what the general form
-/// reads besides; then the general form runs on a view of the same limb.
+/// closed form's tests, so they are checked here, off the common path (a model that was
+/// not built, whose lengths are 0, always comes here too); then the general form runs on a
+/// view of the same limb. Joints 1 and 2 are outputs (the hint aside): the general form
+/// reads them only as old directions, and falls back to the frames' where they are not
+/// finite.
 [[gnu::noinline]] static SolveResult twoBoneModelFallback(const TwoBoneModel& model,
                                                           const TwoBoneGoal& goal,
                                                           std::span<vec3, 3> joints_ws,
                                                           std::span<quat> frames_ws) {
     vec3* j = joints_ws.data();
     const vec3& hint = goal.use_pole ? goal.pole_ws : j[1];
-    if (!isFinite(goal.root_ws) || !isFinite(goal.target_ws) || !isFinite(hint) ||
-        !unitQuat(goal.root_frame_ws) || !isFinite(j[1]) || !isFinite(j[2]))
+    if (!(model.length0() > 0.0f) || !isFinite(goal.root_ws) || !isFinite(goal.target_ws) ||
+        !isFinite(hint))
         return {SolveStatus::kInvalidInput, 0, 0.0f};
     const float lengths[2] = {model.length0(), model.length1()};
     j[0] = goal.root_ws;
@@ -386,6 +407,7 @@ TARSUS_TWO_BONE_CLONES SolveResult solveTwoBone(const TwoBoneModel& model, const
                                                 std::span<vec3, 3> joints_ws,
                                                 std::span<quat> frames_ws) {
     const vec3& hint = goal.use_pole ? goal.pole_ws : joints_ws[1];
+    if (!unitQuat(goal.root_frame_ws)) return {SolveStatus::kInvalidInput, 0, 0.0f};
     float n0 = 1.0f, n1 = 1.0f;
     quat* frames = nullptr;
     if (!frames_ws.empty()) {

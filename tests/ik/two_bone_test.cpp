@@ -154,8 +154,13 @@ TEST_CASE("buildTwoBoneModel and the model form reject bad input with nothing wr
           "[ik][two_bone]") {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const float inf = std::numeric_limits<float>::infinity();
-    for (const auto& [l0, l1] : std::vector<std::pair<float, float>>{
-             {0.0f, 0.3f}, {0.3f, 0.0f}, {-0.1f, 0.3f}, {nan, 0.3f}, {0.3f, inf}, {3e38f, 3e38f}}) {
+    for (const auto& [l0, l1] : std::vector<std::pair<float, float>>{{0.0f, 0.3f},
+                                                                     {0.3f, 0.0f},
+                                                                     {-0.1f, 0.3f},
+                                                                     {nan, 0.3f},
+                                                                     {0.3f, inf},
+                                                                     {3e38f, 3e38f},
+                                                                     {2e6f, 0.3f}}) {
         const Result<TwoBoneModel> m = buildTwoBoneModel(l0, l1);
         REQUIRE_FALSE(m.ok());
         REQUIRE(m.error().find("length") != std::string::npos);
@@ -163,37 +168,165 @@ TEST_CASE("buildTwoBoneModel and the model form reject bad input with nothing wr
     }
     const TwoBoneModel model = buildTwoBoneModel(0.3f, 0.25f).value();
     REQUIRE(model.reach() == 0.3f + 0.25f);
-    for (int s = 0; s < 200; ++s) {
+    int cases[7] = {};
+    for (int s = 0; s < 700; ++s) {
         Rng rng(uint64_t(s) + 900);
         TwoBoneGoal g;
         g.root_ws = rng.unitVector();
         g.target_ws = g.root_ws + rng.unitVector() * 0.3f;
         g.pole_ws = g.root_ws + rng.unitVector();
-        g.use_pole = s % 2 == 0;
+        g.use_pole = rng.below(2) == 0;
         std::array<vec3, 3> joints = {g.root_ws, g.root_ws + vec3(0, 0.3f, 0),
                                       g.root_ws + vec3(0, 0.55f, 0)};
         std::array<quat, 2> frames = {quat(1, 0, 0, 0), quat(1, 0, 0, 0)};
-        const float bad = s % 3 == 0 ? nan : (s % 3 == 1 ? inf : -inf);
+        // Which value, lane and frame are spoiled are drawn independently of the case.
+        const uint32_t pick = rng.below(3), lane = rng.below(3), frame = rng.below(2);
+        const float bad = pick == 0 ? nan : (pick == 1 ? inf : -inf);
         size_t frame_count = 2;
-        switch (s % 6) {
-            case 0: g.target_ws[s % 3] = bad; break;
-            case 1: g.root_ws[s % 3] = bad; break;
+        const TwoBoneModel* m = &model;
+        const TwoBoneModel unbuilt;
+        const int which = s % 7;
+        ++cases[which];
+        switch (which) {
+            case 0: g.target_ws[lane] = bad; break;
+            case 1: g.root_ws[lane] = bad; break;
             case 2:  // the hint in use
                 if (g.use_pole)
-                    g.pole_ws[s % 3] = bad;
+                    g.pole_ws[lane] = bad;
                 else
-                    joints[1][s % 3] = bad;
+                    joints[1][lane] = bad;
                 break;
-            case 3: frames[s % 2] = quat(1.1f, 0.0f, 0.0f, 0.0f); break;  // not unit
-            case 4: frames[s % 2].x = nan; break;
-            default: frame_count = 1; break;  // one frame for two bones
+            case 3: frames[frame] = quat(1.1f, 0.0f, 0.0f, 0.0f); break;  // not unit
+            case 4: frames[frame][lane] = nan; break;
+            case 5:
+                if (rng.below(2) == 0)
+                    frame_count = rng.below(2) == 0 ? 1 : 3;  // one frame, or three
+                else
+                    g.root_frame_ws = quat(rng.below(2) == 0 ? 0.0f : 1.5f, 0.0f, 0.0f, 0.0f);
+                break;
+            default: m = &unbuilt; break;  // a model that was never built
         }
+        std::array<quat, 3> frame_store = {frames[0], frames[1], quat(1, 0, 0, 0)};
         const auto joints_before = joints;
-        const auto frames_before = frames;
-        const SolveResult r = solveTwoBone(model, g, joints, std::span(frames.data(), frame_count));
+        const auto frames_before = frame_store;
+        const SolveResult r =
+            solveTwoBone(*m, g, joints, std::span(frame_store.data(), frame_count));
         REQUIRE(r.status == SolveStatus::kInvalidInput);
         REQUIRE(std::memcmp(joints.data(), joints_before.data(), sizeof(joints)) == 0);
-        REQUIRE(std::memcmp(frames.data(), frames_before.data(), sizeof(frames)) == 0);
+        REQUIRE(std::memcmp(frame_store.data(), frames_before.data(), sizeof(frame_store)) == 0);
+    }
+    for (int c : cases) REQUIRE(c == 100);
+}
+
+namespace {
+/// Frames unit, each frame's +Y along its bone, bone lengths kept: what every solve that
+/// is not invalid must leave, whatever the warm start.
+void requireSoundLimb(const TestChain& c) {
+    REQUIRE(allFinite(c));
+    for (int b = 0; b < 2; ++b) {
+        const vec3 d = c.joints[b + 1] - c.joints[b];
+        REQUIRE(std::abs(glm::length(d) - c.lengths[b]) <= 1e-5f * c.lengths[b] + 1e-7f);
+        if (c.frames.empty()) continue;
+        REQUIRE(std::abs(glm::length(c.frames[b]) - 1.0f) < 1e-5f);
+        if (glm::length(d) > 1e-6f)
+            REQUIRE(glm::distance(c.frames[b] * vec3(0, 1, 0), glm::normalize(d)) < 1e-3f);
+    }
+}
+}  // namespace
+
+TEST_CASE("solveTwoBone keeps frames unit and on their bones from any start, in both forms",
+          "[ik][two_bone]") {
+    // Cold solves from random unit frames to targets anywhere in reach, near full
+    // extension and folded included: an arc between nearly opposite directions is where
+    // rounding in a frame's norm shows most (a target just short of full reach below a
+    // root whose frames point up once gave frames of norm 1.001, which the next call then
+    // refused). Each solve is repeated, and the repeat must not be refused.
+    int solved = 0;
+    for (int s = 0; s < 20000; ++s) {
+        Rng rng(uint64_t(s) * 2654435761u + 5);
+        TestChain c = randomChain(rng, 2, Limits::kFreeWithFrames);
+        // Random unit frames, and the joints that go with them (the general form reads the
+        // old directions from the joints, the closed form from the frames).
+        for (quat& f : c.frames) f = randomRotation(rng);
+        for (int b = 0; b < 2; ++b)
+            c.joints[b + 1] = c.joints[b] + c.frames[b] * vec3(0, 1, 0) * c.lengths[b];
+        c.pole = c.joints[0] + rng.unitVector() * rng.uniform(0.01f, 10.0f);
+        c.use_pole = rng.below(4) != 0;
+        const float reach = c.total(), inner = std::abs(c.lengths[0] - c.lengths[1]);
+        const float r = rng.below(3) == 0 ? reach * (1.0f - std::pow(10.0f, -rng.uniform(2, 6)))
+                                          : rng.uniform(inner, reach);
+        const vec3 target = c.joints[0] + rng.unitVector() * r;
+        for (int form = 0; form < 2; ++form) {
+            TestChain w = c;
+            for (int k = 0; k < 2; ++k) {
+                const SolveResult res =
+                    form == 0 ? viewForm(w.view(), target) : modelForm(w.view(), target);
+                REQUIRE(res.status != SolveStatus::kInvalidInput);
+                requireSoundLimb(w);
+            }
+            ++solved;
+        }
+    }
+    REQUIRE(solved == 40000);
+    SECTION("the reported case: just short of full reach, straight below, frames up") {
+        const TwoBoneModel model = buildTwoBoneModel(0.3f, 0.25f).value();
+        for (const float y : {-0.54999f, -0.549999f, -0.5499999f}) {
+            TwoBoneGoal g;
+            g.pole_ws = vec3(1, 0, 0);
+            g.target_ws = vec3(0, y, 0);
+            std::array<vec3, 3> joints = {vec3(0), vec3(0, 0.3f, 0), vec3(0, 0.55f, 0)};
+            std::array<quat, 2> frames = {quat(1, 0, 0, 0), quat(1, 0, 0, 0)};
+            for (int k = 0; k < 2; ++k) {
+                REQUIRE(solveTwoBone(model, g, joints, frames).status !=
+                        SolveStatus::kInvalidInput);
+                for (const quat& f : frames) REQUIRE(std::abs(glm::length(f) - 1.0f) < 1e-5f);
+            }
+        }
+    }
+}
+
+TEST_CASE("solveTwoBone keeps both bone lengths for far hints, near the reach line or huge",
+          "[ik][two_bone]") {
+    // A pole hundreds of meters away and within a micrometre of the reach line once put the
+    // knee 5 cm from the root of a 30 cm bone: the hint's part along the line was not all
+    // projected out. One at 3e20 m overflowed its square and dropped the knee's bend.
+    for (int s = 0; s < 3000; ++s) {
+        Rng rng(uint64_t(s) + 77);
+        TestChain c = randomChain(rng, 2, s % 2 ? Limits::kFreeWithFrames : Limits::kFree);
+        const vec3 target = reachableTarget(rng, c);
+        const vec3 line = target - c.joints[0];
+        if (glm::length(line) < 1e-3f) continue;
+        const float far = s % 10 == 0 ? 3e20f : rng.uniform(10.0f, 1000.0f);
+        c.pole = c.joints[0] + glm::normalize(line) * far +
+                 rng.unitVector() * (far * std::pow(10.0f, -rng.uniform(4, 9)));
+        c.use_pole = true;
+        for (int form = 0; form < 2; ++form) {
+            TestChain w = c;
+            const SolveResult r =
+                form == 0 ? viewForm(w.view(), target) : modelForm(w.view(), target);
+            REQUIRE(r.status != SolveStatus::kInvalidInput);
+            requireSoundLimb(w);
+        }
+    }
+    SECTION("the reported case") {
+        TestChain c;
+        c.lengths = {0.3f, 0.25f};
+        c.joints = {vec3(0), vec3(0, 0.3f, 0), vec3(0, 0.55f, 0)};
+        c.pole = vec3(0.0f, 374.0f, 9.35f + 1e-6f);
+        c.use_pole = true;
+        REQUIRE(viewForm(c.view(), vec3(0.0f, 0.4f, 0.01f)).status != SolveStatus::kInvalidInput);
+        requireSoundLimb(c);
+    }
+    SECTION("a reach too long to square is invalid input, with nothing written") {
+        TestChain c;
+        c.lengths = {0.3f, 0.25f};
+        c.joints = {vec3(0), vec3(0, 0.3f, 0), vec3(0, 0.55f, 0)};
+        const TestChain before = c;
+        for (const vec3& t : {vec3(2e19f, 0, 0), vec3(0, -3e38f, 0)}) {
+            REQUIRE(viewForm(c.view(), t).status == SolveStatus::kInvalidInput);
+            REQUIRE(modelForm(c.view(), t).status == SolveStatus::kInvalidInput);
+            REQUIRE(c.joints == before.joints);
+        }
     }
 }
 

@@ -55,8 +55,8 @@ private:
     float terms_[7] = {};
 };
 
-/// A two-bone model from its bone lengths (each > 0 and finite); the error names the
-/// length.
+/// A two-bone model from its bone lengths (each > 0, finite and at most 10 km); the error
+/// names the length.
 Result<TwoBoneModel> buildTwoBoneModel(float length0_m, float length1_m);
 
 /// One two-bone limb's per-frame goal. 56 bytes.
@@ -72,12 +72,15 @@ struct TwoBoneGoal {
 };
 
 /// The same closed form as solveTwoBone on a ChainView (same pose, same frames, bit for
-/// bit), with the limb validated once in `model` instead of on every call: per call only
-/// the goal's points, the hint and the frames' norms are checked. `joints_ws` (3 joints)
-/// is written, joint 0 set to the goal's root; `frames_ws` is empty (positions only) or
-/// the 2 bone frames, kept across frames as the warm start's state (each turns by the
-/// shortest arc to its new direction). Invalid goals or frames give kInvalidInput with
-/// nothing written.
+/// bit), with the limb validated once in `model` instead of on every call. Per call the
+/// root frame and the frames' norms are checked; the root, target and hint are checked by
+/// the closed form's own range tests (a non-finite one fails them) and then, on the way to
+/// the general form, explicitly. `joints_ws` (3 joints) is written, joint 0 set to the
+/// goal's root; joints 1 and 2 are read only as the hint (without use_pole) and as old
+/// directions. `frames_ws` is empty (positions only) or the 2 bone frames, kept across
+/// frames as the warm start's state (each turns by the shortest arc to its new
+/// direction). Invalid goals, frames or an unbuilt model give kInvalidInput with nothing
+/// written.
 SolveResult solveTwoBone(const TwoBoneModel& model, const TwoBoneGoal& goal,
                          std::span<vec3, 3> joints_ws, std::span<quat> frames_ws);
 
