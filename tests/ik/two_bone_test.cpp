@@ -43,9 +43,11 @@ SolveResult modelForm(const ChainView& c, const vec3& target) {
 }
 
 bool sameBits(const TestChain& a, const TestChain& b) {
-    return std::memcmp(a.joints.data(), b.joints.data(), a.joints.size() * sizeof(vec3)) == 0 &&
-           a.frames.size() == b.frames.size() &&
-           std::memcmp(a.frames.data(), b.frames.data(), a.frames.size() * sizeof(quat)) == 0;
+    // (memcmp is not given the null data of an empty vector.)
+    return a.joints.size() == b.joints.size() && a.frames.size() == b.frames.size() &&
+           std::memcmp(a.joints.data(), b.joints.data(), a.joints.size() * sizeof(vec3)) == 0 &&
+           (a.frames.empty() ||
+            std::memcmp(a.frames.data(), b.frames.data(), a.frames.size() * sizeof(quat)) == 0);
 }
 }  // namespace
 
