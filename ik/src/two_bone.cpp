@@ -391,6 +391,11 @@ struct TwoBoneAccess {
     if (!(model.length0() > 0.0f) || !isFinite(goal.root_ws) || !isFinite(goal.target_ws) ||
         !isFinite(hint))
         return {SolveStatus::kInvalidInput, 0, 0.0f};
+    // The general form refuses a reach too long to square only after joint 0 is set to the
+    // root below: refused here first, so that nothing is written.
+    const vec3 reach = goal.target_ws - goal.root_ws;
+    if (!(glm::dot(reach, reach) <= std::numeric_limits<float>::max()))
+        return {SolveStatus::kInvalidInput, 0, 0.0f};
     const float lengths[2] = {model.length0(), model.length1()};
     j[0] = goal.root_ws;
     ChainView view;

@@ -328,6 +328,14 @@ TEST_CASE("solveTwoBone keeps both bone lengths for far hints, near the reach li
             REQUIRE(viewForm(c.view(), t).status == SolveStatus::kInvalidInput);
             REQUIRE(modelForm(c.view(), t).status == SolveStatus::kInvalidInput);
             REQUIRE(c.joints == before.joints);
+            // The model form with a root away from joint 0: joint 0 is not moved either.
+            const TwoBoneModel model = buildTwoBoneModel(0.3f, 0.25f).value();
+            TwoBoneGoal g;
+            g.root_ws = vec3(1, 2, 3);
+            g.target_ws = t;
+            REQUIRE(solveTwoBone(model, g, std::span<vec3, 3>(c.joints.data(), 3), {}).status ==
+                    SolveStatus::kInvalidInput);
+            REQUIRE(c.joints == before.joints);
         }
     }
 }
