@@ -37,12 +37,15 @@ std::string machineDescription() {
 
 nlohmann::json toJson(const BenchResult& r) {
     const loco::Metrics& m = r.metrics;
-    nlohmann::json stages = nlohmann::json::object(), recovery = nlohmann::json::object();
+    nlohmann::json stages = nlohmann::json::object(), recovery = nlohmann::json::object(),
+                   wins = nlohmann::json::object();
     for (size_t k = 0; k < loco::kFrameStageCount; ++k)
         stages[loco::frameStageName(k)] = {{"us", r.frame_stage_us[k]},
                                            {"rays", r.frame_stage_rays[k]}};
-    for (size_t k = 0; k < loco::kRecoveryRungs; ++k)
+    for (size_t k = 0; k < loco::kRecoveryRungs; ++k) {
         recovery[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery[k];
+        wins[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery_wins[k];
+    }
     nlohmann::json metrics = nlohmann::json::object();
     for (const loco::MetricField& f : loco::metricFields()) {
         if (f.real)
@@ -51,6 +54,7 @@ nlohmann::json toJson(const BenchResult& r) {
             metrics[f.name] = m.*f.count;
     }
     metrics["recovery"] = recovery;
+    metrics["recovery_wins"] = wins;
     return {
         {"creatures", r.config.creatures},
         {"threads", r.config.threads},

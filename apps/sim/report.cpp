@@ -37,10 +37,13 @@ std::string reportToJson(const SimReport& r) {
         else
             mj[f.name] = m.*f.count;
     }
-    Json rj = Json::object();
-    for (size_t k = 0; k < loco::kRecoveryRungs; ++k)
+    Json rj = Json::object(), wj = Json::object();
+    for (size_t k = 0; k < loco::kRecoveryRungs; ++k) {
         rj[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery[k];
+        wj[loco::recoveryRungName(loco::RecoveryRung(k))] = m.recovery_wins[k];
+    }
     mj["recovery"] = std::move(rj);
+    mj["recovery_wins"] = std::move(wj);
     o["metrics"] = std::move(mj);
     const loco::StageTimes& t = r.stage_times;
     Json sj = Json::object();

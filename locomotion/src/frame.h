@@ -394,6 +394,10 @@ struct StageContext {
     void count(Rung r) const {
         if (metrics) ++metrics->recovery[size_t(r)];
     }
+    /// The pose rung r made is the one kept (Metrics::recovery_wins).
+    void win(Rung r) const {
+        if (metrics) ++metrics->recovery_wins[size_t(r)];
+    }
     void failure(Creature& c) const {
         ++c.failures;
         if (metrics) ++metrics->failures;

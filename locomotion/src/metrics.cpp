@@ -201,6 +201,8 @@ void MetricsAccumulator::merge(const MetricsBlock& b) {
     nan_.fetch_add(b.nan, r);
     for (size_t k = 0; k < kRecoveryRungs; ++k)
         if (b.recovery[k]) recovery_[k].fetch_add(b.recovery[k], r);
+    for (size_t k = 0; k < kRecoveryRungs; ++k)
+        if (b.recovery_wins[k]) recovery_wins_[k].fetch_add(b.recovery_wins[k], r);
     plans_.fetch_add(b.plans, r);
     replans_.fetch_add(b.replans, r);
     plan_rays_.fetch_add(b.plan_rays, r);
@@ -230,6 +232,7 @@ Metrics MetricsAccumulator::snapshot() const {
     m.distance_m = double(distance_um_.load()) * 1e-6;
     m.nan_count = nan_.load();
     for (size_t k = 0; k < kRecoveryRungs; ++k) m.recovery[k] = recovery_[k].load();
+    for (size_t k = 0; k < kRecoveryRungs; ++k) m.recovery_wins[k] = recovery_wins_[k].load();
     m.plans = plans_.load();
     m.replans = replans_.load();
     m.plan_rays = plan_rays_.load();
@@ -302,6 +305,7 @@ void MetricsAccumulator::reset() {
     distance_um_ = 0;
     nan_ = 0;
     for (auto& a : recovery_) a = 0;
+    for (auto& a : recovery_wins_) a = 0;
     plans_ = replans_ = plan_rays_ = plans_deferred_ = 0;
     for (auto& v : sums_) v = 0;
     for (auto& v : maxes_) v = 0;

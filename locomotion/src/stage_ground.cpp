@@ -214,6 +214,8 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             first.save(ch);
         };
         ctx.count(Rung::kLiftOver);
+        // The rung whose pose the chain holds: credited when the round keeps it.
+        Rung producer = Rung::kLiftOver;
         float e = liftLegOutside(ch, target, up, planes_ground, tolerance_m, 16);
         bool inside = under(planes_ground);
         note(e);
@@ -222,6 +224,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             // foot's): stand the last segment up from the foot (straight up, then leaning
             // toward the hip) and lift the rest.
             ctx.count(Rung::kStandShin);
+            producer = Rung::kStandShin;
             const vec3 in = safeNormalize(projectOnPlane(keep_j[0] - target, up), vec3(0.0f));
             for (float a : {0.0f, 0.5f, 0.9f}) {
                 restore();
@@ -261,6 +264,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             }
             if (any_side) {
                 ctx.count(Rung::kSidePlanes);
+                producer = Rung::kSidePlanes;
                 restore();
                 const std::span<const vec4> pl(planes, nb + 1);
                 e = liftLegOutside(ch, target, up, pl, tolerance_m, 16);
@@ -300,6 +304,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
                     !under(planes_ground)) {
                     e = glm::length(ch.joints_ws[nb] - target);
                     inside = false;
+                    producer = Rung::kSwingRise;
                     break;
                 }
             }
@@ -308,12 +313,14 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
         if ((inside || (e > limit && !slack_ok)) && first_e >= 0.0f) {
             first.restore(ch);
             ctx.count(Rung::kFirstOnTarget);
+            producer = Rung::kFirstOnTarget;
             e = first_e;
             inside = false;
         }
         if (e > limit && !inside && swinging && e <= kSwingLiftSlack * l.reach_m) {
             // A swinging foot touches nothing: clearing the ground comes before following
             // the arc exactly (a leg lifting off a flank with its knee in the slope).
+            ctx.win(producer);
             err = e;
             continue;
         }
@@ -329,6 +336,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             pinLeg(c, L, i, ch, ground);
             return err;
         }
+        ctx.win(producer);
         err = e;
     }
     pinLeg(c, L, i, ch, ground);
@@ -435,6 +443,7 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
         for (size_t k = 0; k < l.bone_count; ++k)
             ch.frames_ws[k] = glm::normalize(t.orientation_ws * m.rest_frames_bs[l.bone_begin + k]);
         ctx.count(Rung::kNanRepair);
+        ctx.win(Rung::kNanRepair);
         if (ctx.metrics) ++ctx.metrics->nan;
     }
     ctx.countRays(rays);

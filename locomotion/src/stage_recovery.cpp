@@ -179,9 +179,10 @@ void recoverOf(Creature& c, const LegArrays& L, const LegPose* warm, const Stage
             const bool better =
                 finitePose(s.chain) &&
                 (r.error_m < s.result.error_m || (rung.ties_win && r.error_m == s.result.error_m));
-            if (better)
+            if (better) {
                 s.result = r;
-            else {
+                ctx.win(rung.id);
+            } else {
                 kept.restore(s.chain);
                 L.bend[i] = kept_bend;
             }

@@ -123,7 +123,15 @@ TEST_CASE("reportToJson", "[io][report]") {
                 REQUIRE(m.contains(key));
             REQUIRE(m.contains("recovery"));
             REQUIRE(m["recovery"].size() == loco::kRecoveryRungs);
-            REQUIRE(m.size() == loco::metricFields().size() + 1);  // and "recovery"
+            REQUIRE(m.contains("recovery_wins"));
+            REQUIRE(m["recovery_wins"].size() == loco::kRecoveryRungs);
+            for (size_t k = 0; k < loco::kRecoveryRungs; ++k) {
+                const char* rung = loco::recoveryRungName(loco::RecoveryRung(k));
+                REQUIRE(m["recovery"][rung].get<uint64_t>() == r.metrics.recovery[k]);
+                REQUIRE(m["recovery_wins"][rung].get<uint64_t>() == r.metrics.recovery_wins[k]);
+            }
+            // and "recovery", "recovery_wins"
+            REQUIRE(m.size() == loco::metricFields().size() + 2);
             for (const loco::MetricField& f : loco::metricFields()) {
                 INFO(f.name);
                 if (f.real)

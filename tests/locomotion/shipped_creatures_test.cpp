@@ -279,6 +279,15 @@ void check(const Shipped& sc, Ground g, uint64_t seed, Plausibility* plausibilit
     CHECK(m.ik_error_mm_p99 <= 1.0);
     CHECK(m.nan_count == 0);
     CHECK(r.finite);
+    // A rung wins only where it ran, and `blocked` keeps another rung's pose.
+    for (size_t k = 0; k < kRecoveryRungs; ++k) {
+        INFO("rung " << recoveryRungName(RecoveryRung(k)) << ": ran " << m.recovery[k] << ", won "
+                     << m.recovery_wins[k]);
+        CHECK(m.recovery_wins[k] <= m.recovery[k]);
+    }
+    CHECK(m.recovery_wins[size_t(RecoveryRung::kBlocked)] == 0);
+    CHECK(m.recovery_wins[size_t(RecoveryRung::kFirstOnTarget)] ==
+          m.recovery[size_t(RecoveryRung::kFirstOnTarget)]);
     CHECK(*std::min_element(r.touchdowns.begin(), r.touchdowns.end()) >= 1);
     // At least half of the way in the time given (the goal needs at most 35% of the top
     // speed's distance).

@@ -403,6 +403,9 @@ TEST_CASE("stageRecovery keeps a constrained pose a hair off its target, within 
         b.metrics = MetricsBlock{};
         b.run(stageRecovery);
         CHECK(int(b.metrics.recovery[size_t(Rung::kFreeFallback)]) == expected_fallbacks);
+        // The unconstrained solve from a warm pose 2 to 4 tolerances off gets closer: kept.
+        CHECK(b.metrics.recovery_wins[size_t(Rung::kFreeFallback)] ==
+              b.metrics.recovery[size_t(Rung::kFreeFallback)]);
         for (size_t i = 0; i < c.legCount(); ++i) {
             if (error[i] > 2.0f * tol) continue;
             ++kept;
@@ -471,7 +474,9 @@ TEST_CASE("stageRecovery tries the limits again from the rest pose before it giv
         b.metrics = MetricsBlock{};
         b.run(stageRecovery);
         CHECK(b.metrics.recovery[size_t(Rung::kColdRestart)] == c.legCount());
+        CHECK(b.metrics.recovery_wins[size_t(Rung::kColdRestart)] == c.legCount());
         CHECK(b.metrics.recovery[size_t(Rung::kFreeFallback)] == 0);
+        CHECK(b.metrics.recovery_wins[size_t(Rung::kFreeFallback)] == 0);
         for (size_t i = 0; i < c.legCount(); ++i) {
             const LegModel& l = m.legs[i];
             INFO("seed " << seed << " leg " << i);
@@ -504,6 +509,13 @@ TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][sta
         for (size_t k = 1; k < l.bone_count; ++k)
             CHECK(L.joints_ws[l.joint_begin + k].y > -0.01f * l.reach_m);
         CHECK(b.metrics.recovery[size_t(Rung::kLiftOver)] >= 1);
+        // Over a plane the first push clears the knee with the foot on target: lift_over's
+        // own pose is kept, and no later rung runs or wins.
+        CHECK(b.metrics.recovery_wins[size_t(Rung::kLiftOver)] >= 1);
+        CHECK(b.metrics.recovery_wins[size_t(Rung::kLiftOver)] <=
+              b.metrics.recovery[size_t(Rung::kLiftOver)]);
+        CHECK(b.metrics.recovery[size_t(Rung::kBlocked)] == 0);
+        CHECK(b.metrics.recovery_wins[size_t(Rung::kBlocked)] == 0);
     }
 }
 

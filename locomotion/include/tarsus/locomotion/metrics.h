@@ -11,7 +11,8 @@
 namespace tarsus::loco {
 
 /// The rungs of the leg solve's recovery ladder, in the order they are tried after the
-/// constrained solve (docs/architecture.md). Metrics::recovery counts how often each ran.
+/// constrained solve (docs/architecture.md). Metrics::recovery counts how often each ran,
+/// Metrics::recovery_wins how often the pose it made is the one the leg kept.
 enum class RecoveryRung : uint8_t {
     kFreeFallback,   ///< the unconstrained solve from the warm start
     kColdRestart,    ///< a solve from the rest pose
@@ -59,6 +60,13 @@ struct Metrics {
     uint64_t plans_deferred = 0;
     /// Leg-frames in which each rung of the recovery ladder ran, by RecoveryRung.
     std::array<uint64_t, kRecoveryRungs> recovery{};
+    /// Of them, the leg-frames (a ground rung: the rounds of its lift) in which the rung's
+    /// own pose was kept: a solve rung's result, closer to the target than what came
+    /// before it; a ground rung's pose, when its round keeps it (clear of the ground on
+    /// target, or a swinging foot within its slack of the arc; first_on_target's whenever
+    /// it is taken; nan_repair's always). `blocked` keeps a pose another rung made, so it
+    /// never wins. wins <= runs, rung by rung.
+    std::array<uint64_t, kRecoveryRungs> recovery_wins{};
 
     // Plausibility: what precision alone hides (locomotion/src/plausibility.h). Creatures
     // off screen (legs not solved) are not measured except for their progress.
@@ -178,6 +186,7 @@ struct MetricsBlock {
     uint64_t overextension = 0, failures = 0, steps = 0, distance_um = 0, nan = 0;
     uint32_t ik_bins[kBins] = {};
     uint64_t recovery[kRecoveryRungs] = {};
+    uint64_t recovery_wins[kRecoveryRungs] = {};
     uint64_t plans = 0, replans = 0, plan_rays = 0, plans_deferred = 0;
     bool any_ik = false;
 
@@ -258,6 +267,7 @@ private:
     std::array<std::atomic<uint64_t>, MetricsBlock::kBins> ik_bins_{};
     std::atomic<uint64_t> overext_{0}, failures_{0}, steps_{0}, distance_um_{0}, nan_{0};
     std::array<std::atomic<uint64_t>, kRecoveryRungs> recovery_{};
+    std::array<std::atomic<uint64_t>, kRecoveryRungs> recovery_wins_{};
     std::atomic<uint64_t> plans_{0}, replans_{0}, plan_rays_{0}, plans_deferred_{0};
     std::array<std::atomic<uint64_t>, MetricsBlock::kSums> sums_{};
     std::array<std::atomic<uint64_t>, MetricsBlock::kMaxes> maxes_{};
