@@ -187,13 +187,14 @@ struct LegArrays {
     /// GroundQuery::staticVersion() when the swing was planned: while it holds, nothing
     /// static under the swing has changed.
     uint32_t* plan_version = nullptr;
-    uint8_t* probe_age = nullptr;      ///< frames since the leg's joints were last probed
     ik::LegState* bend = nullptr;      ///< the leg solver's bend plane (its warm start)
     RejectCounts* rejected = nullptr;  ///< the last plan's refused candidates, by reason
-    /// Per joint (joint rows; interior joints only): where it was at the leg's last probe,
-    /// and how far above its floor it stood then (kLegGroundKnown). unit: meter
+    /// Per joint (joint rows; interior joints only): where it was at its last probe, how
+    /// far above its floor it stood then (kLegGroundKnown; unit: meter), and how many
+    /// frames ago that was.
     vec3* probe_ws = nullptr;
     float* probe_clear_m = nullptr;
+    uint8_t* probe_age = nullptr;
     /// The leg chain's root frame (its body segment's orientation times the leg frame) and
     /// its bend hint's pole, both in world space: derived from the body segment's
     /// transform, and recomputed by updateBody each time it moves the body of a creature
@@ -347,7 +348,9 @@ struct FrameScratch {
     std::vector<world::Ray> rays;
     std::vector<world::RayHit> hits;
     std::vector<float> above;
-    std::vector<uint32_t> first_probe;   ///< per leg: its first ground probe in rays (or ~0)
+    std::vector<uint32_t> first_probe;  ///< per leg: its first probe's hits in probe_hits (or ~0)
+    std::vector<uint32_t> probe_mask;   ///< per leg: the interior joints probed (bit k: joint k)
+    std::vector<world::RayHit> probe_hits;  ///< per probed leg, one per interior joint
     std::vector<LegPose> warm;           ///< each leg's pose before this frame's solve (block rows)
     std::vector<uint32_t> warm_begin;    ///< per creature of the block: its first warm start
     uint32_t warm_first = 0;             ///< the block's first creature (warm_begin[0])

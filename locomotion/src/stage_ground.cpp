@@ -1,5 +1,6 @@
 // Stage 10, ground contact: the interior joints of every solved leg are kept out of the
-// ground. The ground under them is probed (one batch per leg) and joints below it are
+// ground. The ground under the joints that need it is probed (one batch per creature:
+// a joint whose last probe still vouches for it is not probed again) and joints below it are
 // pushed back out over its tangent planes, three rounds at most, every frame the leg is
 // solved (skipping frames lets the warm-started solve pull a knee back down unseen). The
 // rungs of the ladder that need the probes live here: lift over the tangent planes; stand
@@ -27,7 +28,7 @@ constexpr float kSwingLiftSlack = 0.25f;
 // from the foot (an ant's knee on a boulder's shoulder, pushed out each frame until the
 // leg ran out of bend, then left 17 mm inside).
 constexpr float kPinRoom = 0.97f;
-// A leg clear of the ground is probed again after at most this many frames...
+// A joint clear of the ground is probed again after at most this many frames...
 constexpr uint8_t kMaxProbeAge = 8;
 // No floor under a joint: a half-space every point is in.
 constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
@@ -38,17 +39,26 @@ float jointMargin(const CreatureModel& m, const LegModel& l, size_t k) {
     return std::min(m.radii_m[l.bone_begin + k - 1], 0.05f * l.reach_m) + 0.002f * l.reach_m;
 }
 
-// The rays that probe the ground under a leg's interior joints (one per joint 1..N-1):
-// down from `above_m` over the joint to `below_m` under it.
+// The ray that probes the ground under joint k of a leg: down from `above_m` over the
+// joint to `below_m` under it.
+world::Ray groundProbe(const ik::ChainView& ch, size_t k, const vec3& up, float above_m,
+                       float below_m) {
+    world::Ray r;
+    r.origin_ws = ch.joints_ws[k] + up * above_m;
+    r.direction_ws = -up;
+    r.t_max_m = above_m + below_m;
+    return r;
+}
+
+// The rays that probe the ground under a leg's interior joints (one per joint 1..N-1).
 void groundProbes(const ik::ChainView& ch, const vec3& up, float above_m, float below_m,
                   world::Ray* out) {
     const size_t nb = ch.boneCount();
-    for (size_t k = 1; k < nb; ++k) {
-        out[k - 1].origin_ws = ch.joints_ws[k] + up * above_m;
-        out[k - 1].direction_ws = -up;
-        out[k - 1].t_max_m = above_m + below_m;
-    }
+    for (size_t k = 1; k < nb; ++k) out[k - 1] = groundProbe(ch, k, up, above_m, below_m);
 }
+
+// Bits 1..N-1: every interior joint of a leg of N bones.
+uint32_t interiorJoints(size_t bones) { return ((1u << bones) - 1u) & ~1u; }
 
 // After the ground-aware solve of leg i (`ground`: the tangent plane under each joint,
 // w = kNoFloor where none): may the body carry the hip farther from the planted foot? Not
@@ -98,12 +108,16 @@ void pinLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
 // over a higher surface), every frame the leg is solved (skipping frames lets the
 // warm-started solve pull a knee back down unseen). Each joint is kept on the outer side
 // of the ground's tangent plane under it, offset by a margin: pushing straight up on a
-// boulder's flank let the re-solved joint slide back into the slope. Returns the end
-// effector's distance to the target afterwards.
+// boulder's flank let the re-solved joint slide back into the slope. The first round takes
+// `first_hits` when given: the probes of the joints in `first_mask` (bit k: joint k), cast
+// with the creature's other legs'; a joint left out is clear by its last probe and has no
+// floor this round. Returns the end effector's distance to the target afterwards; when
+// the leg cleared, `clearance_m` holds how far each joint in `*measured` stands above
+// its floor.
 float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch,
               const vec3& target, const world::GroundQuery& g, float tolerance_m, uint64_t* rays,
-              const StageContext& ctx, float* clearance_m, bool* cleared,
-              const world::RayHit* first_hits) {
+              const StageContext& ctx, float* clearance_m, bool* cleared, uint32_t* measured,
+              const world::RayHit* first_hits, uint32_t first_mask) {
     const CreatureModel& m = *c.model;
     const LegModel& l = m.legs[i];
     const vec3 up = c.ctrl.up_ws;
@@ -131,6 +145,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
     };
     for (int round = 0; round <= 3; ++round) {
         const size_t nr = nb - 1;
+        const uint32_t probed = round == 0 && first_hits ? first_mask : interiorJoints(nb);
         if (round == 0 && first_hits) {
             // The first round's probes, cast with the creature's other legs' (groundOf).
             std::copy(first_hits, first_hits + nr, h);
@@ -160,7 +175,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
             ground[k] = vec4(n, glm::dot(n, hk.point_ws) + margin);
             lift |= glm::dot(ch.joints_ws[k], n) < ground[k].w - tolerance_m;
         }
-        if (round == 0) {
+        if (round == 0 && (probed & 2u)) {
             L.hip_floor_m[i] = floor_m[1];
             if (floor_m[1] > kNoFloor)
                 L.flags[i] |= kLegHasHipFloor;
@@ -179,6 +194,7 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
                                      ? glm::dot(ch.joints_ws[k], vec3(ground[k])) - ground[k].w
                                      : below;
             *cleared = true;
+            *measured = probed;
             break;
         }
         if (round == 3) {
@@ -343,11 +359,15 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
     return err;
 }
 
-// May leg i skip this frame's probes? It was clear at its last probe (every interior joint
-// above its floor by clearance_k), that probe is recent (kMaxProbeAge frames), and no
-// interior joint has moved since by more than half its clearance, nor by more than the
-// LOD profile's ground_probe_travel of the reach: a joint high above flat ground is probed a few
-// times a second, one near the ground (or a leg that had to be lifted) every frame. The
+// Which interior joints of leg i need a probe this frame (bit k: joint k)? Every one unless
+// the leg was clear at its last lift. Then only those whose own last probe no longer
+// vouches for them: a joint may skip its probe while that probe is recent (kMaxProbeAge
+// frames) and it has moved since by at most half its clearance then (ground no steeper
+// than 45° cannot rise into it), nor by more than the LOD profile's ground_probe_travel of
+// the reach: a joint high above flat ground is probed a few times a second, one near the
+// ground (or a leg that had to be lifted) every frame. A leg's joints are judged one by
+// one: a knee high above the ground keeps its probe while the ankle below it needs a new
+// one. The
 // clearance is measured straight down only, blind to ground rising beside a joint (a
 // harvestman's ankle, high above the floor, walked 23 mm into the wall of the crate beside
 // its foot between two probes, and no rung could lift it out from that deep). So among
@@ -355,17 +375,20 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
 // forbidden or too steep surface or for an arc, a shin or a knee that met the ground, a
 // joint is probed again once it has moved by its margin over the ground: a wall beside it
 // is met while it is shallow enough to be pushed back out (`relief`, from groundOf).
-bool groundStillClear(const Creature& c, const LegArrays& L, size_t i, bool relief) {
-    if (!(L.flags[i] & kLegGroundKnown) || L.probe_age[i] >= kMaxProbeAge) return false;
+uint32_t jointsToProbe(const Creature& c, const LegArrays& L, size_t i, bool relief) {
     const LegModel& l = c.model->legs[i];
+    if (!(L.flags[i] & kLegGroundKnown)) return interiorJoints(l.bone_count);
     const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
+    uint32_t need = 0;
     for (size_t k = 1; k < l.bone_count; ++k) {
         const uint32_t j = l.joint_begin + uint32_t(k);
         const float travel = relief ? jointMargin(*c.model, l, k) : cap;
         const float allowed = std::min(0.5f * L.probe_clear_m[j], travel);
-        if (!(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed)) return false;
+        if (L.probe_age[j] >= kMaxProbeAge ||
+            !(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed))
+            need |= 1u << k;
     }
-    return true;
+    return need;
 }
 
 void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
@@ -378,23 +401,38 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     FrameScratch& s = *ctx.scratch;
     s.rays.clear();
     s.first_probe.assign(m.legs.size(), ~0u);
-    // Relief near the creature: what the last plans of its legs refused (groundStillClear).
+    s.probe_mask.assign(m.legs.size(), 0u);
+    size_t probe_rows = 0;
+    // Relief near the creature: what the last plans of its legs refused (jointsToProbe).
     bool relief = false;
     for (size_t i = 0; i < m.legs.size(); ++i) {
         const RejectCounts& r = L.rejected[i];
         relief |= r.forbidden || r.steep || r.trajectory || r.shin || r.knee;
     }
     for (size_t i = 0; i < m.legs.size() && lod.ground_contact; ++i) {
-        if (!(L.flags[i] & kLegSolveDue) || groundStillClear(c, L, i, relief)) continue;
+        if (!(L.flags[i] & kLegSolveDue)) continue;
+        const uint32_t need = jointsToProbe(c, L, i, relief);
+        if (!need) continue;
         const LegModel& l = m.legs[i];
-        s.first_probe[i] = uint32_t(s.rays.size());
-        s.rays.resize(s.rays.size() + l.bone_count - 1);
-        groundProbes(legChain(c, L, i), c.ctrl.up_ws, probeAbove(l), 0.5f * l.reach_m,
-                     s.rays.data() + s.first_probe[i]);
+        s.first_probe[i] = uint32_t(probe_rows);
+        s.probe_mask[i] = need;
+        probe_rows += l.bone_count - 1;
+        const ik::ChainView ch = legChain(c, L, i);
+        for (size_t k = 1; k < l.bone_count; ++k)
+            if (need & (1u << k))
+                s.rays.push_back(groundProbe(ch, k, c.ctrl.up_ws, probeAbove(l), 0.5f * l.reach_m));
     }
     s.hits.resize(s.rays.size());
     if (!s.rays.empty()) ctx.ground->raycastBatch(s.rays, s.hits);
     rays += s.rays.size();
+    // Each probed leg's hits, one per interior joint: none for the joints not probed.
+    s.probe_hits.assign(probe_rows, world::RayHit{});
+    for (size_t i = 0, next = 0; i < m.legs.size(); ++i) {
+        if (s.first_probe[i] == ~0u) continue;
+        for (size_t k = 1; k < m.legs[i].bone_count; ++k)
+            if (s.probe_mask[i] & (1u << k))
+                s.probe_hits[s.first_probe[i] + k - 1] = s.hits[next++];
+    }
     for (size_t i = 0; i < m.legs.size(); ++i) {
         uint32_t& f = L.flags[i];
         const LegModel& l = m.legs[i];
@@ -403,7 +441,7 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
             if (lod.ground_contact && s.first_probe[i] == ~0u) {
                 // Clear at the last probe, and no joint has moved far enough since to reach
                 // the ground: nothing to probe, nothing to lift, nothing pressed.
-                ++L.probe_age[i];
+                for (size_t k = 1; k < l.bone_count; ++k) ++L.probe_age[l.joint_begin + k];
                 f &= ~kLegBlocked;
                 vec4 none[kMaxSegmentsPerLeg + 1];
                 std::fill_n(none, l.bone_count + 1, vec4(c.ctrl.up_ws, kNoFloor));
@@ -412,16 +450,23 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
                 const float tol = (f & kLegSwing) ? 10.0f * kIkTolerance : kIkTolerance;
                 float clearance[kMaxSegmentsPerLeg + 1];
                 bool cleared = false;
-                const float err =
-                    liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays, ctx, clearance,
-                            &cleared, s.hits.data() + s.first_probe[i]);
+                uint32_t measured = 0;
+                const float err = liftLeg(c, L, i, ch, L.ik_target_ws[i], *ctx.ground, tol, &rays,
+                                          ctx, clearance, &cleared, &measured,
+                                          s.probe_hits.data() + s.first_probe[i], s.probe_mask[i]);
                 if (err > tol) f &= ~kLegReached;
                 if (cleared) {
+                    // A joint not measured keeps its last probe, which still vouches for it.
                     for (size_t k = 1; k < l.bone_count; ++k) {
-                        L.probe_ws[l.joint_begin + k] = ch.joints_ws[k];
-                        L.probe_clear_m[l.joint_begin + k] = clearance[k];
+                        const uint32_t j = l.joint_begin + uint32_t(k);
+                        if (!(measured & (1u << k))) {
+                            ++L.probe_age[j];
+                            continue;
+                        }
+                        L.probe_ws[j] = ch.joints_ws[k];
+                        L.probe_clear_m[j] = clearance[k];
+                        L.probe_age[j] = 0;
                     }
-                    L.probe_age[i] = 0;
                     f |= kLegGroundKnown;
                 } else {
                     f &= ~kLegGroundKnown;

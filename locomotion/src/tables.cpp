@@ -26,7 +26,6 @@ void forEachTable(CrowdTables& t, F&& f) {
     f(t.planted_geom, Rows::kLeg);
     f(t.target_geom, Rows::kLeg);
     f(t.plan_version, Rows::kLeg);
-    f(t.probe_age, Rows::kLeg);
     f(t.bend, Rows::kLeg);
     f(t.rejected, Rows::kLeg);
     f(t.planted_ws, Rows::kLeg);
@@ -42,6 +41,7 @@ void forEachTable(CrowdTables& t, F&& f) {
     f(t.joints_ws, Rows::kJoint);
     f(t.probe_ws, Rows::kJoint);
     f(t.probe_clear_m, Rows::kJoint);
+    f(t.probe_age, Rows::kJoint);
     f(t.frames_ws, Rows::kBone);
     f(t.body, Rows::kSegment);
     f(t.trail_ws, Rows::kTrail);
@@ -149,7 +149,6 @@ LegArrays CrowdTables::legs(const Creature& c) {
     L.planted_geom = planted_geom.data() + l;
     L.target_geom = target_geom.data() + l;
     L.plan_version = plan_version.data() + l;
-    L.probe_age = probe_age.data() + l;
     L.bend = bend.data() + l;
     L.rejected = rejected.data() + l;
     L.planted_ws = planted_ws.data() + l;
@@ -165,6 +164,7 @@ LegArrays CrowdTables::legs(const Creature& c) {
     L.joints_ws = joints_ws.data() + c.joint_begin;
     L.probe_ws = probe_ws.data() + c.joint_begin;
     L.probe_clear_m = probe_clear_m.data() + c.joint_begin;
+    L.probe_age = probe_age.data() + c.joint_begin;
     L.frames_ws = frames_ws.data() + c.bone_begin;
     L.body = body.data() + c.segment_begin;
     L.trail_ws = trail_ws.data() + c.trail_begin;

@@ -519,6 +519,69 @@ TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][sta
     }
 }
 
+TEST_CASE("stageGroundContact probes only the joints their last probe no longer vouches for",
+          "[locomotion][stages]") {
+    // A leg cleared by its last lift: each interior joint is probed again only once it has
+    // moved by more than half its clearance then (or the LOD's travel cap), one ray a
+    // joint. A joint that moved into the ground that way is found and lifted out.
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    int probed_alone = 0, lifted = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            L.ik_target_ws[i] = L.planted_ws[i];
+            L.flags[i] = (L.flags[i] | kLegSolveDue | kLegReached) & ~kLegSwing;
+        }
+        b.run(stageGroundContact);
+        size_t interior = 0;
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            INFO("seed " << seed << " leg " << i);
+            REQUIRE(L.flags[i] & kLegGroundKnown);
+            interior += m.legs[i].bone_count - 1;
+        }
+        CHECK(b.rays >= interior);  // every joint probed once at first
+        // Nothing moved: no joint is probed.
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays == 0);
+        // One interior joint of one leg moved past its allowance, sideways, staying above
+        // the ground: that joint alone is probed.
+        const size_t i = rng.below(uint32_t(c.legCount()));
+        const LegModel& l = m.legs[i];
+        const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
+        const uint32_t j = l.joint_begin + uint32_t(k);
+        const float clear = L.probe_clear_m[j];
+        REQUIRE(clear > 0.0f);
+        const float move = std::min(0.6f * clear, 0.06f * l.reach_m) + 1e-4f * l.reach_m;
+        L.joints_ws[j] += vec3(move, 0.0f, 0.0f);
+        const float allowed = std::min(0.5f * clear, 0.05f * l.reach_m);
+        b.rays = 0;
+        b.run(stageGroundContact);
+        if (move > allowed) {
+            CHECK(b.rays == 1);
+            CHECK(L.probe_ws[j] == L.joints_ws[j]);
+            CHECK(int(L.probe_age[j]) == 0);
+            ++probed_alone;
+        } else {
+            CHECK(b.rays == 0);
+        }
+        // The same joint pushed under the ground: probed, found and lifted out.
+        L.joints_ws[j].y = -0.2f * m.lengths_m[l.bone_begin + k - 1];
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays >= 1);
+        for (size_t q = 1; q < l.bone_count; ++q)
+            CHECK(L.joints_ws[l.joint_begin + q].y > -0.01f * l.reach_m);
+        ++lifted;
+    }
+    CHECK(probed_alone >= 15);
+    CHECK(lifted == 20);
+}
+
 TEST_CASE("stageMetrics measures every leg after its final pose", "[locomotion][stages]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
     Bench b(ground);
