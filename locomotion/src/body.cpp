@@ -271,7 +271,7 @@ const LodProfile& lodProfile(LodLevel level) {
         reduced.planner = plannerEffortReduced();
         reduced.feeler_period = 2;
         reduced.plans_per_frame = 2;
-        reduced.ground_probe_travel = 0.1f;
+        reduced.ground_probe_travel = 0.3f;
         reduced.swing_path_test = false;
         LodProfile& coarse = p[size_t(LodLevel::kCoarse)];
         coarse.planner = plannerEffortCoarse();

@@ -108,9 +108,12 @@ struct LodProfile {
     /// move the joints with the target, interpolated along the leg.
     uint32_t solve_period = 1;
     bool ground_contact = true;  ///< interior joints kept out of the ground
-    /// A leg clear of the ground at its last probe is probed again once a joint has moved
-    /// by this fraction of the reach (or half its clearance, or after kMaxProbeAge frames).
-    float ground_probe_travel = 0.05f;
+    /// A joint clear of the ground at its last probe is probed again once it has moved by
+    /// this fraction of the reach (or half its clearance, or after kMaxProbeAge frames).
+    /// The half-clearance rule keeps out ground up to 45° steep; this bounds how far a joint
+    /// goes unseen past a wall beside it that no plan has met (near walls the plans have
+    /// met, the allowance is the joint's margin over the ground: stage_ground.cpp).
+    float ground_probe_travel = 0.15f;
     bool swing_recheck = true;    ///< swing targets re-checked against the world
     bool swing_path_test = true;  ///< and the rest of their arc, every 8th frame
     bool quality_probes = true;   ///< penetration probes for the quality metrics

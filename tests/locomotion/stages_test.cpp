@@ -556,19 +556,22 @@ TEST_CASE("stageGroundContact probes only the joints their last probe no longer 
         const uint32_t j = l.joint_begin + uint32_t(k);
         const float clear = L.probe_clear_m[j];
         REQUIRE(clear > 0.0f);
-        const float move = std::min(0.6f * clear, 0.06f * l.reach_m) + 1e-4f * l.reach_m;
-        L.joints_ws[j] += vec3(move, 0.0f, 0.0f);
-        const float allowed = std::min(0.5f * clear, 0.05f * l.reach_m);
+        const float allowed =
+            std::min(0.5f * clear, lodProfile(c.lod).ground_probe_travel * l.reach_m);
+        // Within its allowance (sideways, over the plane): no probe.
+        const vec3 from = L.joints_ws[j];
+        L.joints_ws[j] = from + vec3(0.8f * allowed, 0.0f, 0.0f);
         b.rays = 0;
         b.run(stageGroundContact);
-        if (move > allowed) {
-            CHECK(b.rays == 1);
-            CHECK(L.probe_ws[j] == L.joints_ws[j]);
-            CHECK(int(L.probe_age[j]) == 0);
-            ++probed_alone;
-        } else {
-            CHECK(b.rays == 0);
-        }
+        CHECK(b.rays == 0);
+        // Past it: that joint alone is probed.
+        L.joints_ws[j] = from + vec3(1.2f * allowed, 0.0f, 0.0f);
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays == 1);
+        CHECK(L.probe_ws[j] == L.joints_ws[j]);
+        CHECK(int(L.probe_age[j]) == 0);
+        ++probed_alone;
         // The same joint pushed under the ground: probed, found and lifted out.
         L.joints_ws[j].y = -0.2f * m.lengths_m[l.bone_begin + k - 1];
         b.rays = 0;
@@ -578,7 +581,7 @@ TEST_CASE("stageGroundContact probes only the joints their last probe no longer 
             CHECK(L.joints_ws[l.joint_begin + q].y > -0.01f * l.reach_m);
         ++lifted;
     }
-    CHECK(probed_alone >= 15);
+    CHECK(probed_alone == 20);
     CHECK(lifted == 20);
 }
 
