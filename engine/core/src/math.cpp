@@ -4,18 +4,6 @@
 
 namespace tarsus {
 
-vec3 safeNormalize(const vec3& v, const vec3& fallback) {
-    const float len = glm::length(v);
-    if (!(len > kEpsilonLength) || !std::isfinite(len)) return fallback;
-    return v / len;
-}
-
-vec2 safeNormalize(const vec2& v, const vec2& fallback) {
-    const float len = glm::length(v);
-    if (!(len > kEpsilonLength) || !std::isfinite(len)) return fallback;
-    return v / len;
-}
-
 vec3 anyPerpendicular(const vec3& n) {
     // Cross with the world axis least aligned with n.
     const vec3 a = std::abs(n.x) < 0.57735f ? vec3(1, 0, 0)

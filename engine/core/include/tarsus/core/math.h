@@ -32,9 +32,18 @@ inline bool isFinite(const quat& q) {
     return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
 }
 
-/// v / |v|, or `fallback` when |v| is below kEpsilonLength or not finite.
-vec3 safeNormalize(const vec3& v, const vec3& fallback);
-vec2 safeNormalize(const vec2& v, const vec2& fallback);
+/// v / |v|, or `fallback` when |v| is below kEpsilonLength or not finite. (Inline: it runs
+/// for every ray hit and every candidate footprint, where a call cost as much as the work.)
+inline vec3 safeNormalize(const vec3& v, const vec3& fallback) {
+    const float len = glm::length(v);
+    if (!(len > kEpsilonLength) || !std::isfinite(len)) return fallback;
+    return v / len;
+}
+inline vec2 safeNormalize(const vec2& v, const vec2& fallback) {
+    const float len = glm::length(v);
+    if (!(len > kEpsilonLength) || !std::isfinite(len)) return fallback;
+    return v / len;
+}
 
 /// Some unit vector perpendicular to the unit vector n.
 vec3 anyPerpendicular(const vec3& n);
