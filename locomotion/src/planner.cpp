@@ -74,15 +74,6 @@ PlannerEffort plannerEffortCoarse() {
     return e;
 }
 
-vec3 SwingCurve::at(float u) const {
-    u = std::clamp(u, 0.0f, 1.0f);
-    const vec3 c1 = start_ws + up_ws * lift1_m + detour_ws;
-    const vec3 c2 = target_ws + up_ws * lift2_m + detour_ws;
-    const float v = 1.0f - u;
-    return start_ws * (v * v * v) + c1 * (3.0f * v * v * u) + c2 * (3.0f * v * u * u) +
-           target_ws * (u * u * u);
-}
-
 SwingCurve makeSwingCurve(const vec3& start, const vec3& target, const vec3& up, float height,
                           const vec3& detour) {
     SwingCurve c;

@@ -36,8 +36,16 @@ struct SwingCurve {
     float lift1_m = 0.0f;  ///< control point height above start. unit: meter
     float lift2_m = 0.0f;  ///< control point height above target. unit: meter
     vec3 detour_ws{0.0f};  ///< sideways shift of both inner control points. unit: meter
-    /// Point at curve parameter u in [0, 1].
-    vec3 at(float u) const;
+    /// Point at curve parameter u in [0, 1]. (Inline: the planner samples every arc it
+    /// tries 16 to 23 times.)
+    vec3 at(float u) const {
+        u = u < 0.0f ? 0.0f : (u > 1.0f ? 1.0f : u);
+        const vec3 c1 = start_ws + up_ws * lift1_m + detour_ws;
+        const vec3 c2 = target_ws + up_ws * lift2_m + detour_ws;
+        const float v = 1.0f - u;
+        return start_ws * (v * v * v) + c1 * (3.0f * v * v * u) + c2 * (3.0f * v * u * u) +
+               target_ws * (u * u * u);
+    }
 };
 
 /// Builds the arc for an apex `height_m` above the higher of the two end points.
