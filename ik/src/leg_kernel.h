@@ -424,7 +424,9 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
                 const float e = lSqrt(miss_sq);
                 const float gain = prev_error - e;
                 prev_error = e;
-                if (gain >= 0.0f && gain < min_progress) break;
+                const float left = float(s.max_iterations - it - 1);
+                if (gain >= 0.0f && (gain < min_progress || gain * left < e - s.tolerance_m))
+                    break;
             }
             (void)lanes;
             return;
@@ -451,7 +453,9 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
             iterations = iterations + sel(active, one, zero);
             const F gain = error - e;
             error = sel(active, e, error);
-            const M stalled = mAnd(gain >= zero, gain < min_progress);
+            const F left = splat<F>(float(s.max_iterations - it - 1));
+            const M stalled =
+                mAnd(gain >= zero, mOr(gain < min_progress, gain * left < e - tol));
             active = mAnd(active, mAnd(e_sq > tol2, mNot(stalled)));
         }
     };
