@@ -309,6 +309,51 @@ TEST_CASE("solveLeg follows a walking foot exactly", "[ik][leg]") {
     }
 }
 
+TEST_CASE("solveLeg gives up only on a target it could not reach in the iterations left",
+          "[ik][leg]") {
+    // A leg stops iterating once its last gain, kept for every iteration left, would not
+    // bring it to the tolerance (FABRIK's gains shrink as it converges, so the projection
+    // is optimistic). From the same start the passes are the same, so a solve with ten
+    // times the iterations follows the short one step for step: whenever it reaches a
+    // target the short one gave up on, it must have needed more iterations than the short
+    // one had. Yaw and pitch hips: one run of the passes (no hip-limit rounds).
+    constexpr int kShort = 12;
+    int early = 0, cases = 0;
+    for (Hip hip : {Hip::kYaw, Hip::kPitch}) {
+        for (int seed = 0; seed < 300; ++seed) {
+            Rng rng(uint64_t(seed) * 104729u + uint64_t(hip));
+            const TestLeg t = makeLeg(rng, hip, 2 + rng.below(4));
+            // Within the reach, often outside the limits.
+            const vec3 target =
+                t.hip + rng.unitVector() * t.model.reach() * rng.uniform(0.3f, 0.95f);
+            FabrikSettings shrt, lng;
+            shrt.max_iterations = kShort;
+            lng.max_iterations = 10 * kShort;
+            std::vector<vec3> js = restJoints(t), jl = js;
+            LegState ss = t.model.restState(), sl = ss;
+            const SolveResult rs = solveLeg(t.model, shrt, t.goal(target), js, ss, {}, false);
+            const SolveResult rl = solveLeg(t.model, lng, t.goal(target), jl, sl, {}, false);
+            INFO("hip " << int(hip) << " seed " << seed << " short " << toString(rs.status)
+                        << " in " << rs.iterations << ", long " << toString(rl.status) << " in "
+                        << rl.iterations);
+            requireValidPose(t, ss, js);
+            if (rs.status == SolveStatus::kReached) {
+                // Reached within the short budget: the long solve takes the same steps.
+                REQUIRE(rl.status == SolveStatus::kReached);
+                REQUIRE(rl.iterations == rs.iterations);
+                continue;
+            }
+            ++cases;
+            if (rs.iterations < kShort) ++early;
+            if (rl.status == SolveStatus::kReached) REQUIRE(rl.iterations > kShort);
+        }
+    }
+    // The rule saves work: most solves that miss stop before the limit.
+    INFO(early << " of " << cases << " missed solves stopped early");
+    CHECK(cases >= 50);
+    CHECK(early * 2 >= cases);
+}
+
 TEST_CASE("solveLeg keeps a converged pose when solved again", "[ik][leg]") {
     // Callers solve every leg of a creature when one is due: a leg already on its target
     // must come back unchanged, with no iteration. (Twist-limited hips are left out: their
