@@ -726,6 +726,28 @@ bool World::segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) con
     if (!impl_->top) return true;
     Ray rays[kCapsuleRays];
     const int n = capsuleRays(a_ws, b_ws, radius_m, rays);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (n == 1) {
+        // An axis alone (radius 0): one ray, traced alone (a packet would carry seven
+        // idle lanes through the traversal).
+        if (!validRay(rays[0])) return true;
+        RTCRay r;
+        r.org_x = rays[0].origin_ws.x;
+        r.org_y = rays[0].origin_ws.y;
+        r.org_z = rays[0].origin_ws.z;
+        r.dir_x = rays[0].direction_ws.x;
+        r.dir_y = rays[0].direction_ws.y;
+        r.dir_z = rays[0].direction_ws.z;
+        r.tnear = 0.0f;
+        r.tfar = rays[0].t_max_m;
+        r.time = 0.0f;
+        r.mask = 0xFFFFFFFFu;
+        r.id = 0;
+        r.flags = 0;
+        rtcOccluded1(impl_->top, &ctx, &r);
+        return !(r.tfar < 0.0f);
+    }
     static_assert(kCapsuleRays <= 8, "a capsule's rays fit one packet of 8");
     alignas(32) RTCRay8 p;
     alignas(32) int valid[8];
@@ -746,8 +768,6 @@ bool World::segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) con
         p.id[i] = unsigned(i);
         p.flags[i] = 0;
     }
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // parallel rays around one axis
     rtcOccluded8(valid, impl_->top, &ctx, &p);
     // Embree marks an occluded ray by setting its tfar to -inf.
