@@ -693,6 +693,10 @@ void World::raycastBatch(std::span<const Ray> rays, std::span<RayHit> out) const
         for (size_t i = 0; i < n; ++i) out[i] = RayHit{};
         return;
     }
+    if (n == 1) {
+        out[0] = raycast(rays[0]);  // one ray: no packet's idle lanes to carry
+        return;
+    }
     size_t i = 0;
     for (; i + 8 < n; i += 16)
         intersectPacket<16, RTCRayHit16>(&rays[i], &out[i], int(std::min<size_t>(16, n - i)));
