@@ -693,8 +693,9 @@ void World::raycastBatch(std::span<const Ray> rays, std::span<RayHit> out) const
         for (size_t i = 0; i < n; ++i) out[i] = RayHit{};
         return;
     }
-    if (n == 1) {
-        out[0] = raycast(rays[0]);  // one ray: no packet's idle lanes to carry
+    if (n <= 2) {
+        // One or two rays are traced alone: a packet of four costs more than two rays.
+        for (size_t i = 0; i < n; ++i) out[i] = raycast(rays[i]);
         return;
     }
     size_t i = 0;
