@@ -45,8 +45,20 @@ void setLane(V3<F8>& dst, int l, const vec3& v) {
     dst.z[l] = v.z;
 }
 
-void fillLane(detail::LegBlock& b, int l, const LegPlanarParams& p) {
+void setLane(detail::Q4<F8>& dst, int l, const quat& q) {
+    dst.w[l] = q.w;
+    dst.x[l] = q.x;
+    dst.y[l] = q.y;
+    dst.z[l] = q.z;
+}
+
+void fillLane(detail::LegBlock& b, int l, const LegModel& m) {
+    const LegPlanarParams& p = m.planar();
     for (size_t k = 0; k < kMaxLegBones; ++k) {
+        const bool bone = k < m.boneCount();
+        setLane(b.rest_dir_ps[k], l, p.rest_dir_ps[k]);
+        setLane(b.hinge_axis_ps[k], l, bone ? m.constraints()[k].axis_ps : vec3(0.0f));
+        setLane(b.rest_local[k], l, bone ? m.restLocals()[k] : quat(1, 0, 0, 0));
         b.len[k][l] = p.len[k];
         b.rel_cx[k][l] = p.rel_cx[k];
         b.rel_cy[k][l] = p.rel_cy[k];
@@ -87,6 +99,7 @@ void fillLane(detail::LegBlock& b, int l, const LegPlanarParams& p) {
     b.yaw_loy[l] = p.yaw_loy;
     b.yaw_hix[l] = p.yaw_hix;
     b.yaw_hiy[l] = p.yaw_hiy;
+    setLane(b.plane_axis_o_ls, l, p.plane_axis_o_ls);
 }
 
 }  // namespace
@@ -118,7 +131,7 @@ Result<LegGroup> LegGroup::build(std::span<const LegModel> models) {
         blk.cone = first.planar().cone;
         blk.twist_limited = first.planar().twist_limited;
         for (size_t l = 0; l < kLegLanes; ++l)
-            fillLane(blk, int(l), models[(b * kLegLanes + l) % size].planar());
+            fillLane(blk, int(l), models[(b * kLegLanes + l) % size]);
     }
     return g;
 }
@@ -136,6 +149,15 @@ __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
 void solveBlock(const LegGroup::Block& blk, LegShape shape, const FabrikSettings& settings,
                 detail::LegLanes<F8>& io) {
     detail::solvePlanar(blk, shape, settings, io);
+}
+
+// The frames' kernel, compiled as solveBlock is.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#endif
+void framesBlock(const LegGroup::Block& blk, int n, const detail::Q4<F8>& root,
+                 const V3<F8>& normal_rs, const V3<F8>* joints, detail::Q4<F8>* frames) {
+    detail::planarFramesLanes(blk, n, root, normal_rs, joints, frames);
 }
 
 }  // namespace
@@ -211,6 +233,38 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
                             int(io.iterations[l]), io.error[l]};
         }
     }
+}
+
+bool legFrames(const LegGroup& group, std::span<const LegGoal> goals,
+               std::span<const LegState> states, std::span<const vec3> joints_ws,
+               std::span<quat> frames_ws) {
+    const size_t legs = goals.size();
+    const size_t n = group.boneCount();
+    if (group.size() == 0 || states.size() != legs || joints_ws.size() != legs * (n + 1) ||
+        frames_ws.size() != legs * n)
+        return false;
+    for (size_t c0 = 0; c0 < legs; c0 += kLegLanes) {
+        const LegGroup::Block& blk = group.blocks_[(c0 / kLegLanes) % group.blocks_.size()];
+        const size_t count = std::min(kLegLanes, legs - c0);
+        alignas(32) detail::Q4<F8> root;  // see LegBlock: read by the AVX2 kernel
+        alignas(32) V3<F8> normal_rs;
+        alignas(32) V3<F8> joints[kMaxLegBones + 1];
+        alignas(32) detail::Q4<F8> frames[kMaxLegBones];
+        for (size_t l = 0; l < kLegLanes; ++l) {
+            const size_t leg = c0 + (l < count ? l : 0);  // padding lanes repeat the first
+            setLane(root, int(l), goals[leg].root_frame_ws);
+            setLane(normal_rs, int(l), states[leg].normal_rs);
+            for (size_t k = 0; k <= n; ++k)
+                setLane(joints[k], int(l), joints_ws[leg * (n + 1) + k]);
+        }
+        framesBlock(blk, int(n), root, normal_rs, joints, frames);
+        for (size_t l = 0; l < count; ++l)
+            for (size_t k = 0; k < n; ++k) {
+                const detail::Q4<F8>& q = frames[k];
+                frames_ws[(c0 + l) * n + k] = quat(q.w[l], q.x[l], q.y[l], q.z[l]);
+            }
+    }
+    return true;
 }
 
 }  // namespace tarsus::ik

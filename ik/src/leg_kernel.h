@@ -48,10 +48,16 @@ struct alignas(32) LegBlock {
     V3<F8> yaw_u_rs, yaw_m_par_rs, yaw_m_perp_rs, yaw_w_rs, yaw_coxa_rs;
     F8 yaw_k, yaw_len;
     F8 yaw_cx, yaw_cy, yaw_cos_hw, yaw_lox, yaw_loy, yaw_hix, yaw_hiy;
+    // For the frames (planarFramesLanes): LegPlanarParams::rest_dir_ps and plane_axis_o_ls,
+    // each knee's hinge axis in its parent's frame, and the rest local rotations.
+    V3<F8> rest_dir_ps[kMaxLegBones], hinge_axis_ps[kMaxLegBones];
+    Q4<F8> rest_local[kMaxLegBones];
+    V3<F8> plane_axis_o_ls;
     uint8_t planar_bones = 0, cone = 0;
     bool twist_limited = false;
 };
-static_assert(sizeof(V3<F8>) % 32 == 0 && offsetof(LegBlock, yaw_hiy) % 32 == 0,
+static_assert(sizeof(V3<F8>) % 32 == 0 && sizeof(Q4<F8>) % 32 == 0 &&
+                  offsetof(LegBlock, plane_axis_o_ls) % 32 == 0,
               "every lane vector of a LegBlock at a multiple of 32 bytes");
 
 /// x · 0 is 0 for a finite x and NaN for an infinite or NaN one, so a sum of these is 0
@@ -425,8 +431,7 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
                 const float gain = prev_error - e;
                 prev_error = e;
                 const float left = float(s.max_iterations - it - 1);
-                if (gain >= 0.0f && (gain < min_progress || gain * left < e - s.tolerance_m))
-                    break;
+                if (gain >= 0.0f && (gain < min_progress || gain * left < e - s.tolerance_m)) break;
             }
             (void)lanes;
             return;
@@ -454,8 +459,7 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
             const F gain = error - e;
             error = sel(active, e, error);
             const F left = splat<F>(float(s.max_iterations - it - 1));
-            const M stalled =
-                mAnd(gain >= zero, mOr(gain < min_progress, gain * left < e - tol));
+            const M stalled = mAnd(gain >= zero, mOr(gain < min_progress, gain * left < e - tol));
             active = mAnd(active, mAnd(e_sq > tol2, mNot(stalled)));
         }
     };
@@ -543,6 +547,56 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
     if (!ball) beyond = mOr(beyond, lAbs(dot(reach_v, nrm)) > tol);
     io.status = sel(io.error <= tol, zero, sel(beyond, one, splat<F>(2.0f)));
     io.fallback = bad;
+}
+
+/// v / |v|, or `fallback` where |v|² is not above 1e-18 or not finite (the one-leg
+/// frames' rule, chain_internal.h's normalizeOr).
+template <class F>
+inline V3<F> normalizeFramesOr(const V3<F>& v, const V3<F>& fallback) {
+    const F l2 = dot(v, v);
+    const auto ok = mAnd(l2 > splat<F>(1e-18f), l2 < splat<F>(3.0e38f));
+    const F inv = splat<F>(1.0f) / lSqrt(sel(ok, l2, splat<F>(1.0f)));
+    return sel(ok, v * inv, fallback);
+}
+
+/// A unit vector normal to the unit `d`: d crossed with the world axis least aligned with
+/// it (core's anyPerpendicular).
+template <class F>
+inline V3<F> anyPerpendicularLanes(const V3<F>& d) {
+    const F one = splat<F>(1.0f), zero = splat<F>(0.0f), lim = splat<F>(0.57735f);
+    const auto use_x = lAbs(d.x) < lim, use_y = lAbs(d.y) < lim;
+    const V3<F> a = sel(use_x, V3<F>{one, zero, zero},
+                        sel(use_y, V3<F>{zero, one, zero}, V3<F>{zero, zero, one}));
+    const V3<F> c = cross(d, a);
+    return c * (one / lSqrt(dot(c, c)));
+}
+
+/// The frames of `n` bones of eight planar legs (leg.cpp's planarFrames, lane by lane):
+/// the hip's frame from the coxa and the bend plane's normal, each knee's as the shortest
+/// rotation about its hinge from its rest direction to its bone.
+template <class F>
+void planarFramesLanes(const LegBlock& p, int n, const Q4<F>& root, const V3<F>& normal_rs,
+                       const V3<F>* j, Q4<F>* frames) {
+    const F one = splat<F>(1.0f), zero = splat<F>(0.0f);
+    const V3<F> d0 = normalizeFramesOr(j[1] - j[0], rotate(root, ld(p.rest_dir_ps[0])));
+    const V3<F> nrm = rotate(root, normal_rs);
+    const V3<F> no = normalizeFramesOr(nrm - d0 * dot(d0, nrm), anyPerpendicularLanes(d0));
+    const Q4<F> q = hipLocal(rotateInv(root, d0), rotateInv(root, no), ld(p.plane_axis_o_ls));
+    frames[0] = normalize(mul(root, q));
+    for (int i = 1; i < n; ++i) {
+        const Q4<F>& parent = frames[i - 1];
+        const V3<F> rest_dir = ld(p.rest_dir_ps[i]);
+        const V3<F> axis = ld(p.hinge_axis_ps[i]);
+        const V3<F> bone = j[i + 1] - j[i];
+        const V3<F> dir_ps =
+            sel(dot(bone, bone) > splat<F>(1e-18f), rotateInv(parent, bone), rest_dir);
+        const V3<F> in_plane = normalizeFramesOr(dir_ps - axis * dot(dir_ps, axis), rest_dir);
+        const F c = dot(rest_dir, in_plane);
+        const V3<F> x = cross(rest_dir, in_plane);
+        const Q4<F> arc = sel(c <= splat<F>(-1.0f + 1e-6f), Q4<F>{zero, axis.x, axis.y, axis.z},
+                              Q4<F>{one + c, x.x, x.y, x.z});
+        frames[i] = normalize(mul(parent, mul(arc, p.rest_local[i])));
+    }
 }
 
 /// solvePlanarLanes with the bone counts of real legs (2 to 5 planar bones) unrolled, and

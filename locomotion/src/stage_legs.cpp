@@ -58,17 +58,15 @@ void solveBatch(const Creature& c, const LegArrays& L, const ik::FabrikSettings&
     const size_t stride = m.legs[0].bone_count + 1;
     std::span<const ik::LegGoal> goals(scratch.leg_goals.data(), legs);
     std::span<ik::SolveResult> results(scratch.leg_results.data(), legs);
-    ik::solveLegs(*m.leg_group, fs, goals,
-                  std::span<vec3>(L.joints_ws + m.legs[0].joint_begin, legs * stride),
-                  std::span<ik::LegState>(L.bend, legs), results, false);
-    for (size_t i = 0; i < legs; ++i) {
-        const LegModel& l = m.legs[i];
-        (void)ik::legFrames(m.ik_legs[i], goals[i].root_frame_ws, L.bend[i],
-                            std::span<const vec3>(L.joints_ws + l.joint_begin, stride),
-                            std::span<quat>(L.frames_ws + l.bone_begin, l.bone_count));
+    const std::span<vec3> joints(L.joints_ws + m.legs[0].joint_begin, legs * stride);
+    const std::span<ik::LegState> states(L.bend, legs);
+    ik::solveLegs(*m.leg_group, fs, goals, joints, states, results, false);
+    // The legs' frames, eight at a time too (the legs of a creature are contiguous rows).
+    (void)ik::legFrames(*m.leg_group, goals, states, joints,
+                        std::span<quat>(L.frames_ws + m.legs[0].bone_begin, legs * (stride - 1)));
+    for (size_t i = 0; i < legs; ++i)
         recordSolve(L.flags[i], L.stall_level[i], L.solve_error_m[i], LegSolve::kConstrained,
                     results[i]);
-    }
 }
 
 void legsOf(Creature& c, const LegArrays& L, LegPose* warm, const StageContext& ctx) {

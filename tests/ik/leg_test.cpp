@@ -422,6 +422,21 @@ TEST_CASE("solveLegs solves eight legs as solveLeg does", "[ik][leg][batch]") {
                         for (size_t k = 0; k <= n; ++k)
                             REQUIRE(glm::distance(batch_j[l * (n + 1) + k], sj[k]) < 1e-4f);
                     }
+                    // The frames of all legs at once are each leg's own frames.
+                    std::vector<quat> batch_f(legs * n), single_f(n);
+                    REQUIRE(legFrames(*group, goals, batch_s, batch_j, batch_f));
+                    for (size_t l = 0; l < legs; ++l) {
+                        REQUIRE(legFrames(
+                            t[l].model, goals[l].root_frame_ws, batch_s[l],
+                            std::span<const vec3>(batch_j.data() + l * (n + 1), n + 1), single_f));
+                        for (size_t k = 0; k < n; ++k) {
+                            INFO("frames: hip " << int(hip) << " legs " << legs << " frame "
+                                                << frame << " leg " << l << " bone " << k);
+                            // q and -q are the same rotation.
+                            REQUIRE(std::abs(glm::dot(batch_f[l * n + k], single_f[k])) >
+                                    1.0f - 1e-5f);
+                        }
+                    }
                 }
             }
         }
@@ -439,6 +454,8 @@ TEST_CASE("solveLegs solves eight legs as solveLeg does", "[ik][leg][batch]") {
         std::vector<SolveResult> results(2);
         solveLegs(*g, FabrikSettings{}, goals, joints, states, results);
         REQUIRE(results[0].status == SolveStatus::kInvalidInput);
+        std::vector<quat> frames(6);
+        REQUIRE_FALSE(legFrames(*g, goals, states, joints, frames));  // 7 joints for 2 legs
     }
 }
 

@@ -47,6 +47,7 @@
 //                   state, results);
 //     // Frames only when drawing or exporting:
 //     ik::legFrames(models[leg], goals[leg].root_frame_ws, state[leg], leg_joints, leg_frames);
+//     // or all eight at once: ik::legFrames(group, goals, state, joints_ws, frames /* 8 × 4 */);
 
 #include <array>
 #include <cstdint>
@@ -225,6 +226,8 @@ public:
 private:
     friend void solveLegs(const LegGroup&, const FabrikSettings&, std::span<const LegGoal>,
                           std::span<vec3>, std::span<LegState>, std::span<SolveResult>, bool);
+    friend bool legFrames(const LegGroup&, std::span<const LegGoal>, std::span<const LegState>,
+                          std::span<const vec3>, std::span<quat>);
     std::vector<LegModel> models_;
     std::vector<Block> blocks_;  // lcm(size, 8) / 8 blocks: block b serves legs 8b .. 8b+7
 };
@@ -239,5 +242,14 @@ void solveLegs(const LegGroup& group, const FabrikSettings& settings,
                std::span<const LegGoal> goals, std::span<vec3> joints_ws,
                std::span<LegState> states, std::span<SolveResult> results,
                bool general_fallback = true);
+
+/// legFrames for goals.size() legs of a group, eight at a time, vectorised across legs (the
+/// same frames to float rounding): leg j's root frame is goals[j].root_frame_ws, its state
+/// states[j], its joints joints_ws[j·(N+1) .. j·(N+1)+N] and its frames
+/// frames_ws[j·N .. j·N+N-1]. Sizes that do not match return false and write nothing.
+/// Never allocates.
+bool legFrames(const LegGroup& group, std::span<const LegGoal> goals,
+               std::span<const LegState> states, std::span<const vec3> joints_ws,
+               std::span<quat> frames_ws);
 
 }  // namespace tarsus::ik
