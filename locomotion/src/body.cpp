@@ -68,7 +68,13 @@ void resetLegsToRest(Creature& c, const LegArrays& L, const world::GroundQuery& 
         const LegModel& l = m.legs[i];
         const BodyTransform& t = L.body[l.body_segment];
         vec3 foot = restFoot(l, t, spacing);
-        const world::RayHit h = g.groundBelow(foot, c.ctrl.up_ws, l.reach_m, l.reach_m);
+        // The rest foot goes onto the ground under it, if the leg reaches that ground from
+        // its hip. Ground out of reach (a foot over a ledge's drop) would leave the leg
+        // stretched through the ledge toward it, a foot no arc can leave; such a foot
+        // stays at rest, in the air, and finds ground with its first step.
+        world::RayHit h = g.groundBelow(foot, c.ctrl.up_ws, l.reach_m, l.reach_m);
+        if (h.hit && !(glm::length(h.point_ws - bodyPoint(t, l.hip_bs)) <= l.reach_m))
+            h = world::RayHit{};
         if (h.hit && isFinite(h.point_ws)) foot = h.point_ws;
         L.flags[i] = 0;
         L.stall_level[i] = 0;

@@ -166,6 +166,53 @@ TEST_CASE("Crowd on ramps and stairs", "[locomotion][crowd][terrain]") {
     }
 }
 
+TEST_CASE("Crowd spawns a foot on ground only where its leg reaches it", "[locomotion][crowd]") {
+    // A creature spawned at a ledge's edge has rest feet over the drop. Snapped down to the
+    // floor below, out of the leg's reach, a foot was held at the end of a leg stretched
+    // toward it (in the bench's crowd, through the ledge, where no swing arc could leave
+    // from: every re-plan of its first swing failed). After a spawn every foot holds its
+    // target, within its leg's reach and out of the ground; those with ground in reach
+    // stand on it.
+    const CreatureDesc c = test::spider();
+    float reach = 0.0f;
+    for (const auto& l : c.legs) {
+        float r = 0.0f;
+        for (const auto& seg : l.segments) r += seg.length_m;
+        reach = std::max(reach, r);
+    }
+    const float rise = 0.8f * reach;
+    const world::AnalyticGround ground = world::AnalyticGround::step(0.0f, rise);
+    int over_drop = 0, on_ground = 0, feet = 0;
+    for (int seed = 0; seed < 24; ++seed) {
+        Rng rng(uint64_t(4000 + seed));
+        Crowd crowd(ground, CrowdSettings{});
+        // The body over the upper level, within a leg's reach of the edge.
+        const vec3 p(rng.uniform(0.05f, 0.6f) * reach, rise, rng.uniform(-1.0f, 1.0f));
+        auto id = crowd.spawn(c, test::gait(GaitPattern::kTripod), at(p, rng.uniform(-kPi, kPi)));
+        REQUIRE(id.ok());
+        const PoseView pose = crowd.pose(*id);
+        for (size_t i = 0; i < pose.leg_count; ++i) {
+            const LegPoseView l = pose.leg(i);
+            const vec3 hip = l.joints_ws.front(), foot = l.joints_ws.back();
+            float leg_reach = 0.0f;
+            for (const auto& seg : c.legs[i].segments) leg_reach += seg.length_m;
+            const float h = ground.heightAt(l.target_ws);
+            INFO("seed " << seed << " leg " << i << " target " << l.target_ws.x << ", "
+                         << l.target_ws.y << ", " << l.target_ws.z << " ground " << h);
+            REQUIRE(glm::length(l.target_ws - hip) <= leg_reach * (1.0f + 1e-4f));
+            REQUIRE(glm::length(foot - l.target_ws) < 1e-3f);
+            REQUIRE(l.target_ws.y >= h - 1e-3f);
+            ++feet;
+            over_drop += l.target_ws.x < 0.0f;
+            on_ground += l.target_ws.y <= h + 1e-3f;
+        }
+    }
+    // The spawns put feet over the drop, and most feet on the ground.
+    INFO(over_drop << " feet over the drop, " << on_ground << " of " << feet << " on the ground");
+    CHECK(over_drop >= 12);
+    CHECK(on_ground * 2 >= feet);
+}
+
 TEST_CASE("Crowd with another up vector", "[locomotion][crowd][terrain]") {
     // Walking on a wall: the ground's up is +x. Nothing in locomotion assumes +y.
     const vec3 up(1, 0, 0);
