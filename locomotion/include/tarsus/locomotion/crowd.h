@@ -136,7 +136,9 @@ public:
     Crowd& operator=(const Crowd&) = delete;
 
     /// Validates both descriptions (errors name the field) and places the creature
-    /// standing in its rest stance on the ground under `at`.
+    /// standing in its rest stance on the ground under `at`. A rest foot whose ground lies
+    /// beyond its leg's reach (over a ledge's drop) stays at rest, in the air, and finds
+    /// ground with its first step.
     Result<CreatureId> spawn(const CreatureDesc& creature, const GaitDesc& gait,
                              const SpawnDesc& at);
     /// Removes a creature; unknown ids are ignored.
