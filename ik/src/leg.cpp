@@ -148,7 +148,11 @@ Result<LegModel> buildLegModel(const LegModelDesc& desc) {
     p.plane_axis_ls = a0;
     p.plane_axis_o_ls =
         detail::normalizeOr(a0 - kBoneAxis_ls * glm::dot(kBoneAxis_ls, a0), vec3(0, 0, 1));
-    for (size_t i = 0; i < n; ++i) p.rest_dir_ps[i] = rest[i] * kBoneAxis_ls;
+    for (size_t i = 0; i < n; ++i) {
+        p.rest_dir_ps[i] = rest[i] * kBoneAxis_ls;
+        p.hinge_axis_ps[i] = cs[i].axis_ps;
+        p.rest_local[i] = rest[i];
+    }
     const size_t first = shape == LegShape::kYawHip ? 1 : 0;
     p.planar_bones = uint8_t(n - first);
     for (size_t k = 0; k < p.planar_bones; ++k) {
@@ -245,44 +249,25 @@ namespace {
 detail::V3<float> v3(const vec3& v) { return {v.x, v.y, v.z}; }
 vec3 g3(const detail::V3<float>& v) { return {v.x, v.y, v.z}; }
 
-/// Frames of a planar leg (see legFrames), into `frames` (N). The directions the model
-/// keeps (the rest directions, the hip's axis made normal to +Y) are precomputed at build,
-/// and the fallbacks of degenerate bones are computed only for them. Built for x86-64-v3
-/// too, as the kernel is (see solvePlanarOne below).
+/// Frames of a planar leg (see legFrames), into `frames` (N): the frames' kernel on one
+/// lane (leg_kernel.h; the group's legFrames runs it on eight), from the directions and
+/// rotations the model keeps. Built for x86-64-v3 too, as the solve is (see
+/// solvePlanarOne below).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#elif defined(__GNUC__)
+__attribute__((flatten))
 #endif
 void planarFrames(const LegModel& model, const quat& root, const LegState& state, const vec3* j,
                   quat* frames) {
     const size_t n = model.boneCount();
-    const auto rest = model.restLocals();
-    const auto cs = model.constraints();
-    const LegPlanarParams& pp = model.planar();
-    const vec3 d0 = detail::normalizeOrElse(j[1] - j[0], [&] { return root * pp.rest_dir_ps[0]; });
-    const vec3 nrm = root * state.normal_rs;
-    // The coxa may sit off the plane (yaw hips): both pairs orthogonalised alike.
-    const vec3 no =
-        detail::normalizeOrElse(nrm - d0 * glm::dot(d0, nrm), [&] { return anyPerpendicular(d0); });
-    const quat inv_root = glm::conjugate(root);
-    const auto q = detail::hipLocal(v3(inv_root * d0), v3(inv_root * no), v3(pp.plane_axis_o_ls));
-    frames[0] = glm::normalize(root * quat(q.w, q.x, q.y, q.z));
-    // Each knee: its bone's direction in the parent frame, made normal to the hinge axis and
-    // normalised once (its length does not matter before that), and the shortest arc from
-    // the rest direction left unnormalised: the frame is normalised once, at the end.
-    for (size_t i = 1; i < n; ++i) {
-        const quat parent = frames[i - 1];
-        const vec3 rest_dir = pp.rest_dir_ps[i];
-        const vec3 bone = j[i + 1] - j[i];
-        const vec3 dir_ps =
-            glm::dot(bone, bone) > 1e-18f ? glm::conjugate(parent) * bone : rest_dir;
-        const vec3 axis = cs[i].axis_ps;
-        const vec3 in_plane = detail::normalizeOr(dir_ps - axis * glm::dot(dir_ps, axis), rest_dir);
-        const float c = glm::dot(rest_dir, in_plane);
-        const vec3 x = glm::cross(rest_dir, in_plane);
-        const quat arc =
-            c <= -1.0f + 1e-6f ? quat(0.0f, axis.x, axis.y, axis.z) : quat(1.0f + c, x.x, x.y, x.z);
-        frames[i] = glm::normalize(parent * (arc * rest[i]));
-    }
+    detail::V3<float> joints[kMaxLegBones + 1];
+    for (size_t k = 0; k <= n; ++k) joints[k] = v3(j[k]);
+    detail::Q4<float> out[kMaxLegBones];
+    detail::planarFramesLanes(model.planar(), int(n),
+                              detail::Q4<float>{root.w, root.x, root.y, root.z},
+                              v3(state.normal_rs), joints, out);
+    for (size_t k = 0; k < n; ++k) frames[k] = quat(out[k].w, out[k].x, out[k].y, out[k].z);
 }
 
 // The planar solve of one leg, from the goal and the warm start to the pose: the kernel

@@ -52,13 +52,11 @@ void setLane(detail::Q4<F8>& dst, int l, const quat& q) {
     dst.z[l] = q.z;
 }
 
-void fillLane(detail::LegBlock& b, int l, const LegModel& m) {
-    const LegPlanarParams& p = m.planar();
+void fillLane(detail::LegBlock& b, int l, const LegPlanarParams& p) {
     for (size_t k = 0; k < kMaxLegBones; ++k) {
-        const bool bone = k < m.boneCount();
         setLane(b.rest_dir_ps[k], l, p.rest_dir_ps[k]);
-        setLane(b.hinge_axis_ps[k], l, bone ? m.constraints()[k].axis_ps : vec3(0.0f));
-        setLane(b.rest_local[k], l, bone ? m.restLocals()[k] : quat(1, 0, 0, 0));
+        setLane(b.hinge_axis_ps[k], l, p.hinge_axis_ps[k]);
+        setLane(b.rest_local[k], l, p.rest_local[k]);
         b.len[k][l] = p.len[k];
         b.rel_cx[k][l] = p.rel_cx[k];
         b.rel_cy[k][l] = p.rel_cy[k];
@@ -131,7 +129,7 @@ Result<LegGroup> LegGroup::build(std::span<const LegModel> models) {
         blk.cone = first.planar().cone;
         blk.twist_limited = first.planar().twist_limited;
         for (size_t l = 0; l < kLegLanes; ++l)
-            fillLane(blk, int(l), models[(b * kLegLanes + l) % size]);
+            fillLane(blk, int(l), models[(b * kLegLanes + l) % size].planar());
     }
     return g;
 }

@@ -48,8 +48,7 @@ struct alignas(32) LegBlock {
     V3<F8> yaw_u_rs, yaw_m_par_rs, yaw_m_perp_rs, yaw_w_rs, yaw_coxa_rs;
     F8 yaw_k, yaw_len;
     F8 yaw_cx, yaw_cy, yaw_cos_hw, yaw_lox, yaw_loy, yaw_hix, yaw_hiy;
-    // For the frames (planarFramesLanes): LegPlanarParams::rest_dir_ps and plane_axis_o_ls,
-    // each knee's hinge axis in its parent's frame, and the rest local rotations.
+    // For the frames (planarFramesLanes).
     V3<F8> rest_dir_ps[kMaxLegBones], hinge_axis_ps[kMaxLegBones];
     Q4<F8> rest_local[kMaxLegBones];
     V3<F8> plane_axis_o_ls;
@@ -571,18 +570,25 @@ inline V3<F> anyPerpendicularLanes(const V3<F>& d) {
     return c * (one / lSqrt(dot(c, c)));
 }
 
-/// The frames of `n` bones of eight planar legs (leg.cpp's planarFrames, lane by lane):
-/// the hip's frame from the coxa and the bend plane's normal, each knee's as the shortest
-/// rotation about its hinge from its rest direction to its bone.
-template <class F>
-void planarFramesLanes(const LegBlock& p, int n, const Q4<F>& root, const V3<F>& normal_rs,
-                       const V3<F>* j, Q4<F>* frames) {
+inline Q4<float> ld(const quat& q) { return {q.w, q.x, q.y, q.z}; }
+inline Q4<F8> ld(const Q4<F8>& q) { return q; }
+
+/// The frames of `n` bones of one or eight planar legs (legFrames): the hip's frame from the
+/// coxa and the bend plane's normal, each knee's as the shortest rotation about its hinge
+/// from its rest direction to its bone. `p` is LegPlanarParams or a LegBlock.
+template <class F, class P>
+void planarFramesLanes(const P& p, int n, const Q4<F>& root, const V3<F>& normal_rs, const V3<F>* j,
+                       Q4<F>* frames) {
     const F one = splat<F>(1.0f), zero = splat<F>(0.0f);
     const V3<F> d0 = normalizeFramesOr(j[1] - j[0], rotate(root, ld(p.rest_dir_ps[0])));
     const V3<F> nrm = rotate(root, normal_rs);
+    // The coxa may sit off the plane (yaw hips): both pairs orthogonalised alike.
     const V3<F> no = normalizeFramesOr(nrm - d0 * dot(d0, nrm), anyPerpendicularLanes(d0));
     const Q4<F> q = hipLocal(rotateInv(root, d0), rotateInv(root, no), ld(p.plane_axis_o_ls));
     frames[0] = normalize(mul(root, q));
+    // Each knee: its bone's direction in the parent frame, made normal to the hinge axis and
+    // normalised once (its length does not matter before that), and the shortest arc from
+    // the rest direction left unnormalised: the frame is normalised once, at the end.
     for (int i = 1; i < n; ++i) {
         const Q4<F>& parent = frames[i - 1];
         const V3<F> rest_dir = ld(p.rest_dir_ps[i]);
@@ -595,7 +601,7 @@ void planarFramesLanes(const LegBlock& p, int n, const Q4<F>& root, const V3<F>&
         const V3<F> x = cross(rest_dir, in_plane);
         const Q4<F> arc = sel(c <= splat<F>(-1.0f + 1e-6f), Q4<F>{zero, axis.x, axis.y, axis.z},
                               Q4<F>{one + c, x.x, x.y, x.z});
-        frames[i] = normalize(mul(parent, mul(arc, p.rest_local[i])));
+        frames[i] = normalize(mul(parent, mul(arc, ld(p.rest_local[i]))));
     }
 }
 

@@ -130,6 +130,12 @@ struct LegPlanarParams {
     vec3 plane_axis_o_ls{0.0f, 0.0f, 1.0f};
     /// Bone i's rest direction in bone i-1's frame (bone 0: in the root frame). Unit.
     vec3 rest_dir_ps[kMaxLegBones] = {};
+    /// Bone i's hinge axis in bone i-1's frame (i >= 1; unit) and its rest local rotation,
+    /// for the frames (legFrames).
+    vec3 hinge_axis_ps[kMaxLegBones] = {};
+    quat rest_local[kMaxLegBones] = {quat(1, 0, 0, 0), quat(1, 0, 0, 0), quat(1, 0, 0, 0),
+                                     quat(1, 0, 0, 0), quat(1, 0, 0, 0), quat(1, 0, 0, 0),
+                                     quat(1, 0, 0, 0), quat(1, 0, 0, 0)};
     // Ball hip cone (root space): axis, ref, ref2 = axis × ref, half-angles, cos of the
     // circular half-angle; twist half-angle limits as (cos, sin).
     vec3 cone_axis_rs{0.0f, 1.0f, 0.0f}, cone_ref_rs{1.0f, 0.0f, 0.0f}, cone_ref2_rs{0.0f};
