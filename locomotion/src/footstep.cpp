@@ -84,11 +84,14 @@ FootstepPlan planLeg(Creature& c, const LegArrays& L, size_t i, const vec3& star
         // Coarse creatures fall back to the reduced search before giving up.
         r.effort = plannerEffortReduced();
         r.effort.trajectory_tests = false;
-        const uint32_t first = p.rays;
+        const FootstepPlan first = p;
         p = planFootstep(g, r, ctx.draw);
-        p.rays += first;
+        p.rays += first.rays;
+        p.relief_lo_ws = glm::min(p.relief_lo_ws, first.relief_lo_ws);
+        p.relief_hi_ws = glm::max(p.relief_hi_ws, first.relief_hi_ws);
     }
     L.rejected[i] = p.rejected;
+    L.relief[i] = ReliefBox{p.relief_lo_ws, p.relief_hi_ws};
     ctx.countRays(p.rays);
     if (ctx.metrics) {
         ++ctx.metrics->plans;

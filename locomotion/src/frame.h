@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -156,6 +157,13 @@ enum LegFlag : uint32_t {
 /// Solve tolerance of a planted foot (swinging ones take ten times it). unit: meter
 inline constexpr float kIkTolerance = 1e-5f;
 
+/// Where a leg's last footstep plan met relief (FootstepPlan::relief_lo_ws): empty (lo
+/// above hi) when it met none. unit: meter, world
+struct ReliefBox {
+    vec3 lo_ws{std::numeric_limits<float>::infinity()};
+    vec3 hi_ws{-std::numeric_limits<float>::infinity()};
+};
+
 /// One creature's rows of the leg tables: a view (pointers) into CrowdTables, valid
 /// until the tables grow or are compacted.
 struct LegArrays {
@@ -192,6 +200,7 @@ struct LegArrays {
     uint32_t* plan_version = nullptr;
     ik::LegState* bend = nullptr;      ///< the leg solver's bend plane (its warm start)
     RejectCounts* rejected = nullptr;  ///< the last plan's refused candidates, by reason
+    ReliefBox* relief = nullptr;       ///< where the last plan met relief
     /// Per joint (joint rows; interior joints only): where it was at its last probe, how
     /// far above its floor it stood then (kLegGroundKnown; unit: meter), and how many
     /// frames ago that was.
@@ -269,6 +278,7 @@ struct CrowdTables {
     std::vector<uint8_t> probe_age;
     std::vector<ik::LegState> bend;
     std::vector<RejectCounts> rejected;
+    std::vector<ReliefBox> relief;
     std::vector<vec3> planted_ws, planted_ls, target_ls, ik_target_ws, prev_target_ws, clear_hip_ws,
         pin_hip_ws, pole_ws;
     std::vector<quat> chain_root_ws;
@@ -354,6 +364,7 @@ struct FrameScratch {
     std::vector<uint32_t> first_probe;  ///< per leg: its first probe's hits in probe_hits (or ~0)
     std::vector<uint32_t> probe_mask;   ///< per leg: the interior joints probed (bit k: joint k)
     std::vector<world::RayHit> probe_hits;  ///< per probed leg, one per interior joint
+    std::vector<ReliefBox> relief;          ///< where a creature's last plans met relief
     std::vector<LegPose> warm;           ///< each leg's pose before this frame's solve (block rows)
     std::vector<uint32_t> warm_begin;    ///< per creature of the block: its first warm start
     uint32_t warm_first = 0;             ///< the block's first creature (warm_begin[0])

@@ -237,6 +237,13 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
     vec3 points[kMaxCandidates];
     Candidate valid[kMaxCandidates];
 
+    // Grows the plan's relief box by p (kept out of the box when not finite).
+    auto metRelief = [&](const vec3& p) {
+        if (!isFinite(p)) return;
+        plan.relief_lo_ws = glm::min(plan.relief_lo_ws, p);
+        plan.relief_hi_ws = glm::max(plan.relief_hi_ws, p);
+    };
+
     const PlannerEffort& e = r.effort;
     const int sectors = std::clamp(e.sectors, 1, 12);
     auto ringStep = [&](int pass) { return (pass == 0 ? 0.14f : 0.28f) * span; };
@@ -287,11 +294,13 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
             }
             if (h.tag == world::SurfaceTag::kForbidden) {
                 reject(plan.rejected.forbidden);
+                metRelief(h.point_ws);
                 continue;
             }
             const float slope = angleBetween(safeNormalize(h.normal_ws, up), up);
             if (slope > r.max_slope_rad) {
                 reject(plan.rejected.steep);
+                metRelief(h.point_ws);
                 continue;
             }
             const float d_td = glm::length(h.point_ws - r.hip_touchdown_ws);
@@ -384,6 +393,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 }
                 if (!clear) {
                     ++plan.rejected.shin;
+                    metRelief(c.p_ws);
                     ++filtered;
                     continue;
                 }
@@ -395,6 +405,7 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     !legLineClear(ground, r.hip_stance_end_ws, c.p_ws, up, reach, margin,
                                   &plan.rays)) {
                     ++plan.rejected.knee;
+                    metRelief(c.p_ws);
                     ++filtered;
                     continue;
                 }
@@ -425,6 +436,9 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                     }
                     if (!curveClear(ground, curve, 0.0f, r.clearance_radius_m, &plan.rays)) {
                         ++plan.rejected.trajectory;
+                        metRelief(curve.start_ws);
+                        metRelief(curve.at(0.5f));
+                        metRelief(curve.target_ws);
                         continue;
                     }
                     best = c.cost + traj_cost;

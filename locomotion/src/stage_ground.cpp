@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 #include "frame.h"
 
@@ -30,6 +31,11 @@ constexpr float kSwingLiftSlack = 0.25f;
 constexpr float kPinRoom = 0.97f;
 // A joint clear of the ground is probed again after at most this many frames...
 constexpr uint8_t kMaxProbeAge = 8;
+// A joint within this fraction of its leg's reach of where a plan met relief is probed as
+// one near relief (jointsToProbe). At a tenth, a spider's knee went 1.7 mm into a kerb's
+// edge that the whole creature's relief kept it out of; from a quarter on, the obstacle
+// tests' joints are kept out as well as by relief anywhere near the creature.
+constexpr float kReliefNear = 0.25f;
 // No floor under a joint: a half-space every point is in.
 constexpr float kNoFloor = -std::numeric_limits<float>::infinity();
 
@@ -370,19 +376,28 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
 // one. The
 // clearance is measured straight down only, blind to ground rising beside a joint (a
 // harvestman's ankle, high above the floor, walked 23 mm into the wall of the crate beside
-// its foot between two probes, and no rung could lift it out from that deep). So among
-// relief, when the last plan of any of the creature's legs refused candidates on a
-// forbidden or too steep surface or for an arc, a shin or a knee that met the ground, a
-// joint is probed again once it has moved by its margin over the ground: a wall beside it
-// is met while it is shallow enough to be pushed back out (`relief`, from groundOf).
-uint32_t jointsToProbe(const Creature& c, const LegArrays& L, size_t i, bool relief) {
+// its foot between two probes, and no rung could lift it out from that deep). So near
+// relief, a joint is probed again once it has moved by its margin over the ground: a wall
+// beside it is met while it is shallow enough to be pushed back out. Near relief means
+// within kReliefNear of the reach from the box around where the last plan of any of the
+// creature's legs met it (ReliefBox: candidates on forbidden or too steep ground, a shin,
+// a knee or an arc that met the ground): the wall a joint walks into is often one that
+// another leg's plan met, but a joint across the body from it cannot reach it unprobed.
+uint32_t jointsToProbe(const Creature& c, const LegArrays& L, size_t i,
+                       std::span<const ReliefBox> relief) {
     const LegModel& l = c.model->legs[i];
     if (!(L.flags[i] & kLegGroundKnown)) return interiorJoints(l.bone_count);
     const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
+    const float near = kReliefNear * l.reach_m;
     uint32_t need = 0;
     for (size_t k = 1; k < l.bone_count; ++k) {
         const uint32_t j = l.joint_begin + uint32_t(k);
-        const float travel = relief ? jointMargin(*c.model, l, k) : cap;
+        const vec3 p = L.joints_ws[j];
+        bool in_relief = false;
+        for (const ReliefBox& b : relief)
+            in_relief |= glm::all(glm::greaterThanEqual(p, b.lo_ws - near)) &&
+                         glm::all(glm::lessThanEqual(p, b.hi_ws + near));
+        const float travel = in_relief ? jointMargin(*c.model, l, k) : cap;
         const float allowed = std::min(0.5f * L.probe_clear_m[j], travel);
         if (L.probe_age[j] >= kMaxProbeAge ||
             !(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed))
@@ -403,12 +418,11 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     s.first_probe.assign(m.legs.size(), ~0u);
     s.probe_mask.assign(m.legs.size(), 0u);
     size_t probe_rows = 0;
-    // Relief near the creature: what the last plans of its legs refused (jointsToProbe).
-    bool relief = false;
-    for (size_t i = 0; i < m.legs.size(); ++i) {
-        const RejectCounts& r = L.rejected[i];
-        relief |= r.forbidden || r.steep || r.trajectory || r.shin || r.knee;
-    }
+    // Relief near the creature: where the last plans of its legs met it (jointsToProbe).
+    s.relief.clear();
+    for (size_t i = 0; i < m.legs.size(); ++i)
+        if (L.relief[i].lo_ws.x <= L.relief[i].hi_ws.x) s.relief.push_back(L.relief[i]);
+    const std::span<const ReliefBox> relief(s.relief);
     for (size_t i = 0; i < m.legs.size() && lod.ground_contact; ++i) {
         if (!(L.flags[i] & kLegSolveDue)) continue;
         const uint32_t need = jointsToProbe(c, L, i, relief);

@@ -28,6 +28,7 @@ void forEachTable(CrowdTables& t, F&& f) {
     f(t.plan_version, Rows::kLeg);
     f(t.bend, Rows::kLeg);
     f(t.rejected, Rows::kLeg);
+    f(t.relief, Rows::kLeg);
     f(t.planted_ws, Rows::kLeg);
     f(t.planted_ls, Rows::kLeg);
     f(t.target_ls, Rows::kLeg);
@@ -151,6 +152,7 @@ LegArrays CrowdTables::legs(const Creature& c) {
     L.plan_version = plan_version.data() + l;
     L.bend = bend.data() + l;
     L.rejected = rejected.data() + l;
+    L.relief = relief.data() + l;
     L.planted_ws = planted_ws.data() + l;
     L.planted_ls = planted_ls.data() + l;
     L.target_ls = target_ls.data() + l;

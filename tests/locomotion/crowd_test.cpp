@@ -614,9 +614,10 @@ TEST_CASE("Crowd level of detail", "[locomotion][crowd][lod]") {
 
 TEST_CASE("Crowd state size, pose view and debug drawing", "[locomotion][crowd]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
-    // 5 KB: 3.9 KB of rows (docs/architecture.md: the ground contact stage keeps each
-    // joint's last probe, which saves most of its rays) and the tables' spare capacity.
-    SECTION("at most 5 KB per eight-legged creature") {
+    // 5.5 KB: 4.2 KB of rows (docs/architecture.md: the ground contact stage keeps each
+    // joint's last probe, which saves most of its rays, and each leg's box of the relief
+    // its last plan met, which saves two more) and the tables' spare capacity.
+    SECTION("at most 5.5 KB per eight-legged creature") {
         Crowd crowd(ground, CrowdSettings{});
         REQUIRE(crowd.spawn(test::spider(), GaitDesc{}, at(vec3(0))).ok());
         const size_t one = crowd.stateBytes();
@@ -624,7 +625,7 @@ TEST_CASE("Crowd state size, pose view and debug drawing", "[locomotion][crowd]"
             REQUIRE(crowd.spawn(test::spider(), GaitDesc{}, at(vec3(float(k), 0, 0))).ok());
         const size_t per = (crowd.stateBytes() - one) / 100;
         INFO("bytes per spider: " << per);
-        CHECK(per <= 5120);
+        CHECK(per <= 5632);
         CHECK(crowd.size() == 101);
     }
     SECTION("pose view: bone lengths and local rotations") {

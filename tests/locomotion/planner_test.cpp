@@ -45,6 +45,7 @@ TEST_CASE("planFootstep on flat ground", "[locomotion][planner]") {
         r.sector_phase = rng.uniform();
         const FootstepPlan p = planFootstep(g, r);
         REQUIRE(p.outcome == PlanOutcome::kNominal);
+        CHECK_FALSE(p.metRelief());  // nothing refused for relief on a plane
         CHECK(glm::length(p.footprint_ws - r.nominal_ws) < 1e-4f);
         CHECK(p.footprint_ws.y == Approx(0.0f).margin(1e-5));
         CHECK(p.rays > 0);
@@ -71,6 +72,17 @@ TEST_CASE("planFootstep rejections", "[locomotion][planner]") {
             REQUIRE(p.outcome != PlanOutcome::kFailed);
             CHECK_FALSE(inBox(p.footprint_ws, g.boxes()[0], 0.0f));
             CHECK(p.rejected.forbidden > 0);
+            // Where the search met relief: the forbidden box's top (the candidates on it)
+            // is inside the relief box, which ends on the ground around it (the arcs it
+            // refused start and end there).
+            REQUIRE(p.metRelief());
+            const world::AnalyticBox& fb = g.boxes()[0];
+            CHECK(p.relief_hi_ws.y >= 0.03f - 1e-4f);
+            CHECK(p.relief_lo_ws.y >= -1e-4f);
+            CHECK(p.relief_lo_ws.x <= fb.max_ws.x);
+            CHECK(p.relief_hi_ws.x >= fb.min_ws.x);
+            CHECK(p.relief_lo_ws.z <= fb.max_ws.z);
+            CHECK(p.relief_hi_ws.z >= fb.min_ws.z);
             // The arc clears the box.
             for (int i = 1; i < 20; ++i) {
                 const vec3 q = p.curve.at(float(i) / 20.0f);
@@ -88,6 +100,12 @@ TEST_CASE("planFootstep rejections", "[locomotion][planner]") {
         const FootstepPlan p = planFootstep(g, r);
         CHECK(p.outcome == PlanOutcome::kFailed);
         CHECK(p.rejected.steep > 0);
+        // Every refused candidate lies on the ramp, within the widest ring of the nominal.
+        REQUIRE(p.metRelief());
+        for (const vec3& q : {p.relief_lo_ws, p.relief_hi_ws}) {
+            CHECK(std::abs(q.x - r.nominal_ws.x) <= 0.3f * r.span_m * 4.0f);
+            CHECK(std::abs(q.z - r.nominal_ws.z) <= 0.3f * r.span_m * 4.0f);
+        }
     }
     SECTION("over a gap") {
         // A deep trench where the nominal foot would land (padded with far knots: the
@@ -175,6 +193,10 @@ TEST_CASE("planFootstep trajectories", "[locomotion][planner]") {
         const FootstepPlan p = planFootstep(g, r);
         REQUIRE(p.outcome != PlanOutcome::kFailed);
         CHECK(p.rejected.trajectory > 0);
+        // The refused arcs' ends and tops span the ridge they met.
+        REQUIRE(p.metRelief());
+        CHECK(p.relief_lo_ws.z < -0.055f);
+        CHECK(p.relief_hi_ws.z > -0.045f);
         std::vector<vec3> pts;
         for (int i = 0; i <= 40; ++i)
             pts.push_back(p.curve.at(float(i) / 40.0f) + vec3(0, 0.008f, 0));

@@ -585,6 +585,59 @@ TEST_CASE("stageGroundContact probes only the joints their last probe no longer 
     CHECK(lifted == 20);
 }
 
+TEST_CASE("stageGroundContact probes a joint near where a plan met relief at its margin",
+          "[locomotion][stages]") {
+    // Near relief (the box where a plan of any of the creature's legs met it), a joint is
+    // probed again once it moves by its margin over the ground (at most 5.2 % of its leg's
+    // reach), not by half its clearance: a wall beside it is met while it is shallow. Relief
+    // met a leg's reach away from the joint leaves it its usual allowance.
+    const world::AnalyticGround ground = world::AnalyticGround::plane();
+    int near_probed = 0, far_skipped = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        Rng rng(seed);
+        Bench b(ground);
+        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        for (size_t i = 0; i < c.legCount(); ++i) {
+            L.ik_target_ws[i] = L.planted_ws[i];
+            L.flags[i] = (L.flags[i] | kLegSolveDue | kLegReached) & ~kLegSwing;
+        }
+        b.run(stageGroundContact);
+        const size_t i = rng.below(uint32_t(c.legCount()));
+        const LegModel& l = m.legs[i];
+        const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
+        const uint32_t j = l.joint_begin + uint32_t(k);
+        const float allowed =
+            std::min(0.5f * L.probe_clear_m[j], lodProfile(c.lod).ground_probe_travel * l.reach_m);
+        // A move past any margin and within the allowance (sideways, over the plane).
+        const float move = 0.8f * allowed;
+        if (!(move > 0.06f * l.reach_m)) continue;
+        const vec3 from = L.joints_ws[j];
+        const size_t other = (i + 1 + rng.below(uint32_t(c.legCount() - 1))) % c.legCount();
+        // Relief a leg's reach and more away from every joint of the creature.
+        const vec3 far = from + vec3(0.0f, 0.0f, 4.0f * m.leg_span_m + 2.0f * l.reach_m);
+        L.relief[other] = ReliefBox{far, far + vec3(0.01f)};
+        L.joints_ws[j] = from + vec3(move, 0.0f, 0.0f);
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays == 0);
+        far_skipped += b.rays == 0;
+        // Relief met (by another leg's plan) right where the joint moved: probed.
+        L.joints_ws[j] = from;
+        b.rays = 0;
+        b.run(stageGroundContact);
+        REQUIRE(b.rays == 0);
+        L.relief[other] = ReliefBox{from - vec3(0.005f), from + vec3(0.005f)};
+        L.joints_ws[j] = from + vec3(move, 0.0f, 0.0f);
+        b.run(stageGroundContact);
+        CHECK(b.rays == 1);
+        near_probed += b.rays == 1;
+    }
+    CHECK(near_probed >= 10);
+    CHECK(far_skipped == near_probed);
+}
+
 TEST_CASE("stageMetrics measures every leg after its final pose", "[locomotion][stages]") {
     const world::AnalyticGround ground = world::AnalyticGround::plane();
     Bench b(ground);

@@ -4,6 +4,7 @@
 // FootstepPlan out; every ray goes through world::GroundQuery, and nothing allocates.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "tarsus/core/debug_draw.h"
@@ -135,6 +136,12 @@ struct FootstepPlan {
     float score = 0.0f;                         ///< lower is better
     uint32_t rays = 0;                          ///< rays cast by this plan
     RejectCounts rejected;
+    /// The box around where the search met relief: candidates on forbidden or too steep
+    /// ground, footprints whose shin or knee met the ground, and the ends and top of arcs
+    /// that met it. Empty (lo above hi) when it met none. unit: meter, world
+    vec3 relief_lo_ws{std::numeric_limits<float>::infinity()};
+    vec3 relief_hi_ws{-std::numeric_limits<float>::infinity()};
+    bool metRelief() const { return relief_lo_ws.x <= relief_hi_ws.x; }
 };
 
 /// Plans one footstep. With `draw`, emits candidates (green valid, red rejected), the
