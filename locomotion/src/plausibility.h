@@ -47,6 +47,13 @@ enum class LimitKind : uint8_t {
 };
 inline constexpr int kLimitKinds = 3;
 
+/// The crowd's plausibility metrics are sampled (PlausibilityTracker): each leg's joint
+/// limits every kLimitStride-th frame (staggered by leg and creature), each creature's leg
+/// contacts and foot order every kContactStride-th (staggered by creature), so that they
+/// cost a tenth of a spider-step at most with the quality metrics.
+inline constexpr uint32_t kLimitStride = 4;
+inline constexpr uint32_t kContactStride = 8;
+
 /// Excess of `local_ls` (conj(parent) * frame) over `c`: the angle to the nearest allowed
 /// direction, and the twist beyond its range, each on its own (ik::satisfies compares the
 /// in-plane and out-of-plane angles of a hinge and a twist range's ends without wrapping).

@@ -14,11 +14,8 @@
 namespace tarsus::loco {
 namespace {
 
-// Leg contacts and foot order are sampled: each creature every kContactStride-th of its
-// own frames, staggered by id; joint limits each leg every kLimitStride-th frame, staggered
-// by leg and id. (A spider-step's share of instructions: see bench/results.)
-constexpr uint32_t kContactStride = 8;
-constexpr uint32_t kLimitStride = 2;
+using plaus::kContactStride;
+using plaus::kLimitStride;
 // Stuck: a window of this much creature time in which the body moved less than this
 // fraction of what its top speed allows. unit: second
 constexpr float kStuckWindow_s = 0.5f;

@@ -638,9 +638,9 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
             // with the general constrained FABRIK and its fallback). Leg contacts: 2 to 6 %
             // of creature-frames (the bend planes through each leg's fixed bend hint); the
             // 1 % bar is the planner's to meet.
-            CHECK(m.joint_limit_leg_frames == 3u * 6u * 600u / 2u);  // every 2nd frame
+            CHECK(m.joint_limit_leg_frames == 3u * 6u * 600u / kLimitStride);
             CHECK(m.joint_limit_violation_share < 0.05);
-            CHECK(m.leg_contact_creature_frames == 3u * 600u / 8u);
+            CHECK(m.leg_contact_creature_frames == 3u * 600u / kContactStride);
             CHECK(m.leg_contact_share < 0.1);
             CHECK(m.foot_order_swap_share < 0.01);
             CHECK(m.vertical_accel_g_max < 1.0);
@@ -671,7 +671,7 @@ TEST_CASE("Crowd plausibility metrics", "[locomotion][plausibility][crowd]") {
             const Metrics m = crowd.metrics();
             INFO(d.name << ": " << m.joint_limit_violations << " violations, max "
                         << m.joint_limit_deg_max << " deg");
-            CHECK(m.joint_limit_leg_frames == 30u * d.legs.size());
+            CHECK(m.joint_limit_leg_frames == (60u / kLimitStride) * d.legs.size());
             CHECK(m.joint_limit_violations == 0);
             CHECK(m.joint_limit_deg_max < kLimitToleranceDeg);
             CHECK(m.leg_contact_share == 0.0);

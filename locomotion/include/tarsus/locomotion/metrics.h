@@ -74,7 +74,7 @@ struct Metrics {
     /// Joint limits after the final solve of each frame, against the joint constraints the
     /// solver uses, in each bone's parent frame. A joint-frame violates when a part of it
     /// (direction or twist) is more than kLimitToleranceDeg outside its limit.
-    /// Leg-frames measured: every solved leg every 2nd frame (legs staggered).
+    /// Leg-frames measured: every solved leg every 4th frame (legs staggered).
     uint64_t joint_limit_leg_frames = 0;
     uint64_t joint_limit_violations = 0;  ///< joint-frames outside a limit, all kinds
     /// Share of leg-frames with a joint outside its limits, [0, 1].
