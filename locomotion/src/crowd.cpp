@@ -157,14 +157,15 @@ struct Crowd::Impl {
         ctx.draw = dd;
         ctx.scratch = &scratch.local();
         ctx.separation = separation_on ? &separation : nullptr;
+        FrameScratch& fs = *ctx.scratch;
+        const Block block = makeBlock(tables, uint32_t(begin), uint32_t(end), fs.views);
         for (size_t i = begin; i < end; ++i) {
             Creature& c = creatures[i];
-            const LegArrays L = tables.legs(c);
+            const LegArrays& L = block.legsOf(uint32_t(i));
             const float dist = glm::length(L.body[0].position_ws - camera_ws);
             setCreatureLod(c, L, selectLod(settings.lod, c.lod, dist), ground);
             c.steering_ws = separation_on ? separation.steering(uint32_t(i), dt) : vec3(0.0f);
         }
-        const Block block{&tables, uint32_t(begin), uint32_t(end)};
         std::array<int64_t, kFrameStageCount> t{};
         for (size_t s = 0; s < kFrameStageCount; ++s) {
             Stopwatch w;
@@ -175,7 +176,7 @@ struct Crowd::Impl {
         // Plausibility metrics: read each creature after its last stage.
         if (measurePlausibility())
             for (size_t i = begin; i < end; ++i)
-                plausibility.measureCreature(i, creatures[i], tables.legs(creatures[i]), dt, mb);
+                plausibility.measureCreature(i, creatures[i], block.legsOf(uint32_t(i)), dt, mb);
         metrics.merge(mb);
         for (size_t s = 0; s < kFrameStageCount; ++s) {
             stage_ns[s].fetch_add(t[s], std::memory_order_relaxed);

@@ -11,7 +11,7 @@ void stageDebugDraw(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
     for (uint32_t k = b.begin; k < b.end; ++k) {
         const Creature& c = t.creatures[k];
-        drawCreature(c, t.legs(c), *ctx.draw);
+        drawCreature(c, b.legsOf(k), *ctx.draw);
     }
 }
 

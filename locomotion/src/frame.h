@@ -365,6 +365,7 @@ struct FrameScratch {
     std::vector<uint32_t> probe_mask;   ///< per leg: the interior joints probed (bit k: joint k)
     std::vector<world::RayHit> probe_hits;  ///< per probed leg, one per interior joint
     std::vector<ReliefBox> relief;          ///< where a creature's last plans met relief
+    std::vector<LegArrays> views;           ///< the block's creatures' views (Block::legs)
     std::vector<LegPose> warm;           ///< each leg's pose before this frame's solve (block rows)
     std::vector<uint32_t> warm_begin;    ///< per creature of the block: its first warm start
     uint32_t warm_first = 0;             ///< the block's first creature (warm_begin[0])
@@ -421,11 +422,19 @@ struct StageContext {
     }
 };
 
-/// A block of creatures: rows [begin, end) of the tables.
+/// A block of creatures: rows [begin, end) of the tables, with each one's view of its rows
+/// (`legs[k - begin]`, made once a frame by makeBlock: the stages read it instead of
+/// rebuilding it, which cost about a hundred instructions a stage a creature).
 struct Block {
     CrowdTables* tables = nullptr;
     uint32_t begin = 0, end = 0;
+    const LegArrays* legs = nullptr;
+    const LegArrays& legsOf(uint32_t k) const { return legs[k - begin]; }
 };
+
+/// The block of creatures [begin, end) of `t`, their views kept in `views` (resized; valid
+/// while the tables neither grow nor are compacted).
+Block makeBlock(CrowdTables& t, uint32_t begin, uint32_t end, std::vector<LegArrays>& views);
 
 // ---------------------------------------------------------------------------------------
 // Creatures outside the frame (body.cpp)

@@ -558,8 +558,7 @@ float depthInside(const world::GroundQuery& g, const vec3& joint, const vec3& up
 
 void stageGroundContact(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
-    for (uint32_t k = b.begin; k < b.end; ++k)
-        groundOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+    for (uint32_t k = b.begin; k < b.end; ++k) groundOf(t.creatures[k], b.legsOf(k), ctx);
 }
 
 }  // namespace tarsus::loco

@@ -122,8 +122,7 @@ bool legThreatened(const Creature& c, const LegArrays& L, size_t i, const StageC
 
 void stageHazards(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
-    for (uint32_t k = b.begin; k < b.end; ++k)
-        hazardsOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+    for (uint32_t k = b.begin; k < b.end; ++k) hazardsOf(t.creatures[k], b.legsOf(k), ctx);
 }
 
 }  // namespace tarsus::loco

@@ -183,8 +183,8 @@ void stageLegs(const Block& b, const StageContext& ctx) {
     scratch.warm_first = b.begin;
     if (scratch.warm.size() < rows) scratch.warm.resize(rows);
     for (uint32_t k = b.begin; k < b.end; ++k)
-        legsOf(t.creatures[k], t.legs(t.creatures[k]),
-               scratch.warm.data() + scratch.warm_begin[k - b.begin], ctx);
+        legsOf(t.creatures[k], b.legsOf(k), scratch.warm.data() + scratch.warm_begin[k - b.begin],
+               ctx);
 }
 
 }  // namespace tarsus::loco

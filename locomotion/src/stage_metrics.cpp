@@ -63,8 +63,7 @@ void metricsOf(const Creature& c, const LegArrays& L, const StageContext& ctx) {
 
 void stageMetrics(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
-    for (uint32_t k = b.begin; k < b.end; ++k)
-        metricsOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+    for (uint32_t k = b.begin; k < b.end; ++k) metricsOf(t.creatures[k], b.legsOf(k), ctx);
 }
 
 }  // namespace tarsus::loco

@@ -190,8 +190,7 @@ void pelvisOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
 
 void stagePelvis(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
-    for (uint32_t k = b.begin; k < b.end; ++k)
-        pelvisOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+    for (uint32_t k = b.begin; k < b.end; ++k) pelvisOf(t.creatures[k], b.legsOf(k), ctx);
 }
 
 }  // namespace tarsus::loco

@@ -62,7 +62,7 @@ void plansOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
 
 void stagePlanner(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
-    for (uint32_t k = b.begin; k < b.end; ++k) plansOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+    for (uint32_t k = b.begin; k < b.end; ++k) plansOf(t.creatures[k], b.legsOf(k), ctx);
 }
 
 }  // namespace tarsus::loco

@@ -198,8 +198,7 @@ void stageRecovery(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
     const FrameScratch& s = *ctx.scratch;
     for (uint32_t k = b.begin; k < b.end; ++k)
-        recoverOf(t.creatures[k], t.legs(t.creatures[k]),
-                  s.warm.data() + s.warm_begin[k - s.warm_first], ctx);
+        recoverOf(t.creatures[k], b.legsOf(k), s.warm.data() + s.warm_begin[k - s.warm_first], ctx);
 }
 
 }  // namespace tarsus::loco

@@ -140,7 +140,7 @@ void swingOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
 
 void stageSwing(const Block& b, const StageContext& ctx) {
     CrowdTables& t = *b.tables;
-    for (uint32_t k = b.begin; k < b.end; ++k) swingOf(t.creatures[k], t.legs(t.creatures[k]), ctx);
+    for (uint32_t k = b.begin; k < b.end; ++k) swingOf(t.creatures[k], b.legsOf(k), ctx);
 }
 
 }  // namespace tarsus::loco

@@ -174,6 +174,12 @@ LegArrays CrowdTables::legs(const Creature& c) {
     return L;
 }
 
+Block makeBlock(CrowdTables& t, uint32_t begin, uint32_t end, std::vector<LegArrays>& views) {
+    views.resize(end - begin);
+    for (uint32_t k = begin; k < end; ++k) views[k - begin] = t.legs(t.creatures[k]);
+    return Block{&t, begin, end, views.data()};
+}
+
 size_t CrowdTables::bytes() const {
     size_t b = creatures.capacity() * sizeof(Creature);
     for (const Creature& c : creatures) b += c.path_ws.capacity() * sizeof(vec3);

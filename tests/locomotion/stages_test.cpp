@@ -54,7 +54,8 @@ struct Bench {
         ctx.scratch = &scratch;
         return ctx;
     }
-    Block all() { return Block{&tables, 0, uint32_t(tables.creatures.size())}; }
+    std::vector<LegArrays> views;
+    Block all() { return makeBlock(tables, 0, uint32_t(tables.creatures.size()), views); }
     void run(void (*stage)(const Block&, const StageContext&)) { stage(all(), context()); }
     /// Every stage in order (the whole frame), `frames` times.
     void frames(int frames) {
