@@ -520,6 +520,21 @@ TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][sta
     }
 }
 
+namespace {
+// A spider standing at rest on `b`'s ground, every leg planted on its target and due to
+// be solved, after one ground contact stage (every joint probed once).
+Creature& plantedAndProbed(Bench& b, uint64_t seed) {
+    Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+    const LegArrays L = b.tables.legs(c);
+    for (size_t i = 0; i < c.legCount(); ++i) {
+        L.ik_target_ws[i] = L.planted_ws[i];
+        L.flags[i] = (L.flags[i] | kLegSolveDue | kLegReached) & ~kLegSwing;
+    }
+    b.run(stageGroundContact);
+    return c;
+}
+}  // namespace
+
 TEST_CASE("stageGroundContact probes only the joints their last probe no longer vouches for",
           "[locomotion][stages]") {
     // A leg cleared by its last lift: each interior joint is probed again only once it has
@@ -530,14 +545,9 @@ TEST_CASE("stageGroundContact probes only the joints their last probe no longer 
     for (uint64_t seed = 1; seed <= 20; ++seed) {
         Rng rng(seed);
         Bench b(ground);
-        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        Creature& c = plantedAndProbed(b, seed);
         const LegArrays L = b.tables.legs(c);
         const CreatureModel& m = *c.model;
-        for (size_t i = 0; i < c.legCount(); ++i) {
-            L.ik_target_ws[i] = L.planted_ws[i];
-            L.flags[i] = (L.flags[i] | kLegSolveDue | kLegReached) & ~kLegSwing;
-        }
-        b.run(stageGroundContact);
         size_t interior = 0;
         for (size_t i = 0; i < c.legCount(); ++i) {
             INFO("seed " << seed << " leg " << i);
@@ -597,14 +607,9 @@ TEST_CASE("stageGroundContact probes a joint near where a plan met relief at its
     for (uint64_t seed = 1; seed <= 20; ++seed) {
         Rng rng(seed);
         Bench b(ground);
-        Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
+        Creature& c = plantedAndProbed(b, seed);
         const LegArrays L = b.tables.legs(c);
         const CreatureModel& m = *c.model;
-        for (size_t i = 0; i < c.legCount(); ++i) {
-            L.ik_target_ws[i] = L.planted_ws[i];
-            L.flags[i] = (L.flags[i] | kLegSolveDue | kLegReached) & ~kLegSwing;
-        }
-        b.run(stageGroundContact);
         const size_t i = rng.below(uint32_t(c.legCount()));
         const LegModel& l = m.legs[i];
         const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
