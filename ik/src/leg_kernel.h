@@ -171,14 +171,26 @@ inline Q4<F> hipLocal(const V3<F>& d, const V3<F>& n, const V3<F>& axis_ls) {
 /// half-angles ha toward cr and hb toward cb): the swing angle phi against the ellipse's
 /// radius in the swing's direction, phi² ((x/ha)² + (y/hb)²) <= x² + y², no division.
 template <class F>
-inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& cr, const V3<F>& cb,
-                                  F inv_ha, F inv_hb) {
-    const F x = dot(d, cr), y = dot(d, cb), z = dot(d, ca);
+inline MaskOf<F> inEllipticalXyz(F x, F y, F z, F inv_ha, F inv_hb) {
     const F r2 = x * x + y * y;
     const F phi = fastAtan2(lSqrt(r2), z);
     const F qx = x * inv_ha, qy = y * inv_hb;
     return phi * phi * (qx * qx + qy * qy) <= r2 * splat<F>(1.0f - 1e-5f);
 }
+template <class F>
+inline MaskOf<F> inEllipticalCone(const V3<F>& d, const V3<F>& ca, const V3<F>& cr, const V3<F>& cb,
+                                  F inv_ha, F inv_hb) {
+    return inEllipticalXyz(dot(d, cr), dot(d, cb), dot(d, ca), inv_ha, inv_hb);
+}
+
+/// cos and sin of pi / 2^(k+2), k = 0..13: the half-widths of the elliptical arc's
+/// bisection steps, which start a quarter turn wide.
+inline constexpr float kHalvingCos[14] = {
+    0.70710678f, 0.92387953f, 0.98078528f, 0.99518473f, 0.99879546f, 0.99969882f, 0.99992470f,
+    0.99998118f, 0.99999529f, 0.99999882f, 0.99999971f, 0.99999993f, 0.99999998f, 1.0f};
+inline constexpr float kHalvingSin[14] = {
+    0.70710678f, 0.38268343f, 0.19509032f, 0.09801714f, 0.04906767f, 0.02454123f, 0.01227154f,
+    0.00613588f, 0.00306796f, 0.00153398f, 0.00076699f, 0.00038350f, 0.00019175f, 0.00009587f};
 
 /// Solves one or eight legs in their bend planes (see the design note). `kBones` > 0 is the
 /// planar bone count known at compile time (the passes unroll and their points stay in
@@ -350,21 +362,28 @@ void solvePlanarLanes(const P& p, const FabrikSettings& s, LegLanes<F>& io) {
             const V2<F> centre = normalizeOr(c2, V2<F>{one, zero});
             // Elliptical: bisect each end between the centre (inside when the plane meets
             // the cone) and the direction a quarter turn away (outside: half-angles < pi/2).
-            const auto dir3 = [&](const V2<F>& v) { return e1 * v.x + e2_now * v.y; };
-            V2<F> ends[2];
-            for (int side = 0; side < 2; ++side) {
-                V2<F> in = centre;
-                V2<F> out = side == 0 ? V2<F>{centre.y, -centre.x} : V2<F>{-centre.y, centre.x};
-                for (int it = 0; it < 14; ++it) {
-                    const V2<F> mid = normalizeOr(in + out, in);
-                    const auto ok = inEllipticalCone(dir3(mid), ca, cr, cb, inv_ha, inv_hb);
-                    in = sel(ok, mid, in);
-                    out = sel(ok, out, mid);
-                }
-                ends[side] = in;
+            // The bisection halves an angle, so each step turns the inside end by a known
+            // angle (no normalisation), and the cone frame's coordinates of a plane
+            // direction v are linear in v (three 2D dot products instead of a 3D point).
+            // Both ends run in one loop: two independent chains.
+            const V2<F> cx = project2(cr, e1, e2_now), cy = project2(cb, e1, e2_now),
+                        cz = project2(ca, e1, e2_now);
+            V2<F> lo = centre, hi = centre;
+            for (int it = 0; it < 14; ++it) {
+                const F c = splat<F>(kHalvingCos[it]), sn = splat<F>(kHalvingSin[it]);
+                const V2<F> lo_mid = rot2(lo, c, -sn), hi_mid = rot2(hi, c, sn);
+                const auto lo_ok = inEllipticalXyz(dot(lo_mid, cx), dot(lo_mid, cy),
+                                                   dot(lo_mid, cz), inv_ha, inv_hb);
+                const auto hi_ok = inEllipticalXyz(dot(hi_mid, cx), dot(hi_mid, cy),
+                                                   dot(hi_mid, cz), inv_ha, inv_hb);
+                lo = sel(lo_ok, lo_mid, lo);
+                hi = sel(hi_ok, hi_mid, hi);
             }
-            const V2<F> mid = normalizeOr(ends[0] + ends[1], centre);
-            a = {mid, dot(mid, ends[1]), ends[0], ends[1]};
+            // Fourteen turns leave each end off unit by a few float roundings.
+            lo = normalizeOr(lo, centre);
+            hi = normalizeOr(hi, centre);
+            const V2<F> mid = normalizeOr(lo + hi, centre);
+            a = {mid, dot(mid, hi), lo, hi};
         }
         // Only `lanes` take the new arc.
         return Arc<F>{sel(lanes, a.c, base.c), sel(lanes, a.cos_hw, base.cos_hw),
