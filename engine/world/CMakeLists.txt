@@ -8,6 +8,7 @@ find_package(OpenMesh REQUIRED)  # no version: Debian's OpenMesh ships no versio
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 tarsus_library(world SOURCES
+  src/ceiling_grid.cpp
   src/mesh_check.cpp
   src/mesh_io.cpp
   src/mesh_off_obj_stl.cpp

@@ -26,8 +26,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <string>
 
+#include "ceiling_grid.h"
 #include "tarsus/core/log.h"
 
 namespace tarsus::world {
@@ -188,6 +190,13 @@ struct World::Impl {
     std::vector<uint32_t> static_owner;                          // statics geomID -> geometry id
     std::vector<uint32_t> tri_owner, sphere_owner, curve_owner;  // mover primID -> geometry id
     bool statics_dirty = false, layout_dirty = false, scene_dirty = true;
+    // The broad phase of boxClear: the static geometry's ceiling over x-z, the static
+    // obstacles' world bounds (to rebuild it with a new terrain), and the bounds of every
+    // moving obstacle's bounding sphere at the last commit.
+    CeilingGrid ceiling;
+    std::vector<vec3> static_lo, static_hi;
+    vec3 movers_lo{0.0f}, movers_hi{0.0f};
+    bool any_movers = false;
 
     ~Impl() {
         for (RTCGeometry g : {terrain_inst, statics_inst, movers[0], movers[1], movers[2]})
@@ -333,6 +342,12 @@ Status World::setTerrain(const TriangleMesh& mesh) {
     rtcAttachGeometryByID(impl_->top, impl_->terrain_inst, kTerrainInst);
     terrain_tags_ = mesh.tags;
     impl_->scene_dirty = true;
+    CeilingGrid& cg = impl_->ceiling;
+    cg.reset(mesh.positions);
+    for (const auto& t : mesh.triangles)
+        cg.addTriangle(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
+    for (size_t i = 0; i < impl_->static_lo.size(); ++i)
+        cg.addBox(impl_->static_lo[i], impl_->static_hi[i]);
     return {};
 }
 
@@ -416,14 +431,21 @@ Result<uint32_t> World::addObstacle(const ObstacleDesc& d) {
         // Baked in world space into the static scene: one Embree geometry per obstacle.
         RTCGeometry g = nullptr;
         const mat4& p = d.pose_ws;
+        vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
         if (o.shape == ObstacleShape::kBox || o.shape == ObstacleShape::kMesh) {
             TriangleMesh w = o.local;
             w.transform(p);
+            for (const vec3& v : w.positions) {
+                lo = glm::min(lo, v);
+                hi = glm::max(hi, v);
+            }
             g = newTriangleGeometry(dev, w);
         } else {
             const float r = o.radius_m * radiusScale(p);
             const vec3 a = vec3(p * vec4(0.0f, -o.half_height_m, 0.0f, 1.0f));
             const vec3 b = vec3(p * vec4(0.0f, o.half_height_m, 0.0f, 1.0f));
+            lo = glm::min(a, b) - vec3(r);
+            hi = glm::max(a, b) + vec3(r);
             if (o.shape == ObstacleShape::kSphere) {
                 g = newSpheres(dev, {vec4(vec3(p[3]), r)});
             } else {
@@ -450,6 +472,9 @@ Result<uint32_t> World::addObstacle(const ObstacleDesc& d) {
         if (impl_->static_owner.size() <= gid) impl_->static_owner.resize(gid + 1, 0);
         impl_->static_owner[gid] = id;
         impl_->statics_dirty = true;
+        impl_->static_lo.push_back(lo);
+        impl_->static_hi.push_back(hi);
+        impl_->ceiling.addBox(lo, hi);
     }
     impl_->obstacles.push_back(std::move(o));
     xfm_.push_back(d.pose_ws);
@@ -535,12 +560,17 @@ void World::update(float t_s) {
 
 void World::commit() {
     Impl& im = *impl_;
+    im.any_movers = !hazards_.empty();
+    im.movers_lo = vec3(std::numeric_limits<float>::max());
+    im.movers_hi = -im.movers_lo;
     for (MovingHazard& h : hazards_) {
         const Impl::Obstacle& o = im.obstacles[h.geometry_id - 1];
         const mat4& x = xfm_[h.geometry_id];
         h.center_ws = vec3(x * vec4(o.bound_center_ls, 1.0f));
         h.radius_m = o.bound_radius_ls * std::max({glm::length(vec3(x[0])), glm::length(vec3(x[1])),
                                                    glm::length(vec3(x[2]))});
+        im.movers_lo = glm::min(im.movers_lo, h.center_ws - vec3(h.radius_m));
+        im.movers_hi = glm::max(im.movers_hi, h.center_ws + vec3(h.radius_m));
     }
     RTCDevice dev = device();
     if (!im.top || !dev) return;
@@ -725,6 +755,23 @@ Clearance World::segmentClearance(const vec3& a_ws, const vec3& b_ws, float radi
         }
     }
     return c;
+}
+
+bool World::boxClear(const vec3& lo_ws, const vec3& hi_ws) const {
+    const Impl& im = *impl_;
+    if (!im.top) return true;  // no scene: nothing is ever hit
+    const auto overlaps = [&](const vec3& lo, const vec3& hi) {
+        return glm::all(glm::lessThanEqual(lo, hi_ws)) && glm::all(glm::lessThanEqual(lo_ws, hi));
+    };
+    // A bounding sphere or its bounds that are not finite overlap everything.
+    const bool finite_movers = isFinite(im.movers_lo) && isFinite(im.movers_hi);
+    if (im.any_movers && (!finite_movers || overlaps(im.movers_lo, im.movers_hi))) {
+        for (const MovingHazard& h : hazards_)
+            if (!(isFinite(h.center_ws) && std::isfinite(h.radius_m)) ||
+                overlaps(h.center_ws - vec3(h.radius_m), h.center_ws + vec3(h.radius_m)))
+                return false;
+    }
+    return im.ceiling.boxClear(lo_ws, hi_ws);
 }
 
 bool World::segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const {

@@ -761,3 +761,128 @@ TEST_CASE("World::movingHazards: a static world has none", "[world][dynamic]") {
     w.commit();
     CHECK(w.movingHazards().empty());
 }
+
+namespace {
+
+// No ray inside a box the world calls clear hits anything: a grid of vertical rays through
+// its whole height, its diagonals, and random segments inside it.
+int checkClearBoxIsEmpty(const World& w, const vec3& lo, const vec3& hi, Rng& rng) {
+    int failures = 0;
+    for (int i = 0; i <= 4; ++i)
+        for (int k = 0; k <= 4; ++k) {
+            const vec3 top(glm::mix(lo.x, hi.x, float(i) / 4.0f), hi.y,
+                           glm::mix(lo.z, hi.z, float(k) / 4.0f));
+            if (!w.segmentClear(top, vec3(top.x, lo.y, top.z), 0.0f)) ++failures;
+        }
+    if (!w.segmentClear(lo, hi, 0.0f)) ++failures;
+    if (!w.segmentClear(vec3(lo.x, lo.y, hi.z), vec3(hi.x, hi.y, lo.z), 0.0f)) ++failures;
+    for (int j = 0; j < 4; ++j) {
+        const vec3 a(rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y), rng.uniform(lo.z, hi.z));
+        const vec3 b(rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y), rng.uniform(lo.z, hi.z));
+        if (!w.segmentClear(a, b, 0.0f)) ++failures;
+    }
+    return failures;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "World::boxClear: a clear box holds no geometry, and boxes through the ground are "
+    "never clear",
+    "[world][clearance][property]") {
+    for (TerrainKind kind : kAllKinds) {
+        for (uint64_t seed = 1; seed <= 3; ++seed) {
+            CAPTURE(int(kind), seed);
+            const Terrain t = makeTerrain(kind, seed);
+            World w;
+            REQUIRE(w.setTerrain(t.mesh()).ok());
+            w.commit();
+            Rng rng(seed * 31 + uint64_t(kind));
+            const float h = 0.5f * t.settings().size_m;
+            int clear = 0, failures = 0;
+            for (int i = 0; i < 400; ++i) {
+                // A box of 1 to 30 cm whose bottom lies from 5 cm below to 40 cm above the
+                // ground under its centre (away from the terrain's border).
+                const vec3 size(rng.uniform(0.01f, 0.3f), rng.uniform(0.01f, 0.3f),
+                                rng.uniform(0.01f, 0.3f));
+                const float x = rng.uniform(-h + 0.5f, h - 0.5f),
+                            z = rng.uniform(-h + 0.5f, h - 0.5f);
+                const float ground = t.heightAt(x, z);
+                const vec3 lo(x - 0.5f * size.x, ground + rng.uniform(-0.05f, 0.4f),
+                              z - 0.5f * size.z);
+                const vec3 hi = lo + size;
+                const bool c = w.boxClear(lo, hi);
+                if (lo.y < ground && hi.y > ground) CHECK_FALSE(c);
+                if (!c) continue;
+                ++clear;
+                failures += checkClearBoxIsEmpty(w, lo, hi, rng);
+            }
+            CHECK(failures == 0);
+            // Not vacuous: most boxes well above the ground are found clear.
+            CHECK(clear > 100);
+        }
+    }
+}
+
+TEST_CASE(
+    "World::boxClear sees static and moving obstacles, obstacles beyond the terrain, and "
+    "a replaced terrain",
+    "[world][clearance][dynamic]") {
+    const Terrain flat = makeTerrain(TerrainKind::kFlat, 1);  // 24 m square at y = 0
+    World w;
+    REQUIRE(w.setTerrain(flat.mesh()).ok());
+    ObstacleDesc crate;
+    crate.half_extents_m = vec3(0.5f);
+    crate.pose_ws = glm::translate(mat4(1.0f), vec3(2, 0.5f, 0));
+    REQUIRE(w.addObstacle(crate).ok());
+    ObstacleDesc far_ball;  // beyond the terrain's edge
+    far_ball.shape = ObstacleShape::kSphere;
+    far_ball.radius_m = 0.5f;
+    far_ball.pose_ws = glm::translate(mat4(1.0f), vec3(40, 2, 0));
+    REQUIRE(w.addObstacle(far_ball).ok());
+    ObstacleDesc mover;
+    mover.shape = ObstacleShape::kSphere;
+    mover.radius_m = 0.3f;
+    mover.pose_ws = glm::translate(mat4(1.0f), vec3(-3, 1, 0));
+    mover.motion.kind = MotionKind::kUser;
+    const auto mover_id = w.addObstacle(mover);
+    REQUIRE(mover_id.ok());
+    w.commit();
+    const auto around = [](const vec3& c, float r) { return std::pair(c - vec3(r), c + vec3(r)); };
+    const auto clear = [&](std::pair<vec3, vec3> b) { return w.boxClear(b.first, b.second); };
+
+    CHECK(clear(around(vec3(0, 1, 0), 0.1f)));            // open air above flat ground
+    CHECK_FALSE(clear(around(vec3(2, 1.05f, 0), 0.1f)));  // the crate's top
+    CHECK(clear(around(vec3(2, 1.2f, 0), 0.1f)));         // just above it
+    CHECK_FALSE(clear(around(vec3(40, 2.4f, 0), 0.2f)));  // the ball beyond the terrain
+    CHECK(clear(around(vec3(40, 4, 0), 0.2f)));
+    CHECK_FALSE(clear(around(vec3(-3, 1.25f, 0), 0.1f)));  // the mover's bounding sphere
+    // Moved away: clear once committed.
+    REQUIRE(w.setTransform(*mover_id, glm::translate(mat4(1.0f), vec3(-3, 5, 0))).ok());
+    w.commit();
+    CHECK(clear(around(vec3(-3, 1.25f, 0), 0.1f)));
+    CHECK_FALSE(clear(around(vec3(-3, 5, 0), 0.1f)));
+
+    // A higher terrain replaces the flat one: the static obstacles stay, the ground moves up.
+    TriangleMesh raised = flat.mesh();
+    for (vec3& p : raised.positions) p.y += 1.0f;
+    REQUIRE(w.setTerrain(raised).ok());
+    w.commit();
+    CHECK_FALSE(clear(around(vec3(0, 1, 0), 0.1f)));
+    CHECK(clear(around(vec3(0, 1.3f, 0), 0.1f)));
+    CHECK_FALSE(clear(around(vec3(2, 1.05f, 0), 0.1f)));
+    CHECK_FALSE(clear(around(vec3(40, 2.4f, 0), 0.2f)));
+    // Boxes that are not finite are never clear.
+    CHECK_FALSE(w.boxClear(vec3(0, 5, 0), vec3(std::nanf(""), 6, 1)));
+}
+
+TEST_CASE("World::boxClear without a terrain: only the obstacles count", "[world][clearance]") {
+    World w;
+    CHECK(w.boxClear(vec3(-1), vec3(1)));
+    ObstacleDesc crate;
+    crate.half_extents_m = vec3(0.5f);
+    REQUIRE(w.addObstacle(crate).ok());
+    w.commit();
+    CHECK_FALSE(w.boxClear(vec3(-0.1f), vec3(0.1f)));
+    CHECK(w.boxClear(vec3(1, -0.1f, -0.1f), vec3(1.2f, 0.1f, 0.1f)));
+}

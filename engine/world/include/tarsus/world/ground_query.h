@@ -10,6 +10,7 @@
 //  - no up axis is assumed: callers pass their own up vector, so walls and ceilings
 //    are queries like any other.
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 
@@ -109,6 +110,21 @@ public:
     /// (occlusion queries) instead of finding the nearest.
     virtual bool segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const {
         return segmentClearance(a_ws, b_ws, radius_m).clear;
+    }
+
+    /// Is the axis-aligned box [lo_ws, hi_ws] free of every geometry? A conservative broad
+    /// phase for the tests above: true only when nothing can lie inside it, false when
+    /// something may (the default, for a ground that cannot tell). A capsule inside a clear
+    /// box is clear without its rays (see capsuleBoxClear).
+    virtual bool boxClear(const vec3& lo_ws, const vec3& hi_ws) const {
+        (void)lo_ws;
+        (void)hi_ws;
+        return false;
+    }
+    /// boxClear of the capsule's bounds: true means segmentClear(a_ws, b_ws, radius_m).
+    bool capsuleBoxClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const {
+        const vec3 r(std::max(radius_m, 0.0f));
+        return boxClear(glm::min(a_ws, b_ws) - r, glm::max(a_ws, b_ws) + r);
     }
 
     /// World-from-local transform of a geometry now (identity for static ones). A foot

@@ -99,6 +99,9 @@ public:
     Clearance segmentClearance(const vec3& a_ws, const vec3& b_ws, float radius_m) const override;
     /// The capsule's rays as one occlusion packet: done at the first hit of each ray.
     bool segmentClear(const vec3& a_ws, const vec3& b_ws, float radius_m) const override;
+    /// The static geometry's ceiling over a grid in x-z (see ceiling_grid.h) and the moving
+    /// obstacles' bounding spheres at the last commit: no ray is cast.
+    bool boxClear(const vec3& lo_ws, const vec3& hi_ws) const override;
     mat4 geometryTransform(uint32_t geometry_id) const override;
     bool geometryMoves(uint32_t geometry_id) const override;
     /// Bounding spheres from the committed transforms; velocities from the last update():

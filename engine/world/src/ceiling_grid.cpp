@@ -1,0 +1,178 @@
+#include "ceiling_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tarsus::world {
+namespace {
+
+constexpr float kNothing = -std::numeric_limits<float>::infinity();
+// A query visits at most this many cells of a level: a box too large for the fine cells is
+// answered by the coarse ones (kBlock x kBlock fine cells each), one too large for those is
+// left to the rays.
+constexpr int kMaxQueryCells = 256;
+constexpr int kBlock = 8;
+
+bool finite3(const vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+}  // namespace
+
+void CeilingGrid::reset(std::span<const vec3> positions) {
+    top_.clear();
+    coarse_.clear();
+    cx_ = cz_ = 0;
+    outside_lo_.clear();
+    outside_hi_.clear();
+    gave_up_ = false;
+    nx_ = nz_ = 0;
+    float xmin = std::numeric_limits<float>::max(), zmin = xmin;
+    float xmax = -xmin, zmax = -xmin;
+    for (const vec3& p : positions) {
+        if (!finite3(p)) continue;
+        xmin = std::min(xmin, p.x);
+        xmax = std::max(xmax, p.x);
+        zmin = std::min(zmin, p.z);
+        zmax = std::max(zmax, p.z);
+    }
+    if (!(xmin <= xmax && zmin <= zmax)) return;
+    const double w = std::max(double(xmax) - xmin, 1e-3), d = std::max(double(zmax) - zmin, 1e-3);
+    double cell = std::max(double(kMinCell_m), std::sqrt(w * d / double(kMaxCells)));
+    // The cell count rounds up per axis: grow the cell until both fit.
+    for (;;) {
+        const double nx = std::floor(w / cell) + 1.0, nz = std::floor(d / cell) + 1.0;
+        if (nx * nz <= double(kMaxCells)) {
+            nx_ = int(nx);
+            nz_ = int(nz);
+            break;
+        }
+        cell *= 1.01;
+    }
+    cell_m_ = float(cell);
+    inv_cell_ = float(1.0 / cell);
+    x0_ = xmin;
+    z0_ = zmin;
+    top_.assign(size_t(nx_) * size_t(nz_), kNothing);
+    cx_ = (nx_ + kBlock - 1) / kBlock;
+    cz_ = (nz_ + kBlock - 1) / kBlock;
+    coarse_.assign(size_t(cx_) * size_t(cz_), kNothing);
+}
+
+void CeilingGrid::raise(int i0, int i1, int k0, int k1, float y) {
+    for (int k = k0; k <= k1; ++k) {
+        float* row = top_.data() + size_t(k) * size_t(nx_);
+        for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], y);
+    }
+    raiseCoarse(i0, i1, k0, k1, y);
+}
+
+void CeilingGrid::raiseCoarse(int i0, int i1, int k0, int k1, float y) {
+    for (int k = k0 / kBlock; k <= k1 / kBlock; ++k) {
+        float* row = coarse_.data() + size_t(k) * size_t(cx_);
+        for (int i = i0 / kBlock; i <= i1 / kBlock; ++i) row[i] = std::max(row[i], y);
+    }
+}
+
+void CeilingGrid::addBox(const vec3& lo, const vec3& hi) {
+    if (gave_up_) return;
+    if (!finite3(lo) || !finite3(hi)) {
+        gave_up_ = true;
+        return;
+    }
+    const float fi0 = std::floor((lo.x - x0_) * inv_cell_),
+                fi1 = std::floor((hi.x - x0_) * inv_cell_);
+    const float fk0 = std::floor((lo.z - z0_) * inv_cell_),
+                fk1 = std::floor((hi.z - z0_) * inv_cell_);
+    if (nx_ == 0 || fi0 < 0.0f || fk0 < 0.0f || fi1 >= float(nx_) || fk1 >= float(nz_)) {
+        if (outside_lo_.size() >= kMaxOutside) {
+            gave_up_ = true;
+            return;
+        }
+        outside_lo_.push_back(lo);
+        outside_hi_.push_back(hi);
+        return;
+    }
+    raise(int(fi0), int(fi1), int(fk0), int(fk1), hi.y);
+}
+
+void CeilingGrid::addTriangle(const vec3& a, const vec3& b, const vec3& c) {
+    if (gave_up_) return;
+    const vec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+    if (!finite3(lo) || !finite3(hi)) return;  // such a triangle is never hit
+    const float fi0 = std::floor((lo.x - x0_) * inv_cell_),
+                fi1 = std::floor((hi.x - x0_) * inv_cell_);
+    const float fk0 = std::floor((lo.z - z0_) * inv_cell_),
+                fk1 = std::floor((hi.z - z0_) * inv_cell_);
+    if (nx_ == 0 || fi0 < 0.0f || fk0 < 0.0f || fi1 >= float(nx_) || fk1 >= float(nz_)) {
+        addBox(lo, hi);
+        return;
+    }
+    const int i0 = int(fi0), i1 = int(fi1), k0 = int(fk0), k1 = int(fk1);
+    if (i0 == i1 && k0 == k1) {
+        raise(i0, i1, k0, k1, hi.y);
+        return;
+    }
+    const vec3 n = glm::cross(b - a, c - a);
+    const float n_len = glm::length(n);
+    // Steeper than 100:1: its top everywhere under it (the plane's rounding would matter).
+    if (!(std::abs(n.y) > 0.01f * n_len)) {
+        raise(i0, i1, k0, k1, hi.y);
+        return;
+    }
+    const float gx = -n.x / n.y, gz = -n.z / n.y;
+    // Each cell's rectangle is padded by a hundredth of a cell, so that a point the cell
+    // index puts in it lies inside despite the rounding of the cell's edges.
+    const float pad = 0.01f * cell_m_;
+    for (int k = k0; k <= k1; ++k) {
+        const float rz0 = std::max(lo.z, z0_ + float(k) * cell_m_ - pad) - a.z;
+        const float rz1 = std::min(hi.z, z0_ + float(k + 1) * cell_m_ + pad) - a.z;
+        const float dz = std::max(gz * rz0, gz * rz1);
+        float* row = top_.data() + size_t(k) * size_t(nx_);
+        for (int i = i0; i <= i1; ++i) {
+            const float rx0 = std::max(lo.x, x0_ + float(i) * cell_m_ - pad) - a.x;
+            const float rx1 = std::min(hi.x, x0_ + float(i + 1) * cell_m_ + pad) - a.x;
+            const float y = std::min(hi.y, a.y + std::max(gx * rx0, gx * rx1) + dz);
+            row[i] = std::max(row[i], y);
+            float& block = coarse_[size_t(k / kBlock) * size_t(cx_) + size_t(i / kBlock)];
+            block = std::max(block, y);
+        }
+    }
+}
+
+bool CeilingGrid::boxClear(const vec3& lo, const vec3& hi) const {
+    if (gave_up_ || !finite3(lo) || !finite3(hi)) return false;
+    for (size_t j = 0; j < outside_lo_.size(); ++j)
+        if (glm::all(glm::lessThanEqual(outside_lo_[j], hi)) &&
+            glm::all(glm::lessThanEqual(lo, outside_hi_[j])))
+            return false;
+    if (nx_ == 0) return true;
+    // The bounds were rounded to float on the way (plane evaluations, cell edges): a surface
+    // within this of the box's bottom counts as reaching it.
+    const float floor_y = lo.y - (1e-4f + 1e-6f * std::abs(lo.y));
+    const int i0 = int(std::clamp(std::floor((lo.x - x0_) * inv_cell_), -1.0f, float(nx_)));
+    const int i1 = int(std::clamp(std::floor((hi.x - x0_) * inv_cell_), -1.0f, float(nx_)));
+    const int k0 = int(std::clamp(std::floor((lo.z - z0_) * inv_cell_), -1.0f, float(nz_)));
+    const int k1 = int(std::clamp(std::floor((hi.z - z0_) * inv_cell_), -1.0f, float(nz_)));
+    // Cells beyond the extent hold nothing (what lies there is in the outside boxes).
+    int a0 = std::max(i0, 0), a1 = std::min(i1, nx_ - 1);
+    int b0 = std::max(k0, 0), b1 = std::min(k1, nz_ - 1);
+    if (a0 > a1 || b0 > b1) return true;
+    const float* cells = top_.data();
+    int stride = nx_;
+    if ((a1 - a0 + 1) * (b1 - b0 + 1) > kMaxQueryCells) {
+        a0 /= kBlock, a1 /= kBlock, b0 /= kBlock, b1 /= kBlock;
+        if ((a1 - a0 + 1) * (b1 - b0 + 1) > kMaxQueryCells) return false;
+        cells = coarse_.data();
+        stride = cx_;
+    }
+    for (int k = b0; k <= b1; ++k) {
+        const float* row = cells + size_t(k) * size_t(stride);
+        for (int i = a0; i <= a1; ++i)
+            if (row[i] >= floor_y) return false;
+    }
+    return true;
+}
+
+}  // namespace tarsus::world
