@@ -123,8 +123,10 @@ bool curveClear(const world::GroundQuery& g, const SwingCurve& c, float u0, floa
     // only its axis is tested (one ray), so that a foot can always lift. Every other
     // segment, including the landing, keeps the full radius, so no foot lands against a
     // wall. Segment by segment: the first blocked one ends the test.
+    // A segment in a box the ground knows to be empty needs no ray.
     for (int i = 0; i + 1 < n; ++i) {
         const float r = (i == 0 && u0 <= 0.0f) ? 0.0f : radius;
+        if (g.capsuleBoxClear(pts[i], pts[i + 1], r)) continue;
         if (rays) *rays += r > 0.0f ? uint32_t(world::kCapsuleRays) : 1u;
         if (!g.segmentClear(pts[i], pts[i + 1], r)) return false;
     }
@@ -154,6 +156,7 @@ bool legLineClear(const world::GroundQuery& g, const vec3& hip, const vec3& foot
     line.origin_ws = hip;
     line.direction_ws = dir;
     line.t_max_m = end;
+    if (g.capsuleBoxClear(hip, hip + dir * end, 0.0f)) return true;
     ++*rays;
     const world::RayHit in = g.raycast(line);
     if (!in.hit || !std::isfinite(in.distance_m)) return true;
@@ -384,13 +387,15 @@ FootstepPlan planFootstep(const world::GroundQuery& ground, const FootstepReques
                 const vec3 dir = safeNormalize(to_hip + up, up);
                 const vec3 a =
                     c.p_ws + up * (2.0f * r.shin_radius_m + std::min(0.005f, 0.05f * span));
-                plan.rays += 5;
-                bool clear = ground.segmentClear(a, a + dir * r.shin_length_m, r.shin_radius_m);
-                const vec3 rest = safeNormalize(r.shin_rest_dir_ws, vec3(0.0f));
-                if (clear && glm::dot(rest, rest) > 0.5f && glm::dot(rest, dir) < 0.98f) {
+                const auto shinClear = [&](const vec3& b) {
+                    if (ground.capsuleBoxClear(a, b, r.shin_radius_m)) return true;
                     plan.rays += 5;
-                    clear = ground.segmentClear(a, a + rest * r.shin_length_m, r.shin_radius_m);
-                }
+                    return ground.segmentClear(a, b, r.shin_radius_m);
+                };
+                bool clear = shinClear(a + dir * r.shin_length_m);
+                const vec3 rest = safeNormalize(r.shin_rest_dir_ws, vec3(0.0f));
+                if (clear && glm::dot(rest, rest) > 0.5f && glm::dot(rest, dir) < 0.98f)
+                    clear = shinClear(a + rest * r.shin_length_m);
                 if (!clear) {
                     ++plan.rejected.shin;
                     metRelief(c.p_ws);

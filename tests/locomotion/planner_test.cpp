@@ -7,6 +7,8 @@
 
 #include "tarsus/core/rng.h"
 #include "tarsus/world/analytic_ground.h"
+#include "tarsus/world/terrain.h"
+#include "tarsus/world/world.h"
 
 using namespace tarsus;
 using namespace tarsus::loco;
@@ -30,6 +32,25 @@ FootstepRequest request(const vec3& nominal) {
     r.step_height_m = 0.04f;
     return r;
 }
+// A ground that answers every query as `inner` does but has no broad phase: boxClear is
+// always false, so every capsule and line is traced.
+class NoBroadPhase final : public world::GroundQuery {
+public:
+    explicit NoBroadPhase(const world::GroundQuery& inner) : inner_(inner) {}
+    world::RayHit raycast(const world::Ray& r) const override { return inner_.raycast(r); }
+    void raycastBatch(std::span<const world::Ray> r, std::span<world::RayHit> out) const override {
+        inner_.raycastBatch(r, out);
+    }
+    world::Clearance segmentClearance(const vec3& a, const vec3& b, float radius) const override {
+        return inner_.segmentClearance(a, b, radius);
+    }
+    bool segmentClear(const vec3& a, const vec3& b, float radius) const override {
+        return inner_.segmentClear(a, b, radius);
+    }
+
+private:
+    const world::GroundQuery& inner_;
+};
 bool inBox(const vec3& p, const world::AnalyticBox& b, float margin) {
     const vec3 lo = b.min_ws + b.offset_ws - vec3(margin),
                hi = b.max_ws + b.offset_ws + vec3(margin);
@@ -323,4 +344,56 @@ TEST_CASE("planFootstep knee test: the leg can reach over what rises between hip
     CHECK(bad_without >= 20);
     CHECK(beyond_with > 50);
     CHECK(plans > 100);
+}
+
+TEST_CASE("planFootstep with the ground's broad phase: the same plans as without it, in fewer rays",
+          "[locomotion][planner][property]") {
+    const world::TerrainKind kinds[] = {world::TerrainKind::kHills, world::TerrainKind::kStairs,
+                                        world::TerrainKind::kBoulders,
+                                        world::TerrainKind::kPlayground};
+    uint64_t rays_with = 0, rays_without = 0;
+    int plans = 0;
+    for (world::TerrainKind kind : kinds) {
+        for (uint64_t seed = 1; seed <= 3; ++seed) {
+            CAPTURE(int(kind), seed);
+            world::TerrainSettings ts = world::defaultTerrainSettings(kind);
+            ts.seed = seed;
+            ts.size_m = 16.0f;
+            ts.cells = 64;
+            auto t = world::Terrain::generate(ts);
+            REQUIRE(t.ok());
+            world::World w;
+            REQUIRE(w.setTerrain(t.value().mesh()).ok());
+            w.commit();
+            const NoBroadPhase traced(w);
+            Rng rng(seed * 7 + uint64_t(kind));
+            for (int i = 0; i < 60; ++i) {
+                // The test leg moved to a random spot, its nominal footprint on the ground.
+                const float x = rng.uniform(-6.0f, 6.0f), z = rng.uniform(-6.0f, 6.0f);
+                const vec3 shift(x, t.value().heightAt(x + 0.12f, z), z);
+                FootstepRequest r = request(vec3(0.12f, 0.0f, 0.0f));
+                for (vec3* p : {&r.start_ws, &r.nominal_ws, &r.hip_touchdown_ws,
+                                &r.hip_stance_end_ws, &r.body_center_ws})
+                    *p += shift;
+                r.start_ws.y = t.value().heightAt(r.start_ws.x, r.start_ws.z);
+                r.sector_phase = rng.uniform();
+                const FootstepPlan a = planFootstep(w, r);
+                const FootstepPlan b = planFootstep(traced, r);
+                REQUIRE(a.outcome == b.outcome);
+                CHECK(a.footprint_ws == b.footprint_ws);
+                CHECK(a.score == b.score);
+                CHECK(a.curve.target_ws == b.curve.target_ws);
+                CHECK(a.curve.lift1_m == b.curve.lift1_m);
+                CHECK(a.curve.lift2_m == b.curve.lift2_m);
+                CHECK(a.curve.detour_ws == b.curve.detour_ws);
+                CHECK(a.rays <= b.rays);
+                rays_with += a.rays;
+                rays_without += b.rays;
+                plans += a.outcome != PlanOutcome::kFailed;
+            }
+        }
+    }
+    CHECK(plans > 400);
+    // The arcs' upper segments lie over empty cells: a real share of the rays goes.
+    CHECK(double(rays_with) < 0.8 * double(rays_without));
 }
