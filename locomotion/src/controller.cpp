@@ -261,6 +261,9 @@ uint32_t updateAvoidance(const world::GroundQuery& g, const AvoidanceSettings& s
             r.direction_ws = travel * std::cos(a) + travel_side * std::sin(a);
             r.origin_ws = base + travel_side * (fe.lateral * radius);
             r.t_max_m = set.lookahead_m;
+            // A feeler in a box the ground knows to be empty meets nothing: no ray.
+            if (g.capsuleBoxClear(r.origin_ws, r.origin_ws + r.direction_ws * r.t_max_m, 0.0f))
+                continue;
             const world::RayHit h = g.raycast(r);
             ++rays;
             if (!h.hit || !isFinite(h.point_ws)) continue;

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "no_broad_phase.h"
 #include "shipped.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/locomotion/controller.h"
@@ -385,5 +386,67 @@ TEST_CASE("Leg joints clear a crate's corner", "[locomotion]") {
         INFO(name << ", seed " << seed << ": inner " << inner << " penetration "
                   << m.penetration_mm_max << " mm, failures " << m.footstep_failures);
         CHECK(m.penetration_mm_max <= 5.0);
+    }
+}
+
+TEST_CASE("A crowd walks the same with the ground's broad phase and without it",
+          "[locomotion][avoidance][clearance]") {
+    // Obstacles to route around and step over (feelers, arcs, shins and knee lines all
+    // meet them), a moving one, three kinds of creature.
+    auto w = flatWorld(20.0f);
+    Footprint a;
+    a.half = vec2(0.25f, 0.25f);
+    a.top = 0.3f;
+    a.center = vec2(-0.2f, 0.0f);
+    Footprint b;
+    b.post = true;
+    b.radius = 0.08f;
+    b.top = 0.7f;
+    b.center = vec2(0.5f, 1.0f);
+    Footprint kerb;
+    kerb.half = vec2(1.5f, 0.05f);
+    kerb.top = 0.04f;
+    kerb.center = vec2(0.0f, 1.6f);
+    addFootprint(*w, a);
+    addFootprint(*w, b);
+    addFootprint(*w, kerb);
+    world::ObstacleDesc ball;
+    ball.shape = world::ObstacleShape::kSphere;
+    ball.radius_m = 0.1f;
+    ball.pose_ws = glm::translate(mat4(1.0f), vec3(-1.0f, 0.1f, 0.8f));
+    ball.motion.kind = world::MotionKind::kBackAndForth;
+    ball.motion.amplitude_ws = vec3(0.6f, 0.0f, 0.0f);
+    REQUIRE(w->addObstacle(ball).ok());
+    w->commit();
+    const test::NoBroadPhase traced(*w);
+    const Shipped kinds[] = {loadShipped("spider"), loadShipped("ant"), loadShipped("crab")};
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+        CAPTURE(seed);
+        auto run = [&](const world::GroundQuery& g, uint64_t* rays) {
+            CrowdSettings s;
+            s.seed = seed;
+            Crowd crowd(g, s);
+            Rng rng(seed * 5);
+            for (int k = 0; k < 6; ++k) {
+                const Shipped& sc = kinds[k % 3];
+                auto id =
+                    crowd.spawn(sc.creature, sc.gait,
+                                SpawnDesc{vec3(rng.uniform(-1, 1), 0, -2.0f), 0.0f, vec3(0, 1, 0)});
+                REQUIRE(id.ok());
+                crowd.setGoal(*id, vec3(rng.uniform(-1, 1), 0, 2.5f));
+            }
+            for (int f = 0; f < 180; ++f) {
+                w->update(float(f) * kDt);
+                w->commit();
+                crowd.step(kDt);
+            }
+            *rays = crowd.totalStageTimes().rays;
+            return crowd.poseHash();
+        };
+        uint64_t with = 0, without = 0;
+        const uint64_t h_with = run(*w, &with);
+        const uint64_t h_without = run(traced, &without);
+        CHECK(h_with == h_without);
+        CHECK(with < without);
     }
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "no_broad_phase.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/world/analytic_ground.h"
 #include "tarsus/world/terrain.h"
@@ -32,25 +33,6 @@ FootstepRequest request(const vec3& nominal) {
     r.step_height_m = 0.04f;
     return r;
 }
-// A ground that answers every query as `inner` does but has no broad phase: boxClear is
-// always false, so every capsule and line is traced.
-class NoBroadPhase final : public world::GroundQuery {
-public:
-    explicit NoBroadPhase(const world::GroundQuery& inner) : inner_(inner) {}
-    world::RayHit raycast(const world::Ray& r) const override { return inner_.raycast(r); }
-    void raycastBatch(std::span<const world::Ray> r, std::span<world::RayHit> out) const override {
-        inner_.raycastBatch(r, out);
-    }
-    world::Clearance segmentClearance(const vec3& a, const vec3& b, float radius) const override {
-        return inner_.segmentClearance(a, b, radius);
-    }
-    bool segmentClear(const vec3& a, const vec3& b, float radius) const override {
-        return inner_.segmentClear(a, b, radius);
-    }
-
-private:
-    const world::GroundQuery& inner_;
-};
 bool inBox(const vec3& p, const world::AnalyticBox& b, float margin) {
     const vec3 lo = b.min_ws + b.offset_ws - vec3(margin),
                hi = b.max_ws + b.offset_ws + vec3(margin);
@@ -365,7 +347,7 @@ TEST_CASE("planFootstep with the ground's broad phase: the same plans as without
             world::World w;
             REQUIRE(w.setTerrain(t.value().mesh()).ok());
             w.commit();
-            const NoBroadPhase traced(w);
+            const test::NoBroadPhase traced(w);
             Rng rng(seed * 7 + uint64_t(kind));
             for (int i = 0; i < 60; ++i) {
                 // The test leg moved to a random spot, its nominal footprint on the ground.
