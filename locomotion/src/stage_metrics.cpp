@@ -4,7 +4,8 @@
 // every joint of a creature at full or reduced detail is probed every kPenetrationStride
 // frames (about 4 Hz at 60 Hz: a joint that stays inside for a quarter of a second is
 // seen). A probe finds the surface straight above a joint; a joint under it that is not
-// under an overhang counts its shortest way out.
+// under an overhang counts its shortest way out. A joint the ground's broad phase finds
+// nothing above needs no probe.
 
 #include "frame.h"
 
@@ -35,6 +36,8 @@ void metricsOf(const Creature& c, const LegArrays& L, const StageContext& ctx) {
         if (!lod.quality_probes || (c.frame + uint32_t(i)) % kPenetrationStride != 0) continue;
         const float above = probeAbove(l);
         for (size_t k = 1; k <= nb; ++k) {
+            // Nothing above a joint in a box the ground knows to be empty: no ray.
+            if (ctx.ground->capsuleBoxClear(joints[k], joints[k] + up * above, 0.0f)) continue;
             world::Ray r;
             r.origin_ws = joints[k] + up * above;
             r.direction_ws = -up;

@@ -422,7 +422,7 @@ TEST_CASE("A crowd walks the same with the ground's broad phase and without it",
     const Shipped kinds[] = {loadShipped("spider"), loadShipped("ant"), loadShipped("crab")};
     for (uint64_t seed = 1; seed <= 3; ++seed) {
         CAPTURE(seed);
-        auto run = [&](const world::GroundQuery& g, uint64_t* rays) {
+        auto run = [&](const world::GroundQuery& g, uint64_t* rays, Metrics* metrics) {
             CrowdSettings s;
             s.seed = seed;
             Crowd crowd(g, s);
@@ -441,12 +441,17 @@ TEST_CASE("A crowd walks the same with the ground's broad phase and without it",
                 crowd.step(kDt);
             }
             *rays = crowd.totalStageTimes().rays;
+            *metrics = crowd.metrics();
             return crowd.poseHash();
         };
         uint64_t with = 0, without = 0;
-        const uint64_t h_with = run(*w, &with);
-        const uint64_t h_without = run(traced, &without);
+        Metrics m_with, m_without;
+        const uint64_t h_with = run(*w, &with, &m_with);
+        const uint64_t h_without = run(traced, &without, &m_without);
         CHECK(h_with == h_without);
         CHECK(with < without);
+        // The penetration probes too (none is cast above a joint with nothing over it).
+        CHECK(m_with.penetration_mm_max == m_without.penetration_mm_max);
+        CHECK(m_with.penetration_vertical_mm_max == m_without.penetration_vertical_mm_max);
     }
 }

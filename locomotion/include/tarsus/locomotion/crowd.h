@@ -64,7 +64,8 @@ struct CrowdSettings {
     bool trajectory_tests = true;  ///< test swing trajectories for clearance. default true
     IkSolverKind ik_solver = IkSolverKind::kConstrainedFabrik;  ///< default constrained FABRIK
     /// Measure stance slide, penetration and IK error. Penetration costs rays: the joints
-    /// of every leg are probed every 4th frame, legs staggered (see Metrics). default true
+    /// of every leg are probed every 16th frame, legs staggered (see Metrics), but for those
+    /// the ground's broad phase finds nothing above. default true
     bool quality_metrics = true;
     /// With quality_metrics, also measure plausibility: joint limits, leg-leg contacts, foot
     /// order, body kinematics, support, progress, and between creatures body overlaps,

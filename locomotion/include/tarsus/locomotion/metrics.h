@@ -37,9 +37,8 @@ struct Metrics {
     /// Deepest foot or joint inside the ground or an obstacle: how far it is below the
     /// surface straight above it, or the shorter way out sideways where there is one (a
     /// joint 1 mm behind a stair's riser is 1 mm inside, not the step's height). Sampled:
-    /// each frame the joints of one leg in four are probed (legs staggered), so every joint
-    /// of a creature at full or reduced detail is probed every 4th frame; coarse creatures
-    /// are not probed. unit: mm
+    /// each leg's joints are probed every 16th frame (legs staggered: about 4 Hz at 60 Hz);
+    /// coarse creatures are not probed. unit: mm
     double penetration_mm_max = 0;
     /// The same joints' deepest distance below the surface straight above them, whatever
     /// the way out sideways (the older measure; it counts a joint just behind a
