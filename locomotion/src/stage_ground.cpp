@@ -383,8 +383,11 @@ float liftLeg(Creature& c, const LegArrays& L, size_t i, const ik::ChainView& ch
 // creature's legs met it (ReliefBox: candidates on forbidden or too steep ground, a shin,
 // a knee or an arc that met the ground): the wall a joint walks into is often one that
 // another leg's plan met, but a joint across the body from it cannot reach it unprobed.
+// A joint that needs a probe but has no surface within the travel cap of it in any
+// direction (the ground's broad phase, GroundQuery::boxClear) needs no ray: it is vouched
+// for as a probe finding it clear by the cap would vouch.
 uint32_t jointsToProbe(const Creature& c, const LegArrays& L, size_t i,
-                       std::span<const ReliefBox> relief) {
+                       std::span<const ReliefBox> relief, const world::GroundQuery& g) {
     const LegModel& l = c.model->legs[i];
     if (!(L.flags[i] & kLegGroundKnown)) return interiorJoints(l.bone_count);
     const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
@@ -399,9 +402,16 @@ uint32_t jointsToProbe(const Creature& c, const LegArrays& L, size_t i,
                          glm::all(glm::lessThanEqual(p, b.hi_ws + near));
         const float travel = in_relief ? jointMargin(*c.model, l, k) : cap;
         const float allowed = std::min(0.5f * L.probe_clear_m[j], travel);
-        if (L.probe_age[j] >= kMaxProbeAge ||
-            !(glm::length(L.joints_ws[j] - L.probe_ws[j]) <= allowed))
-            need |= 1u << k;
+        if (L.probe_age[j] < kMaxProbeAge && glm::length(p - L.probe_ws[j]) <= allowed) continue;
+        // No surface within `cap` of the joint in any direction: it is clear by at least
+        // that, as a probe would find, and vouched for as by one.
+        if (g.boxClear(p - vec3(cap), p + vec3(cap))) {
+            L.probe_ws[j] = p;
+            L.probe_clear_m[j] = cap;
+            L.probe_age[j] = 0;
+            continue;
+        }
+        need |= 1u << k;
     }
     return need;
 }
@@ -425,7 +435,7 @@ void groundOf(Creature& c, const LegArrays& L, const StageContext& ctx) {
     const std::span<const ReliefBox> relief(s.relief);
     for (size_t i = 0; i < m.legs.size() && lod.ground_contact; ++i) {
         if (!(L.flags[i] & kLegSolveDue)) continue;
-        const uint32_t need = jointsToProbe(c, L, i, relief);
+        const uint32_t need = jointsToProbe(c, L, i, relief, *ctx.ground);
         if (!need) continue;
         const LegModel& l = m.legs[i];
         s.first_probe[i] = uint32_t(probe_rows);

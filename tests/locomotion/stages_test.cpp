@@ -7,11 +7,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "frame.h"
 #include "plausibility.h"
 #include "shipped.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/world/analytic_ground.h"
+#include "tarsus/world/world.h"
 #include "test_creatures.h"
 
 using namespace tarsus;
@@ -594,6 +597,55 @@ TEST_CASE("stageGroundContact probes only the joints their last probe no longer 
     }
     CHECK(probed_alone == 20);
     CHECK(lifted == 20);
+}
+
+TEST_CASE(
+    "stageGroundContact vouches without a ray for a joint with no surface within its "
+    "travel cap",
+    "[locomotion][stages]") {
+    // A joint that needs a probe but has nothing within the LOD's travel cap of it in any
+    // direction (the ground's broad phase says so) is vouched for as a probe would: clear
+    // by the cap, from where it is now. Near the ground, or beside a wall, it is probed.
+    auto w = test::flatWorld(8.0f);
+    world::ObstacleDesc wall;
+    wall.half_extents_m = vec3(0.05f, 0.5f, 0.5f);
+    wall.pose_ws = glm::translate(mat4(1.0f), vec3(2.0f, 0.5f, 0.0f));
+    REQUIRE(w->addObstacle(wall).ok());
+    w->commit();
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        CAPTURE(seed);
+        Rng rng(seed);
+        Bench b(*w);
+        Creature& c = plantedAndProbed(b, seed);
+        const LegArrays L = b.tables.legs(c);
+        const CreatureModel& m = *c.model;
+        const size_t i = rng.below(uint32_t(c.legCount()));
+        const LegModel& l = m.legs[i];
+        const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
+        const uint32_t j = l.joint_begin + uint32_t(k);
+        REQUIRE(L.flags[i] & kLegGroundKnown);
+        const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
+        const vec3 from = L.joints_ws[j];
+        // High above the flat ground, past its allowance: no ray, vouched for by the cap.
+        const vec3 high(from.x, std::max(from.y + 1.2f * cap, 1.5f * cap + 0.01f), from.z);
+        L.joints_ws[j] = high;
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays == 0);
+        CHECK(L.probe_ws[j] == high);
+        CHECK(L.probe_clear_m[j] == cap);
+        CHECK(int(L.probe_age[j]) <= 1);  // vouched before the frame's ages advance
+        // Down to within the cap of the ground (past the new allowance): probed.
+        L.joints_ws[j] = vec3(high.x, 0.5f * cap, high.z);
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays == 1);
+        // High again, but beside the wall: probed.
+        L.joints_ws[j] = vec3(1.95f - 0.5f * cap, 1.5f * cap + 0.01f, 0.0f);
+        b.rays = 0;
+        b.run(stageGroundContact);
+        CHECK(b.rays == 1);
+    }
 }
 
 TEST_CASE("stageGroundContact probes a joint near where a plan met relief at its margin",
