@@ -151,10 +151,11 @@ bool CeilingGrid::boxClear(const vec3& lo, const vec3& hi) const {
     // The bounds were rounded to float on the way (plane evaluations, cell edges): a surface
     // within this of the box's bottom counts as reaching it.
     const float floor_y = lo.y - (1e-4f + 1e-6f * std::abs(lo.y));
-    const int i0 = int(std::clamp(std::floor((lo.x - x0_) * inv_cell_), -1.0f, float(nx_)));
-    const int i1 = int(std::clamp(std::floor((hi.x - x0_) * inv_cell_), -1.0f, float(nx_)));
-    const int k0 = int(std::clamp(std::floor((lo.z - z0_) * inv_cell_), -1.0f, float(nz_)));
-    const int k1 = int(std::clamp(std::floor((hi.z - z0_) * inv_cell_), -1.0f, float(nz_)));
+    // Cell indices clamped to [-1, n] first, so that truncating t + 1 floors t (cheaper
+    // than std::floor, a call without SSE4.1).
+    const auto cell = [](float t, int n) { return int(std::clamp(t, -1.0f, float(n)) + 1.0f) - 1; };
+    const int i0 = cell((lo.x - x0_) * inv_cell_, nx_), i1 = cell((hi.x - x0_) * inv_cell_, nx_);
+    const int k0 = cell((lo.z - z0_) * inv_cell_, nz_), k1 = cell((hi.z - z0_) * inv_cell_, nz_);
     // Cells beyond the extent hold nothing (what lies there is in the outside boxes).
     int a0 = std::max(i0, 0), a1 = std::min(i1, nx_ - 1);
     int b0 = std::max(k0, 0), b1 = std::min(k1, nz_ - 1);

@@ -764,8 +764,8 @@ bool World::boxClear(const vec3& lo_ws, const vec3& hi_ws) const {
         return glm::all(glm::lessThanEqual(lo, hi_ws)) && glm::all(glm::lessThanEqual(lo_ws, hi));
     };
     // A bounding sphere or its bounds that are not finite overlap everything.
-    const bool finite_movers = isFinite(im.movers_lo) && isFinite(im.movers_hi);
-    if (im.any_movers && (!finite_movers || overlaps(im.movers_lo, im.movers_hi))) {
+    if (im.any_movers && (!(isFinite(im.movers_lo) && isFinite(im.movers_hi)) ||
+                          overlaps(im.movers_lo, im.movers_hi))) {
         for (const MovingHazard& h : hazards_)
             if (!(isFinite(h.center_ws) && std::isfinite(h.radius_m)) ||
                 overlaps(h.center_ws - vec3(h.radius_m), h.center_ws + vec3(h.radius_m)))
