@@ -13,6 +13,9 @@ namespace tarsus::loco {
 namespace {
 
 constexpr uint32_t kPenetrationStride = 16;
+// Depths up to this are recorded as measured straight down, without looking for a shorter
+// way out or an overhang. unit: meter
+constexpr float kPenetrationResolution_m = 1e-4f;
 
 void metricsOf(const Creature& c, const LegArrays& L, const StageContext& ctx) {
     const CreatureModel& m = *c.model;
@@ -54,6 +57,12 @@ void metricsOf(const Creature& c, const LegArrays& L, const StageContext& ctx) {
     for (size_t k = 0; k < s.rays.size(); ++k) {
         if (!s.hits[k].hit || !(s.hits[k].distance_m < s.above[k])) continue;
         const float depth = s.above[k] - s.hits[k].distance_m;
+        // Within the metric's resolution (a foot on the ground finds it a rounding above
+        // or below): the depth as it is, with no ray; the way out cannot be longer.
+        if (depth <= kPenetrationResolution_m) {
+            mb.penetration(double(depth) * 1e3, double(depth) * 1e3);
+            continue;
+        }
         const vec3 joint = s.rays[k].origin_ws - up * s.above[k];
         if (!underOverhang(g, joint, up, depth, &rays))
             mb.penetration(double(depthInside(g, joint, up, depth, &rays)) * 1e3,
