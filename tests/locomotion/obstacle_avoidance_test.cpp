@@ -72,6 +72,34 @@ uint32_t addFootprint(world::World& w, const Footprint& f) {
     return *id;
 }
 
+// A low crate before the goals and a tall post beside the way.
+void addCrateAndPost(world::World& w) {
+    Footprint crate;
+    crate.half = vec2(0.25f, 0.25f);
+    crate.top = 0.3f;
+    crate.center = vec2(-0.2f, 0.0f);
+    Footprint post;
+    post.post = true;
+    post.radius = 0.08f;
+    post.top = 0.7f;
+    post.center = vec2(0.5f, 1.0f);
+    addFootprint(w, crate);
+    addFootprint(w, post);
+}
+
+// `count` creatures of the three kinds in turn, spawned along z = -2 and sent to z = 2.5,
+// at random x in [-1, 1].
+void spawnAcross(Crowd& crowd, const Shipped (&kinds)[3], int count, uint64_t seed) {
+    Rng rng(seed);
+    for (int k = 0; k < count; ++k) {
+        const Shipped& sc = kinds[k % 3];
+        auto id = crowd.spawn(sc.creature, sc.gait,
+                              SpawnDesc{vec3(rng.uniform(-1, 1), 0, -2.0f), 0.0f, vec3(0, 1, 0)});
+        REQUIRE(id.ok());
+        crowd.setGoal(*id, vec3(rng.uniform(-1, 1), 0, 2.5f));
+    }
+}
+
 float bodyHalfWidth(const CreatureDesc& c) {
     float r = 0.0f;
     for (const BodyPartDesc& p : c.body.parts)
@@ -253,17 +281,7 @@ TEST_CASE("updateAvoidance uses the creature's own up", "[locomotion][avoidance]
 TEST_CASE("Avoidance is deterministic across thread counts",
           "[locomotion][avoidance][determinism]") {
     auto w = flatWorld(20.0f);
-    Footprint a;
-    a.half = vec2(0.25f, 0.25f);
-    a.top = 0.3f;
-    a.center = vec2(-0.2f, 0.0f);
-    Footprint b;
-    b.post = true;
-    b.radius = 0.08f;
-    b.top = 0.7f;
-    b.center = vec2(0.5f, 1.0f);
-    addFootprint(*w, a);
-    addFootprint(*w, b);
+    addCrateAndPost(*w);
     w->commit();
     const Shipped kinds[] = {loadShipped("spider"), loadShipped("ant"), loadShipped("robot5")};
     auto run = [&](int threads) {
@@ -272,15 +290,7 @@ TEST_CASE("Avoidance is deterministic across thread counts",
         s.seed = 3;
         s.block_size = 2;
         Crowd crowd(*w, s);
-        Rng rng(9);
-        for (int k = 0; k < 9; ++k) {
-            const Shipped& sc = kinds[k % 3];
-            auto id =
-                crowd.spawn(sc.creature, sc.gait,
-                            SpawnDesc{vec3(rng.uniform(-1, 1), 0, -2.0f), 0.0f, vec3(0, 1, 0)});
-            REQUIRE(id.ok());
-            crowd.setGoal(*id, vec3(rng.uniform(-1, 1), 0, 2.5f));
-        }
+        spawnAcross(crowd, kinds, 9, 9);
         for (int f = 0; f < 240; ++f) crowd.step(kDt);
         return crowd.poseHash();
     };
@@ -394,21 +404,11 @@ TEST_CASE("A crowd walks the same with the ground's broad phase and without it",
     // Obstacles to route around and step over (feelers, arcs, shins and knee lines all
     // meet them), a moving one, three kinds of creature.
     auto w = flatWorld(20.0f);
-    Footprint a;
-    a.half = vec2(0.25f, 0.25f);
-    a.top = 0.3f;
-    a.center = vec2(-0.2f, 0.0f);
-    Footprint b;
-    b.post = true;
-    b.radius = 0.08f;
-    b.top = 0.7f;
-    b.center = vec2(0.5f, 1.0f);
+    addCrateAndPost(*w);
     Footprint kerb;
     kerb.half = vec2(1.5f, 0.05f);
     kerb.top = 0.04f;
     kerb.center = vec2(0.0f, 1.6f);
-    addFootprint(*w, a);
-    addFootprint(*w, b);
     addFootprint(*w, kerb);
     world::ObstacleDesc ball;
     ball.shape = world::ObstacleShape::kSphere;
@@ -426,15 +426,7 @@ TEST_CASE("A crowd walks the same with the ground's broad phase and without it",
             CrowdSettings s;
             s.seed = seed;
             Crowd crowd(g, s);
-            Rng rng(seed * 5);
-            for (int k = 0; k < 6; ++k) {
-                const Shipped& sc = kinds[k % 3];
-                auto id =
-                    crowd.spawn(sc.creature, sc.gait,
-                                SpawnDesc{vec3(rng.uniform(-1, 1), 0, -2.0f), 0.0f, vec3(0, 1, 0)});
-                REQUIRE(id.ok());
-                crowd.setGoal(*id, vec3(rng.uniform(-1, 1), 0, 2.5f));
-            }
+            spawnAcross(crowd, kinds, 6, seed * 5);
             for (int f = 0; f < 180; ++f) {
                 w->update(float(f) * kDt);
                 w->commit();

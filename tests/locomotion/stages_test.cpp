@@ -526,6 +526,18 @@ TEST_CASE("stageGroundContact lifts a knee out of the ground", "[locomotion][sta
 namespace {
 // A spider standing at rest on `b`'s ground, every leg planted on its target and due to
 // be solved, after one ground contact stage (every joint probed once).
+// A leg of `c` and one of its interior joints, at random: leg i, joint k of it, row j.
+struct InteriorJoint {
+    size_t i, k;
+    uint32_t j;
+};
+InteriorJoint anyInteriorJoint(const Creature& c, Rng& rng) {
+    const size_t i = rng.below(uint32_t(c.legCount()));
+    const LegModel& l = c.model->legs[i];
+    const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
+    return {i, k, l.joint_begin + uint32_t(k)};
+}
+
 Creature& plantedAndProbed(Bench& b, uint64_t seed) {
     Creature& c = b.spawn(test::spider(), GaitDesc{}, at(vec3(0)), seed);
     const LegArrays L = b.tables.legs(c);
@@ -564,10 +576,8 @@ TEST_CASE("stageGroundContact probes only the joints their last probe no longer 
         CHECK(b.rays == 0);
         // One interior joint of one leg moved past its allowance, sideways, staying above
         // the ground: that joint alone is probed.
-        const size_t i = rng.below(uint32_t(c.legCount()));
+        const auto [i, k, j] = anyInteriorJoint(c, rng);
         const LegModel& l = m.legs[i];
-        const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
-        const uint32_t j = l.joint_begin + uint32_t(k);
         const float clear = L.probe_clear_m[j];
         REQUIRE(clear > 0.0f);
         const float allowed =
@@ -618,11 +628,8 @@ TEST_CASE(
         Bench b(*w);
         Creature& c = plantedAndProbed(b, seed);
         const LegArrays L = b.tables.legs(c);
-        const CreatureModel& m = *c.model;
-        const size_t i = rng.below(uint32_t(c.legCount()));
-        const LegModel& l = m.legs[i];
-        const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
-        const uint32_t j = l.joint_begin + uint32_t(k);
+        const auto [i, k, j] = anyInteriorJoint(c, rng);
+        const LegModel& l = c.model->legs[i];
         REQUIRE(L.flags[i] & kLegGroundKnown);
         const float cap = lodProfile(c.lod).ground_probe_travel * l.reach_m;
         const vec3 from = L.joints_ws[j];
@@ -662,10 +669,8 @@ TEST_CASE("stageGroundContact probes a joint near where a plan met relief at its
         Creature& c = plantedAndProbed(b, seed);
         const LegArrays L = b.tables.legs(c);
         const CreatureModel& m = *c.model;
-        const size_t i = rng.below(uint32_t(c.legCount()));
+        const auto [i, k, j] = anyInteriorJoint(c, rng);
         const LegModel& l = m.legs[i];
-        const size_t k = 1 + rng.below(uint32_t(l.bone_count - 1));
-        const uint32_t j = l.joint_begin + uint32_t(k);
         const float allowed =
             std::min(0.5f * L.probe_clear_m[j], lodProfile(c.lod).ground_probe_travel * l.reach_m);
         // A move past any margin and within the allowance (sideways, over the plane).
