@@ -27,6 +27,7 @@ void CeilingGrid::reset(std::span<const vec3> positions) {
     outside_lo_.clear();
     outside_hi_.clear();
     gave_up_ = false;
+    work_ = 0;
     nx_ = nz_ = 0;
     float xmin = std::numeric_limits<float>::max(), zmin = xmin;
     float xmax = -xmin, zmax = -xmin;
@@ -60,7 +61,18 @@ void CeilingGrid::reset(std::span<const vec3> positions) {
     coarse_.assign(size_t(cx_) * size_t(cz_), kNothing);
 }
 
+bool CeilingGrid::spend(int i0, int i1, int k0, int k1) {
+    const size_t cells = size_t(i1 - i0 + 1) * size_t(k1 - k0 + 1);
+    if (work_ + cells > kMaxWork) {
+        gave_up_ = true;
+        return false;
+    }
+    work_ += cells;
+    return true;
+}
+
 void CeilingGrid::raise(int i0, int i1, int k0, int k1, float y) {
+    if (!spend(i0, i1, k0, k1)) return;
     for (int k = k0; k <= k1; ++k) {
         float* row = top_.data() + size_t(k) * size_t(nx_);
         for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], y);
@@ -121,6 +133,7 @@ void CeilingGrid::addTriangle(const vec3& a, const vec3& b, const vec3& c) {
         raise(i0, i1, k0, k1, hi.y);
         return;
     }
+    if (!spend(i0, i1, k0, k1)) return;
     const float gx = -n.x / n.y, gz = -n.z / n.y;
     // Each cell's rectangle is padded by a hundredth of a cell, so that a point the cell
     // index puts in it lies inside despite the rounding of the cell's edges.

@@ -11,7 +11,8 @@
 // highest vertex: flat and gently sloped ground keeps tight bounds at any triangle size.
 // A second level keeps the largest bound of each block of 8 x 8 cells, for large boxes.
 // Geometry outside the grid's extent (obstacles beyond the terrain) is kept as boxes and
-// tested one by one; beyond kMaxOutside of them the grid answers "not clear" everywhere.
+// tested one by one; beyond kMaxOutside of them, or past kMaxWork cell updates, the grid
+// answers "not clear" everywhere (the rays then decide, as without it).
 
 #include <cstdint>
 #include <span>
@@ -29,6 +30,9 @@ public:
     static constexpr float kMinCell_m = 0.02f;
     /// Boxes kept outside the extent before the grid gives up.
     static constexpr size_t kMaxOutside = 64;
+    /// Cell updates over all the geometry added before the grid gives up (many large
+    /// overlapping triangles would otherwise take time quadratic in their size).
+    static constexpr size_t kMaxWork = 32 * kMaxCells;
 
     /// Empties the grid and sizes it to cover the x-z bounds of `positions` (world space).
     void reset(std::span<const vec3> positions);
@@ -43,6 +47,7 @@ public:
     float cellSize() const { return cell_m_; }
 
 private:
+    bool spend(int i0, int i1, int k0, int k1);
     void raise(int i0, int i1, int k0, int k1, float y);
     void raiseCoarse(int i0, int i1, int k0, int k1, float y);
 
@@ -52,6 +57,7 @@ private:
     int cx_ = 0, cz_ = 0;
     std::vector<float> coarse_;  // cx_ * cz_: the largest of each block of 8 x 8 cells
     std::vector<vec3> outside_lo_, outside_hi_;
+    size_t work_ = 0;
     bool gave_up_ = false;
 };
 

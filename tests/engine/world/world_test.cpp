@@ -886,3 +886,31 @@ TEST_CASE("World::boxClear without a terrain: only the obstacles count", "[world
     CHECK_FALSE(w.boxClear(vec3(-0.1f), vec3(0.1f)));
     CHECK(w.boxClear(vec3(1, -0.1f, -0.1f), vec3(1.2f, 0.1f, 0.1f)));
 }
+
+TEST_CASE(
+    "World::boxClear on many large overlapping triangles: the grid stops building and "
+    "every box goes to the rays",
+    "[world][clearance]") {
+    // 3,000 triangles each spanning the whole 100 m square at heights 0 to 3 m: filling
+    // the cells under every one of them would update three billion cells.
+    TriangleMesh m;
+    Rng rng(5);
+    for (int i = 0; i < 3000; ++i) {
+        const auto base = uint32_t(m.positions.size());
+        const float y = rng.uniform(0.0f, 3.0f);
+        m.positions.push_back(vec3(-50, y, -50));
+        m.positions.push_back(vec3(50, y, -50));
+        m.positions.push_back(vec3(0, y, 50));
+        m.triangles.push_back({base, base + 1, base + 2});
+    }
+    World w;
+    REQUIRE(w.setTerrain(m).ok());
+    w.commit();
+    // Far above every triangle, yet not vouched for: the grid gave up.
+    CHECK_FALSE(w.boxClear(vec3(-1, 10, -1), vec3(1, 11, 1)));
+    CHECK(w.segmentClear(vec3(-1, 10, 0), vec3(1, 10, 0), 0.1f));
+    // A modest terrain in the same world builds its grid again.
+    REQUIRE(w.setTerrain(makeTerrain(TerrainKind::kFlat, 1).mesh()).ok());
+    w.commit();
+    CHECK(w.boxClear(vec3(-0.1f, 1, -0.1f), vec3(0.1f, 1.2f, 0.1f)));
+}
