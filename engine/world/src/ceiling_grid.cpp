@@ -126,27 +126,36 @@ void CeilingGrid::addTriangle(const vec3& a, const vec3& b, const vec3& c) {
         raise(i0, i1, k0, k1, hi.y);
         return;
     }
-    const vec3 n = glm::cross(b - a, c - a);
-    const float n_len = glm::length(n);
-    // Steeper than 100:1: its top everywhere under it (the plane's rounding would matter).
-    if (!(std::abs(n.y) > 0.01f * n_len)) {
+    // The plane in double, from the corners as given (Embree's triangle): a float cross
+    // product of nearly parallel edges points far off the plane.
+    const glm::dvec3 da(a), e1 = glm::dvec3(b) - da, e2 = glm::dvec3(c) - da;
+    const glm::dvec3 n = glm::cross(e1, e2);
+    const double n_len = glm::length(n);
+    const double longest2 =
+        std::max({glm::dot(e1, e1), glm::dot(e2, e2), glm::dot(e2 - e1, e2 - e1)});
+    // Steeper than 100:1, or a sliver (its edges within about a twentieth of a degree of
+    // each other): its top everywhere under it.
+    if (!(std::abs(n.y) > 0.01 * n_len) || !(n_len > 1e-3 * longest2)) {
         raise(i0, i1, k0, k1, hi.y);
         return;
     }
     if (!spend(i0, i1, k0, k1)) return;
-    const float gx = -n.x / n.y, gz = -n.z / n.y;
+    const double gx = -n.x / n.y, gz = -n.z / n.y;
     // Each cell's rectangle is padded by a hundredth of a cell, so that a point the cell
     // index puts in it lies inside despite the rounding of the cell's edges.
-    const float pad = 0.01f * cell_m_;
+    const double pad = 0.01 * double(cell_m_);
     for (int k = k0; k <= k1; ++k) {
-        const float rz0 = std::max(lo.z, z0_ + float(k) * cell_m_ - pad) - a.z;
-        const float rz1 = std::min(hi.z, z0_ + float(k + 1) * cell_m_ + pad) - a.z;
-        const float dz = std::max(gz * rz0, gz * rz1);
+        const double rz0 = std::max(double(lo.z), double(z0_) + k * double(cell_m_) - pad) - da.z;
+        const double rz1 =
+            std::min(double(hi.z), double(z0_) + (k + 1) * double(cell_m_) + pad) - da.z;
+        const double dz = std::max(gz * rz0, gz * rz1);
         float* row = top_.data() + size_t(k) * size_t(nx_);
         for (int i = i0; i <= i1; ++i) {
-            const float rx0 = std::max(lo.x, x0_ + float(i) * cell_m_ - pad) - a.x;
-            const float rx1 = std::min(hi.x, x0_ + float(i + 1) * cell_m_ + pad) - a.x;
-            const float y = std::min(hi.y, a.y + std::max(gx * rx0, gx * rx1) + dz);
+            const double rx0 =
+                std::max(double(lo.x), double(x0_) + i * double(cell_m_) - pad) - da.x;
+            const double rx1 =
+                std::min(double(hi.x), double(x0_) + (i + 1) * double(cell_m_) + pad) - da.x;
+            const float y = std::min(hi.y, float(da.y + std::max(gx * rx0, gx * rx1) + dz));
             row[i] = std::max(row[i], y);
             float& block = coarse_[size_t(k / kBlock) * size_t(cx_) + size_t(i / kBlock)];
             block = std::max(block, y);
@@ -164,9 +173,14 @@ bool CeilingGrid::boxClear(const vec3& lo, const vec3& hi) const {
     // The bounds were rounded to float on the way (plane evaluations, cell edges): a surface
     // within this of the box's bottom counts as reaching it.
     const float floor_y = lo.y - (1e-4f + 1e-6f * std::abs(lo.y));
-    // Cell indices clamped to [-1, n] first, so that truncating t + 1 floors t (cheaper
-    // than std::floor, a call without SSE4.1).
-    const auto cell = [](float t, int n) { return int(std::clamp(t, -1.0f, float(n)) + 1.0f) - 1; };
+    // Cell indices clamped to [-1, n], then floored by truncation and a correction for
+    // negative fractions (std::floor is a call without SSE4.1; t + 1 truncated is not a
+    // floor, as t + 1 rounds up when t lies just below a power of two).
+    const auto cell = [](float t, int n) {
+        t = std::clamp(t, -1.0f, float(n));
+        const int i = int(t);
+        return i - int(t < float(i));
+    };
     const int i0 = cell((lo.x - x0_) * inv_cell_, nx_), i1 = cell((hi.x - x0_) * inv_cell_, nx_);
     const int k0 = cell((lo.z - z0_) * inv_cell_, nz_), k1 = cell((hi.z - z0_) * inv_cell_, nz_);
     // Cells beyond the extent hold nothing (what lies there is in the outside boxes).

@@ -29,6 +29,8 @@
 #include <limits>
 #include <string>
 
+#include <glm/gtx/component_wise.hpp>
+
 #include "ceiling_grid.h"
 #include "tarsus/core/log.h"
 
@@ -195,7 +197,8 @@ struct World::Impl {
     // moving obstacle's bounding sphere at the last commit.
     CeilingGrid ceiling;
     std::vector<vec3> static_lo, static_hi;
-    vec3 movers_lo{0.0f}, movers_hi{0.0f};
+    std::vector<vec3> mover_lo, mover_hi;   // each moving obstacle's world bounds
+    vec3 movers_lo{0.0f}, movers_hi{0.0f};  // and theirs together
     bool any_movers = false;
 
     ~Impl() {
@@ -563,14 +566,23 @@ void World::commit() {
     im.any_movers = !hazards_.empty();
     im.movers_lo = vec3(std::numeric_limits<float>::max());
     im.movers_hi = -im.movers_lo;
-    for (MovingHazard& h : hazards_) {
+    im.mover_lo.resize(hazards_.size());
+    im.mover_hi.resize(hazards_.size());
+    for (size_t k = 0; k < hazards_.size(); ++k) {
+        MovingHazard& h = hazards_[k];
         const Impl::Obstacle& o = im.obstacles[h.geometry_id - 1];
         const mat4& x = xfm_[h.geometry_id];
         h.center_ws = vec3(x * vec4(o.bound_center_ls, 1.0f));
         h.radius_m = o.bound_radius_ls * std::max({glm::length(vec3(x[0])), glm::length(vec3(x[1])),
                                                    glm::length(vec3(x[2]))});
-        im.movers_lo = glm::min(im.movers_lo, h.center_ws - vec3(h.radius_m));
-        im.movers_hi = glm::max(im.movers_hi, h.center_ws + vec3(h.radius_m));
+        // For boxClear, the world bounds of the local bounding cube, which hold under any
+        // affine pose (a sheared one stretches points past the sphere above).
+        const vec3 r = o.bound_radius_ls *
+                       (glm::abs(vec3(x[0])) + glm::abs(vec3(x[1])) + glm::abs(vec3(x[2])));
+        im.mover_lo[k] = h.center_ws - r;
+        im.mover_hi[k] = h.center_ws + r;
+        im.movers_lo = glm::min(im.movers_lo, im.mover_lo[k]);
+        im.movers_hi = glm::max(im.movers_hi, im.mover_hi[k]);
     }
     RTCDevice dev = device();
     if (!im.top || !dev) return;
@@ -757,18 +769,23 @@ Clearance World::segmentClearance(const vec3& a_ws, const vec3& b_ws, float radi
     return c;
 }
 
-bool World::boxClear(const vec3& lo_ws, const vec3& hi_ws) const {
+bool World::boxClear(const vec3& lo_in, const vec3& hi_in) const {
     const Impl& im = *impl_;
     if (!im.top) return true;  // no scene: nothing is ever hit
+    // Grown by what the bounds and Embree's hits round away (a surface within a float step
+    // of the box counts as inside it).
+    const vec3 grow(1e-4f +
+                    1e-6f * std::max(glm::compMax(glm::abs(lo_in)), glm::compMax(glm::abs(hi_in))));
+    const vec3 lo_ws = lo_in - grow, hi_ws = hi_in + grow;
     const auto overlaps = [&](const vec3& lo, const vec3& hi) {
         return glm::all(glm::lessThanEqual(lo, hi_ws)) && glm::all(glm::lessThanEqual(lo_ws, hi));
     };
-    // A bounding sphere or its bounds that are not finite overlap everything.
-    if (im.any_movers && (!(isFinite(im.movers_lo) && isFinite(im.movers_hi)) ||
-                          overlaps(im.movers_lo, im.movers_hi))) {
-        for (const MovingHazard& h : hazards_)
-            if (!(isFinite(h.center_ws) && std::isfinite(h.radius_m)) ||
-                overlaps(h.center_ws - vec3(h.radius_m), h.center_ws + vec3(h.radius_m)))
+    // Bounds that are not finite overlap everything.
+    const auto finite = [](const vec3& lo, const vec3& hi) { return isFinite(lo) && isFinite(hi); };
+    if (im.any_movers &&
+        (!finite(im.movers_lo, im.movers_hi) || overlaps(im.movers_lo, im.movers_hi))) {
+        for (size_t k = 0; k < im.mover_lo.size(); ++k)
+            if (!finite(im.mover_lo[k], im.mover_hi[k]) || overlaps(im.mover_lo[k], im.mover_hi[k]))
                 return false;
     }
     return im.ceiling.boxClear(lo_ws, hi_ws);

@@ -914,3 +914,89 @@ TEST_CASE(
     w.commit();
     CHECK(w.boxClear(vec3(-0.1f, 1, -0.1f), vec3(0.1f, 1.2f, 0.1f)));
 }
+
+TEST_CASE("World::boxClear: slivers, faces on a cell's edge and sheared movers are seen",
+          "[world][clearance]") {
+    SECTION("a sliver triangle's plane from float edges is not its own: its top bounds it") {
+        // Triangles 2 to 8 m long with their third corner 0.01 to 10 mm off the first
+        // edge, any slope, over a floor far below; a millimetre box just under any point of
+        // one is never clear.
+        Rng rng(11);
+        TriangleMesh m;
+        m.positions = {vec3(-40, -10, -40), vec3(40, -10, -40), vec3(-40, -10, 40),
+                       vec3(40, -10, 40)};
+        m.triangles = {{0, 2, 1}, {1, 2, 3}};
+        std::vector<std::array<vec3, 3>> slivers;
+        for (int i = 0; i < 300; ++i) {
+            const vec3 a(rng.uniform(-30, 30), rng.uniform(0, 2), rng.uniform(-30, 30));
+            const float angle = rng.uniform(0.0f, 6.2832f), length = rng.uniform(2.0f, 8.0f);
+            const vec3 b =
+                a + vec3(length * std::cos(angle), rng.uniform(-2, 2), length * std::sin(angle));
+            const vec3 off = glm::normalize(glm::cross(b - a, rng.unitVector()));
+            const vec3 c = a + (b - a) * rng.uniform(0.3f, 1.0f) +
+                           off * std::pow(10.0f, rng.uniform(-5.0f, -2.0f));
+            const auto base = uint32_t(m.positions.size());
+            m.positions.insert(m.positions.end(), {a, b, c});
+            m.triangles.push_back({base, base + 1, base + 2});
+            slivers.push_back({a, b, c});
+        }
+        World w;
+        REQUIRE(w.setTerrain(m).ok());
+        w.commit();
+        int called_clear = 0;
+        for (const auto& t : slivers)
+            for (int s = 0; s < 40; ++s) {
+                float u = rng.uniform(), v = rng.uniform();
+                if (u + v > 1.0f) u = 1.0f - u, v = 1.0f - v;
+                const vec3 p = t[0] + (t[1] - t[0]) * u + (t[2] - t[0]) * v;
+                called_clear += w.boxClear(p - vec3(1e-3f, 0.0f, 1e-3f), p + vec3(1e-3f));
+            }
+        CHECK(called_clear == 0);
+    }
+    SECTION("a face on the float just below a cell's edge") {
+        // On a 97.3 m square the grid's cells are 9.597 cm wide; the face at x = X lies at
+        // 15.99999905 cells, whose floor is 15.
+        const float size = 97.3f, X = 1.535515547f;
+        TriangleMesh floor;
+        floor.positions = {vec3(0, 0, 0), vec3(size, 0, 0), vec3(0, 0, size), vec3(size, 0, size)};
+        floor.triangles = {{0, 2, 1}, {1, 2, 3}};
+        World w;
+        REQUIRE(w.setTerrain(floor).ok());
+        ObstacleDesc o;
+        o.shape = ObstacleShape::kMesh;
+        const float xl = X - 0.05f;
+        o.mesh.positions = {vec3(xl, 0, 1), vec3(X, 0, 1), vec3(xl, 0.4f, 1), vec3(X, 0.4f, 1),
+                            vec3(xl, 0, 2), vec3(X, 0, 2), vec3(xl, 0.4f, 2), vec3(X, 0.4f, 2)};
+        o.mesh.triangles = {{1, 3, 7}, {1, 7, 5}, {0, 2, 6}, {0, 6, 4}, {2, 3, 7}, {2, 7, 6}};
+        REQUIRE(w.addObstacle(o).ok());
+        w.commit();
+        const vec3 lo(X, 0.1f, 1.2f), hi(X + 0.3f, 0.3f, 1.8f);
+        REQUIRE_FALSE(w.segmentClear(vec3(X + 0.3f, 0.2f, 1.5f), vec3(X, 0.2f, 1.5f), 0.0f));
+        CHECK_FALSE(w.boxClear(lo, hi));
+        CHECK(w.boxClear(lo + vec3(0.01f, 0, 0), hi));  // a centimetre off the face: clear
+    }
+    SECTION("a mover under a sheared pose") {
+        // Columns (1,0,0), (1,1,0), (1,0,1): the corner (1,1,1) of a unit box goes to
+        // (3,6,1), beyond the bounding sphere its longest column scales.
+        auto w = std::make_unique<World>();
+        REQUIRE(w->setTerrain(makeTerrain(TerrainKind::kFlat, 1).mesh()).ok());
+        ObstacleDesc d;
+        d.half_extents_m = vec3(1.0f);
+        d.motion.kind = MotionKind::kUser;
+        const auto id = w->addObstacle(d);
+        REQUIRE(id.ok());
+        mat4 shear(1.0f);
+        shear[1] = vec4(1, 1, 0, 0);
+        shear[2] = vec4(1, 0, 1, 0);
+        shear[3] = vec4(0, 5, 0, 1);
+        REQUIRE(w->setTransform(*id, shear).ok());
+        w->commit();
+        const vec3 lo(2.6f, 5.7f, 0.7f), hi(2.9f, 5.95f, 0.95f);
+        Ray inside;  // across the box toward -x, into the sheared box's slanted face
+        inside.origin_ws = vec3(2.89f, 5.9f, 0.9f);
+        inside.direction_ws = vec3(-1, 0, 0);
+        inside.t_max_m = 0.25f;
+        REQUIRE(w->raycast(inside).hit);
+        CHECK_FALSE(w->boxClear(lo, hi));
+    }
+}
