@@ -1,7 +1,7 @@
 find_package(TBB REQUIRED)
 tarsus_test(tarsus-world-tests
   SOURCES analytic_ground_test.cpp mesh_io_test.cpp mesh_ply_test.cpp mesh_ply_binary_test.cpp terrain_test.cpp
-          world_test.cpp
+          world_test.cpp clearance_test.cpp
   LIBS tarsus::world TBB::tbb)
 
 # Smoke tests of tarsus-terrain (plain ctest tests: exit codes and files).

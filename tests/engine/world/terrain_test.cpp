@@ -7,15 +7,14 @@
 #include "tarsus/core/hash.h"
 #include "tarsus/core/rng.h"
 #include "tarsus/world/analytic_ground.h"
+#include "terrain_util.h"
 
 using namespace tarsus;
 using namespace tarsus::world;
 
 namespace {
 
-constexpr TerrainKind kAllKinds[] = {
-    TerrainKind::kFlat,     TerrainKind::kHills, TerrainKind::kRamp,      TerrainKind::kStairs,
-    TerrainKind::kBoulders, TerrainKind::kGaps,  TerrainKind::kPlayground};
+using test::kAllKinds;
 
 TerrainSettings small(TerrainKind kind, uint64_t seed) {
     TerrainSettings s = defaultTerrainSettings(kind);
